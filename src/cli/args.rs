@@ -1,0 +1,165 @@
+//! Flags shared by several subcommands, converted once into checked library configs.
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+
+use smoothpath::geom::Point;
+use smoothpath::inflate::{InflateParams, Shape};
+use smoothpath::pipeline::PipelineParams;
+use smoothpath::plan::RrtParams;
+use smoothpath::prune::PruneParams;
+use smoothpath::smooth::{MidpointRule, RepairParams, SmoothParams};
+use smoothpath::world::World;
+
+/// Parses `X,Y` in metres (negative values allowed).
+pub fn parse_point(s: &str) -> std::result::Result<Point, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 2 {
+        return Err(format!("expected X,Y in metres, got `{s}`"));
+    }
+    let x: f64 = parts[0].parse().map_err(|_| format!("bad x in `{s}`"))?;
+    let y: f64 = parts[1].parse().map_err(|_| format!("bad y in `{s}`"))?;
+    if !x.is_finite() || !y.is_finite() {
+        return Err(format!("non-finite coordinate in `{s}`"));
+    }
+    Ok(Point::new(x, y))
+}
+
+/// Every pipeline parameter, with the paper's defaults.
+#[derive(Args, Debug, Clone)]
+pub struct PipelineArgs {
+    /// Inflation element shape: `square` (paper, side = --robot-width) or `disc`
+    /// (radius = --inflation-radius).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "square",
+        help_heading = "Inflation (Section 2A)"
+    )]
+    pub inflation: Shape,
+    /// Square element side in metres (robot width; 0.3 m = 15 px at 50 px/m, Eq. 3),
+    /// rounded up to an odd number of cells.
+    #[arg(long, default_value_t = 0.3, help_heading = "Inflation (Section 2A)")]
+    pub robot_width: f64,
+    /// Disc element radius in metres (with --inflation disc).
+    #[arg(long, default_value_t = 0.15, help_heading = "Inflation (Section 2A)")]
+    pub inflation_radius: f64,
+    /// RRT-Connect EXTEND step ε in metres (0.4 m = 20 px, Table 1).
+    #[arg(long, default_value_t = 0.4, help_heading = "RRT-Connect (Table 1)")]
+    pub step: f64,
+    /// Connection threshold in metres (0.4 m = 20 px, Table 1).
+    #[arg(long, default_value_t = 0.4, help_heading = "RRT-Connect (Table 1)")]
+    pub threshold: f64,
+    /// Maximum iterations k (Table 1).
+    #[arg(long, default_value_t = 10_000, help_heading = "RRT-Connect (Table 1)")]
+    pub max_iterations: usize,
+    /// reducepoly tolerance in [0, 1], fraction of the path's bounding-box diagonal
+    /// (0.03, Section 3).
+    #[arg(long, default_value_t = 0.03, help_heading = "Pruning (Section 2C)")]
+    pub rdp_tolerance: f64,
+    /// Plain reducepoly: do not split chords that cross inflated obstacles.
+    #[arg(long, help_heading = "Pruning (Section 2C)")]
+    pub plain_rdp: bool,
+    /// End of the spline parameter interval [0, T] (5, Section 2C).
+    #[arg(long, default_value_t = 5.0, help_heading = "Smoothing (Section 2C)")]
+    pub t_end: f64,
+    /// Sampling step of the spline parameter (0.01 → 501 samples, Section 2C).
+    #[arg(long, default_value_t = 0.01, help_heading = "Smoothing (Section 2C)")]
+    pub t_step: f64,
+    /// Mid-point rule: `neighbours` (Section 2D: mid-points of both legs at P(i)) or
+    /// `eq4` ((P(i−1) + P(i+1)) / 2, as Eq. 4 is printed).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "neighbours",
+        help_heading = "Repair (Section 2D)"
+    )]
+    pub repair_rule: MidpointRule,
+    /// Mid-point rounds before the raw-waypoint fallback.
+    #[arg(long, default_value_t = 20, help_heading = "Repair (Section 2D)")]
+    pub max_repair_rounds: usize,
+    /// Control-point cap of mid-point insertion.
+    #[arg(long, default_value_t = 100, help_heading = "Repair (Section 2D)")]
+    pub max_control_points: usize,
+}
+
+impl PipelineArgs {
+    /// Checks the flags and builds the library parameters.
+    pub fn to_params(&self) -> Result<PipelineParams> {
+        let positive = |name: &str, v: f64| -> Result<()> {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("--{name} must be a positive number of metres, got {v}");
+            }
+            Ok(())
+        };
+        positive("robot-width", self.robot_width)?;
+        positive("inflation-radius", self.inflation_radius)?;
+        positive("step", self.step)?;
+        positive("threshold", self.threshold)?;
+        positive("t-end", self.t_end)?;
+        positive("t-step", self.t_step)?;
+        if !(0.0..=1.0).contains(&self.rdp_tolerance) {
+            bail!(
+                "--rdp-tolerance must lie in [0, 1], got {}",
+                self.rdp_tolerance
+            );
+        }
+        if self.max_iterations == 0 {
+            bail!("--max-iterations must be at least 1");
+        }
+        if self.max_control_points < 4 {
+            bail!(
+                "--max-control-points must be at least 4, got {}",
+                self.max_control_points
+            );
+        }
+        let samples = (self.t_end / self.t_step).round() as usize + 1;
+        if samples < 2 || samples > 10_000_000 {
+            bail!("--t-end / --t-step gives {samples} samples; need 2 to 10^7");
+        }
+        Ok(PipelineParams {
+            inflate: InflateParams {
+                shape: self.inflation,
+                width: self.robot_width,
+                radius: self.inflation_radius,
+            },
+            rrt: RrtParams {
+                step: self.step,
+                threshold: self.threshold,
+                max_iterations: self.max_iterations,
+            },
+            prune: PruneParams {
+                tolerance: self.rdp_tolerance,
+                collision_aware: !self.plain_rdp,
+            },
+            smooth: SmoothParams {
+                t_start: 0.0,
+                t_end: self.t_end,
+                samples,
+            },
+            repair: RepairParams {
+                rule: self.repair_rule,
+                max_rounds: self.max_repair_rounds,
+                max_control_points: self.max_control_points,
+            },
+        })
+    }
+}
+
+/// Loads `--world` (a built-in name or a YAML / MovingAI path).
+pub fn load_world(arg: &str) -> Result<World> {
+    World::resolve(arg).with_context(|| format!("--world {arg}"))
+}
+
+/// Writes text or bytes to a file through a temporary file, or to stdout for `-`.
+pub fn write_output(target: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    if target.as_os_str() == "-" {
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        out.write_all(bytes)?;
+        out.flush()?;
+        return Ok(());
+    }
+    smoothpath::output::write_atomic(target, bytes)
+        .with_context(|| format!("writing {}", target.display()))
+}

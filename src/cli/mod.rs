@@ -1,0 +1,55 @@
+//! Subcommands and their flags.
+
+mod args;
+mod experiment;
+mod plan;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// Smooth, collision-free RRT-Connect path planning, validated in rigid-body physics.
+#[derive(Parser, Debug)]
+#[command(name = "smoothpath", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Plan one query: inflate, RRT-Connect, prune, smooth, repair.
+    Plan(plan::PlanArgs),
+    /// Reproduce the paper's Tables 2 and 3 over seeded trials.
+    Experiment(experiment::ExperimentArgs),
+    /// Regenerate the built-in worlds (YAML + PNG) into a folder.
+    Worlds(WorldsArgs),
+}
+
+/// Flags of `worlds`.
+#[derive(clap::Args, Debug)]
+struct WorldsArgs {
+    /// Output folder.
+    #[arg(long, default_value = "worlds")]
+    out: std::path::PathBuf,
+}
+
+/// Runs the parsed command.
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Plan(a) => plan::run(a),
+        Command::Experiment(a) => experiment::run(a),
+        Command::Worlds(a) => {
+            for name in smoothpath::map::BUILTIN {
+                let map = smoothpath::map::builtin(name).expect("built-in world");
+                let path = smoothpath::map::write_world(&map, &a.out)?;
+                eprintln!(
+                    "wrote {} ({} x {} px)",
+                    path.display(),
+                    map.width,
+                    map.height
+                );
+            }
+            Ok(())
+        }
+    }
+}

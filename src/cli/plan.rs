@@ -1,0 +1,100 @@
+//! `smoothpath plan`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use smoothpath::figure::plan_figure;
+use smoothpath::geom::{from_pairs, Point};
+use smoothpath::pipeline::{Plan, Prepared};
+
+use super::args::{load_world, parse_point, write_output, PipelineArgs};
+
+/// Flags of `plan`.
+#[derive(Args, Debug)]
+pub struct PlanArgs {
+    /// World: a built-in name (paper_office, clutter, maze, large_office) or a ROS
+    /// map_server YAML file.
+    #[arg(long, default_value = "paper_office")]
+    pub world: String,
+    /// Start X,Y in metres (world frame).
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub start: Point,
+    /// Goal X,Y in metres (world frame).
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true)]
+    pub goal: Point,
+    /// Planner seed (u64).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Write the plan JSON here (`-` for stdout).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Draw map, inflation, trees and the three paths into this PNG.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    #[command(flatten)]
+    pub pipeline: PipelineArgs,
+}
+
+/// One-paragraph human summary of a plan.
+pub fn summary_text(plan: &Plan) -> String {
+    let r = &plan.report;
+    format!(
+        "{}: {} iterations, raw {:.2} m ({} pts), pruned {:.2} m ({} pts), smoothed {:.2} m ({} control pts), \
+collision_free={}, repair rounds {}, fallback {:?}, total {:.0} us",
+        r.world,
+        r.iterations,
+        r.raw.length,
+        r.raw.waypoints,
+        r.pruned.length,
+        r.pruned.waypoints,
+        r.smoothed.length,
+        r.control.count,
+        r.smoothed.collision_free,
+        r.smoothed.repair_rounds,
+        r.smoothed.fallback,
+        r.timing_us.total
+    )
+}
+
+/// Runs `plan`.
+pub fn run(a: PlanArgs) -> Result<()> {
+    let params = a.pipeline.to_params()?;
+    let world = load_world(&a.world)?;
+    let prepared = Prepared::new(&world, params);
+    let plan = prepared.plan(a.start, a.goal, a.seed).with_context(|| {
+        format!(
+            "planning on {} from {:?} to {:?}",
+            world.name(),
+            a.start,
+            a.goal
+        )
+    })?;
+    let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    let text = summary_text(&plan);
+    if to_stdout {
+        eprintln!("{text}");
+    } else {
+        println!("{text}");
+    }
+    if let Some(png) = &a.png {
+        let r = &plan.report;
+        plan_figure(
+            &world.map,
+            &prepared.inflated,
+            &plan.trees,
+            &from_pairs(&r.raw.points),
+            &from_pairs(&r.pruned.points),
+            &from_pairs(&r.smoothed.points),
+        )
+        .save(png)
+        .with_context(|| format!("writing {}", png.display()))?;
+    }
+    if let Some(json) = &a.json {
+        let mut bytes = serde_json::to_vec_pretty(&plan.report)?;
+        bytes.push(b'\n');
+        write_output(json, &bytes)?;
+    }
+    Ok(())
+}

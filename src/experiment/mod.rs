@@ -1,0 +1,178 @@
+//! Seeded trials over random (or given) start/goal pairs, and the paper's tables.
+//!
+//! Trial `k` of an experiment seeded with `seed` uses `trial_seed(seed, k)` for both its
+//! start/goal pair (stream 1) and its planner (stream 0, as `plan --seed`), so every
+//! trial can be repeated alone and results do not depend on the thread count.
+
+mod tables;
+
+pub use tables::{summary, table2_csv, table2_md, table3_csv, table3_md, Summary};
+
+use std::path::Path;
+
+use serde::Deserialize;
+
+use crate::geom::Point;
+use crate::map::Components;
+use crate::pipeline::{PlanReport, Prepared};
+use crate::rng::{trial_seed, Rng};
+
+/// Why an experiment could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// The pairs file could not be read.
+    #[error("{path}: {source}")]
+    Io {
+        /// File.
+        path: std::path::PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The pairs file is malformed.
+    #[error("{path}: invalid pairs JSON: {message}")]
+    Pairs {
+        /// File.
+        path: std::path::PathBuf,
+        /// Parser message.
+        message: String,
+    },
+    /// No start/goal pair could be drawn.
+    #[error("trial {trial}: no start/goal pair at least {min_distance} m apart in one free component after {retries} draws")]
+    NoPair {
+        /// Trial index.
+        trial: usize,
+        /// Required separation, m.
+        min_distance: f64,
+        /// Draws made.
+        retries: usize,
+    },
+}
+
+/// Experiment settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExperimentConfig {
+    /// Number of trials (ignored when `pairs` is given). Default 10 (the paper's).
+    pub trials: usize,
+    /// Experiment seed. Default 1.
+    pub seed: u64,
+    /// Given start/goal pairs instead of random ones.
+    pub pairs: Option<Vec<(Point, Point)>>,
+    /// Minimum start–goal distance of random pairs, metres. Default 3.
+    pub min_distance: f64,
+    /// Draws before giving up on a random pair. Default 10000.
+    pub pair_retries: usize,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        ExperimentConfig {
+            trials: 10,
+            seed: 1,
+            pairs: None,
+            min_distance: 3.0,
+            pair_retries: 10_000,
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// Number of trials that will run.
+    pub fn count(&self) -> usize {
+        self.pairs.as_ref().map_or(self.trials, Vec::len)
+    }
+}
+
+/// One trial's outcome.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    /// Trial index.
+    pub index: usize,
+    /// Planner seed (`plan --seed` repeats the trial).
+    pub seed: u64,
+    /// Start, metres.
+    pub start: Point,
+    /// Goal, metres.
+    pub goal: Point,
+    /// The plan, or why planning failed.
+    pub plan: Result<PlanReport, String>,
+}
+
+#[derive(Deserialize)]
+struct PairsFile {
+    pairs: Vec<PairEntry>,
+}
+
+#[derive(Deserialize)]
+struct PairEntry {
+    start: [f64; 2],
+    goal: [f64; 2],
+}
+
+/// Reads `{"pairs": [{"start": [x, y], "goal": [x, y]}, …]}` (other keys ignored).
+pub fn read_pairs(path: &Path) -> Result<Vec<(Point, Point)>, ExperimentError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let file: PairsFile = serde_json::from_str(&text).map_err(|e| ExperimentError::Pairs {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(file
+        .pairs
+        .iter()
+        .map(|p| {
+            (
+                Point::new(p.start[0], p.start[1]),
+                Point::new(p.goal[0], p.goal[1]),
+            )
+        })
+        .collect())
+}
+
+/// Start/goal pair of trial `k` (random pairs are drawn on stream 1 of its seed).
+pub fn trial_pair(
+    prepared: &Prepared,
+    components: &Components,
+    cfg: &ExperimentConfig,
+    k: usize,
+) -> Result<(Point, Point), ExperimentError> {
+    if let Some(pairs) = &cfg.pairs {
+        return Ok(pairs[k]);
+    }
+    let mut rng = Rng::new(trial_seed(cfg.seed, k as u64), 1);
+    components
+        .sample_pair(
+            &prepared.inflated,
+            &mut rng,
+            cfg.min_distance,
+            cfg.pair_retries,
+        )
+        .ok_or(ExperimentError::NoPair {
+            trial: k,
+            min_distance: cfg.min_distance,
+            retries: cfg.pair_retries,
+        })
+}
+
+/// Runs trial `k`.
+pub fn run_trial(
+    prepared: &Prepared,
+    components: &Components,
+    cfg: &ExperimentConfig,
+    k: usize,
+) -> Result<Trial, ExperimentError> {
+    let (start, goal) = trial_pair(prepared, components, cfg, k)?;
+    let seed = trial_seed(cfg.seed, k as u64);
+    let plan = prepared
+        .plan(start, goal, seed)
+        .map(|p| p.report)
+        .map_err(|e| e.to_string());
+    Ok(Trial {
+        index: k,
+        seed,
+        start,
+        goal,
+        plan,
+    })
+}

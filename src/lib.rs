@@ -1,0 +1,41 @@
+//! # smoothpath
+//!
+//! Smooth, collision-free path planning for a holonomic mobile robot, reproducing
+//! *"Smooth and collision-free path planning for holonomic mobile robot based
+//! RRT-Connect"*, and validating the result in rigid-body physics.
+//!
+//! The pipeline, one module a stage, data flowing one way:
+//!
+//! 1. [`map`] / [`world`]: ROS map_server worlds (YAML + PGM/PNG), metres, y up;
+//! 2. [`inflate`]: square (paper) or disc dilation of the obstacles;
+//! 3. [`validity`]: exact supercover segment checks on the inflated grid;
+//! 4. [`plan`]: RRT-Connect (Algorithm 1, Table 1);
+//! 5. [`prune`]: Ramer–Douglas–Peucker with MATLAB `reducepoly` semantics;
+//! 6. [`smooth`]: clamped uniform cubic B-spline (`bsplinepolytraj`) and mid-point repair;
+//! 7. [`pipeline`]: all of the above for one query, with the plan report;
+//! 8. [`experiment`]: seeded trials, the paper's Tables 2 and 3.
+//!
+//! ```
+//! use smoothpath::{geom::Point, pipeline::{PipelineParams, Prepared}, world::World};
+//!
+//! let world = World::paper_office();
+//! let prepared = Prepared::new(&world, PipelineParams::default());
+//! let plan = prepared.plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 42).unwrap();
+//! assert!(plan.report.smoothed.collision_free);
+//! assert!(plan.report.smoothed.length <= plan.report.raw.length);
+//! ```
+#![warn(missing_docs)]
+
+pub mod experiment;
+pub mod figure;
+pub mod geom;
+pub mod inflate;
+pub mod map;
+pub mod output;
+pub mod pipeline;
+pub mod plan;
+pub mod prune;
+pub mod rng;
+pub mod smooth;
+pub mod validity;
+pub mod world;

@@ -1,0 +1,326 @@
+//! Tri-state occupancy map and the binary planning grid with its frame conversions.
+
+use crate::geom::Point;
+
+/// State of one map cell, as map_server classifies it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cell {
+    /// p < free_thresh.
+    Free,
+    /// p > occupied_thresh.
+    Occupied,
+    /// Neither; treated as an obstacle everywhere in this crate.
+    Unknown,
+}
+
+/// A map as loaded: tri-state cells plus the frame. Row 0 is the bottom row.
+#[derive(Clone, Debug)]
+pub struct OccupancyMap {
+    /// World name (file stem of the YAML, or the built-in name).
+    pub name: String,
+    /// Columns.
+    pub width: usize,
+    /// Rows.
+    pub height: usize,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// World position of the lower-left corner of the lower-left cell, metres.
+    pub origin: Point,
+    /// Row-major cells, row 0 at the bottom.
+    pub cells: Vec<Cell>,
+}
+
+impl OccupancyMap {
+    /// The obstacle grid: occupied and unknown cells are blocked.
+    pub fn obstacles(&self) -> Grid {
+        let blocked = self.cells.iter().map(|c| *c != Cell::Free).collect();
+        Grid::from_parts(
+            self.width,
+            self.height,
+            self.resolution,
+            self.origin,
+            blocked,
+        )
+    }
+
+    /// Counts of (free, occupied, unknown) cells.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        let mut c = (0, 0, 0);
+        for cell in &self.cells {
+            match cell {
+                Cell::Free => c.0 += 1,
+                Cell::Occupied => c.1 += 1,
+                Cell::Unknown => c.2 += 1,
+            }
+        }
+        c
+    }
+}
+
+/// A binary grid (blocked or free) in the world frame. Everything outside is blocked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    width: usize,
+    height: usize,
+    resolution: f64,
+    origin: Point,
+    blocked: Vec<bool>,
+}
+
+impl Grid {
+    /// Builds a grid from row-major cells, row 0 at the bottom.
+    ///
+    /// # Panics
+    /// When `blocked.len() != width * height` or the resolution is not positive:
+    /// callers construct these from checked inputs.
+    pub fn from_parts(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: Point,
+        blocked: Vec<bool>,
+    ) -> Self {
+        assert_eq!(blocked.len(), width * height, "grid size mismatch");
+        assert!(resolution > 0.0, "resolution must be positive");
+        Grid {
+            width,
+            height,
+            resolution,
+            origin,
+            blocked,
+        }
+    }
+
+    /// An all-free grid of the given size.
+    pub fn empty(width: usize, height: usize, resolution: f64, origin: Point) -> Self {
+        Self::from_parts(
+            width,
+            height,
+            resolution,
+            origin,
+            vec![false; width * height],
+        )
+    }
+
+    /// Columns.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+    /// Rows.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+    /// Metres per cell.
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    /// Lower-left corner of the map, metres.
+    pub fn origin(&self) -> Point {
+        self.origin
+    }
+    /// Upper-right corner of the map, metres.
+    pub fn max_corner(&self) -> Point {
+        Point::new(
+            self.origin.x + self.width as f64 * self.resolution,
+            self.origin.y + self.height as f64 * self.resolution,
+        )
+    }
+    /// Row-major blocked flags, row 0 at the bottom.
+    pub fn cells(&self) -> &[bool] {
+        &self.blocked
+    }
+    /// Mutable access for the grid transforms of this crate.
+    pub(crate) fn cells_mut(&mut self) -> &mut [bool] {
+        &mut self.blocked
+    }
+
+    /// Whether cell (column `i`, row `j`) is blocked; outside the map is blocked.
+    #[inline]
+    pub fn blocked_at(&self, i: i64, j: i64) -> bool {
+        if i < 0 || j < 0 || i >= self.width as i64 || j >= self.height as i64 {
+            return true;
+        }
+        self.blocked[j as usize * self.width + i as usize]
+    }
+
+    /// Sets a cell inside the map (ignored outside).
+    pub fn set(&mut self, i: i64, j: i64, value: bool) {
+        if i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height {
+            self.blocked[j as usize * self.width + i as usize] = value;
+        }
+    }
+
+    /// Continuous cell coordinates of a world point (cell (i, j) spans [i, i+1) × [j, j+1)).
+    #[inline]
+    pub fn to_cell_coords(&self, p: &Point) -> (f64, f64) {
+        (
+            (p.x - self.origin.x) / self.resolution,
+            (p.y - self.origin.y) / self.resolution,
+        )
+    }
+
+    /// Integer cell containing a world point (may lie outside the map).
+    #[inline]
+    pub fn cell_of(&self, p: &Point) -> (i64, i64) {
+        let (u, v) = self.to_cell_coords(p);
+        (u.floor() as i64, v.floor() as i64)
+    }
+
+    /// World position of the centre of cell (i, j).
+    pub fn cell_center(&self, i: i64, j: i64) -> Point {
+        Point::new(
+            self.origin.x + (i as f64 + 0.5) * self.resolution,
+            self.origin.y + (j as f64 + 0.5) * self.resolution,
+        )
+    }
+
+    /// Whether the world point lies inside the map rectangle.
+    pub fn contains(&self, p: &Point) -> bool {
+        let (u, v) = self.to_cell_coords(p);
+        u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64
+    }
+
+    /// Whether the cell containing `p` is blocked (outside counts as blocked).
+    #[inline]
+    pub fn point_blocked(&self, p: &Point) -> bool {
+        let (i, j) = self.cell_of(p);
+        self.blocked_at(i, j)
+    }
+
+    /// Whether every cell the segment `a`–`b` passes through is free.
+    ///
+    /// A supercover traversal (Amanatides–Woo, with both side cells taken where the
+    /// segment crosses a cell corner exactly), so no corner can be clipped.
+    pub fn segment_free(&self, a: &Point, b: &Point) -> bool {
+        self.first_blocked_on_segment(a, b).is_none()
+    }
+
+    /// The first blocked cell along `a`–`b` (as its centre), if any.
+    pub fn first_blocked_on_segment(&self, a: &Point, b: &Point) -> Option<Point> {
+        let mut hit = None;
+        self.supercover(a, b, |i, j| {
+            if self.blocked_at(i, j) {
+                hit = Some(self.cell_center(i, j));
+                false
+            } else {
+                true
+            }
+        });
+        hit
+    }
+
+    /// Visits every cell the segment touches, in order, until `visit` returns false.
+    pub(crate) fn supercover(&self, a: &Point, b: &Point, mut visit: impl FnMut(i64, i64) -> bool) {
+        let (u0, v0) = self.to_cell_coords(a);
+        let (u1, v1) = self.to_cell_coords(b);
+        let (mut i, mut j) = (u0.floor() as i64, v0.floor() as i64);
+        let (ie, je) = (u1.floor() as i64, v1.floor() as i64);
+        if !visit(i, j) {
+            return;
+        }
+        let (du, dv) = (u1 - u0, v1 - v0);
+        let sx: i64 = if du > 0.0 { 1 } else { -1 };
+        let sy: i64 = if dv > 0.0 { 1 } else { -1 };
+        let dtx = if du != 0.0 {
+            1.0 / du.abs()
+        } else {
+            f64::INFINITY
+        };
+        let dty = if dv != 0.0 {
+            1.0 / dv.abs()
+        } else {
+            f64::INFINITY
+        };
+        let mut tx = if du > 0.0 {
+            (i as f64 + 1.0 - u0) * dtx
+        } else if du < 0.0 {
+            (u0 - i as f64) * dtx
+        } else {
+            f64::INFINITY
+        };
+        let mut ty = if dv > 0.0 {
+            (j as f64 + 1.0 - v0) * dty
+        } else if dv < 0.0 {
+            (v0 - j as f64) * dty
+        } else {
+            f64::INFINITY
+        };
+        let max_steps = (ie - i).abs() + (je - j).abs() + 2;
+        let mut steps = 0;
+        while (i != ie || j != je) && steps < max_steps {
+            steps += 1;
+            let tmin = tx.min(ty);
+            if tmin > 1.0 {
+                break;
+            }
+            if (tx - ty).abs() <= 1e-12 * tmin.max(1.0) {
+                // Exactly through a corner: both side cells count.
+                if !visit(i + sx, j) || !visit(i, j + sy) {
+                    return;
+                }
+                i += sx;
+                j += sy;
+                tx += dtx;
+                ty += dty;
+                steps += 1;
+            } else if tx < ty {
+                i += sx;
+                tx += dtx;
+            } else {
+                j += sy;
+                ty += dty;
+            }
+            if !visit(i, j) {
+                return;
+            }
+        }
+    }
+
+    /// Number of blocked cells.
+    pub fn blocked_count(&self) -> usize {
+        self.blocked.iter().filter(|b| **b).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid_with(blocked: &[(i64, i64)]) -> Grid {
+        let mut g = Grid::empty(10, 10, 0.1, Point::new(-0.5, -0.5));
+        for &(i, j) in blocked {
+            g.set(i, j, true);
+        }
+        g
+    }
+
+    #[test]
+    fn frame_lower_left_corner() {
+        let g = grid_with(&[]);
+        assert_eq!(g.cell_of(&Point::new(-0.5, -0.5)), (0, 0));
+        assert_eq!(g.cell_of(&Point::new(-0.45, 0.41)), (0, 9));
+        assert!(g.point_blocked(&Point::new(0.51, 0.0)));
+        assert!(g.point_blocked(&Point::new(-0.51, 0.0)));
+    }
+
+    #[test]
+    fn diagonal_through_corner_sees_side_cells() {
+        // A diagonal from cell (0,0) centre to (2,2) centre passes exactly through the
+        // corners at (1,1) and (2,2); blocking a side cell must be seen.
+        let g = grid_with(&[(1, 0)]);
+        let a = g.cell_center(0, 0);
+        let b = g.cell_center(2, 2);
+        assert!(!g.segment_free(&a, &b));
+        let free = grid_with(&[(2, 0)]);
+        assert!(free.segment_free(&a, &b));
+    }
+
+    #[test]
+    fn shallow_segment_touches_every_crossed_cell() {
+        let g = grid_with(&[(5, 1)]);
+        // From (0.05, 0.05) cells to (0.95, 0.15) cells: crosses row 1 around column 5.
+        let a = Point::new(-0.5 + 0.05, -0.5 + 0.05);
+        let b = Point::new(-0.5 + 0.95, -0.5 + 0.17);
+        assert!(!g.segment_free(&a, &b));
+    }
+}

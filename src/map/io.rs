@@ -1,0 +1,408 @@
+//! Reading and writing ROS map_server worlds (YAML + PGM/PNG) and MovingAI `.map` grids.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::grid::{Cell, OccupancyMap};
+use crate::geom::Point;
+
+/// Errors while loading or writing a map; each names the file and the offending value.
+#[derive(Debug, thiserror::Error)]
+pub enum MapError {
+    /// The file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// File concerned.
+        path: PathBuf,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// The YAML is malformed or lacks a required key.
+    #[error("{path}: invalid map YAML: {message}")]
+    Yaml {
+        /// YAML file.
+        path: PathBuf,
+        /// Parser message.
+        message: String,
+    },
+    /// A YAML value is out of range.
+    #[error("{path}: invalid `{field}`: {value}")]
+    Field {
+        /// YAML file.
+        path: PathBuf,
+        /// Key name.
+        field: &'static str,
+        /// What was found.
+        value: String,
+    },
+    /// The origin yaw is not zero (rotated maps are not supported yet).
+    #[error("{path}: origin yaw {yaw} rad is not supported (only 0)")]
+    RotatedOrigin {
+        /// YAML file.
+        path: PathBuf,
+        /// Yaw found.
+        yaw: f64,
+    },
+    /// The image could not be decoded.
+    #[error("{path}: cannot decode image: {message}")]
+    Image {
+        /// Image file.
+        path: PathBuf,
+        /// Decoder message.
+        message: String,
+    },
+    /// A MovingAI map is malformed.
+    #[error("{path}: line {line}: {message}")]
+    MovingAi {
+        /// Map file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// `negate` may be written as 0/1 or as a boolean.
+#[derive(Deserialize, Debug, Clone, Copy)]
+#[serde(untagged)]
+enum Flag {
+    Bool(bool),
+    Int(i64),
+}
+
+impl Flag {
+    fn is_set(self) -> bool {
+        match self {
+            Flag::Bool(b) => b,
+            Flag::Int(i) => i != 0,
+        }
+    }
+}
+
+/// The map_server YAML keys this crate reads.
+#[derive(Deserialize, Debug)]
+struct RawMeta {
+    image: String,
+    resolution: f64,
+    origin: Vec<f64>,
+    #[serde(default)]
+    negate: Option<Flag>,
+    occupied_thresh: f64,
+    free_thresh: f64,
+    #[serde(default)]
+    mode: Option<String>,
+}
+
+/// Checked map metadata (map_server semantics).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapMeta {
+    /// Image file, relative to the YAML's folder.
+    pub image: String,
+    /// Metres per pixel.
+    pub resolution: f64,
+    /// Lower-left corner of the lower-left pixel, metres.
+    pub origin: Point,
+    /// Whether dark means free.
+    pub negate: bool,
+    /// p above this is occupied.
+    pub occupied_thresh: f64,
+    /// p below this is free.
+    pub free_thresh: f64,
+    /// `trinary`, `scale` or `raw`.
+    pub mode: String,
+}
+
+fn check_meta(raw: RawMeta, path: &Path) -> Result<MapMeta, MapError> {
+    let field = |field: &'static str, value: String| MapError::Field {
+        path: path.to_path_buf(),
+        field,
+        value,
+    };
+    if !(raw.resolution.is_finite() && raw.resolution > 0.0) {
+        return Err(field("resolution", raw.resolution.to_string()));
+    }
+    if raw.origin.len() != 3 || raw.origin.iter().any(|v| !v.is_finite()) {
+        return Err(field("origin", format!("{:?}", raw.origin)));
+    }
+    if raw.origin[2] != 0.0 {
+        return Err(MapError::RotatedOrigin {
+            path: path.to_path_buf(),
+            yaw: raw.origin[2],
+        });
+    }
+    if !(0.0..=1.0).contains(&raw.occupied_thresh) {
+        return Err(field("occupied_thresh", raw.occupied_thresh.to_string()));
+    }
+    if !(0.0..=1.0).contains(&raw.free_thresh) || raw.free_thresh > raw.occupied_thresh {
+        return Err(field("free_thresh", raw.free_thresh.to_string()));
+    }
+    let mode = raw.mode.unwrap_or_else(|| "trinary".to_string());
+    if !matches!(mode.as_str(), "trinary" | "scale" | "raw") {
+        return Err(field("mode", mode));
+    }
+    Ok(MapMeta {
+        image: raw.image,
+        resolution: raw.resolution,
+        origin: Point::new(raw.origin[0], raw.origin[1]),
+        negate: raw.negate.is_some_and(Flag::is_set),
+        occupied_thresh: raw.occupied_thresh,
+        free_thresh: raw.free_thresh,
+        mode,
+    })
+}
+
+/// Classifies one pixel value exactly as map_server does.
+pub(crate) fn classify(v: u8, meta: &MapMeta) -> Cell {
+    if meta.mode == "raw" {
+        // Raw mode stores occupancy percentages directly; > 100 is unknown.
+        return match v {
+            0..=100 => threshold(v as f64 / 100.0, meta),
+            _ => Cell::Unknown,
+        };
+    }
+    let p = if meta.negate {
+        v as f64 / 255.0
+    } else {
+        (255.0 - v as f64) / 255.0
+    };
+    threshold(p, meta)
+}
+
+fn threshold(p: f64, meta: &MapMeta) -> Cell {
+    if p > meta.occupied_thresh {
+        Cell::Occupied
+    } else if p < meta.free_thresh {
+        Cell::Free
+    } else {
+        Cell::Unknown
+    }
+}
+
+/// Loads a map_server world from its YAML file; the image is read beside it.
+pub fn load_world(yaml_path: &Path) -> Result<OccupancyMap, MapError> {
+    let yaml = std::fs::read_to_string(yaml_path).map_err(|source| MapError::Io {
+        path: yaml_path.to_path_buf(),
+        source,
+    })?;
+    let meta = parse_meta(&yaml, yaml_path)?;
+    let dir = yaml_path.parent().unwrap_or_else(|| Path::new("."));
+    let image_path = dir.join(&meta.image);
+    let bytes = std::fs::read(&image_path).map_err(|source| MapError::Io {
+        path: image_path.clone(),
+        source,
+    })?;
+    let name = yaml_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "world".into());
+    decode(&name, &meta, &bytes, &image_path)
+}
+
+/// Parses a world from in-memory YAML text and image bytes (used for the built-in world).
+pub fn parse_world(name: &str, yaml: &str, image: &[u8]) -> Result<OccupancyMap, MapError> {
+    let path = PathBuf::from(format!("{name}.yaml"));
+    let meta = parse_meta(yaml, &path)?;
+    decode(name, &meta, image, Path::new(&meta.image))
+}
+
+fn parse_meta(yaml: &str, path: &Path) -> Result<MapMeta, MapError> {
+    let raw: RawMeta = serde_saphyr::from_str(yaml).map_err(|e| MapError::Yaml {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    check_meta(raw, path)
+}
+
+fn decode(
+    name: &str,
+    meta: &MapMeta,
+    bytes: &[u8],
+    image_path: &Path,
+) -> Result<OccupancyMap, MapError> {
+    let img = image::load_from_memory(bytes).map_err(|e| MapError::Image {
+        path: image_path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    if width == 0 || height == 0 {
+        return Err(MapError::Image {
+            path: image_path.to_path_buf(),
+            message: "empty image".into(),
+        });
+    }
+    // map_server averages the colour channels; grey images pass through unchanged.
+    let values: Vec<u8> = if img.color().has_color() {
+        img.to_rgb8()
+            .pixels()
+            .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
+            .collect()
+    } else {
+        img.to_luma8().into_raw()
+    };
+    let mut cells = vec![Cell::Unknown; width * height];
+    for r in 0..height {
+        let j = height - 1 - r; // image row 0 is the top
+        for i in 0..width {
+            cells[j * width + i] = classify(values[r * width + i], meta);
+        }
+    }
+    Ok(OccupancyMap {
+        name: name.to_string(),
+        width,
+        height,
+        resolution: meta.resolution,
+        origin: meta.origin,
+        cells,
+    })
+}
+
+/// Loads a MovingAI `.map` grid: `.`, `G` and `S` are free; everything else is blocked.
+/// MovingAI maps carry no scale, so the resolution is given; the origin is (0, 0).
+pub fn load_movingai(path: &Path, resolution: f64) -> Result<OccupancyMap, MapError> {
+    let text = std::fs::read_to_string(path).map_err(|source| MapError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let bad = |line: usize, message: String| MapError::MovingAi {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut lines = text.lines().enumerate();
+    let (mut width, mut height) = (0usize, 0usize);
+    for (n, line) in lines.by_ref() {
+        let line = line.trim_end_matches('\r');
+        let mut parts = line.split_whitespace();
+        match (parts.next(), parts.next()) {
+            (Some("width"), Some(v)) => width = v.parse().map_err(|_| bad(n + 1, line.into()))?,
+            (Some("height"), Some(v)) => height = v.parse().map_err(|_| bad(n + 1, line.into()))?,
+            (Some("map"), None) => break,
+            _ => {}
+        }
+    }
+    if width == 0 || height == 0 {
+        return Err(bad(1, "missing width/height header".into()));
+    }
+    let mut cells = vec![Cell::Occupied; width * height];
+    let mut r = 0;
+    for (n, line) in lines {
+        let line = line.trim_end_matches('\r');
+        if line.is_empty() {
+            continue;
+        }
+        if r >= height || line.len() != width {
+            return Err(bad(
+                n + 1,
+                format!("row {r} has {} columns, expected {width}", line.len()),
+            ));
+        }
+        let j = height - 1 - r;
+        for (i, ch) in line.bytes().enumerate() {
+            if matches!(ch, b'.' | b'G' | b'S') {
+                cells[j * width + i] = Cell::Free;
+            }
+        }
+        r += 1;
+    }
+    if r != height {
+        return Err(bad(0, format!("{r} rows, expected {height}")));
+    }
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok(OccupancyMap {
+        name,
+        width,
+        height,
+        resolution,
+        origin: Point::origin(),
+        cells,
+    })
+}
+
+/// Writes a map as `<dir>/<name>.yaml` + `<dir>/<name>.png` (free 254, occupied 0),
+/// each through a temporary file and a rename so no half-written file is left.
+pub fn write_world(map: &OccupancyMap, dir: &Path) -> Result<PathBuf, MapError> {
+    let png_name = format!("{}.png", map.name);
+    let mut img = image::GrayImage::new(map.width as u32, map.height as u32);
+    for j in 0..map.height {
+        let r = map.height - 1 - j;
+        for i in 0..map.width {
+            let v = match map.cells[j * map.width + i] {
+                Cell::Free => 254,
+                Cell::Occupied => 0,
+                Cell::Unknown => 205,
+            };
+            img.put_pixel(i as u32, r as u32, image::Luma([v]));
+        }
+    }
+    let mut png = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .map_err(|e| MapError::Image {
+            path: dir.join(&png_name),
+            message: e.to_string(),
+        })?;
+    let yaml = format!(
+        "image: {png_name}\nmode: trinary\nresolution: {}\norigin: [{}, {}, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+        map.resolution, map.origin.x, map.origin.y
+    );
+    let io = |path: PathBuf| move |source| MapError::Io { path, source };
+    crate::output::write_atomic(&dir.join(&png_name), &png).map_err(io(dir.join(&png_name)))?;
+    let yaml_path = dir.join(format!("{}.yaml", map.name));
+    crate::output::write_atomic(&yaml_path, yaml.as_bytes()).map_err(io(yaml_path.clone()))?;
+    Ok(yaml_path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn meta(negate: bool) -> MapMeta {
+        MapMeta {
+            image: "x.png".into(),
+            resolution: 0.05,
+            origin: Point::origin(),
+            negate,
+            occupied_thresh: 0.65,
+            free_thresh: 0.196,
+            mode: "trinary".into(),
+        }
+    }
+
+    #[test]
+    fn map_server_thresholds() {
+        let m = meta(false);
+        assert_eq!(classify(254, &m), Cell::Free);
+        assert_eq!(classify(205, &m), Cell::Unknown);
+        assert_eq!(classify(0, &m), Cell::Occupied);
+        // p = (255 - 89) / 255 = 0.651 > 0.65
+        assert_eq!(classify(89, &m), Cell::Occupied);
+        assert_eq!(classify(90, &m), Cell::Unknown);
+        assert_eq!(classify(0, &meta(true)), Cell::Free);
+    }
+
+    #[test]
+    fn rotated_origin_is_rejected() {
+        let yaml = "image: a.png\nresolution: 0.05\norigin: [0, 0, 0.5]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let err = parse_world("w", yaml, &[]).unwrap_err();
+        assert!(matches!(err, MapError::RotatedOrigin { .. }), "{err}");
+    }
+
+    #[test]
+    fn image_is_flipped_on_load() {
+        let mut img = image::GrayImage::from_pixel(3, 2, image::Luma([254]));
+        img.put_pixel(0, 0, image::Luma([0])); // top-left pixel
+        let mut png = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+            .unwrap();
+        let yaml = "image: a.png\nresolution: 0.5\norigin: [-1.0, 2.0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let map = parse_world("w", yaml, &png).unwrap();
+        let g = map.obstacles();
+        // The top-left pixel is cell (0, 1): world x in [-1, -0.5), y in [2.5, 3).
+        assert!(g.point_blocked(&Point::new(-0.9, 2.9)));
+        assert!(!g.point_blocked(&Point::new(-0.9, 2.1)));
+    }
+}

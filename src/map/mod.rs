@@ -1,0 +1,15 @@
+//! Occupancy maps and the planning grid: the only place where cells meet metres.
+//!
+//! Frame (ROS map_server / Nav2): metres, origin at the lower-left corner of the
+//! lower-left pixel, x right, y up. Image row 0 is the top of the map, so images are
+//! flipped on load and cell row 0 is the bottom row.
+
+mod components;
+mod generate;
+mod grid;
+mod io;
+
+pub use components::Components;
+pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
+pub use grid::{Cell, Grid, OccupancyMap};
+pub use io::{load_movingai, load_world, parse_world, write_world, MapError, MapMeta};

@@ -1,0 +1,145 @@
+//! Path planners: they see only a [`Validity`](crate::validity::Validity) checker,
+//! a start, a goal and an explicit random generator.
+
+mod rrt_connect;
+
+pub use rrt_connect::{RrtConnect, RrtParams};
+
+use crate::geom::Point;
+use crate::rng::Rng;
+use crate::validity::Validity;
+
+/// Result of growing a tree one step (Kuffner & LaValle 2000).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Growth {
+    /// The motion was blocked; the tree did not grow.
+    Trapped,
+    /// The tree grew by one step towards the target.
+    Advanced,
+    /// The tree reached the target.
+    Reached,
+}
+
+/// A search tree: nodes and the index of each node's parent (the root is its own parent).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tree {
+    /// Node positions, metres; node 0 is the root.
+    pub nodes: Vec<Point>,
+    /// Parent index of each node.
+    pub parents: Vec<u32>,
+}
+
+impl Tree {
+    /// A tree holding only its root.
+    pub fn new(root: Point) -> Self {
+        Tree {
+            nodes: vec![root],
+            parents: vec![0],
+        }
+    }
+
+    /// Adds a node under `parent` and returns its index.
+    pub fn add(&mut self, p: Point, parent: usize) -> usize {
+        self.nodes.push(p);
+        self.parents.push(parent as u32);
+        self.nodes.len() - 1
+    }
+
+    /// Index of the node nearest to `q` and its squared distance.
+    pub fn nearest(&self, q: &Point) -> (usize, f64) {
+        let mut best = (0, f64::INFINITY);
+        for (k, n) in self.nodes.iter().enumerate() {
+            let d = (n.x - q.x) * (n.x - q.x) + (n.y - q.y) * (n.y - q.y);
+            if d < best.1 {
+                best = (k, d);
+            }
+        }
+        best
+    }
+
+    /// Points from node `k` up to the root.
+    pub fn branch(&self, mut k: usize) -> Vec<Point> {
+        let mut out = vec![self.nodes[k]];
+        while k != 0 {
+            k = self.parents[k] as usize;
+            out.push(self.nodes[k]);
+        }
+        out
+    }
+}
+
+/// What a planner returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanResult {
+    /// The path from start to goal, metres.
+    pub path: Vec<Point>,
+    /// The tree rooted at the start.
+    pub start_tree: Tree,
+    /// The tree rooted at the goal.
+    pub goal_tree: Tree,
+    /// Iterations used (each samples one random configuration).
+    pub iterations: usize,
+}
+
+/// Why planning failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    /// The start lies outside the map.
+    #[error("start ({}, {}) is outside the map", .0.x, .0.y)]
+    StartOutside(Point),
+    /// The goal lies outside the map.
+    #[error("goal ({}, {}) is outside the map", .0.x, .0.y)]
+    GoalOutside(Point),
+    /// The start lies in an (inflated) obstacle.
+    #[error("start ({}, {}) is inside an inflated obstacle", .0.x, .0.y)]
+    StartBlocked(Point),
+    /// The goal lies in an (inflated) obstacle.
+    #[error("goal ({}, {}) is inside an inflated obstacle", .0.x, .0.y)]
+    GoalBlocked(Point),
+    /// No path was found within the iteration budget.
+    #[error("no path found within {0} iterations")]
+    NoPath(usize),
+    /// A parameter is out of range.
+    #[error("invalid parameter {name}: {value}")]
+    Param {
+        /// Parameter name.
+        name: &'static str,
+        /// Value given.
+        value: String,
+    },
+}
+
+/// A single-query planner.
+pub trait Planner {
+    /// Plans from `start` to `goal`, drawing every random choice from `rng`.
+    fn plan<V: Validity + ?Sized>(
+        &self,
+        validity: &V,
+        start: Point,
+        goal: Point,
+        rng: &mut Rng,
+    ) -> Result<PlanResult, PlanError>;
+}
+
+/// Rejects a start or goal outside the bounds or in an obstacle.
+pub(crate) fn check_endpoints<V: Validity + ?Sized>(
+    v: &V,
+    start: Point,
+    goal: Point,
+) -> Result<(), PlanError> {
+    let (lo, hi) = v.bounds();
+    let inside = |p: &Point| p.x >= lo.x && p.y >= lo.y && p.x < hi.x && p.y < hi.y;
+    if !inside(&start) {
+        return Err(PlanError::StartOutside(start));
+    }
+    if !inside(&goal) {
+        return Err(PlanError::GoalOutside(goal));
+    }
+    if !v.point_free(&start) {
+        return Err(PlanError::StartBlocked(start));
+    }
+    if !v.point_free(&goal) {
+        return Err(PlanError::GoalBlocked(goal));
+    }
+    Ok(())
+}

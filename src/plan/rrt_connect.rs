@@ -1,0 +1,146 @@
+//! RRT-Connect (Algorithm 1; Kuffner & LaValle 2000) with the paper's parameters.
+
+use super::{check_endpoints, Growth, PlanError, PlanResult, Planner, Tree};
+use crate::geom::Point;
+use crate::rng::Rng;
+use crate::validity::Validity;
+
+/// RRT-Connect parameters (Table 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RrtParams {
+    /// EXTEND step ε, metres. Default 0.4 m = 20 px at 50 px/m (Table 1).
+    pub step: f64,
+    /// Connection threshold, metres: the trees join when a node comes this close to
+    /// the other tree's new node and the joining segment is free. Default 0.4 m = 20 px.
+    pub threshold: f64,
+    /// Maximum iterations k. Default 10000 (Table 1).
+    pub max_iterations: usize,
+}
+
+impl Default for RrtParams {
+    fn default() -> Self {
+        RrtParams {
+            step: 0.4,
+            threshold: 0.4,
+            max_iterations: 10_000,
+        }
+    }
+}
+
+impl RrtParams {
+    /// Rejects parameters that cannot work.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        let bad = |name, value: f64| PlanError::Param {
+            name,
+            value: value.to_string(),
+        };
+        if !(self.step.is_finite() && self.step > 0.0) {
+            return Err(bad("step", self.step));
+        }
+        if !(self.threshold.is_finite() && self.threshold > 0.0) {
+            return Err(bad("threshold", self.threshold));
+        }
+        if self.max_iterations == 0 {
+            return Err(bad("max_iterations", 0.0));
+        }
+        Ok(())
+    }
+}
+
+/// The RRT-Connect planner.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RrtConnect {
+    /// Parameters.
+    pub params: RrtParams,
+}
+
+impl RrtConnect {
+    /// A planner with the given parameters.
+    pub fn new(params: RrtParams) -> Self {
+        RrtConnect { params }
+    }
+
+    /// EXTEND: one step of at most ε from the nearest node towards `q`.
+    fn extend<V: Validity + ?Sized>(&self, v: &V, tree: &mut Tree, q: &Point) -> (Growth, usize) {
+        let (near, d2) = tree.nearest(q);
+        let from = tree.nodes[near];
+        let d = d2.sqrt();
+        let (target, status) = if d <= self.params.step {
+            (*q, Growth::Reached)
+        } else {
+            (from + (q - from) * (self.params.step / d), Growth::Advanced)
+        };
+        if !v.segment_free(&from, &target) {
+            return (Growth::Trapped, near);
+        }
+        (status, tree.add(target, near))
+    }
+
+    /// CONNECT: extend `tree` greedily towards `q` until it joins (within the threshold
+    /// and with a free joining segment) or is trapped. Returns the joining node.
+    fn connect<V: Validity + ?Sized>(&self, v: &V, tree: &mut Tree, q: &Point) -> Option<usize> {
+        let (mut near, d2) = tree.nearest(q);
+        let mut d = d2.sqrt();
+        loop {
+            let from = tree.nodes[near];
+            if d <= self.params.threshold {
+                return v.segment_free(&from, q).then_some(near);
+            }
+            let next = from + (q - from) * (self.params.step / d);
+            if !v.segment_free(&from, &next) {
+                return None;
+            }
+            // The new node is nearer to q than any other node, so it is the next nearest.
+            near = tree.add(next, near);
+            d -= self.params.step;
+        }
+    }
+}
+
+impl Planner for RrtConnect {
+    fn plan<V: Validity + ?Sized>(
+        &self,
+        v: &V,
+        start: Point,
+        goal: Point,
+        rng: &mut Rng,
+    ) -> Result<PlanResult, PlanError> {
+        self.params.validate()?;
+        check_endpoints(v, start, goal)?;
+        let mut trees = [Tree::new(start), Tree::new(goal)];
+        if (goal - start).norm() <= self.params.threshold && v.segment_free(&start, &goal) {
+            return Ok(finish(trees, vec![start, goal], 0));
+        }
+        let (lo, hi) = v.bounds();
+        let mut a = 0; // index of T_a
+        for it in 1..=self.params.max_iterations {
+            let q_rand = Point::new(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y));
+            let (status, new) = self.extend(v, &mut trees[a], &q_rand);
+            if status != Growth::Trapped {
+                let q_new = trees[a].nodes[new];
+                if let Some(join) = self.connect(v, &mut trees[1 - a], &q_new) {
+                    let mut path = trees[a].branch(new);
+                    path.reverse();
+                    path.extend(trees[1 - a].branch(join));
+                    if a == 1 {
+                        path.reverse();
+                    }
+                    path.dedup();
+                    return Ok(finish(trees, path, it));
+                }
+            }
+            a = 1 - a; // SWAP
+        }
+        Err(PlanError::NoPath(self.params.max_iterations))
+    }
+}
+
+fn finish(trees: [Tree; 2], path: Vec<Point>, iterations: usize) -> PlanResult {
+    let [start_tree, goal_tree] = trees;
+    PlanResult {
+        path,
+        start_tree,
+        goal_tree,
+        iterations,
+    }
+}

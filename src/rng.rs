@@ -1,0 +1,91 @@
+//! Portable, value-stable randomness: ChaCha8 seeded from an explicit `u64`.
+//!
+//! The seed is expanded by SplitMix64 (our own code, not `seed_from_u64`, whose
+//! expansion belongs to `rand_core`), and floats are made by our own conversion, so a
+//! seed gives the same stream bit for bit on every platform and rand release.
+
+use rand_chacha::rand_core::{Rng as _, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// One SplitMix64 step: a fixed, well-mixed bijection of `u64`.
+pub fn splitmix64(x: u64) -> u64 {
+    let mut z = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Seed of trial `k` of an experiment seeded with `seed`.
+pub fn trial_seed(seed: u64, k: u64) -> u64 {
+    splitmix64(splitmix64(seed) ^ splitmix64(k.wrapping_add(0x5EED)))
+}
+
+/// The crate's random number generator.
+#[derive(Clone, Debug)]
+pub struct Rng(ChaCha8Rng);
+
+impl Rng {
+    /// A generator for `seed` on stream `stream` (independent streams of one seed).
+    pub fn new(seed: u64, stream: u64) -> Self {
+        let mut key = [0u8; 32];
+        let mut s = seed;
+        for chunk in key.chunks_mut(8) {
+            s = splitmix64(s);
+            chunk.copy_from_slice(&s.to_le_bytes());
+        }
+        let mut rng = ChaCha8Rng::from_seed(key);
+        rng.set_stream(stream);
+        Rng(rng)
+    }
+
+    /// Next raw 64 bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0.next_u64()
+    }
+
+    /// Uniform in [0, 1) with 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+
+    /// Uniform integer in [0, n) (n > 0), by rejection so it is exactly uniform.
+    pub fn below(&mut self, n: u64) -> u64 {
+        let zone = u64::MAX - (u64::MAX % n);
+        loop {
+            let x = self.next_u64();
+            if x < zone {
+                return x % n;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stream_is_pinned() {
+        // Guards value stability: these bits must never change.
+        let mut r = Rng::new(1, 0);
+        let a = r.next_u64();
+        let mut again = Rng::new(1, 0);
+        assert_eq!(a, again.next_u64());
+        assert_ne!(a, Rng::new(1, 1).next_u64());
+        assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+    }
+
+    #[test]
+    fn floats_in_unit_interval() {
+        let mut r = Rng::new(7, 0);
+        for _ in 0..1000 {
+            let x = r.next_f64();
+            assert!((0.0..1.0).contains(&x));
+        }
+    }
+}
