@@ -4,9 +4,11 @@ use std::path::Path;
 
 use image::{Rgb, RgbImage};
 
-use crate::geom::Point;
+use crate::geom::{from_pairs, Point};
 use crate::map::{Cell, Grid, OccupancyMap};
+use crate::pipeline::Plan;
 use crate::plan::Tree;
+use crate::smooth::{BSpline, SmoothParams};
 
 /// Colours used in the figures.
 pub mod colour {
@@ -25,6 +27,8 @@ pub mod colour {
     pub const CONTACT: Rgb<u8> = Rgb([255, 0, 0]);
     /// Robot footprints.
     pub const FOOTPRINT: Rgb<u8> = Rgb([120, 120, 120]);
+    /// The first smoothing, before repair.
+    pub const FIRST_SMOOTHING: Rgb<u8> = Rgb([250, 130, 0]);
     /// Minimum-clearance pose.
     pub const MIN_CLEARANCE: Rgb<u8> = Rgb([200, 0, 200]);
 }
@@ -148,20 +152,31 @@ impl Figure {
     }
 }
 
-/// Draws a plan the way the paper's Figure 3 does: trees, raw, pruned, smoothed.
+/// Draws a plan the way the paper's Figure 3 does: trees, raw, pruned, the first
+/// smoothing (orange, drawn only when it differs from the final one) and the final path.
 pub fn plan_figure(
     map: &OccupancyMap,
     inflated: &Grid,
-    trees: &[Tree; 2],
-    raw: &[Point],
-    pruned: &[Point],
-    smoothed: &[Point],
+    plan: &Plan,
+    smooth: &SmoothParams,
 ) -> Figure {
+    let r = &plan.report;
+    let (raw, pruned, smoothed) = (
+        from_pairs(&r.raw.points),
+        from_pairs(&r.pruned.points),
+        from_pairs(&r.smoothed.points),
+    );
     let mut f = Figure::new(map, Some(inflated));
-    f.tree(&trees[0], colour::START_TREE);
-    f.tree(&trees[1], colour::GOAL_TREE);
-    f.polyline(raw, colour::RAW, 0);
-    f.polyline(pruned, colour::PRUNED, 1);
+    f.tree(&plan.trees[0], colour::START_TREE);
+    f.tree(&plan.trees[1], colour::GOAL_TREE);
+    f.polyline(&raw, colour::RAW, 0);
+    f.polyline(&pruned, colour::PRUNED, 1);
+    if r.smoothed.initial_collision {
+        let first = BSpline::new(&pruned, smooth.t_start, smooth.t_end).sample(&smooth.times());
+        f.polyline(&first, colour::FIRST_SMOOTHING, 0);
+    }
+    let raw = &raw;
+    let smoothed = &smoothed;
     f.polyline(smoothed, colour::SMOOTHED, 1);
     if let (Some(s), Some(g)) = (raw.first(), raw.last()) {
         f.marker(s, colour::RAW, 4);

@@ -62,7 +62,7 @@ pub struct InflateReport {
 /// Square element width in cells: `width / resolution` rounded up to the next odd number.
 pub fn width_cells(width: f64, resolution: f64) -> usize {
     let w = (width / resolution - 1e-9).ceil().max(1.0) as usize;
-    if w % 2 == 0 {
+    if w.is_multiple_of(2) {
         w + 1
     } else {
         w

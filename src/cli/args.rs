@@ -39,32 +39,72 @@ pub struct PipelineArgs {
     pub inflation: Shape,
     /// Square element side in metres (robot width; 0.3 m = 15 px at 50 px/m, Eq. 3),
     /// rounded up to an odd number of cells.
-    #[arg(long, default_value_t = 0.3, help_heading = "Inflation (Section 2A)")]
+    #[arg(
+        long,
+        default_value_t = 0.3,
+        allow_negative_numbers = true,
+        help_heading = "Inflation (Section 2A)"
+    )]
     pub robot_width: f64,
     /// Disc element radius in metres (with --inflation disc).
-    #[arg(long, default_value_t = 0.15, help_heading = "Inflation (Section 2A)")]
+    #[arg(
+        long,
+        default_value_t = 0.15,
+        allow_negative_numbers = true,
+        help_heading = "Inflation (Section 2A)"
+    )]
     pub inflation_radius: f64,
     /// RRT-Connect EXTEND step ε in metres (0.4 m = 20 px, Table 1).
-    #[arg(long, default_value_t = 0.4, help_heading = "RRT-Connect (Table 1)")]
+    #[arg(
+        long,
+        default_value_t = 0.4,
+        allow_negative_numbers = true,
+        help_heading = "RRT-Connect (Table 1)"
+    )]
     pub step: f64,
     /// Connection threshold in metres (0.4 m = 20 px, Table 1).
-    #[arg(long, default_value_t = 0.4, help_heading = "RRT-Connect (Table 1)")]
+    #[arg(
+        long,
+        default_value_t = 0.4,
+        allow_negative_numbers = true,
+        help_heading = "RRT-Connect (Table 1)"
+    )]
     pub threshold: f64,
     /// Maximum iterations k (Table 1).
-    #[arg(long, default_value_t = 10_000, help_heading = "RRT-Connect (Table 1)")]
+    #[arg(
+        long,
+        default_value_t = 10_000,
+        allow_negative_numbers = true,
+        help_heading = "RRT-Connect (Table 1)"
+    )]
     pub max_iterations: usize,
     /// reducepoly tolerance in [0, 1], fraction of the path's bounding-box diagonal
     /// (0.03, Section 3).
-    #[arg(long, default_value_t = 0.03, help_heading = "Pruning (Section 2C)")]
+    #[arg(
+        long,
+        default_value_t = 0.03,
+        allow_negative_numbers = true,
+        help_heading = "Pruning (Section 2C)"
+    )]
     pub rdp_tolerance: f64,
     /// Plain reducepoly: do not split chords that cross inflated obstacles.
     #[arg(long, help_heading = "Pruning (Section 2C)")]
     pub plain_rdp: bool,
     /// End of the spline parameter interval [0, T] (5, Section 2C).
-    #[arg(long, default_value_t = 5.0, help_heading = "Smoothing (Section 2C)")]
+    #[arg(
+        long,
+        default_value_t = 5.0,
+        allow_negative_numbers = true,
+        help_heading = "Smoothing (Section 2C)"
+    )]
     pub t_end: f64,
     /// Sampling step of the spline parameter (0.01 → 501 samples, Section 2C).
-    #[arg(long, default_value_t = 0.01, help_heading = "Smoothing (Section 2C)")]
+    #[arg(
+        long,
+        default_value_t = 0.01,
+        allow_negative_numbers = true,
+        help_heading = "Smoothing (Section 2C)"
+    )]
     pub t_step: f64,
     /// Mid-point rule: `neighbours` (Section 2D: mid-points of both legs at P(i)) or
     /// `eq4` ((P(i−1) + P(i+1)) / 2, as Eq. 4 is printed).
@@ -76,10 +116,20 @@ pub struct PipelineArgs {
     )]
     pub repair_rule: MidpointRule,
     /// Mid-point rounds before the raw-waypoint fallback.
-    #[arg(long, default_value_t = 20, help_heading = "Repair (Section 2D)")]
+    #[arg(
+        long,
+        default_value_t = 20,
+        allow_negative_numbers = true,
+        help_heading = "Repair (Section 2D)"
+    )]
     pub max_repair_rounds: usize,
     /// Control-point cap of mid-point insertion.
-    #[arg(long, default_value_t = 100, help_heading = "Repair (Section 2D)")]
+    #[arg(
+        long,
+        default_value_t = 100,
+        allow_negative_numbers = true,
+        help_heading = "Repair (Section 2D)"
+    )]
     pub max_control_points: usize,
 }
 
@@ -114,7 +164,7 @@ impl PipelineArgs {
             );
         }
         let samples = (self.t_end / self.t_step).round() as usize + 1;
-        if samples < 2 || samples > 10_000_000 {
+        if !(2..=10_000_000).contains(&samples) {
             bail!("--t-end / --t-step gives {samples} samples; need 2 to 10^7");
         }
         Ok(PipelineParams {

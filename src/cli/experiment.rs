@@ -12,7 +12,6 @@ use smoothpath::experiment::{
     Trial,
 };
 use smoothpath::figure::plan_figure;
-use smoothpath::geom::from_pairs;
 use smoothpath::map::Components;
 use smoothpath::pipeline::Prepared;
 
@@ -120,14 +119,11 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         .or_else(|| trials.iter().find(|t| t.plan.is_ok()));
     if let Some(t) = pick {
         let plan = prepared.plan(t.start, t.goal, t.seed)?;
-        let r = &plan.report;
         plan_figure(
             &world.map,
             &prepared.inflated,
-            &plan.trees,
-            &from_pairs(&r.raw.points),
-            &from_pairs(&r.pruned.points),
-            &from_pairs(&r.smoothed.points),
+            &plan,
+            &prepared.params.smooth,
         )
         .save(&out.join("figure3.png"))
         .context("writing figure3.png")?;

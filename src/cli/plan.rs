@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use smoothpath::figure::plan_figure;
-use smoothpath::geom::{from_pairs, Point};
+use smoothpath::geom::Point;
 use smoothpath::pipeline::{Plan, Prepared};
 
 use super::args::{load_world, parse_point, write_output, PipelineArgs};
@@ -79,14 +79,11 @@ pub fn run(a: PlanArgs) -> Result<()> {
         println!("{text}");
     }
     if let Some(png) = &a.png {
-        let r = &plan.report;
         plan_figure(
             &world.map,
             &prepared.inflated,
-            &plan.trees,
-            &from_pairs(&r.raw.points),
-            &from_pairs(&r.pruned.points),
-            &from_pairs(&r.smoothed.points),
+            &plan,
+            &prepared.params.smooth,
         )
         .save(png)
         .with_context(|| format!("writing {}", png.display()))?;

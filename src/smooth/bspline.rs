@@ -265,8 +265,8 @@ mod tests {
             .map(|i| Point::new(i as f64, (i * i) as f64))
             .collect();
         let s = BSpline::new(&pts, 0.0, 5.0);
-        let t = 5.0 * 3.0 / 5.0; // knot u = 3, interior: controls 2, 3, 4
-        let expect = (pts[2].coords + pts[3].coords * 4.0 + pts[4].coords) / 6.0;
+        let t = 5.0 * 3.0 / 5.0; // knot u = 3 starts the span of controls 3..=6
+        let expect = (pts[3].coords + pts[4].coords * 4.0 + pts[5].coords) / 6.0;
         assert!((s.position(t).coords - expect).norm() < 1e-12);
     }
 

@@ -1,0 +1,262 @@
+//! The command line as users' scripts call it: JSON contracts, exit codes, bad input.
+
+use std::process::Command;
+
+use serde_json::Value;
+
+fn smoothpath(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn tmpdir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("smoothpath-test-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn plan_json_contract() {
+    let out = smoothpath(&[
+        "plan", "--start", "1,3", "--goal", "8,8", "--seed", "5", "--json", "-",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["world"], "paper_office");
+    assert_eq!(v["resolution"], 0.02);
+    assert_eq!(v["seed"], 5);
+    assert_eq!(v["start"], serde_json::json!([1.0, 3.0]));
+    let p = &v["params"];
+    assert_eq!(p["inflation"]["shape"], "square");
+    assert_eq!(p["inflation"]["width_cells"], 15);
+    assert_eq!(p["step"], 0.4);
+    assert_eq!(p["threshold"], 0.4);
+    assert_eq!(p["max_iterations"], 10000);
+    assert_eq!(p["rdp_tolerance"], 0.03);
+    assert_eq!(p["t_interval"], serde_json::json!([0.0, 5.0]));
+    assert_eq!(p["samples"], 501);
+    let raw = v["raw"]["points"].as_array().unwrap();
+    assert_eq!(raw.first().unwrap(), &serde_json::json!([1.0, 3.0]));
+    assert_eq!(raw.last().unwrap(), &serde_json::json!([8.0, 8.0]));
+    // Lengths recomputed from the points agree to 1e-6.
+    for key in ["raw", "pruned", "smoothed"] {
+        let pts = v[key]["points"].as_array().unwrap();
+        let len: f64 = pts
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (&w[0], &w[1]);
+                let dx = b[0].as_f64().unwrap() - a[0].as_f64().unwrap();
+                let dy = b[1].as_f64().unwrap() - a[1].as_f64().unwrap();
+                dx.hypot(dy)
+            })
+            .sum();
+        assert!(
+            (len - v[key]["length"].as_f64().unwrap()).abs() < 1e-6,
+            "{key}"
+        );
+    }
+    assert_eq!(v["smoothed"]["points"].as_array().unwrap().len(), 501);
+    assert!(v["smoothed"]["collision_free"].as_bool().unwrap());
+    assert!(v["smoothed"]["repair_rounds"].is_u64());
+    assert!(v["control"]["points"].as_array().unwrap().len() >= 4);
+    for k in ["inflate", "plan", "prune", "smooth", "total"] {
+        assert!(v["timing_us"][k].is_f64(), "timing_us.{k}");
+    }
+}
+
+#[test]
+fn control_points_reproduce_the_samples() {
+    let out = smoothpath(&[
+        "plan", "--start", "0.5,0.5", "--goal", "9,5.8", "--json", "-",
+    ]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let ctrl: Vec<smoothpath::geom::Point> = v["control"]["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| smoothpath::geom::Point::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
+        .collect();
+    let spline = smoothpath::smooth::BSpline::new(&ctrl, 0.0, 5.0);
+    let samples = spline.sample(&smoothpath::smooth::SmoothParams::default().times());
+    for (s, p) in samples
+        .iter()
+        .zip(v["smoothed"]["points"].as_array().unwrap())
+    {
+        assert_eq!(s.x, p[0].as_f64().unwrap());
+        assert_eq!(s.y, p[1].as_f64().unwrap());
+    }
+}
+
+#[test]
+fn negative_coordinates_parse() {
+    let out = smoothpath(&["plan", "--start", "-3.2,1.5", "--goal", "8,8"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("start (-3.2, 1.5) is outside the map"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_input_exit_codes() {
+    // Usage error: exit 2.
+    let out = smoothpath(&["plan", "--start", "1;3", "--goal", "8,8"]);
+    assert_eq!(out.status.code(), Some(2));
+    // Missing world file: exit 1, names the file.
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        "/nonexistent/w.yaml",
+        "--start",
+        "1,3",
+        "--goal",
+        "8,8",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/w.yaml"));
+    // Bad flag value: exit 1, names the flag.
+    let out = smoothpath(&["plan", "--step", "-1", "--start", "1,3", "--goal", "8,8"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--step"));
+    // Start in an obstacle.
+    let out = smoothpath(&["plan", "--start", "0.05,0.05", "--goal", "8,8"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("inflated obstacle"));
+}
+
+#[test]
+fn bad_yaml_names_file_and_field() {
+    let d = tmpdir("yaml");
+    let y = d.join("w.yaml");
+    std::fs::write(&y, "image: w.png\nresolution: -0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n").unwrap();
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        y.to_str().unwrap(),
+        "--start",
+        "1,1",
+        "--goal",
+        "2,2",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("w.yaml") && err.contains("resolution") && err.contains("-0.05"),
+        "{err}"
+    );
+}
+
+#[test]
+fn experiment_writes_tables_and_repeats_trials() {
+    let d = tmpdir("exp");
+    let out = smoothpath(&[
+        "experiment",
+        "--trials",
+        "4",
+        "--seed",
+        "3",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for f in [
+        "table2.md",
+        "table2.csv",
+        "table3.md",
+        "table3.csv",
+        "experiment.json",
+        "figure3.png",
+        "tables.md",
+    ] {
+        assert!(d.join(f).is_file(), "{f}");
+    }
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let t = &v["trials"][2];
+    assert_eq!(t["trial"], 2);
+    // `plan --seed` with the recorded seed repeats the trial exactly.
+    let fmt = |p: &Value| format!("{},{}", p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+    let seed = t["seed"].as_u64().unwrap().to_string();
+    let (s, g) = (fmt(&t["start"]), fmt(&t["goal"]));
+    let out = smoothpath(&[
+        "plan", "--start", &s, "--goal", &g, "--seed", &seed, "--json", "-",
+    ]);
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(p["smoothed"]["points"], t["smoothed"]["points"]);
+    assert_eq!(p["raw"]["points"], t["raw"]["points"]);
+}
+
+#[test]
+fn experiment_is_identical_for_any_thread_count() {
+    let (a, b) = (tmpdir("t1"), tmpdir("t2"));
+    for (d, threads) in [(&a, "1"), (&b, "2")] {
+        let out = smoothpath(&[
+            "experiment",
+            "--trials",
+            "12",
+            "--threads",
+            threads,
+            "--out",
+            d.to_str().unwrap(),
+        ]);
+        assert!(out.status.success());
+    }
+    let strip = |d: &std::path::Path| {
+        let mut v: Value =
+            serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+        for t in v["trials"].as_array_mut().unwrap() {
+            t.as_object_mut().unwrap().remove("timing_us");
+        }
+        v
+    };
+    assert_eq!(strip(&a), strip(&b));
+    assert_eq!(
+        std::fs::read(a.join("table2.csv")).unwrap(),
+        std::fs::read(b.join("table2.csv")).unwrap()
+    );
+}
+
+#[test]
+fn pairs_file_is_used() {
+    let d = tmpdir("pairs");
+    let f = d.join("pairs.json");
+    std::fs::write(&f, r#"{"pairs": [{"start": [1, 3], "goal": [8, 8], "note": "x"}, {"start": [2, 2], "goal": [9, 5]}]}"#).unwrap();
+    let out = smoothpath(&[
+        "experiment",
+        "--pairs",
+        f.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    assert_eq!(v["trials"].as_array().unwrap().len(), 2);
+    assert_eq!(v["trials"][1]["goal"], serde_json::json!([9.0, 5.0]));
+    std::fs::write(&f, "{\"pairs\": 3}").unwrap();
+    let out = smoothpath(&[
+        "experiment",
+        "--pairs",
+        f.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("pairs.json"));
+}

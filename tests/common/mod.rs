@@ -1,0 +1,81 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use smoothpath::geom::Point;
+use smoothpath::map::Grid;
+
+/// Independent exact check: every cell whose interior the segment meets must be free.
+/// Brute force over the segment's bounding box with a Liang–Barsky clip per cell.
+pub fn segment_free_bruteforce(g: &Grid, a: &Point, b: &Point) -> bool {
+    let res = g.resolution();
+    let o = g.origin();
+    let (u0, v0) = ((a.x - o.x) / res, (a.y - o.y) / res);
+    let (u1, v1) = ((b.x - o.x) / res, (b.y - o.y) / res);
+    let (imin, imax) = (u0.min(u1).floor() as i64 - 1, u0.max(u1).floor() as i64 + 1);
+    let (jmin, jmax) = (v0.min(v1).floor() as i64 - 1, v0.max(v1).floor() as i64 + 1);
+    for j in jmin..=jmax {
+        for i in imin..=imax {
+            let e = 1e-9;
+            if clip(
+                u0,
+                v0,
+                u1,
+                v1,
+                i as f64 + e,
+                j as f64 + e,
+                i as f64 + 1.0 - e,
+                j as f64 + 1.0 - e,
+            ) && g.blocked_at(i, j)
+            {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[allow(clippy::too_many_arguments)]
+fn clip(x0: f64, y0: f64, x1: f64, y1: f64, xmin: f64, ymin: f64, xmax: f64, ymax: f64) -> bool {
+    let (dx, dy) = (x1 - x0, y1 - y0);
+    let mut t0: f64 = 0.0;
+    let mut t1: f64 = 1.0;
+    for (p, q) in [
+        (-dx, x0 - xmin),
+        (dx, xmax - x0),
+        (-dy, y0 - ymin),
+        (dy, ymax - y0),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    t0 <= t1
+}
+
+/// Whether a polyline is free by the brute-force check (points and legs).
+pub fn polyline_free_bruteforce(g: &Grid, pts: &[Point]) -> bool {
+    pts.iter().all(|p| !g.point_blocked(p))
+        && pts
+            .windows(2)
+            .all(|w| segment_free_bruteforce(g, &w[0], &w[1]))
+}
+
+/// Path to the shared third-party maps, if present.
+pub fn shared_maps() -> Option<std::path::PathBuf> {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
+    if p.is_dir() {
+        Some(p)
+    } else {
+        eprintln!("SKIP: ../shared/maps is absent; third-party map checks not run");
+        None
+    }
+}

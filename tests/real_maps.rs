@@ -1,0 +1,87 @@
+//! Third-party maps from ../shared/maps (skipped with a message when absent).
+
+mod common;
+
+use smoothpath::map::load_world;
+use smoothpath::pipeline::{PipelineParams, Prepared};
+use smoothpath::world::World;
+
+/// Shares (free, occupied, unknown) in percent, as SOURCES.md measured them.
+const ROS: [(&str, f64, f64, f64); 3] = [
+    ("turtlebot3_world", 5.4, 0.6, 94.1),
+    ("aws_small_house", 25.2, 1.4, 73.4),
+    ("warehouse", 84.5, 1.8, 13.7),
+];
+
+#[test]
+fn ros_maps_classify_like_map_server() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    for (name, free, occ, unk) in ROS {
+        let map = load_world(&dir.join("ros").join(format!("{name}.yaml"))).unwrap();
+        let (f, o, u) = map.counts();
+        let n = (map.width * map.height) as f64;
+        let pct = |c: usize| 100.0 * c as f64 / n;
+        assert!((pct(f) - free).abs() < 0.06, "{name} free {}", pct(f));
+        assert!((pct(o) - occ).abs() < 0.06, "{name} occupied {}", pct(o));
+        assert!((pct(u) - unk).abs() < 0.06, "{name} unknown {}", pct(u));
+    }
+}
+
+#[test]
+fn warehouse_frame_has_negative_origin() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let w = World::load(&dir.join("ros/warehouse.yaml")).unwrap();
+    assert_eq!((w.map.width, w.map.height), (1006, 1674));
+    assert_eq!(
+        w.obstacles.origin(),
+        smoothpath::geom::Point::new(-15.1, -25.0)
+    );
+    // Planning works with negative coordinates on a real map.
+    let params = PipelineParams {
+        inflate: smoothpath::inflate::InflateParams {
+            width: 0.3,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let p = Prepared::new(&w, params);
+    assert_eq!(p.inflation.width_cells, 11); // 0.3 m / 0.03 m = 10 → next odd
+    let comps = smoothpath::map::Components::new(&p.inflated);
+    let cfg = smoothpath::experiment::ExperimentConfig::default();
+    let (s, g) = smoothpath::experiment::trial_pair(&p, &comps, &cfg, 0).unwrap();
+    let mut ok = 0;
+    for seed in 0..5 {
+        if let Ok(plan) = p.plan(s, g, seed) {
+            assert!(plan.report.smoothed.collision_free);
+            ok += 1;
+        }
+    }
+    assert!(ok > 0);
+}
+
+#[test]
+fn willow_grey_walls_are_unknown_and_block() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let w = World::load(&dir.join("ros/willow-2010-02-18-0.10.yaml")).unwrap();
+    let (_, occ, unk) = w.map.counts();
+    assert!(occ < 1000 && unk > 200_000, "occupied {occ}, unknown {unk}");
+    assert_eq!(w.obstacles.blocked_count(), occ + unk);
+}
+
+#[test]
+fn movingai_maps_load() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let m = smoothpath::map::load_movingai(&dir.join("movingai/Berlin_0_256.map"), 0.05).unwrap();
+    assert_eq!((m.width, m.height), (256, 256));
+    assert_eq!(m.counts().0, 48_147);
+    let m = smoothpath::map::load_movingai(&dir.join("movingai/8room_000.map"), 0.05).unwrap();
+    assert_eq!(m.counts().0, 206_642);
+}
