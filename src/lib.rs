@@ -36,6 +36,7 @@ pub mod pipeline;
 pub mod plan;
 pub mod prune;
 pub mod rng;
+pub mod sim;
 pub mod smooth;
 pub mod validity;
 pub mod world;

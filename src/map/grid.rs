@@ -324,3 +324,91 @@ mod tests {
         assert!(!g.segment_free(&a, &b));
     }
 }
+
+/// An axis-aligned rectangle in the world frame, metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rect {
+    /// Lower-left corner.
+    pub min: Point,
+    /// Upper-right corner.
+    pub max: Point,
+}
+
+impl Grid {
+    /// Covers the blocked cells exactly with few rectangles: runs of blocked cells in each
+    /// row, merged with the identical runs of the rows above. O(cells).
+    pub fn rectangles(&self) -> Vec<Rect> {
+        let (w, h, r) = (self.width, self.height, self.resolution);
+        let mut done = Vec::new();
+        // Open rectangles keyed by their column run: (i0, i1, first row).
+        let mut open: Vec<(usize, usize, usize)> = Vec::new();
+        let mut next: Vec<(usize, usize, usize)> = Vec::new();
+        let close = |(i0, i1, j0): (usize, usize, usize), j1: usize| Rect {
+            min: Point::new(self.origin.x + i0 as f64 * r, self.origin.y + j0 as f64 * r),
+            max: Point::new(self.origin.x + i1 as f64 * r, self.origin.y + j1 as f64 * r),
+        };
+        for j in 0..=h {
+            next.clear();
+            let mut k = 0; // open is sorted by i0; walk it alongside this row's runs
+            let mut i = 0;
+            while j < h && i < w {
+                if !self.blocked[j * w + i] {
+                    i += 1;
+                    continue;
+                }
+                let i0 = i;
+                while i < w && self.blocked[j * w + i] {
+                    i += 1;
+                }
+                while k < open.len() && open[k].0 < i0 {
+                    done.push(close(open[k], j));
+                    k += 1;
+                }
+                if k < open.len() && open[k].0 == i0 && open[k].1 == i {
+                    next.push(open[k]);
+                    k += 1;
+                } else {
+                    next.push((i0, i, j));
+                }
+            }
+            for rect in &open[k..] {
+                done.push(close(*rect, j));
+            }
+            std::mem::swap(&mut open, &mut next);
+        }
+        done
+    }
+}
+
+#[cfg(test)]
+mod rect_tests {
+    use super::*;
+
+    #[test]
+    fn rectangles_cover_blocked_cells_exactly() {
+        let mut g = Grid::empty(30, 20, 0.1, Point::new(-1.0, 2.0));
+        let mut rng = crate::rng::Rng::new(5, 0);
+        for _ in 0..200 {
+            g.set(rng.below(30) as i64, rng.below(20) as i64, true);
+        }
+        for j in 3..9 {
+            for i in 4..12 {
+                g.set(i, j, true);
+            }
+        }
+        let rects = g.rectangles();
+        let mut covered = Grid::empty(30, 20, 0.1, Point::new(-1.0, 2.0));
+        for r in &rects {
+            let (i0, j0) = g.cell_of(&(r.min + crate::geom::Vector::repeat(0.05)));
+            let (i1, j1) = g.cell_of(&(r.max - crate::geom::Vector::repeat(0.05)));
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    assert!(!covered.blocked_at(i, j), "overlap at ({i},{j})");
+                    covered.set(i, j, true);
+                }
+            }
+        }
+        assert_eq!(covered, g);
+        assert!(rects.len() < g.blocked_count());
+    }
+}

@@ -11,5 +11,5 @@ mod io;
 
 pub use components::Components;
 pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
-pub use grid::{Cell, Grid, OccupancyMap};
+pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use io::{load_movingai, load_world, parse_world, write_world, MapError, MapMeta};

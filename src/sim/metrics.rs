@@ -1,0 +1,179 @@
+//! Per-step measurements and the run report (the `simulate --json` run contract).
+
+use serde::Serialize;
+
+use super::world::BodyState;
+use crate::geom::Point;
+
+/// One trajectory sample: `[t, x, y, theta]`.
+pub type TrajectoryPoint = [f64; 4];
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Outcome {
+    Reached(f64),
+    Stalled,
+    TimeLimit,
+}
+
+/// What one run measured.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SimReport {
+    /// Which path was followed (`raw`, `pruned`, `smoothed`, `file`); set by the caller.
+    pub path: String,
+    /// Start, metres.
+    pub start: [f64; 2],
+    /// Goal, metres.
+    pub goal: [f64; 2],
+    /// The run ended because progress stopped for the stall time.
+    pub stalled: bool,
+    /// The robot stopped within the goal tolerance.
+    pub reached_goal: bool,
+    /// The run hit the time limit.
+    pub timed_out: bool,
+    /// Contact starts (no contact → some contact), for the robot as a whole.
+    pub contacts: usize,
+    /// Steps that ended in contact.
+    pub contact_steps: usize,
+    /// Total contact time, seconds.
+    pub contact_time: f64,
+    /// Largest penetration depth, metres (0 if none).
+    pub max_penetration: f64,
+    /// Minimum signed distance footprint ↔ true obstacles and map edge, metres.
+    pub min_clearance: f64,
+    /// When the minimum clearance happened, seconds.
+    pub min_clearance_time: f64,
+    /// Pose `[x, y, theta]` at the minimum clearance.
+    pub min_clearance_pose: [f64; 3],
+    /// Simulated time, seconds.
+    pub duration: f64,
+    /// Time to goal, seconds (None unless reached).
+    pub time_to_goal: Option<f64>,
+    /// Time step, seconds.
+    pub dt: f64,
+    /// Steps simulated.
+    pub steps: usize,
+    /// Largest distance from the robot's centre to the path, metres.
+    pub max_tracking_error: f64,
+    /// Mean distance from the robot's centre to the path, metres.
+    pub mean_tracking_error: f64,
+    /// Distance actually driven, metres.
+    pub distance_driven: f64,
+    /// Obstacle colliders in the scene.
+    pub obstacle_colliders: usize,
+    /// `[t, x, y, theta]` every step (may be dropped by the caller).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<Vec<TrajectoryPoint>>,
+    /// Whether each trajectory step was in contact (for drawing; not serialized).
+    #[serde(skip)]
+    pub contact_flags: Vec<bool>,
+}
+
+pub(crate) struct Recorder {
+    dt: f64,
+    traj: Vec<TrajectoryPoint>,
+    flags: Vec<bool>,
+    contacts: usize,
+    contact_steps: usize,
+    was_in_contact: bool,
+    min_clearance: f64,
+    min_at: (f64, [f64; 3]),
+    max_err: f64,
+    sum_err: f64,
+    driven: f64,
+}
+
+impl Recorder {
+    pub(crate) fn new(dt: f64) -> Self {
+        Recorder {
+            dt,
+            traj: Vec::new(),
+            flags: Vec::new(),
+            contacts: 0,
+            contact_steps: 0,
+            was_in_contact: false,
+            min_clearance: f64::INFINITY,
+            min_at: (0.0, [0.0; 3]),
+            max_err: 0.0,
+            sum_err: 0.0,
+            driven: 0.0,
+        }
+    }
+
+    /// Records the pose after `step`; its contact state comes later (see `set_contact`).
+    pub(crate) fn record(&mut self, step: usize, st: &BodyState, clearance: f64, err: f64) {
+        let t = step as f64 * self.dt;
+        let (x, y) = (st.position.x, st.position.y);
+        if let Some(last) = self.traj.last() {
+            self.driven += (x - last[1]).hypot(y - last[2]);
+        }
+        self.traj.push([t, x, y, st.theta]);
+        self.flags.push(false);
+        if clearance < self.min_clearance {
+            self.min_clearance = clearance;
+            self.min_at = (t, [x, y, st.theta]);
+        }
+        self.max_err = self.max_err.max(err);
+        self.sum_err += err;
+    }
+
+    /// Number of recorded poses.
+    pub(crate) fn len(&self) -> usize {
+        self.traj.len()
+    }
+
+    /// Sets the contact state of the most recent pose whose state is not yet known. Rapier
+    /// runs its narrow phase at the start of a step, so the manifolds read after step k
+    /// describe the pose recorded after step k − 1.
+    pub(crate) fn set_contact(&mut self, index: usize, contact: bool) {
+        if let Some(f) = self.flags.get_mut(index) {
+            *f = contact;
+        }
+    }
+
+    pub(crate) fn finish(
+        mut self,
+        outcome: Outcome,
+        start: Point,
+        goal: Point,
+        colliders: usize,
+    ) -> SimReport {
+        let steps = self.traj.len() - 1;
+        for k in 0..self.flags.len() {
+            let contact = self.flags[k];
+            if contact && !self.was_in_contact {
+                self.contacts += 1;
+            }
+            self.contact_steps += contact as usize;
+            self.was_in_contact = contact;
+        }
+        SimReport {
+            path: String::new(),
+            start: [start.x, start.y],
+            goal: [goal.x, goal.y],
+            stalled: outcome == Outcome::Stalled,
+            reached_goal: matches!(outcome, Outcome::Reached(_)),
+            timed_out: outcome == Outcome::TimeLimit,
+            contacts: self.contacts,
+            contact_steps: self.contact_steps,
+            contact_time: self.contact_steps as f64 * self.dt,
+            max_penetration: (-self.min_clearance).max(0.0),
+            min_clearance: self.min_clearance,
+            min_clearance_time: self.min_at.0,
+            min_clearance_pose: self.min_at.1,
+            duration: steps as f64 * self.dt,
+            time_to_goal: match outcome {
+                Outcome::Reached(t) => Some(t),
+                _ => None,
+            },
+            dt: self.dt,
+            steps,
+            max_tracking_error: self.max_err,
+            mean_tracking_error: self.sum_err / steps.max(1) as f64,
+            distance_driven: self.driven,
+            obstacle_colliders: colliders,
+            trajectory: Some(self.traj),
+            contact_flags: self.flags,
+        }
+    }
+}

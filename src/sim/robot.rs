@@ -1,0 +1,68 @@
+//! The simulated robot: a holonomic rectangular rigid body and its limits.
+
+use serde::Serialize;
+
+/// How the robot's long axis is steered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum HeadingMode {
+    /// The long axis turns toward the path tangent, rate-limited (default).
+    Tangent,
+    /// The heading stays at its start value (the direction of the first leg).
+    Fixed,
+}
+
+/// Robot geometry and limits. Defaults: the paper's 0.5 m × 0.3 m robot.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Robot {
+    /// Length along the heading, metres. Default 0.5 (Section 3).
+    pub length: f64,
+    /// Width across the heading, metres. Default 0.3 (Section 3).
+    pub width: f64,
+    /// Speed limit, m/s. Default 0.5.
+    pub max_speed: f64,
+    /// Acceleration limit (linear, any direction), m/s². Default 1.
+    pub max_accel: f64,
+    /// Turn-rate limit, rad/s. Default 2.
+    pub max_turn_rate: f64,
+    /// Heading mode. Default tangent.
+    pub heading: HeadingMode,
+}
+
+impl Default for Robot {
+    fn default() -> Self {
+        Robot {
+            length: 0.5,
+            width: 0.3,
+            max_speed: 0.5,
+            max_accel: 1.0,
+            max_turn_rate: 2.0,
+            heading: HeadingMode::Tangent,
+        }
+    }
+}
+
+impl Robot {
+    /// Half extents (along, across) the heading, metres.
+    pub fn half_extents(&self) -> (f64, f64) {
+        (self.length / 2.0, self.width / 2.0)
+    }
+
+    /// Radius of the inscribed circle (half the width), metres.
+    pub fn inscribed_radius(&self) -> f64 {
+        self.length.min(self.width) / 2.0
+    }
+
+    /// Radius of the circumscribed circle, metres.
+    pub fn circumscribed_radius(&self) -> f64 {
+        0.5 * self.length.hypot(self.width)
+    }
+
+    /// Corners of the footprint at pose (x, y, θ), counter-clockwise.
+    pub fn corners(&self, x: f64, y: f64, theta: f64) -> [crate::geom::Point; 4] {
+        let (hx, hy) = self.half_extents();
+        let (s, c) = theta.sin_cos();
+        let at = |u: f64, v: f64| crate::geom::Point::new(x + c * u - s * v, y + s * u + c * v);
+        [at(hx, hy), at(-hx, hy), at(-hx, -hy), at(hx, -hy)]
+    }
+}

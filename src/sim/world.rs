@@ -1,0 +1,203 @@
+//! The rapier2d world: the only file that touches rapier (f32 types stay in here).
+
+use rapier2d::parry::query;
+use rapier2d::parry::shape::Cuboid;
+use rapier2d::prelude::*;
+
+use crate::geom::Point;
+use crate::map::{Grid, Rect};
+
+use super::robot::Robot;
+
+/// Contact points up to this distance count as touching, metres. Rapier's speculative
+/// contacts stop a body pushed into a wall at about +1e-7 m rather than at 0, so a strict
+/// `dist <= 0` would miss resting contact; 0.1 mm is far below the 0.02 m prediction
+/// distance, whose near-misses must not count.
+pub const CONTACT_TOLERANCE: f32 = 1e-4;
+
+/// Thickness of the walls added outside the map edge, metres.
+const EDGE_WALL: f64 = 1.0;
+
+/// Obstacle colliders plus one dynamic robot body.
+pub struct PhysicsScene {
+    world: PhysicsWorld,
+    robot_body: RigidBodyHandle,
+    robot_collider: ColliderHandle,
+    robot_shape: Cuboid,
+    /// Obstacle rectangles in metres (the map's blocked cells and the edge walls).
+    pub obstacles: Vec<Rect>,
+    span: f64,
+}
+
+/// The robot's pose and velocity as read back from the body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyState {
+    /// Position, metres.
+    pub position: Point,
+    /// Heading of the long axis, radians.
+    pub theta: f64,
+    /// Linear velocity, m/s.
+    pub velocity: crate::geom::Vector,
+}
+
+/// The obstacle rectangles for a grid: merged blocked cells plus walls outside each edge.
+pub fn obstacle_rects(grid: &Grid) -> Vec<Rect> {
+    let mut rects = grid.rectangles();
+    let (lo, hi) = (grid.origin(), grid.max_corner());
+    let t = EDGE_WALL;
+    rects.push(Rect {
+        min: Point::new(lo.x - t, lo.y - t),
+        max: Point::new(hi.x + t, lo.y),
+    });
+    rects.push(Rect {
+        min: Point::new(lo.x - t, hi.y),
+        max: Point::new(hi.x + t, hi.y + t),
+    });
+    rects.push(Rect {
+        min: Point::new(lo.x - t, lo.y),
+        max: Point::new(lo.x, hi.y),
+    });
+    rects.push(Rect {
+        min: Point::new(hi.x, lo.y),
+        max: Point::new(hi.x + t, hi.y),
+    });
+    rects
+}
+
+fn v2(x: f64, y: f64) -> Vector {
+    Vector::new(x as f32, y as f32)
+}
+
+impl PhysicsScene {
+    /// Builds the scene: fixed colliders for `obstacles`, and the robot at the given pose.
+    pub fn new(obstacles: Vec<Rect>, robot: &Robot, start: Point, theta: f64, dt: f64) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = dt as f32;
+        // Contact data must be fresh every step, or contact counts go stale.
+        world.integration_parameters.contact_recycling = false;
+        let (mut lo, mut hi) = (
+            Point::new(f64::MAX, f64::MAX),
+            Point::new(f64::MIN, f64::MIN),
+        );
+        for r in &obstacles {
+            let c = v2((r.min.x + r.max.x) / 2.0, (r.min.y + r.max.y) / 2.0);
+            let (hx, hy) = ((r.max.x - r.min.x) / 2.0, (r.max.y - r.min.y) / 2.0);
+            world.insert_collider(
+                ColliderBuilder::cuboid(hx as f32, hy as f32).translation(c),
+                None,
+            );
+            lo = Point::new(lo.x.min(r.min.x), lo.y.min(r.min.y));
+            hi = Point::new(hi.x.max(r.max.x), hi.y.max(r.max.y));
+        }
+        let (hx, hy) = robot.half_extents();
+        let body = RigidBodyBuilder::dynamic()
+            .translation(v2(start.x, start.y))
+            .rotation(theta as f32)
+            .ccd_enabled(true)
+            .can_sleep(false);
+        let (robot_body, robot_collider) =
+            world.insert(body, ColliderBuilder::cuboid(hx as f32, hy as f32));
+        PhysicsScene {
+            world,
+            robot_body,
+            robot_collider,
+            robot_shape: Cuboid::new(v2(hx, hy)),
+            obstacles,
+            span: (hi - lo).norm().max(1.0),
+        }
+    }
+
+    /// Number of obstacle colliders.
+    pub fn obstacle_count(&self) -> usize {
+        self.obstacles.len()
+    }
+
+    /// Current pose and velocity of the robot.
+    pub fn state(&self) -> BodyState {
+        let b = &self.world.bodies[self.robot_body];
+        let t = b.translation();
+        let v = b.linvel();
+        BodyState {
+            position: Point::new(t.x as f64, t.y as f64),
+            theta: b.rotation().angle() as f64,
+            velocity: crate::geom::Vector::new(v.x as f64, v.y as f64),
+        }
+    }
+
+    /// Applies a world-frame velocity command and advances one step.
+    pub fn step(&mut self, vx: f64, vy: f64, omega: f64) {
+        let b = &mut self.world.bodies[self.robot_body];
+        b.set_linvel(v2(vx, vy), true);
+        b.set_angvel(omega as f32, true);
+        self.world.step();
+    }
+
+    /// Runs the narrow phase on the current poses without advancing time.
+    pub fn refresh_contacts(&mut self) {
+        self.world.detect_collisions(&(), &());
+    }
+
+    /// Whether the robot touches an obstacle: some contact point of the narrow phase's
+    /// manifolds at distance ≤ 0 (within [`CONTACT_TOLERANCE`]); predicted contacts at
+    /// positive distance do not count, nor do the seams between merged rectangles.
+    pub fn in_contact(&self) -> bool {
+        self.world
+            .narrow_phase
+            .contact_pairs_with(self.robot_collider)
+            .any(|pair| {
+                pair.manifolds()
+                    .iter()
+                    .any(|m| m.points.iter().any(|p| p.dist <= CONTACT_TOLERANCE))
+            })
+    }
+
+    fn robot_pose(&self) -> Pose {
+        *self.world.bodies[self.robot_body].position()
+    }
+
+    /// Exact signed distance from the robot's footprint to the nearest obstacle, metres
+    /// (negative: penetration depth). Searches the broad phase's BVH in growing boxes.
+    pub fn clearance(&self) -> f64 {
+        let pose = self.robot_pose();
+        let aabb = self.robot_shape.aabb(&pose);
+        let mut r = 0.25f32;
+        loop {
+            let query = aabb.loosened(r);
+            let mut best = f64::INFINITY;
+            for (h, co) in self
+                .world
+                .intersect_aabb_conservative(query, QueryFilter::default())
+            {
+                if h == self.robot_collider {
+                    continue;
+                }
+                best = best.min(signed_distance(
+                    &pose,
+                    &self.robot_shape,
+                    co.position(),
+                    co.shape(),
+                ));
+            }
+            if best <= r as f64 || r as f64 > 4.0 * self.span {
+                return best;
+            }
+            r *= 2.0;
+        }
+    }
+}
+
+/// Signed distance between two shapes: GJK distance when apart, contact depth when
+/// overlapping (parry's `distance` is 0 for any overlap).
+fn signed_distance(p1: &Pose, s1: &dyn Shape, p2: &Pose, s2: &dyn Shape) -> f64 {
+    let d = query::distance(p1, s1, p2, s2)
+        .map(|d| d.distance)
+        .unwrap_or(f32::INFINITY);
+    if d > 0.0 {
+        return d as f64;
+    }
+    query::contact(p1, s1, p2, s2, 0.0)
+        .ok()
+        .flatten()
+        .map_or(0.0, |c| c.dist.min(0.0) as f64)
+}
