@@ -184,3 +184,38 @@ pub fn plan_figure(
     }
     f
 }
+
+/// Draws physics runs: the driven trajectory, footprint outlines every `every` seconds,
+/// footprints in contact in red, and the pose of minimum clearance in magenta.
+pub fn sim_figure(
+    map: &OccupancyMap,
+    robot: &crate::sim::Robot,
+    paths: &[(&[Point], Rgb<u8>)],
+    runs: &[&crate::sim::SimReport],
+    every: f64,
+) -> Figure {
+    let mut f = Figure::new(map, None);
+    for (pts, c) in paths {
+        f.polyline(pts, *c, 0);
+    }
+    for run in runs {
+        let Some(traj) = &run.trajectory else {
+            continue;
+        };
+        let stride = ((every / run.dt).round() as usize).max(1);
+        for (k, s) in traj.iter().enumerate() {
+            let in_contact = run.contact_flags.get(k).copied().unwrap_or(false);
+            if in_contact {
+                f.polygon(&robot.corners(s[1], s[2], s[3]), colour::CONTACT);
+            } else if k % stride == 0 {
+                f.polygon(&robot.corners(s[1], s[2], s[3]), colour::FOOTPRINT);
+            }
+        }
+        let centres: Vec<Point> = traj.iter().map(|s| Point::new(s[1], s[2])).collect();
+        f.polyline(&centres, colour::SMOOTHED, 0);
+        let p = run.min_clearance_pose;
+        f.polygon(&robot.corners(p[0], p[1], p[2]), colour::MIN_CLEARANCE);
+        f.marker(&Point::new(p[0], p[1]), colour::MIN_CLEARANCE, 2);
+    }
+    f
+}

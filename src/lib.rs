@@ -28,6 +28,7 @@
 
 pub mod experiment;
 pub mod figure;
+pub mod footprint;
 pub mod geom;
 pub mod inflate;
 pub mod map;

@@ -219,9 +219,13 @@ fn experiment_is_identical_for_any_thread_count() {
         for t in v["trials"].as_array_mut().unwrap() {
             t.as_object_mut().unwrap().remove("timing_us");
         }
+        v.as_object_mut().unwrap().remove("command");
         v
     };
-    assert_eq!(strip(&a), strip(&b));
+    assert!(
+        strip(&a) == strip(&b),
+        "experiment.json differs between 1 and 2 threads"
+    );
     assert_eq!(
         std::fs::read(a.join("table2.csv")).unwrap(),
         std::fs::read(b.join("table2.csv")).unwrap()
@@ -259,4 +263,141 @@ fn pairs_file_is_used() {
     ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("pairs.json"));
+}
+
+#[test]
+fn simulate_json_contract_three_rows() {
+    let out = smoothpath(&[
+        "simulate",
+        "--world",
+        "paper_office",
+        "--start",
+        "1,3",
+        "--goal",
+        "8,8",
+        "--seed",
+        "2",
+        "--json",
+        "-",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["robot"]["length"], 0.5);
+    assert_eq!(v["robot"]["width"], 0.3);
+    assert_eq!(v["plan"]["world"], "paper_office");
+    let runs = v["runs"].as_array().unwrap();
+    let names: Vec<&str> = runs.iter().map(|r| r["path"].as_str().unwrap()).collect();
+    assert_eq!(names, ["raw", "pruned", "smoothed"]);
+    for r in runs {
+        for key in ["stalled", "reached_goal"] {
+            assert!(r[key].is_boolean(), "{key}");
+        }
+        for key in ["contacts", "contact_steps"] {
+            assert!(r[key].is_u64(), "{key}");
+        }
+        for key in [
+            "max_penetration",
+            "min_clearance",
+            "duration",
+            "dt",
+            "max_tracking_error",
+        ] {
+            assert!(r[key].is_f64(), "{key}");
+        }
+        assert_eq!(r["start"], serde_json::json!([1.0, 3.0]));
+        assert_eq!(r["goal"], serde_json::json!([8.0, 8.0]));
+        let traj = r["trajectory"].as_array().unwrap();
+        assert_eq!(traj.len() as u64, r["steps"].as_u64().unwrap() + 1);
+        assert_eq!(traj[0].as_array().unwrap().len(), 4);
+    }
+    // The human summary goes to stderr when the JSON goes to stdout.
+    assert!(String::from_utf8_lossy(&out.stderr).contains("smoothed"));
+}
+
+#[test]
+fn simulate_path_file_csv_and_plan_json() {
+    let d = tmpdir("pathfile");
+    let csv = d.join("p.csv");
+    std::fs::write(&csv, "x,y\n1.0,3.0\n2.2,3.0\n").unwrap();
+    let out = smoothpath(&[
+        "simulate",
+        "--path-file",
+        csv.to_str().unwrap(),
+        "--json",
+        "-",
+        "--png",
+        d.join("s.png").to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["runs"][0]["path"], "file");
+    assert_eq!(v["runs"][0]["reached_goal"], true);
+    assert!(d.join("s.png").is_file());
+    // A plan JSON as path file, choosing one path.
+    let plan = d.join("plan.json");
+    let out = smoothpath(&[
+        "plan",
+        "--start",
+        "1,3",
+        "--goal",
+        "8,8",
+        "--json",
+        plan.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let out = smoothpath(&[
+        "simulate",
+        "--path-file",
+        plan.to_str().unwrap(),
+        "--paths",
+        "smoothed",
+        "--json",
+        "-",
+    ]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["runs"].as_array().unwrap().len(), 1);
+    assert_eq!(v["runs"][0]["path"], "smoothed");
+    // A bad CSV line names the file and the line.
+    std::fs::write(&csv, "1,1\n2;2\n").unwrap();
+    let out = smoothpath(&["simulate", "--path-file", csv.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("p.csv") && err.contains("line 2"), "{err}");
+}
+
+#[test]
+fn experiment_has_physics_columns() {
+    let d = tmpdir("expsim");
+    let out = smoothpath(&["experiment", "--trials", "3", "--out", d.to_str().unwrap()]);
+    assert!(out.status.success());
+    let md = std::fs::read_to_string(d.join("tables.md")).unwrap();
+    assert!(md.contains("Smoothed min clearance"));
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let runs = v["trials"][0]["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert!(
+        runs[0].get("trajectory").is_none(),
+        "no trajectories unless --trajectories"
+    );
+    let out = smoothpath(&[
+        "experiment",
+        "--trials",
+        "1",
+        "--trajectories",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    assert!(v["trials"][0]["runs"][0]["trajectory"].is_array());
 }

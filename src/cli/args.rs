@@ -8,6 +8,7 @@ use smoothpath::inflate::{InflateParams, Shape};
 use smoothpath::pipeline::PipelineParams;
 use smoothpath::plan::RrtParams;
 use smoothpath::prune::PruneParams;
+use smoothpath::sim::{Controller, HeadingMode, Robot, Steering};
 use smoothpath::smooth::{MidpointRule, RepairParams, SmoothParams};
 use smoothpath::world::World;
 
@@ -212,4 +213,121 @@ pub fn write_output(target: &std::path::Path, bytes: &[u8]) -> Result<()> {
     }
     smoothpath::output::write_atomic(target, bytes)
         .with_context(|| format!("writing {}", target.display()))
+}
+
+/// Robot and controller flags of the physics validation.
+#[derive(Args, Debug, Clone)]
+pub struct SimArgs {
+    /// Robot length along its heading, metres (the robot width is --robot-width).
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        allow_negative_numbers = true,
+        help_heading = "Physics robot"
+    )]
+    pub robot_length: f64,
+    /// Speed limit, m/s.
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        allow_negative_numbers = true,
+        help_heading = "Physics robot"
+    )]
+    pub max_speed: f64,
+    /// Acceleration limit, m/s².
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        allow_negative_numbers = true,
+        help_heading = "Physics robot"
+    )]
+    pub max_accel: f64,
+    /// Turn-rate limit, rad/s.
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        allow_negative_numbers = true,
+        help_heading = "Physics robot"
+    )]
+    pub max_turn_rate: f64,
+    /// Heading mode: `tangent` (long axis turns toward the direction of travel) or `fixed`
+    /// (keeps the direction of the first leg).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "tangent",
+        help_heading = "Physics robot"
+    )]
+    pub heading: HeadingMode,
+    /// Steering law: `tangent` (feed-forward along the path plus lateral correction) or
+    /// `pure-pursuit` (head for the lookahead point).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "tangent",
+        help_heading = "Physics controller"
+    )]
+    pub steering: Steering,
+    /// Lookahead distance L, metres.
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub lookahead: f64,
+    /// Goal tolerance, metres.
+    #[arg(
+        long,
+        default_value_t = 0.05,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub goal_tolerance: f64,
+    /// Simulation time step, seconds.
+    #[arg(
+        long,
+        default_value_t = 0.01,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub dt: f64,
+}
+
+impl SimArgs {
+    /// Checks the flags and builds the robot and controller.
+    pub fn to_config(&self, robot_width: f64) -> Result<(Robot, Controller)> {
+        for (flag, v) in [
+            ("robot-length", self.robot_length),
+            ("max-speed", self.max_speed),
+            ("max-accel", self.max_accel),
+            ("max-turn-rate", self.max_turn_rate),
+            ("lookahead", self.lookahead),
+            ("goal-tolerance", self.goal_tolerance),
+            ("dt", self.dt),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                bail!("--{flag} must be positive, got {v}");
+            }
+        }
+        if self.dt > 0.1 {
+            bail!("--dt must be at most 0.1 s, got {}", self.dt);
+        }
+        let robot = Robot {
+            length: self.robot_length,
+            width: robot_width,
+            max_speed: self.max_speed,
+            max_accel: self.max_accel,
+            max_turn_rate: self.max_turn_rate,
+            heading: self.heading,
+        };
+        let controller = Controller {
+            steering: self.steering,
+            lookahead: self.lookahead,
+            goal_tolerance: self.goal_tolerance,
+            dt: self.dt,
+            ..Controller::default()
+        };
+        Ok((robot, controller))
+    }
 }

@@ -8,14 +8,16 @@ use rayon::prelude::*;
 use serde_json::{json, Value};
 
 use smoothpath::experiment::{
-    read_pairs, run_trial, summary, table2_csv, table2_md, table3_csv, table3_md, ExperimentConfig,
-    Trial,
+    read_pairs, run_trial, sim_summary, sim_table_csv, sim_table_md, simulate_plan, summary,
+    table2_csv, table2_md, table3_csv, table3_md, ExperimentConfig, SimStats, Trial,
 };
-use smoothpath::figure::plan_figure;
+use smoothpath::figure::{colour, plan_figure, sim_figure};
+use smoothpath::geom::from_pairs;
 use smoothpath::map::Components;
 use smoothpath::pipeline::Prepared;
+use smoothpath::sim::Simulation;
 
-use super::args::{load_world, write_output, PipelineArgs};
+use super::args::{load_world, write_output, PipelineArgs, SimArgs};
 
 /// Flags of `experiment`.
 #[derive(Args, Debug)]
@@ -41,8 +43,16 @@ pub struct ExperimentArgs {
     /// Worker threads (0 = all cores).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
+    /// Plan only: skip the physics runs.
+    #[arg(long)]
+    pub no_sim: bool,
+    /// Keep every physics step's pose in experiment.json (large for many trials).
+    #[arg(long)]
+    pub trajectories: bool,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
+    #[command(flatten)]
+    pub sim: SimArgs,
 }
 
 fn trial_json(t: &Trial) -> Result<Value> {
@@ -55,13 +65,46 @@ fn trial_json(t: &Trial) -> Result<Value> {
     if let Value::Object(m) = &mut v {
         m.insert("trial".into(), json!(t.index));
         m.insert("ok".into(), json!(t.plan.is_ok()));
+        if !t.runs.is_empty() {
+            m.insert("runs".into(), serde_json::to_value(&t.runs)?);
+        }
     }
     Ok(v)
+}
+
+/// The command line as typed, for the record in the outputs.
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!("smoothpath {}", args.join(" "))
+}
+
+/// Markdown table of the physics statistics.
+fn sim_stats_md(stats: &[SimStats]) -> String {
+    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (m) | Mean time to goal (s) |\n|---|---:|---:|---:|---:|---:|---|---:|\n");
+    for st in stats {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} ({:.1} %) | {:.2} | {:.4} / {:.4} / {:.4} / {:.4} | {:.2} |\n",
+            st.path,
+            st.runs,
+            st.reached,
+            st.stalled,
+            st.touched,
+            100.0 * st.touched as f64 / st.runs.max(1) as f64,
+            st.mean_contacts,
+            st.min_clearance_min,
+            st.min_clearance_p5,
+            st.min_clearance_median,
+            st.min_clearance_mean,
+            st.mean_time_to_goal
+        ));
+    }
+    s
 }
 
 /// Runs `experiment`.
 pub fn run(a: ExperimentArgs) -> Result<()> {
     let params = a.pipeline.to_params()?;
+    let (robot, controller) = a.sim.to_config(a.pipeline.robot_width)?;
     let world = load_world(&a.world)?;
     let pairs = match &a.pairs {
         Some(p) => Some(read_pairs(p).with_context(|| format!("--pairs {}", p.display()))?),
@@ -78,40 +121,63 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         seed: a.seed,
         pairs,
         min_distance: a.min_distance,
+        trajectories: a.trajectories,
         ..ExperimentConfig::default()
     };
     let prepared = Prepared::new(&world, params);
     let components = Components::new(&prepared.inflated);
+    let sim = (!a.no_sim).then(|| Simulation::new(&world, robot, controller));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(a.threads)
         .build()?;
     let trials: Vec<Trial> = pool.install(|| {
         (0..cfg.count())
             .into_par_iter()
-            .map(|k| run_trial(&prepared, &components, &cfg, k))
+            .map(|k| run_trial(&prepared, &components, &cfg, k, sim.as_ref()))
             .collect::<Result<Vec<_>, _>>()
     })?;
     let s = summary(&trials);
-    let out = &a.out;
+    let stats = sim_summary(&trials);
+    let physics = if sim.is_some() {
+        format!("\n## Physics: raw and smoothed paths driven by the 0.5 m × 0.3 m robot in rapier2d\n\n{}\n{}", sim_stats_md(&stats), sim_table_md(&trials))
+    } else {
+        String::new()
+    };
     let md = format!(
-        "# Experiment on `{}`\n\nCommand: `smoothpath experiment --world {} --trials {} --seed {}`\n\n## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
-        world.name(), a.world, cfg.count(), a.seed, table2_md(&trials), table3_md(&trials),
-        s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
+        "# Experiment on `{}`\n\nCommand: `{}`\n\n## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n{}",
+        world.name(), command_line(), table2_md(&trials), table3_md(&trials),
+        s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio, physics
     );
-    let json = json!({
+    let mut json = json!({
         "world": world.name(),
         "seed": a.seed,
+        "command": command_line(),
         "trials": trials.iter().map(trial_json).collect::<Result<Vec<_>>>()?,
         "summary": s,
     });
-    write_output(&out.join("tables.md"), md.as_bytes())?;
-    write_output(&out.join("table2.md"), table2_md(&trials).as_bytes())?;
-    write_output(&out.join("table2.csv"), table2_csv(&trials).as_bytes())?;
-    write_output(&out.join("table3.md"), table3_md(&trials).as_bytes())?;
-    write_output(&out.join("table3.csv"), table3_csv(&trials).as_bytes())?;
+    if sim.is_some() {
+        json["robot"] = serde_json::to_value(robot)?;
+        json["controller"] = serde_json::to_value(controller)?;
+        json["sim_summary"] = serde_json::to_value(&stats)?;
+    }
+    let out = &a.out;
     let mut bytes = serde_json::to_vec(&json)?;
     bytes.push(b'\n');
-    write_output(&out.join("experiment.json"), &bytes)?;
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
+        ("tables.md", md.clone().into_bytes()),
+        ("table2.md", table2_md(&trials).into_bytes()),
+        ("table2.csv", table2_csv(&trials).into_bytes()),
+        ("table3.md", table3_md(&trials).into_bytes()),
+        ("table3.csv", table3_csv(&trials).into_bytes()),
+        ("experiment.json", bytes),
+    ];
+    if sim.is_some() {
+        files.push(("physics.md", sim_table_md(&trials).into_bytes()));
+        files.push(("physics.csv", sim_table_csv(&trials).into_bytes()));
+    }
+    for (name, bytes) in &files {
+        write_output(&out.join(name), bytes)?;
+    }
     // Figure 3: the first trial that needed repair, else the first planned trial.
     let pick = trials
         .iter()
@@ -127,6 +193,26 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         )
         .save(&out.join("figure3.png"))
         .context("writing figure3.png")?;
+        if let Some(sim) = &sim {
+            let runs = simulate_plan(sim, &plan.report, true);
+            let (raw, smoothed) = (
+                from_pairs(&plan.report.raw.points),
+                from_pairs(&plan.report.smoothed.points),
+            );
+            let paths = [
+                (raw.as_slice(), colour::RAW),
+                (smoothed.as_slice(), colour::PRUNED),
+            ];
+            sim_figure(
+                &world.map,
+                &robot,
+                &paths,
+                &runs.iter().collect::<Vec<_>>(),
+                1.0,
+            )
+            .save(&out.join("physics.png"))
+            .context("writing physics.png")?;
+        }
     }
     print!("{md}");
     eprintln!("wrote {}", out.display());

@@ -3,6 +3,7 @@
 mod args;
 mod experiment;
 mod plan;
+mod simulate;
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
@@ -21,6 +22,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Reproduce the paper's Tables 2 and 3 over seeded trials.
     Experiment(experiment::ExperimentArgs),
+    /// Drive raw, pruned and smoothed paths with a rigid-body robot in rapier2d.
+    Simulate(simulate::SimulateArgs),
     /// Regenerate the built-in worlds (YAML + PNG) into a folder.
     Worlds(WorldsArgs),
 }
@@ -38,6 +41,7 @@ pub fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {
                 let map = smoothpath::map::builtin(name).expect("built-in world");

@@ -6,7 +6,10 @@
 
 mod tables;
 
-pub use tables::{summary, table2_csv, table2_md, table3_csv, table3_md, Summary};
+pub use tables::{
+    sim_summary, sim_table_csv, sim_table_md, summary, table2_csv, table2_md, table3_csv,
+    table3_md, SimStats, Summary,
+};
 
 use std::path::Path;
 
@@ -16,6 +19,7 @@ use crate::geom::Point;
 use crate::map::Components;
 use crate::pipeline::{PlanReport, Prepared};
 use crate::rng::{trial_seed, Rng};
+use crate::sim::{SimReport, Simulation};
 
 /// Why an experiment could not run.
 #[derive(Debug, thiserror::Error)]
@@ -61,6 +65,8 @@ pub struct ExperimentConfig {
     pub min_distance: f64,
     /// Draws before giving up on a random pair. Default 10000.
     pub pair_retries: usize,
+    /// Keep every simulation step's pose in the trial records. Default false.
+    pub trajectories: bool,
 }
 
 impl Default for ExperimentConfig {
@@ -71,6 +77,7 @@ impl Default for ExperimentConfig {
             pairs: None,
             min_distance: 3.0,
             pair_retries: 10_000,
+            trajectories: false,
         }
     }
 }
@@ -95,6 +102,31 @@ pub struct Trial {
     pub goal: Point,
     /// The plan, or why planning failed.
     pub plan: Result<PlanReport, String>,
+    /// Physics runs of the raw and smoothed paths (empty without simulation).
+    pub runs: Vec<SimReport>,
+}
+
+/// Drives the raw and smoothed paths of a plan; trajectories are dropped unless kept.
+pub fn simulate_plan(
+    sim: &Simulation,
+    plan: &PlanReport,
+    keep_trajectories: bool,
+) -> Vec<SimReport> {
+    [
+        ("raw", &plan.raw.points),
+        ("smoothed", &plan.smoothed.points),
+    ]
+    .into_iter()
+    .filter_map(|(name, pts)| {
+        let mut run = sim.follow(&crate::geom::from_pairs(pts)).ok()?;
+        run.path = name.to_string();
+        if !keep_trajectories {
+            run.trajectory = None;
+            run.contact_flags.clear();
+        }
+        Some(run)
+    })
+    .collect()
 }
 
 #[derive(Deserialize)]
@@ -155,12 +187,13 @@ pub fn trial_pair(
         })
 }
 
-/// Runs trial `k`.
+/// Runs trial `k`; with `sim`, its raw and smoothed paths are also driven in physics.
 pub fn run_trial(
     prepared: &Prepared,
     components: &Components,
     cfg: &ExperimentConfig,
     k: usize,
+    sim: Option<&Simulation>,
 ) -> Result<Trial, ExperimentError> {
     let (start, goal) = trial_pair(prepared, components, cfg, k)?;
     let seed = trial_seed(cfg.seed, k as u64);
@@ -168,11 +201,16 @@ pub fn run_trial(
         .plan(start, goal, seed)
         .map(|p| p.report)
         .map_err(|e| e.to_string());
+    let runs = match (&plan, sim) {
+        (Ok(p), Some(sim)) => simulate_plan(sim, p, cfg.trajectories),
+        _ => Vec::new(),
+    };
     Ok(Trial {
         index: k,
         seed,
         start,
         goal,
         plan,
+        runs,
     })
 }

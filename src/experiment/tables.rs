@@ -169,3 +169,137 @@ pub fn table3_csv(trials: &[Trial]) -> String {
     }
     s
 }
+
+/// Physics statistics of one path kind over the trials that were simulated.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SimStats {
+    /// `raw` or `smoothed`.
+    pub path: String,
+    /// Runs.
+    pub runs: usize,
+    /// Runs that reached the goal.
+    pub reached: usize,
+    /// Runs that stalled.
+    pub stalled: usize,
+    /// Runs with at least one contact.
+    pub touched: usize,
+    /// Mean contact starts per run.
+    pub mean_contacts: f64,
+    /// Minimum clearance over all runs, metres.
+    pub min_clearance_min: f64,
+    /// 5th percentile of the runs' minimum clearance, metres.
+    pub min_clearance_p5: f64,
+    /// Median of the runs' minimum clearance, metres.
+    pub min_clearance_median: f64,
+    /// Mean of the runs' minimum clearance, metres.
+    pub min_clearance_mean: f64,
+    /// Mean time to goal over the runs that reached it, seconds.
+    pub mean_time_to_goal: f64,
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[k]
+}
+
+/// Physics statistics per path kind.
+pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
+    ["raw", "smoothed"]
+        .iter()
+        .map(|kind| {
+            let runs: Vec<_> = trials
+                .iter()
+                .flat_map(|t| t.runs.iter())
+                .filter(|r| r.path == *kind)
+                .collect();
+            let mut clear: Vec<f64> = runs.iter().map(|r| r.min_clearance).collect();
+            clear.sort_by(f64::total_cmp);
+            let n = runs.len().max(1) as f64;
+            let times: Vec<f64> = runs.iter().filter_map(|r| r.time_to_goal).collect();
+            SimStats {
+                path: kind.to_string(),
+                runs: runs.len(),
+                reached: runs.iter().filter(|r| r.reached_goal).count(),
+                stalled: runs.iter().filter(|r| r.stalled).count(),
+                touched: runs.iter().filter(|r| r.contacts > 0).count(),
+                mean_contacts: runs.iter().map(|r| r.contacts as f64).sum::<f64>() / n,
+                min_clearance_min: clear.first().copied().unwrap_or(f64::NAN),
+                min_clearance_p5: quantile(&clear, 0.05),
+                min_clearance_median: quantile(&clear, 0.5),
+                min_clearance_mean: clear.iter().sum::<f64>() / n,
+                mean_time_to_goal: times.iter().sum::<f64>() / times.len().max(1) as f64,
+            }
+        })
+        .collect()
+}
+
+fn run_cells(t: &Trial, kind: &str) -> String {
+    match t.runs.iter().find(|r| r.path == kind) {
+        Some(r) => format!(
+            "{} | {:.4} | {} | {}",
+            r.contacts,
+            r.min_clearance,
+            if r.reached_goal {
+                "yes"
+            } else if r.stalled {
+                "stalled"
+            } else {
+                "no"
+            },
+            r.time_to_goal
+                .map_or("–".to_string(), |t| format!("{t:.2}"))
+        ),
+        None => "– | – | – | –".to_string(),
+    }
+}
+
+/// The physics table: contacts, minimum clearance, reached and time to goal for the raw
+/// and smoothed path of every trial.
+pub fn sim_table_md(trials: &[Trial]) -> String {
+    let mut s = String::from(
+        "| Trial | Raw contacts | Raw min clearance (m) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (m) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n",
+    );
+    for t in trials.iter().filter(|t| !t.runs.is_empty()) {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} |",
+            t.index + 1,
+            run_cells(t, "raw"),
+            run_cells(t, "smoothed")
+        );
+    }
+    s.push_str("\nMinimum clearance is the exact distance from the 0.5 m × 0.3 m footprint to the true (uninflated) obstacles and the map edge over the whole run, negative when penetrating; a contact is a start of touching (a narrow-phase contact point at distance ≤ 0.1 mm).\n");
+    s
+}
+
+/// The physics table as CSV.
+pub fn sim_table_csv(trials: &[Trial]) -> String {
+    let mut s = String::from(
+        "trial,seed,path,reached_goal,stalled,contacts,contact_steps,max_penetration,min_clearance,time_to_goal,duration,max_tracking_error,distance_driven\n",
+    );
+    for t in trials {
+        for r in &t.runs {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.2},{:.6},{:.4}",
+                t.index + 1,
+                t.seed,
+                r.path,
+                r.reached_goal as u8,
+                r.stalled as u8,
+                r.contacts,
+                r.contact_steps,
+                r.max_penetration,
+                r.min_clearance,
+                r.time_to_goal.map_or(String::new(), |x| format!("{x:.2}")),
+                r.duration,
+                r.max_tracking_error,
+                r.distance_driven
+            );
+        }
+    }
+    s
+}

@@ -5,7 +5,7 @@
 //! use smoothpath::{geom::Point, sim::{Controller, Robot, Simulation}, world::World};
 //!
 //! let world = World::paper_office();
-//! let path = [Point::new(1.0, 3.0), Point::new(3.0, 3.0)];
+//! let path = [Point::new(1.0, 3.0), Point::new(2.2, 3.0)];
 //! let report = Simulation::new(&world, Robot::default(), Controller::default()).follow(&path).unwrap();
 //! assert!(report.reached_goal);
 //! assert_eq!(report.contacts, 0);

@@ -1,9 +1,8 @@
 //! The rapier2d world: the only file that touches rapier (f32 types stay in here).
 
-use rapier2d::parry::query;
-use rapier2d::parry::shape::Cuboid;
 use rapier2d::prelude::*;
 
+use crate::footprint::ObstacleIndex;
 use crate::geom::Point;
 use crate::map::{Grid, Rect};
 
@@ -23,10 +22,8 @@ pub struct PhysicsScene {
     world: PhysicsWorld,
     robot_body: RigidBodyHandle,
     robot_collider: ColliderHandle,
-    robot_shape: Cuboid,
-    /// Obstacle rectangles in metres (the map's blocked cells and the edge walls).
-    pub obstacles: Vec<Rect>,
-    span: f64,
+    robot: Robot,
+    index: ObstacleIndex,
 }
 
 /// The robot's pose and velocity as read back from the body.
@@ -102,15 +99,14 @@ impl PhysicsScene {
             world,
             robot_body,
             robot_collider,
-            robot_shape: Cuboid::new(v2(hx, hy)),
-            obstacles,
-            span: (hi - lo).norm().max(1.0),
+            robot: *robot,
+            index: ObstacleIndex::new(obstacles, 0.5),
         }
     }
 
     /// Number of obstacle colliders.
     pub fn obstacle_count(&self) -> usize {
-        self.obstacles.len()
+        self.index.rects().len()
     }
 
     /// Current pose and velocity of the robot.
@@ -152,52 +148,11 @@ impl PhysicsScene {
             })
     }
 
-    fn robot_pose(&self) -> Pose {
-        *self.world.bodies[self.robot_body].position()
-    }
-
-    /// Exact signed distance from the robot's footprint to the nearest obstacle, metres
-    /// (negative: penetration depth). Searches the broad phase's BVH in growing boxes.
+    /// Exact signed distance from the robot's footprint (at the body's pose) to the
+    /// nearest obstacle rectangle, metres; negative is penetration depth.
     pub fn clearance(&self) -> f64 {
-        let pose = self.robot_pose();
-        let aabb = self.robot_shape.aabb(&pose);
-        let mut r = 0.25f32;
-        loop {
-            let query = aabb.loosened(r);
-            let mut best = f64::INFINITY;
-            for (h, co) in self
-                .world
-                .intersect_aabb_conservative(query, QueryFilter::default())
-            {
-                if h == self.robot_collider {
-                    continue;
-                }
-                best = best.min(signed_distance(
-                    &pose,
-                    &self.robot_shape,
-                    co.position(),
-                    co.shape(),
-                ));
-            }
-            if best <= r as f64 || r as f64 > 4.0 * self.span {
-                return best;
-            }
-            r *= 2.0;
-        }
+        let st = self.state();
+        self.index
+            .clearance(&self.robot.corners(st.position.x, st.position.y, st.theta))
     }
-}
-
-/// Signed distance between two shapes: GJK distance when apart, contact depth when
-/// overlapping (parry's `distance` is 0 for any overlap).
-fn signed_distance(p1: &Pose, s1: &dyn Shape, p2: &Pose, s2: &dyn Shape) -> f64 {
-    let d = query::distance(p1, s1, p2, s2)
-        .map(|d| d.distance)
-        .unwrap_or(f32::INFINITY);
-    if d > 0.0 {
-        return d as f64;
-    }
-    query::contact(p1, s1, p2, s2, 0.0)
-        .ok()
-        .flatten()
-        .map_or(0.0, |c| c.dist.min(0.0) as f64)
 }

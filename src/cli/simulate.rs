@@ -1,0 +1,210 @@
+//! `smoothpath simulate`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use serde_json::{json, Value};
+
+use smoothpath::figure::{colour, sim_figure};
+use smoothpath::geom::Point;
+use smoothpath::pipeline::Prepared;
+use smoothpath::sim::{SimReport, Simulation};
+
+use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
+
+/// Flags of `simulate`.
+#[derive(Args, Debug)]
+pub struct SimulateArgs {
+    /// World: a built-in name or a ROS map_server YAML file.
+    #[arg(long, default_value = "paper_office")]
+    pub world: String,
+    /// Start X,Y in metres (plan first, then simulate).
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, requires = "goal", conflicts_with = "path_file")]
+    pub start: Option<Point>,
+    /// Goal X,Y in metres.
+    #[arg(long, value_parser = parse_point, allow_hyphen_values = true, requires = "start")]
+    pub goal: Option<Point>,
+    /// Planner seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Follow this path instead of planning: CSV (`x,y` per line, metres, optional header)
+    /// or a plan JSON (its paths are chosen with --paths).
+    #[arg(long, required_unless_present = "start")]
+    pub path_file: Option<PathBuf>,
+    /// Which paths of the plan to drive, comma-separated: raw, pruned, smoothed.
+    #[arg(long, value_delimiter = ',', default_value = "raw,pruned,smoothed")]
+    pub paths: Vec<String>,
+    /// Write the JSON here (`-` for stdout).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Draw the driven trajectories into this PNG.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    #[command(flatten)]
+    pub pipeline: PipelineArgs,
+    #[command(flatten)]
+    pub sim: SimArgs,
+}
+
+/// Reads a CSV path file: `x,y` per line, an optional header, `#` comments.
+fn read_csv(path: &Path, text: &str) -> Result<Vec<Point>> {
+    let mut pts = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        match parse_point(line) {
+            Ok(p) => pts.push(p),
+            Err(_) if pts.is_empty() && n == 0 => continue, // header
+            Err(e) => bail!("{}: line {}: {e}", path.display(), n + 1),
+        }
+    }
+    if pts.is_empty() {
+        bail!("{}: no points", path.display());
+    }
+    Ok(pts)
+}
+
+fn plan_paths(plan: &Value, kinds: &[String], path: &Path) -> Result<Vec<(String, Vec<Point>)>> {
+    kinds
+        .iter()
+        .map(|k| {
+            let pts = plan[k.as_str()]["points"]
+                .as_array()
+                .with_context(|| format!("{}: no `{k}.points` in the plan JSON", path.display()))?
+                .iter()
+                .map(|p| match (p[0].as_f64(), p[1].as_f64()) {
+                    (Some(x), Some(y)) => Ok(Point::new(x, y)),
+                    _ => bail!("{}: bad point {p} in `{k}.points`", path.display()),
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok((k.clone(), pts))
+        })
+        .collect()
+}
+
+fn check_kinds(kinds: &[String]) -> Result<()> {
+    for k in kinds {
+        if !matches!(k.as_str(), "raw" | "pruned" | "smoothed") {
+            bail!("--paths: unknown path `{k}` (expected raw, pruned, smoothed)");
+        }
+    }
+    Ok(())
+}
+
+/// Runs `simulate`.
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let params = a.pipeline.to_params()?;
+    let (robot, controller) = a.sim.to_config(a.pipeline.robot_width)?;
+    check_kinds(&a.paths)?;
+    let world = load_world(&a.world)?;
+    let (plan_json, paths): (Option<Value>, Vec<(String, Vec<Point>)>) =
+        match (&a.path_file, a.start, a.goal) {
+            (Some(f), _, _) => {
+                let text = std::fs::read_to_string(f)
+                    .with_context(|| format!("--path-file {}", f.display()))?;
+                if text.trim_start().starts_with('{') {
+                    let v: Value = serde_json::from_str(&text)
+                        .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
+                    let paths = plan_paths(&v, &a.paths, f)?;
+                    (Some(v), paths)
+                } else {
+                    (None, vec![("file".to_string(), read_csv(f, &text)?)])
+                }
+            }
+            (None, Some(start), Some(goal)) => {
+                let prepared = Prepared::new(&world, params);
+                let plan = prepared.plan(start, goal, a.seed).with_context(|| {
+                    format!(
+                        "planning on {} from {:?} to {:?}",
+                        world.name(),
+                        start,
+                        goal
+                    )
+                })?;
+                let v = serde_json::to_value(&plan.report)?;
+                let paths = plan_paths(&v, &a.paths, Path::new("plan"))?;
+                (Some(v), paths)
+            }
+            _ => bail!("give --start and --goal, or --path-file"),
+        };
+    let sim = Simulation::new(&world, robot, controller);
+    let mut runs: Vec<SimReport> = Vec::new();
+    for (name, pts) in &paths {
+        let mut r = sim
+            .follow(pts)
+            .with_context(|| format!("simulating the {name} path"))?;
+        r.path = name.clone();
+        runs.push(r);
+    }
+    let table = rows(&runs);
+    let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    if to_stdout {
+        eprint!("{table}");
+    } else {
+        print!("{table}");
+    }
+    if let Some(png) = &a.png {
+        let colours = [colour::RAW, colour::PRUNED, colour::SMOOTHED];
+        let drawn: Vec<(&[Point], image::Rgb<u8>)> = paths
+            .iter()
+            .enumerate()
+            .map(|(k, (_, p))| (p.as_slice(), colours[k % 3]))
+            .collect();
+        sim_figure(
+            &world.map,
+            &robot,
+            &drawn,
+            &runs.iter().collect::<Vec<_>>(),
+            1.0,
+        )
+        .save(png)
+        .with_context(|| format!("writing {}", png.display()))?;
+    }
+    if let Some(json_path) = &a.json {
+        let mut v = json!({
+            "world": world.name(),
+            "robot": robot,
+            "controller": controller,
+            "runs": runs,
+        });
+        if let Some(p) = plan_json {
+            v["plan"] = p;
+        }
+        let mut bytes = serde_json::to_vec(&v)?;
+        bytes.push(b'\n');
+        write_output(json_path, &bytes)?;
+    }
+    Ok(())
+}
+
+/// One human-readable row per run.
+fn rows(runs: &[SimReport]) -> String {
+    let mut s = format!(
+        "{:<9} {:>8} {:>8} {:>9} {:>14} {:>15} {:>10} {:>12}\n",
+        "path",
+        "reached",
+        "stalled",
+        "contacts",
+        "contact_time_s",
+        "min_clearance_m",
+        "time_s",
+        "max_track_m"
+    );
+    for r in runs {
+        s.push_str(&format!(
+            "{:<9} {:>8} {:>8} {:>9} {:>14.2} {:>15.4} {:>10.2} {:>12.4}\n",
+            r.path,
+            r.reached_goal,
+            r.stalled,
+            r.contacts,
+            r.contact_time,
+            r.min_clearance,
+            r.duration,
+            r.max_tracking_error
+        ));
+    }
+    s
+}

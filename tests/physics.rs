@@ -1,0 +1,215 @@
+//! Physics validation: walls stop the robot, clearance is exact, headings behave.
+
+use smoothpath::geom::Point;
+use smoothpath::map::{Cell, OccupancyMap, Rect};
+use smoothpath::sim::{obstacle_rects, Controller, HeadingMode, PhysicsScene, Robot, Simulation};
+use smoothpath::world::World;
+
+/// A free map of `w × h` metres at 0.02 m/px with the given blocked rectangles (metres).
+fn world_with(w: f64, h: f64, blocks: &[(f64, f64, f64, f64)]) -> World {
+    let res = 0.02;
+    let (nw, nh) = ((w / res).round() as usize, (h / res).round() as usize);
+    let mut cells = vec![Cell::Free; nw * nh];
+    for &(x0, y0, x1, y1) in blocks {
+        for j in (y0 / res).round() as usize..(y1 / res).round() as usize {
+            for i in (x0 / res).round() as usize..(x1 / res).round() as usize {
+                cells[j * nw + i] = Cell::Occupied;
+            }
+        }
+    }
+    World::from_map(OccupancyMap {
+        name: "test".into(),
+        width: nw,
+        height: nh,
+        resolution: res,
+        origin: Point::origin(),
+        cells,
+    })
+}
+
+fn sim(world: &World, heading: HeadingMode) -> Simulation {
+    Simulation::new(
+        world,
+        Robot {
+            heading,
+            ..Robot::default()
+        },
+        Controller::default(),
+    )
+}
+
+#[test]
+fn wall_stops_the_robot_without_tunnelling() {
+    let world = world_with(6.0, 3.0, &[(3.0, 0.0, 3.1, 3.0)]);
+    let run = sim(&world, HeadingMode::Tangent)
+        .follow(&[Point::new(1.0, 1.5), Point::new(5.0, 1.5)])
+        .unwrap();
+    assert!(run.contacts > 0);
+    assert!(!run.reached_goal);
+    assert!(run.stalled, "pushing into a wall ends as stalled");
+    let max_x = run
+        .trajectory
+        .unwrap()
+        .iter()
+        .map(|s| s[1])
+        .fold(f64::MIN, f64::max);
+    assert!(max_x <= 3.0 - 0.25 + 0.01, "centre reached x = {max_x}");
+    assert!(run.max_penetration < 0.01);
+    assert_eq!(
+        run.contact_flags.last(),
+        Some(&true),
+        "it ends resting against the wall"
+    );
+}
+
+#[test]
+fn clearance_parallel_to_wall_is_offset_minus_half_width() {
+    let world = world_with(6.0, 3.0, &[(0.0, 0.0, 6.0, 0.5)]);
+    for offset in [0.2, 0.4] {
+        let y = 0.5 + offset;
+        let run = sim(&world, HeadingMode::Tangent)
+            .follow(&[Point::new(1.0, y), Point::new(5.0, y)])
+            .unwrap();
+        assert!(run.reached_goal);
+        assert_eq!(run.contacts, 0);
+        assert!(
+            (run.min_clearance - (offset - 0.15)).abs() < 1e-3,
+            "offset {offset}: {}",
+            run.min_clearance
+        );
+    }
+}
+
+#[test]
+fn open_space_reaches_goal_without_contact() {
+    let world = world_with(6.0, 6.0, &[]);
+    let path = [
+        Point::new(1.0, 1.0),
+        Point::new(3.0, 1.5),
+        Point::new(4.5, 4.5),
+    ];
+    let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
+    assert!(run.reached_goal);
+    assert_eq!(run.contacts, 0);
+    let end = run.trajectory.as_ref().unwrap().last().unwrap();
+    assert!((end[1] - 4.5).hypot(end[2] - 4.5) <= Controller::default().goal_tolerance);
+    assert!(run.time_to_goal.is_some());
+    assert!(run.distance_driven > 4.5);
+}
+
+#[test]
+fn right_angle_turn_heading_modes() {
+    let world = world_with(6.0, 6.0, &[]);
+    let path = [
+        Point::new(1.0, 1.0),
+        Point::new(4.0, 1.0),
+        Point::new(4.0, 4.0),
+    ];
+    let robot = Robot::default();
+    // Tangent: the long axis ends along the second leg (+y) and never turns faster than allowed.
+    let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
+    assert!(run.reached_goal);
+    let traj = run.trajectory.unwrap();
+    let end = traj.last().unwrap();
+    assert!(
+        (end[3] - std::f64::consts::FRAC_PI_2).abs() < 0.05,
+        "end heading {}",
+        end[3]
+    );
+    for w in traj.windows(2) {
+        let rate = smoothpath::sim::wrap_angle(w[1][3] - w[0][3]).abs() / run.dt;
+        assert!(rate <= robot.max_turn_rate + 1e-3, "turn rate {rate}");
+    }
+    // Fixed: the heading stays along the first leg (+x) all the way.
+    let run = sim(&world, HeadingMode::Fixed).follow(&path).unwrap();
+    assert!(run.reached_goal);
+    for s in run.trajectory.unwrap() {
+        assert!(s[3].abs() < 1e-3, "heading drifted to {}", s[3]);
+    }
+}
+
+/// Independent signed distance by parry (f32): GJK distance when apart, contact depth
+/// when overlapping.
+fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
+    use rapier2d::math::{Pose, Vector};
+    use rapier2d::parry::{query, shape::Cuboid};
+    let (hx, hy) = robot.half_extents();
+    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
+    let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
+    let b = Cuboid::new(Vector::new(
+        ((r.max.x - r.min.x) / 2.0) as f32,
+        ((r.max.y - r.min.y) / 2.0) as f32,
+    ));
+    let pb = Pose::new(
+        Vector::new(
+            ((r.max.x + r.min.x) / 2.0) as f32,
+            ((r.max.y + r.min.y) / 2.0) as f32,
+        ),
+        0.0,
+    );
+    let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
+    if d > 0.0 {
+        return d as f64;
+    }
+    query::contact(&pa, &a, &pb, &b, 0.0)
+        .unwrap()
+        .map_or(0.0, |c| c.dist as f64)
+}
+
+#[test]
+fn fast_clearance_matches_brute_force() {
+    let world = World::paper_office();
+    let rects = obstacle_rects(&world.obstacles);
+    let robot = Robot::default();
+    let mut rng = smoothpath::rng::Rng::new(11, 0);
+    for _ in 0..2000 {
+        let (x, y, th) = (
+            rng.uniform(0.0, 10.0),
+            rng.uniform(0.0, 10.0),
+            rng.uniform(-std::f64::consts::PI, std::f64::consts::PI),
+        );
+        let scene = PhysicsScene::new(rects.clone(), &robot, Point::new(x, y), th, 0.01);
+        let fast = scene.clearance();
+        let brute = rects
+            .iter()
+            .map(|r| parry_signed_distance(&robot, x, y, th, r))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (fast - brute).abs() < 2e-4,
+            "pose ({x}, {y}, {th}): fast {fast} vs brute {brute}"
+        );
+    }
+}
+
+#[test]
+fn seams_between_rectangles_do_not_split_a_contact() {
+    // A wall whose top is flat at y = 0.5 but whose bottom is jagged, so it is merged
+    // into several rectangles with seams along the top surface.
+    let mut blocks = vec![(0.0, 0.2, 6.0, 0.5)];
+    for k in 0..12 {
+        blocks.push((k as f64 * 0.5, 0.0, k as f64 * 0.5 + 0.24, 0.2));
+    }
+    let world = world_with(6.0, 3.0, &blocks);
+    let s = sim(&world, HeadingMode::Tangent);
+    assert!(s.obstacle_count() > 10);
+    // Drive along the wall 1 cm closer than the half width: it touches all the way.
+    let run = s
+        .follow(&[Point::new(1.0, 0.64), Point::new(5.0, 0.64)])
+        .unwrap();
+    assert!(run.contact_steps > 100);
+    assert_eq!(run.contacts, 1, "one continuous contact");
+}
+
+#[test]
+fn same_path_same_report() {
+    let world = World::paper_office();
+    let path = [
+        Point::new(1.0, 3.0),
+        Point::new(3.0, 3.0),
+        Point::new(3.5, 4.5),
+    ];
+    let s = sim(&world, HeadingMode::Tangent);
+    let a = serde_json::to_string(&s.follow(&path).unwrap()).unwrap();
+    let b = serde_json::to_string(&s.follow(&path).unwrap()).unwrap();
+    assert_eq!(a, b);
+}
