@@ -80,10 +80,10 @@ fn command_line() -> String {
 
 /// Markdown table of the physics statistics.
 fn sim_stats_md(stats: &[SimStats]) -> String {
-    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (m) | Mean time to goal (s) |\n|---|---:|---:|---:|---:|---:|---|---:|\n");
+    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (m) | Mean time to goal (s) | Start overlaps | Free start: touched | Free start: min clearance min / p5 / median (m) |\n|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
     for st in stats {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} ({:.1} %) | {:.2} | {:.4} / {:.4} / {:.4} / {:.4} | {:.2} |\n",
+            "| {} | {} | {} | {} | {} ({:.1} %) | {:.2} | {:.4} / {:.4} / {:.4} / {:.4} | {:.2} | {} | {} of {} ({:.1} %) | {:.4} / {:.4} / {:.4} |\n",
             st.path,
             st.runs,
             st.reached,
@@ -95,9 +95,17 @@ fn sim_stats_md(stats: &[SimStats]) -> String {
             st.min_clearance_p5,
             st.min_clearance_median,
             st.min_clearance_mean,
-            st.mean_time_to_goal
+            st.mean_time_to_goal,
+            st.start_overlaps,
+            st.free_start_touched,
+            st.free_start_runs,
+            100.0 * st.free_start_touched as f64 / st.free_start_runs.max(1) as f64,
+            st.free_start_min_clearance_min,
+            st.free_start_min_clearance_p5,
+            st.free_start_min_clearance_median
         ));
     }
+    s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out.\n");
     s
 }
 

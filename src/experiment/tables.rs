@@ -195,6 +195,18 @@ pub struct SimStats {
     pub min_clearance_mean: f64,
     /// Mean time to goal over the runs that reached it, seconds.
     pub mean_time_to_goal: f64,
+    /// Runs whose footprint already overlaps an obstacle at the start pose.
+    pub start_overlaps: usize,
+    /// Runs whose start pose is free.
+    pub free_start_runs: usize,
+    /// Of those, runs with at least one contact.
+    pub free_start_touched: usize,
+    /// Of those, the smallest minimum clearance, metres.
+    pub free_start_min_clearance_min: f64,
+    /// Of those, the 5th percentile of the minimum clearance, metres.
+    pub free_start_min_clearance_p5: f64,
+    /// Of those, the median minimum clearance, metres.
+    pub free_start_min_clearance_median: f64,
 }
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -219,7 +231,16 @@ pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
             clear.sort_by(f64::total_cmp);
             let n = runs.len().max(1) as f64;
             let times: Vec<f64> = runs.iter().filter_map(|r| r.time_to_goal).collect();
+            let free: Vec<_> = runs.iter().filter(|r| r.start_clearance >= 0.0).collect();
+            let mut free_clear: Vec<f64> = free.iter().map(|r| r.min_clearance).collect();
+            free_clear.sort_by(f64::total_cmp);
             SimStats {
+                start_overlaps: runs.len() - free.len(),
+                free_start_runs: free.len(),
+                free_start_touched: free.iter().filter(|r| r.contacts > 0).count(),
+                free_start_min_clearance_min: free_clear.first().copied().unwrap_or(f64::NAN),
+                free_start_min_clearance_p5: quantile(&free_clear, 0.05),
+                free_start_min_clearance_median: quantile(&free_clear, 0.5),
                 path: kind.to_string(),
                 runs: runs.len(),
                 reached: runs.iter().filter(|r| r.reached_goal).count(),

@@ -41,6 +41,9 @@ pub struct SimReport {
     pub max_penetration: f64,
     /// Minimum signed distance footprint ↔ true obstacles and map edge, metres.
     pub min_clearance: f64,
+    /// Clearance of the footprint at the start pose, metres (negative: the robot starts
+    /// overlapping an obstacle, which a point-robot planner does not rule out).
+    pub start_clearance: f64,
     /// When the minimum clearance happened, seconds.
     pub min_clearance_time: f64,
     /// Pose `[x, y, theta]` at the minimum clearance.
@@ -77,6 +80,7 @@ pub(crate) struct Recorder {
     contact_steps: usize,
     was_in_contact: bool,
     min_clearance: f64,
+    start_clearance: f64,
     min_at: (f64, [f64; 3]),
     max_err: f64,
     sum_err: f64,
@@ -93,6 +97,7 @@ impl Recorder {
             contact_steps: 0,
             was_in_contact: false,
             min_clearance: f64::INFINITY,
+            start_clearance: f64::NAN,
             min_at: (0.0, [0.0; 3]),
             max_err: 0.0,
             sum_err: 0.0,
@@ -109,6 +114,9 @@ impl Recorder {
         }
         self.traj.push([t, x, y, st.theta]);
         self.flags.push(false);
+        if step == 0 {
+            self.start_clearance = clearance;
+        }
         if clearance < self.min_clearance {
             self.min_clearance = clearance;
             self.min_at = (t, [x, y, st.theta]);
@@ -159,6 +167,7 @@ impl Recorder {
             contact_time: self.contact_steps as f64 * self.dt,
             max_penetration: (-self.min_clearance).max(0.0),
             min_clearance: self.min_clearance,
+            start_clearance: self.start_clearance,
             min_clearance_time: self.min_at.0,
             min_clearance_pose: self.min_at.1,
             duration: steps as f64 * self.dt,
