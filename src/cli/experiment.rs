@@ -171,7 +171,9 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let out = &a.out;
     let mut bytes = serde_json::to_vec(&json)?;
     bytes.push(b'\n');
+    let pairs_json = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
     let mut files: Vec<(&str, Vec<u8>)> = vec![
+        ("pairs.json", format!("{pairs_json}\n").into_bytes()),
         ("tables.md", md.clone().into_bytes()),
         ("table2.md", table2_md(&trials).into_bytes()),
         ("table2.csv", table2_csv(&trials).into_bytes()),

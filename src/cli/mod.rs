@@ -1,6 +1,7 @@
 //! Subcommands and their flags.
 
 mod args;
+mod bench;
 mod experiment;
 mod plan;
 mod simulate;
@@ -24,6 +25,8 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Drive raw, pruned and smoothed paths with a rigid-body robot in rapier2d.
     Simulate(simulate::SimulateArgs),
+    /// Benchmarks per stage (medians, p90, minima).
+    Bench(bench::BenchArgs),
     /// Regenerate the built-in worlds (YAML + PNG) into a folder.
     Worlds(WorldsArgs),
 }
@@ -42,6 +45,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {
                 let map = smoothpath::map::builtin(name).expect("built-in world");
