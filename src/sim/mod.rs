@@ -171,15 +171,18 @@ impl Simulation {
         }
         let here = track.point_at(s);
         let desired = match c.steering {
-            Steering::Tangent if remaining > c.lookahead => {
-                let v = track.tangent_at(s) * v_lim + (here - st.position) * c.lateral_gain;
+            Steering::Tangent => {
+                // At the end of the path the tangent term vanishes with the speed limit and
+                // the lateral term pulls onto the goal itself.
+                let target = if s >= track.length() - 1e-9 { goal } else { here };
+                let v = track.tangent_at(s) * v_lim + (target - st.position) * c.lateral_gain;
                 if v.norm() > r.max_speed {
                     v * (r.max_speed / v.norm())
                 } else {
                     v
                 }
             }
-            _ => {
+            Steering::PurePursuit => {
                 let target = track.point_at(s + lookahead_distance(c, speed));
                 let d = target - st.position;
                 if d.norm() > 1e-9 {
@@ -193,7 +196,10 @@ impl Simulation {
         let target_heading = match r.heading {
             HeadingMode::Fixed => theta0,
             HeadingMode::Tangent => {
-                let t = track.tangent_at(s);
+                // Preview by v / k: on a constant curvature this makes the proportional
+                // law k·(θ(s + v/k) − θ) equal κ·v plus the correction, i.e. feed-forward
+                // of the turn rate, so the heading does not lag behind the tangent.
+                let t = track.tangent_at(s + v.norm() / c.heading_gain);
                 t.y.atan2(t.x)
             }
         };
