@@ -5,12 +5,12 @@
 //! the disc thresholds an exact Euclidean distance transform (Felzenszwalb–Huttenlocher).
 //! Outside the map counts as obstacle, so the map edge inflates too.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::map::Grid;
 
 /// Structuring element shape.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Shape {
     /// Square of side `width` (the paper's choice).
@@ -42,7 +42,7 @@ impl Default for InflateParams {
 }
 
 /// What the inflation did, in the units the output contract records.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InflateReport {
     /// Element shape.
     pub shape: Shape,

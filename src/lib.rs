@@ -37,6 +37,8 @@ pub mod pipeline;
 pub mod plan;
 pub mod prune;
 pub mod rng;
+pub mod safety;
+pub mod shortcut;
 pub mod sim;
 pub mod smooth;
 pub mod validity;

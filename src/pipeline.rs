@@ -2,15 +2,19 @@
 
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::geom::{path_length, to_pairs, Point};
-use crate::inflate::{inflate, InflateParams, InflateReport};
+use crate::geom::{from_pairs, path_length, to_pairs, Point};
+use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::plan::{PlanError, Planner, RrtConnect, RrtParams, Tree};
 use crate::prune::{prune, PruneParams};
 use crate::rng::Rng;
-use crate::smooth::{repair, Fallback, MidpointRule, RepairParams, SmoothParams};
+use crate::safety::{safety_failures, FootprintChecker, SafeValidity, SafetyParams, SafetyReport};
+use crate::shortcut::shortcut;
+use crate::sim::Robot;
+use crate::smooth::{repair_with, Fallback, MidpointRule, RepairParams, SmoothParams};
+use crate::validity::{collisions, Validity};
 use crate::world::World;
 
 /// Every parameter of the pipeline; `Default` is the paper's.
@@ -26,6 +30,9 @@ pub struct PipelineParams {
     pub smooth: SmoothParams,
     /// Repair (Section 2D).
     pub repair: RepairParams,
+    /// Random shortcut rounds of the optional shortcut stage before pruning (None = off,
+    /// the paper's pipeline).
+    pub shortcut: Option<usize>,
 }
 
 /// A world with its obstacles inflated once, ready for many queries.
@@ -41,10 +48,23 @@ pub struct Prepared<'w> {
     pub inflation: InflateReport,
     /// Inflation time, µs.
     pub inflate_us: f64,
+    /// The safety pipeline's footprint checker, when it is on.
+    pub safety: Option<Safety>,
+}
+
+/// Safety settings of a prepared world.
+#[derive(Clone, Debug)]
+pub struct Safety {
+    /// Parameters.
+    pub params: SafetyParams,
+    /// The robot whose footprint must keep the clearance.
+    pub robot: Robot,
+    /// Footprint checker on the true obstacles.
+    pub checker: FootprintChecker,
 }
 
 /// Parameters as the plan JSON records them.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ParamsReport {
     /// Inflation element.
     pub inflation: InflateReport,
@@ -71,7 +91,7 @@ pub struct ParamsReport {
 }
 
 /// A polyline stage of the output.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PathReport {
     /// Points, metres.
     pub points: Vec<[f64; 2]>,
@@ -96,7 +116,7 @@ impl PathReport {
 }
 
 /// The control points the final spline was built from.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ControlReport {
     /// Control points, metres.
     pub points: Vec<[f64; 2]>,
@@ -105,7 +125,7 @@ pub struct ControlReport {
 }
 
 /// The smoothed path.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SmoothedReport {
     /// Samples, metres.
     pub points: Vec<[f64; 2]>,
@@ -126,7 +146,7 @@ pub struct SmoothedReport {
 }
 
 /// Time per stage, µs.
-#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct Timing {
     /// Inflation (once per world).
     pub inflate: f64,
@@ -138,10 +158,12 @@ pub struct Timing {
     pub smooth: f64,
     /// Plan + prune + smooth (inflation excluded: it is shared by all queries).
     pub total: f64,
+    /// The optional shortcut stage (included in `total`).
+    pub shortcut: f64,
 }
 
 /// The plan JSON contract.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PlanReport {
     /// World name.
     pub world: String,
@@ -161,12 +183,18 @@ pub struct PlanReport {
     pub tree_nodes: usize,
     /// The planner's path.
     pub raw: PathReport,
+    /// After the optional shortcut stage (pruning then starts from here).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shortcut: Option<PathReport>,
     /// After pruning.
     pub pruned: PathReport,
     /// Final control points.
     pub control: ControlReport,
     /// Smoothed and repaired.
     pub smoothed: SmoothedReport,
+    /// The safety stage (safety pipeline only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetyReport>,
     /// Stage times.
     pub timing_us: Timing,
 }
@@ -178,6 +206,14 @@ pub struct Plan {
     pub report: PlanReport,
     /// Trees rooted at start and goal.
     pub trees: [Tree; 2],
+}
+
+fn add_timing(t: &mut Timing, more: &Timing) {
+    t.plan += more.plan;
+    t.prune += more.prune;
+    t.smooth += more.smooth;
+    t.shortcut += more.shortcut;
+    t.total += more.total;
 }
 
 fn micros(t: Instant) -> f64 {
@@ -195,24 +231,114 @@ impl<'w> Prepared<'w> {
             inflated,
             inflation,
             inflate_us: micros(t),
+            safety: None,
         }
+    }
+
+    /// The safety pipeline: search on a disc inflation of the inscribed radius + D_s +
+    /// tracking tolerance (replacing `params.inflate`), footprint checks on every edge,
+    /// and smoothed paths whose footprint keeps D_s + tolerance at every sample.
+    pub fn with_safety(
+        world: &'w World,
+        mut params: PipelineParams,
+        robot: Robot,
+        safety: SafetyParams,
+    ) -> Self {
+        params.inflate = InflateParams {
+            shape: Shape::Disc,
+            radius: safety.search_radius(&robot),
+            ..params.inflate
+        };
+        let mut prepared = Self::new(world, params);
+        prepared.safety = Some(Safety {
+            params: safety,
+            robot,
+            checker: FootprintChecker::new(world, robot, safety),
+        });
+        prepared
     }
 
     /// Runs the pipeline for one query with planner seed `seed`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
+        match &self.safety {
+            None => self.plan_with(
+                &self.inflated,
+                &|s: &[Point]| collisions(&self.inflated, s),
+                start,
+                goal,
+                seed,
+                0,
+            ),
+            Some(safety) => {
+                let v = SafeValidity {
+                    grid: &self.inflated,
+                    footprint: &safety.checker,
+                };
+                let check = |s: &[Point]| safety_failures(&self.inflated, &safety.checker, s);
+                let mut best = self.plan_with(&v, &check, start, goal, seed, 0)?;
+                let mut timing = best.report.timing_us.clone();
+                let mut replans = 0;
+                // Re-plan the whole path on fresh seed streams while the requirement fails.
+                while !best.report.smoothed.collision_free && replans < safety.params.replans {
+                    replans += 1;
+                    let Ok(next) = self.plan_with(&v, &check, start, goal, seed, replans as u64)
+                    else {
+                        continue;
+                    };
+                    add_timing(&mut timing, &next.report.timing_us);
+                    best = next;
+                }
+                best.report.timing_us = timing;
+                let samples = from_pairs(&best.report.smoothed.points);
+                let min = safety.checker.min_clearance(&samples);
+                best.report.smoothed.collision_free =
+                    collisions(&self.inflated, &samples).is_empty();
+                best.report.safety = Some(SafetyReport {
+                    clearance: safety.params.clearance,
+                    tracking_tolerance: safety.params.tracking_tolerance,
+                    required_clearance: safety.params.required(),
+                    min_planned_clearance: min,
+                    met: safety.checker.failing_samples(&samples).is_empty()
+                        && min >= safety.params.required() - 1e-9,
+                    replans,
+                    search_radius: safety.params.search_radius(&safety.robot),
+                });
+                Ok(best)
+            }
+        }
+    }
+
+    /// One pass of the pipeline with a given validity and sample check; `attempt` selects
+    /// the planner's seed stream (0 for the first attempt).
+    fn plan_with<V: Validity + ?Sized>(
+        &self,
+        v: &V,
+        check: &dyn Fn(&[Point]) -> Vec<usize>,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        attempt: u64,
+    ) -> Result<Plan, PlanError> {
         let p = &self.params;
         let res = self.world.resolution();
         let t0 = Instant::now();
-        let mut rng = Rng::new(seed, 0);
-        let planned = RrtConnect::new(p.rrt).plan(&self.inflated, start, goal, &mut rng)?;
+        let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
+        let planned = RrtConnect::new(p.rrt).plan(v, start, goal, &mut rng)?;
         let plan_us = micros(t0);
+        let ts = Instant::now();
+        let shortcut = p.shortcut.map(|rounds| {
+            let mut rng = Rng::new(seed, 2 + 1000 * attempt);
+            shortcut(v, &planned.path, rounds, &mut rng)
+        });
+        let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
+        let base = shortcut.as_deref().unwrap_or(&planned.path);
         let t1 = Instant::now();
-        let pruned = prune(&planned.path, &p.prune, Some(&self.inflated));
+        let pruned = prune(base, &p.prune, Some(v));
         let prune_us = micros(t1);
         let t2 = Instant::now();
-        let rep = repair(
-            &self.inflated,
-            &planned.path,
+        let rep = repair_with(
+            check,
+            base,
             &pruned.points,
             &pruned.indices,
             &p.smooth,
@@ -247,6 +373,8 @@ impl<'w> Prepared<'w> {
             iterations: planned.iterations,
             tree_nodes: planned.start_tree.nodes.len() + planned.goal_tree.nodes.len(),
             raw: PathReport::new(&planned.path, res),
+            shortcut: shortcut.as_deref().map(|pts| PathReport::new(pts, res)),
+            safety: None,
             pruned: PathReport::new(&pruned.points, res),
             control: ControlReport {
                 points: to_pairs(rep.spline.control()),
@@ -267,7 +395,8 @@ impl<'w> Prepared<'w> {
                 plan: plan_us,
                 prune: prune_us,
                 smooth: smooth_us,
-                total: plan_us + prune_us + smooth_us,
+                total: plan_us + shortcut_us + prune_us + smooth_us,
+                shortcut: shortcut_us,
             },
         };
         Ok(Plan {

@@ -101,7 +101,7 @@ fn smoothed_paths_are_free_and_shorter_on_paper_office() {
         ..Default::default()
     };
     let trials: Vec<_> = (0..cfg.trials)
-        .map(|k| run_trial(&prepared, &comps, &cfg, k, None).unwrap())
+        .map(|k| run_trial(&prepared, &comps, &cfg, k, &Default::default()).unwrap())
         .collect();
     for t in &trials {
         let p = t.plan.as_ref().unwrap();

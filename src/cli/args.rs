@@ -5,9 +5,10 @@ use clap::Args;
 
 use smoothpath::geom::Point;
 use smoothpath::inflate::{InflateParams, Shape};
-use smoothpath::pipeline::PipelineParams;
+use smoothpath::pipeline::{PipelineParams, Prepared};
 use smoothpath::plan::RrtParams;
 use smoothpath::prune::PruneParams;
+use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Controller, HeadingMode, Robot, Steering};
 use smoothpath::smooth::{MidpointRule, RepairParams, SmoothParams};
 use smoothpath::world::World;
@@ -132,6 +133,36 @@ pub struct PipelineArgs {
         help_heading = "Repair (Section 2D)"
     )]
     pub max_control_points: usize,
+    /// Robot length along its heading, metres (0.5 m, Section 3); the width is
+    /// --robot-width.
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        allow_negative_numbers = true,
+        help_heading = "Beyond the paper"
+    )]
+    pub robot_length: f64,
+    /// Safety pipeline: the footprint must keep this distance D_s (metres) from the true
+    /// obstacles (0 = may not touch; suggested 0.05). Replaces the inflation by a disc of
+    /// the inscribed radius + D_s + --tracking-tolerance and checks footprints on every
+    /// edge and sample. Without it: the paper's pipeline.
+    #[arg(long, allow_negative_numbers = true, help_heading = "Beyond the paper")]
+    pub safety: Option<f64>,
+    /// Tracking tolerance of the controller, metres: planned footprints keep D_s + this.
+    #[arg(
+        long,
+        default_value_t = 0.02,
+        allow_negative_numbers = true,
+        help_heading = "Beyond the paper"
+    )]
+    pub tracking_tolerance: f64,
+    /// Shortcut the raw path before pruning (string pulling plus random shortcuts from the
+    /// trial's seed); the result goes under `shortcut` and pruning starts from it.
+    #[arg(long, help_heading = "Beyond the paper")]
+    pub shortcut: bool,
+    /// Random shortcut attempts of --shortcut.
+    #[arg(long, default_value_t = 200, help_heading = "Beyond the paper")]
+    pub shortcut_rounds: usize,
 }
 
 impl PipelineArgs {
@@ -193,6 +224,49 @@ impl PipelineArgs {
                 max_rounds: self.max_repair_rounds,
                 max_control_points: self.max_control_points,
             },
+            shortcut: self.shortcut.then_some(self.shortcut_rounds),
+        })
+    }
+
+    /// The robot these flags describe (limits at their defaults).
+    pub fn robot(&self) -> Robot {
+        Robot {
+            length: self.robot_length,
+            width: self.robot_width,
+            ..Robot::default()
+        }
+    }
+
+    /// Checked safety parameters, if --safety is given.
+    pub fn safety_params(&self) -> Result<Option<SafetyParams>> {
+        let Some(d) = self.safety else {
+            return Ok(None);
+        };
+        if !(d.is_finite() && d >= 0.0) {
+            bail!("--safety must be a non-negative distance in metres, got {d}");
+        }
+        if !(self.tracking_tolerance.is_finite() && self.tracking_tolerance >= 0.0) {
+            bail!(
+                "--tracking-tolerance must be non-negative, got {}",
+                self.tracking_tolerance
+            );
+        }
+        if !(self.robot_length.is_finite() && self.robot_length > 0.0) {
+            bail!("--robot-length must be positive, got {}", self.robot_length);
+        }
+        Ok(Some(SafetyParams {
+            clearance: d,
+            tracking_tolerance: self.tracking_tolerance,
+            ..SafetyParams::default()
+        }))
+    }
+
+    /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety.
+    pub fn prepare<'w>(&self, world: &'w World) -> Result<Prepared<'w>> {
+        let params = self.to_params()?;
+        Ok(match self.safety_params()? {
+            Some(sp) => Prepared::with_safety(world, params, self.robot(), sp),
+            None => Prepared::new(world, params),
         })
     }
 }
@@ -218,14 +292,6 @@ pub fn write_output(target: &std::path::Path, bytes: &[u8]) -> Result<()> {
 /// Robot and controller flags of the physics validation.
 #[derive(Args, Debug, Clone)]
 pub struct SimArgs {
-    /// Robot length along its heading, metres (the robot width is --robot-width).
-    #[arg(
-        long,
-        default_value_t = 0.5,
-        allow_negative_numbers = true,
-        help_heading = "Physics robot"
-    )]
-    pub robot_length: f64,
     /// Speed limit, m/s.
     #[arg(
         long,
@@ -296,9 +362,8 @@ pub struct SimArgs {
 
 impl SimArgs {
     /// Checks the flags and builds the robot and controller.
-    pub fn to_config(&self, robot_width: f64) -> Result<(Robot, Controller)> {
+    pub fn to_config(&self, pipeline: &PipelineArgs) -> Result<(Robot, Controller)> {
         for (flag, v) in [
-            ("robot-length", self.robot_length),
             ("max-speed", self.max_speed),
             ("max-accel", self.max_accel),
             ("max-turn-rate", self.max_turn_rate),
@@ -314,8 +379,8 @@ impl SimArgs {
             bail!("--dt must be at most 0.1 s, got {}", self.dt);
         }
         let robot = Robot {
-            length: self.robot_length,
-            width: robot_width,
+            length: pipeline.robot_length,
+            width: pipeline.robot_width,
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,

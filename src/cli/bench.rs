@@ -79,7 +79,12 @@ struct Stats {
 fn stats(mut v: Vec<f64>) -> Stats {
     v.sort_by(f64::total_cmp);
     let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
-    Stats { median_us: q(0.5), p90_us: q(0.9), min_us: v[0], n: v.len() }
+    Stats {
+        median_us: q(0.5),
+        p90_us: q(0.9),
+        min_us: v[0],
+        n: v.len(),
+    }
 }
 
 fn time_us(f: impl FnOnce()) -> f64 {
@@ -97,10 +102,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
 }
 
 fn plan(a: BenchPlanArgs) -> Result<()> {
-    let params = a.pipeline.to_params()?;
+    a.pipeline.to_params()?;
     let world = load_world(&a.world)?;
     let pairs = read_pairs(&a.pairs).with_context(|| format!("--pairs {}", a.pairs.display()))?;
-    let prepared = Prepared::new(&world, params);
+    let prepared = a.pipeline.prepare(&world)?;
     let (mut plan, mut prune, mut smooth, mut total) = (vec![], vec![], vec![], vec![]);
     let mut failures = 0;
     for _ in 0..a.repeat.max(1) {
@@ -120,15 +125,34 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
     if plan.is_empty() {
         anyhow::bail!("--pairs {}: no pair could be planned", a.pairs.display());
     }
-    let st = [("plan", stats(plan)), ("prune", stats(prune)), ("smooth", stats(smooth)), ("total", stats(total))];
-    println!("{} pairs x {} repeats on {} ({} failed)", pairs.len(), a.repeat, world.name(), failures);
-    println!("{:<8} {:>12} {:>12} {:>12}", "stage", "median_us", "p90_us", "min_us");
+    let st = [
+        ("plan", stats(plan)),
+        ("prune", stats(prune)),
+        ("smooth", stats(smooth)),
+        ("total", stats(total)),
+    ];
+    println!(
+        "{} pairs x {} repeats on {} ({} failed)",
+        pairs.len(),
+        a.repeat,
+        world.name(),
+        failures
+    );
+    println!(
+        "{:<8} {:>12} {:>12} {:>12}",
+        "stage", "median_us", "p90_us", "min_us"
+    );
     for (name, s) in &st {
-        println!("{:<8} {:>12.1} {:>12.1} {:>12.1}", name, s.median_us, s.p90_us, s.min_us);
+        println!(
+            "{:<8} {:>12.1} {:>12.1} {:>12.1}",
+            name, s.median_us, s.p90_us, s.min_us
+        );
     }
     if let Some(path) = &a.json {
-        let stages: serde_json::Map<String, serde_json::Value> =
-            st.iter().map(|(n, s)| (n.to_string(), serde_json::to_value(s).unwrap_or_default())).collect();
+        let stages: serde_json::Map<String, serde_json::Value> = st
+            .iter()
+            .map(|(n, s)| (n.to_string(), serde_json::to_value(s).unwrap_or_default()))
+            .collect();
         let v = json!({"world": world.name(), "stages": stages, "pairs": pairs.len(), "repeat": a.repeat, "failures": failures});
         write_output(path, format!("{v:#}\n").as_bytes())?;
     }
@@ -137,24 +161,48 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
 
 fn stages(a: BenchStagesArgs) -> Result<()> {
     let params = a.pipeline.to_params()?;
-    let (robot, controller) = a.sim.to_config(a.pipeline.robot_width)?;
+    let (robot, controller) = a.sim.to_config(&a.pipeline)?;
     let n = a.repeat.max(1);
     let mut rows: Vec<(String, Stats)> = Vec::new();
     let mut add = |name: String, s: Stats| {
-        println!("{:<44} {:>12.1} {:>12.1} {:>12.1}", name, s.median_us, s.p90_us, s.min_us);
+        println!(
+            "{:<44} {:>12.1} {:>12.1} {:>12.1}",
+            name, s.median_us, s.p90_us, s.min_us
+        );
         rows.push((name, s));
     };
-    println!("{:<44} {:>12} {:>12} {:>12}", "stage", "median_us", "p90_us", "min_us");
+    println!(
+        "{:<44} {:>12} {:>12} {:>12}",
+        "stage", "median_us", "p90_us", "min_us"
+    );
     for (tiles, label) in [(1usize, "500x500"), (4, "2000x2000")] {
         let world = World::from_map(office_grid("bench", tiles, 0.02));
         let g = &world.obstacles;
         for w in [15usize, 31, 51] {
-            let s = stats((0..n).map(|_| time_us(|| drop(std::hint::black_box(dilate_square(g, (w - 1) / 2))))).collect());
+            let s = stats(
+                (0..n)
+                    .map(|_| time_us(|| drop(std::hint::black_box(dilate_square(g, (w - 1) / 2)))))
+                    .collect(),
+            );
             add(format!("inflate square {w} px, {label}"), s);
         }
-        let s = stats((0..n).map(|_| time_us(|| drop(std::hint::black_box(squared_distance_cells(g))))).collect());
+        let s = stats(
+            (0..n)
+                .map(|_| time_us(|| drop(std::hint::black_box(squared_distance_cells(g)))))
+                .collect(),
+        );
         add(format!("exact EDT, {label}"), s);
-        let s = stats((0..n).map(|_| time_us(|| drop(std::hint::black_box(Simulation::new(&world, robot, controller))))).collect());
+        let s = stats(
+            (0..n)
+                .map(|_| {
+                    time_us(|| {
+                        drop(std::hint::black_box(Simulation::new(
+                            &world, robot, controller,
+                        )))
+                    })
+                })
+                .collect(),
+        );
         add(format!("obstacle rectangles, {label}"), s);
     }
     // Collider build, simulation step and whole trial on paper_office.
@@ -164,11 +212,28 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
     let rects = smoothpath::sim::obstacle_rects(&world.obstacles);
     let s = stats(
         (0..n)
-            .map(|_| time_us(|| drop(std::hint::black_box(smoothpath::sim::PhysicsScene::new(rects.clone(), &robot, Point::new(1.0, 3.0), 0.0, 0.01)))))
+            .map(|_| {
+                time_us(|| {
+                    drop(std::hint::black_box(smoothpath::sim::PhysicsScene::new(
+                        rects.clone(),
+                        &robot,
+                        Point::new(1.0, 3.0),
+                        0.0,
+                        0.01,
+                    )))
+                })
+            })
             .collect(),
     );
-    add(format!("collider build ({} colliders), paper_office", rects.len()), s);
+    add(
+        format!("collider build ({} colliders), paper_office", rects.len()),
+        s,
+    );
     let comps = Components::new(&prepared.inflated);
+    let eval = smoothpath::experiment::Evaluator {
+        sim: Some(sim.clone()),
+        checker: None,
+    };
     let cfg = smoothpath::experiment::ExperimentConfig::default();
     let mut step_us = Vec::new();
     let mut trial_us = Vec::new();
@@ -176,7 +241,7 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
     let mut wall = 0.0;
     for k in 0..n {
         let t0 = Instant::now();
-        let trial = smoothpath::experiment::run_trial(&prepared, &comps, &cfg, k, Some(&sim))?;
+        let trial = smoothpath::experiment::run_trial(&prepared, &comps, &cfg, k, &eval)?;
         let us = t0.elapsed().as_secs_f64() * 1e6;
         trial_us.push(us);
         if let Ok(p) = &trial.plan {
@@ -189,13 +254,24 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
             wall += el;
         }
     }
-    add("simulation step incl. clearance (per step)".into(), stats(step_us));
-    add("whole trial: plan + raw & smoothed physics".into(), stats(trial_us));
+    add(
+        "simulation step incl. clearance (per step)".into(),
+        stats(step_us),
+    );
+    add(
+        "whole trial: plan + raw & smoothed physics".into(),
+        stats(trial_us),
+    );
     let rtf = sim_seconds / wall.max(1e-12);
-    println!("real-time factor (smoothed runs): {rtf:.0}x, {:.0} steps/s", sim_seconds / controller.dt / wall.max(1e-12));
+    println!(
+        "real-time factor (smoothed runs): {rtf:.0}x, {:.0} steps/s",
+        sim_seconds / controller.dt / wall.max(1e-12)
+    );
     if let Some(path) = &a.json {
-        let stages: serde_json::Map<String, serde_json::Value> =
-            rows.iter().map(|(n, s)| (n.clone(), serde_json::to_value(s).unwrap_or_default())).collect();
+        let stages: serde_json::Map<String, serde_json::Value> = rows
+            .iter()
+            .map(|(n, s)| (n.clone(), serde_json::to_value(s).unwrap_or_default()))
+            .collect();
         let v = json!({"stages": stages, "real_time_factor": rtf});
         write_output(path, format!("{v:#}\n").as_bytes())?;
     }

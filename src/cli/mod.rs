@@ -25,6 +25,9 @@ enum Command {
     Experiment(experiment::ExperimentArgs),
     /// Drive raw, pruned and smoothed paths with a rigid-body robot in rapier2d.
     Simulate(simulate::SimulateArgs),
+    /// Merge `experiment --shard` JSON Lines into one set of tables (sorted, no gaps or
+    /// duplicates).
+    Merge(experiment::MergeArgs),
     /// Benchmarks per stage (medians, p90, minima).
     Bench(bench::BenchArgs),
     /// Regenerate the built-in worlds (YAML + PNG) into a folder.
@@ -46,6 +49,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Experiment(a) => experiment::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Merge(a) => experiment::merge(a),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {
                 let map = smoothpath::map::builtin(name).expect("built-in world");

@@ -7,7 +7,7 @@ use clap::Args;
 
 use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
-use smoothpath::pipeline::{Plan, Prepared};
+use smoothpath::pipeline::Plan;
 
 use super::args::{load_world, parse_point, write_output, PipelineArgs};
 
@@ -60,9 +60,10 @@ collision_free={}, repair rounds {}, fallback {:?}, total {:.0} us",
 
 /// Runs `plan`.
 pub fn run(a: PlanArgs) -> Result<()> {
-    let params = a.pipeline.to_params()?;
+    a.pipeline.to_params()?;
+    a.pipeline.safety_params()?;
     let world = load_world(&a.world)?;
-    let prepared = Prepared::new(&world, params);
+    let prepared = a.pipeline.prepare(&world)?;
     let plan = prepared.plan(a.start, a.goal, a.seed).with_context(|| {
         format!(
             "planning on {} from {:?} to {:?}",

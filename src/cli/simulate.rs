@@ -8,7 +8,6 @@ use serde_json::{json, Value};
 
 use smoothpath::figure::{colour, sim_figure};
 use smoothpath::geom::Point;
-use smoothpath::pipeline::Prepared;
 use smoothpath::sim::{SimReport, Simulation};
 
 use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
@@ -96,8 +95,9 @@ fn check_kinds(kinds: &[String]) -> Result<()> {
 
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
-    let params = a.pipeline.to_params()?;
-    let (robot, controller) = a.sim.to_config(a.pipeline.robot_width)?;
+    a.pipeline.to_params()?;
+    a.pipeline.safety_params()?;
+    let (robot, controller) = a.sim.to_config(&a.pipeline)?;
     check_kinds(&a.paths)?;
     let world = load_world(&a.world)?;
     let (plan_json, paths): (Option<Value>, Vec<(String, Vec<Point>)>) =
@@ -115,7 +115,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 }
             }
             (None, Some(start), Some(goal)) => {
-                let prepared = Prepared::new(&world, params);
+                let prepared = a.pipeline.prepare(&world)?;
                 let plan = prepared.plan(start, goal, a.seed).with_context(|| {
                     format!(
                         "planning on {} from {:?} to {:?}",

@@ -4,7 +4,13 @@
 //! start/goal pair (stream 1) and its planner (stream 0, as `plan --seed`), so every
 //! trial can be repeated alone and results do not depend on the thread count.
 
+mod compare;
+mod record;
 mod tables;
+
+pub use record::{parse_record, read_records, trial_record, RecordError};
+
+pub use compare::{comparison_md, pipeline_stats, PipelineStats};
 
 pub use tables::{
     sim_summary, sim_table_csv, sim_table_md, summary, table2_csv, table2_md, table3_csv,
@@ -19,6 +25,7 @@ use crate::geom::Point;
 use crate::map::Components;
 use crate::pipeline::{PlanReport, Prepared};
 use crate::rng::{trial_seed, Rng};
+use crate::safety::FootprintChecker;
 use crate::sim::{SimReport, Simulation};
 
 /// Why an experiment could not run.
@@ -104,6 +111,20 @@ pub struct Trial {
     pub plan: Result<PlanReport, String>,
     /// Physics runs of the raw and smoothed paths (empty without simulation).
     pub runs: Vec<SimReport>,
+    /// Smallest footprint clearance of the smoothed path as planned (the tracker's
+    /// headings), metres; None without an evaluator's checker.
+    pub footprint_clearance: Option<f64>,
+    /// The same trial through the paper's pipeline, when another pipeline is compared.
+    pub baseline: Option<Box<Trial>>,
+}
+
+/// What is measured on each trial besides planning.
+#[derive(Clone, Debug, Default)]
+pub struct Evaluator {
+    /// Drive the raw and smoothed paths in physics.
+    pub sim: Option<Simulation>,
+    /// Measure the planned footprint clearance.
+    pub checker: Option<FootprintChecker>,
 }
 
 /// Drives the raw and smoothed paths of a plan; trajectories are dropped unless kept.
@@ -187,14 +208,15 @@ pub fn trial_pair(
         })
 }
 
-/// Runs trial `k`; with `sim`, its raw and smoothed paths are also driven in physics.
+/// Runs trial `k`; the evaluator's simulation drives its raw and smoothed paths.
 pub fn run_trial(
     prepared: &Prepared,
     components: &Components,
     cfg: &ExperimentConfig,
     k: usize,
-    sim: Option<&Simulation>,
+    eval: &Evaluator,
 ) -> Result<Trial, ExperimentError> {
+    let sim = eval.sim.as_ref();
     let (start, goal) = trial_pair(prepared, components, cfg, k)?;
     let seed = trial_seed(cfg.seed, k as u64);
     let plan = prepared
@@ -205,6 +227,11 @@ pub fn run_trial(
         (Ok(p), Some(sim)) => simulate_plan(sim, p, cfg.trajectories),
         _ => Vec::new(),
     };
+    let footprint_clearance = match (&plan, &eval.checker) {
+        (Ok(p), _) if p.safety.is_some() => p.safety.as_ref().map(|s| s.min_planned_clearance),
+        (Ok(p), Some(c)) => Some(c.min_clearance(&crate::geom::from_pairs(&p.smoothed.points))),
+        _ => None,
+    };
     Ok(Trial {
         index: k,
         seed,
@@ -212,5 +239,7 @@ pub fn run_trial(
         goal,
         plan,
         runs,
+        footprint_clearance,
+        baseline: None,
     })
 }

@@ -2,12 +2,12 @@
 
 use std::fmt::Write;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::Trial;
 
 /// Aggregate figures over the successful trials.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     /// Trials run.
     pub trials: usize,
@@ -171,7 +171,7 @@ pub fn table3_csv(trials: &[Trial]) -> String {
 }
 
 /// Physics statistics of one path kind over the trials that were simulated.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SimStats {
     /// `raw` or `smoothed`.
     pub path: String,

@@ -5,11 +5,13 @@
 //! flipped on load and cell row 0 is the bottom row.
 
 mod components;
+mod distance;
 mod generate;
 mod grid;
 mod io;
 
 pub use components::Components;
+pub use distance::DistanceField;
 pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use io::{load_movingai, load_world, parse_world, write_world, MapError, MapMeta};

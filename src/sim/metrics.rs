@@ -1,6 +1,6 @@
 //! Per-step measurements and the run report (the `simulate --json` run contract).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::world::BodyState;
 use crate::geom::Point;
@@ -17,7 +17,7 @@ pub(crate) enum Outcome {
 }
 
 /// What one run measured.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SimReport {
     /// Which path was followed (`raw`, `pruned`, `smoothed`, `file`); set by the caller.
     pub path: String,

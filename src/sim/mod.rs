@@ -115,6 +115,7 @@ impl Simulation {
         let mut m = metrics::Recorder::new(c.dt);
         m.record(0, &scene.state(), scene.clearance(), 0.0);
         let (mut s, mut best_s, mut best_t) = (0.0f64, 0.0f64, 0.0f64);
+        let mut best_theta = theta0;
         let mut outcome = metrics::Outcome::TimeLimit;
         for step in 1..=max_steps {
             let st = scene.state();
@@ -123,9 +124,11 @@ impl Simulation {
                 lookahead_distance(c, st.velocity.norm()) + 2.0 * r.max_speed * c.dt + 0.25;
             let (s_new, _) = track.project(&st.position, s, s + window);
             s = s.max(s_new);
-            if s > best_s + 0.01 {
+            // Progress: 1 cm along the path, or 0.05 rad of turning (in place at a corner).
+            if s > best_s + 0.01 || wrap_angle(st.theta - best_theta).abs() > 0.05 {
                 best_s = s;
                 best_t = t;
+                best_theta = st.theta;
             }
             if (goal - st.position).norm() <= c.goal_tolerance && track.length() - s <= c.lookahead
             {
@@ -165,7 +168,7 @@ impl Simulation {
             r.max_accel,
         ));
         let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel) + lookahead_distance(c, speed);
-        for (sk, kappa) in track.curvatures(s - 0.05, s + reach) {
+        for (sk, kappa) in track.curvatures(s, s + reach) {
             let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel);
             v_lim = v_lim.min(braking_speed_limit(v_k, sk - s, r.max_accel));
         }
@@ -174,7 +177,11 @@ impl Simulation {
             Steering::Tangent => {
                 // At the end of the path the tangent term vanishes with the speed limit and
                 // the lateral term pulls onto the goal itself.
-                let target = if s >= track.length() - 1e-9 { goal } else { here };
+                let target = if s >= track.length() - 1e-9 {
+                    goal
+                } else {
+                    here
+                };
                 let v = track.tangent_at(s) * v_lim + (target - st.position) * c.lateral_gain;
                 if v.norm() > r.max_speed {
                     v * (r.max_speed / v.norm())

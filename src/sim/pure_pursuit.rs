@@ -3,12 +3,12 @@
 //! distance and distance to goal. The rules are small pure functions (as in Nav2's
 //! regulated pure pursuit); the controller *returns* a command, it never moves the body.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::geom::{Point, Vector};
 
 /// Steering law.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Steering {
     /// Follow the path tangent at the progress point plus a lateral correction toward
@@ -19,7 +19,7 @@ pub enum Steering {
 }
 
 /// Controller parameters; `Default` holds the documented defaults.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     /// Steering law. Default tangent.
     pub steering: Steering,

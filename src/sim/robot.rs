@@ -1,9 +1,9 @@
 //! The simulated robot: a holonomic rectangular rigid body and its limits.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// How the robot's long axis is steered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum HeadingMode {
     /// The long axis turns toward the path tangent, rate-limited (default).
@@ -13,7 +13,7 @@ pub enum HeadingMode {
 }
 
 /// Robot geometry and limits. Defaults: the paper's 0.5 m × 0.3 m robot.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
     /// Length along the heading, metres. Default 0.5 (Section 3).
     pub length: f64,

@@ -6,14 +6,14 @@
 //! waypoints of the colliding stretches, and as the last resort it triples every point of
 //! the (collision-free) pruned polyline so the spline runs along that polyline.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::bspline::{pad_control_points, BSpline, SmoothParams};
 use crate::geom::{segment_distance, Point};
 use crate::validity::{collisions, Validity};
 
 /// Which mid-points a colliding span gets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum MidpointRule {
     /// Section 2D: mid-points of P(i−1)P(i) and P(i)P(i+1) (default).
@@ -45,7 +45,7 @@ impl Default for RepairParams {
 }
 
 /// Which fallback produced the final spline, if any.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Fallback {
     /// Mid-point insertion sufficed (or no repair was needed).
@@ -63,7 +63,7 @@ pub struct Repaired {
     pub spline: BSpline,
     /// Samples of the final spline.
     pub samples: Vec<Point>,
-    /// Whether every sample and every leg between samples is free.
+    /// Whether every sample and every leg between samples passes the check.
     pub collision_free: bool,
     /// Whether the first smoothing collided.
     pub initial_collision: bool,
@@ -79,15 +79,15 @@ struct Attempt {
     bad: Vec<usize>,
 }
 
-fn attempt<V: Validity + ?Sized>(
-    v: &V,
+fn attempt(
+    check: &dyn Fn(&[Point]) -> Vec<usize>,
     control: &[Point],
     sp: &SmoothParams,
     times: &[f64],
 ) -> Attempt {
     let spline = BSpline::new(control, sp.t_start, sp.t_end);
     let samples = spline.sample(times);
-    let bad = collisions(v, &samples);
+    let bad = check(&samples);
     Attempt {
         spline,
         samples,
@@ -106,7 +106,8 @@ fn done(a: Attempt, initial: bool, rounds: usize, fallback: Fallback) -> Repaire
     }
 }
 
-/// Smooths `pruned` (a subsequence of `raw` at `indices`) and repairs collisions.
+/// Smooths `pruned` (a subsequence of `raw` at `indices`) and repairs collisions on `v`:
+/// every sample and every leg between samples must be free.
 pub fn repair<V: Validity + ?Sized>(
     v: &V,
     raw: &[Point],
@@ -115,6 +116,27 @@ pub fn repair<V: Validity + ?Sized>(
     sp: &SmoothParams,
     rp: &RepairParams,
 ) -> Repaired {
+    repair_with(
+        &|samples: &[Point]| collisions(v, samples),
+        raw,
+        pruned,
+        indices,
+        sp,
+        rp,
+    )
+}
+
+/// [`repair`] with any sample check: `check` returns the indices of the samples that fail
+/// (a sample, or the leg arriving at it). The safety pipeline checks footprints with it.
+pub fn repair_with(
+    check: &dyn Fn(&[Point]) -> Vec<usize>,
+    raw: &[Point],
+    pruned: &[Point],
+    indices: &[usize],
+    sp: &SmoothParams,
+    rp: &RepairParams,
+) -> Repaired {
+    let v = check;
     let times = sp.times();
     let mut control = pad_control_points(pruned);
     let mut a = attempt(v, &control, sp, &times);

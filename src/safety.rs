@@ -1,0 +1,226 @@
+//! Beyond the paper: paths that keep a safety distance for the real footprint.
+//!
+//! A pose (x, y, θ) is valid when the oriented robot rectangle keeps at least the required
+//! distance from the true (uninflated) obstacles. The check is exact (f64 geometry against
+//! the obstacle rectangles) behind a conservative distance-field shortcut: a pose whose
+//! centre is farther than the circumscribed radius plus the requirement from every
+//! obstacle is valid at any heading without the exact query.
+//!
+//! The safety pipeline (see [`crate::pipeline::Prepared::with_safety`]) searches on a disc
+//! inflation of the inscribed radius + D_s + tracking tolerance, checks the footprint along
+//! every tree edge at the edge's heading, and after smoothing checks every sample's
+//! footprint at the headings the tracker will hold there (the incoming and outgoing sample
+//! legs, and the headings in between where they differ).
+
+use serde::{Deserialize, Serialize};
+
+use crate::footprint::ObstacleIndex;
+use crate::geom::{Point, Vector};
+use crate::map::{DistanceField, Grid};
+use crate::sim::{obstacle_rects, Robot};
+use crate::validity::{collisions, Validity};
+use crate::world::World;
+
+/// Safety parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SafetyParams {
+    /// Safety distance D_s the footprint must keep from obstacles, metres (`--safety`;
+    /// 0 = may not touch; suggested 0.05).
+    pub clearance: f64,
+    /// Tracking tolerance of the controller, metres: planned paths keep D_s plus this, so
+    /// the driven footprint keeps at least D_s minus this. Default 0.02 (the default
+    /// controller's contact-free tracking error stays near 1 cm on the built-in worlds).
+    pub tracking_tolerance: f64,
+    /// Spacing of footprint checks along edges and between samples, metres. Default 0.02.
+    pub check_step: f64,
+    /// Heading step when the heading changes between two legs, radians. Default 0.05.
+    pub heading_step: f64,
+    /// Whole-path re-plans (new seed streams) when repair cannot meet the requirement.
+    /// Default 3.
+    pub replans: usize,
+}
+
+impl Default for SafetyParams {
+    fn default() -> Self {
+        SafetyParams {
+            clearance: 0.05,
+            tracking_tolerance: 0.02,
+            check_step: 0.02,
+            heading_step: 0.05,
+            replans: 3,
+        }
+    }
+}
+
+impl SafetyParams {
+    /// Clearance every planned pose must keep: D_s + tracking tolerance.
+    pub fn required(&self) -> f64 {
+        self.clearance + self.tracking_tolerance
+    }
+
+    /// Disc inflation radius for the search: inscribed radius + D_s + tracking tolerance.
+    pub fn search_radius(&self, robot: &Robot) -> f64 {
+        robot.inscribed_radius() + self.required()
+    }
+}
+
+/// Footprint clearance queries against a world's true obstacles.
+#[derive(Clone, Debug)]
+pub struct FootprintChecker {
+    index: ObstacleIndex,
+    field: DistanceField,
+    robot: Robot,
+    required: f64,
+    params: SafetyParams,
+}
+
+fn heading(v: Vector) -> f64 {
+    v.y.atan2(v.x)
+}
+
+impl FootprintChecker {
+    /// A checker for `robot` in `world` requiring `params.required()` clearance.
+    pub fn new(world: &World, robot: Robot, params: SafetyParams) -> Self {
+        FootprintChecker {
+            index: ObstacleIndex::new(obstacle_rects(&world.obstacles), 0.5),
+            field: DistanceField::new(&world.obstacles),
+            robot,
+            required: params.required(),
+            params,
+        }
+    }
+
+    /// Exact signed clearance of the footprint at (p, θ), metres.
+    pub fn clearance(&self, p: &Point, theta: f64) -> f64 {
+        self.index.clearance(&self.robot.corners(p.x, p.y, theta))
+    }
+
+    /// Whether the footprint at (p, θ) keeps the required clearance.
+    pub fn pose_ok(&self, p: &Point, theta: f64) -> bool {
+        if self.field.lower_bound(p) >= self.robot.circumscribed_radius() + self.required {
+            return true;
+        }
+        self.clearance(p, theta) >= self.required
+    }
+
+    /// Whether the footprint, heading along `a → b`, keeps the clearance all along.
+    pub fn segment_ok(&self, a: &Point, b: &Point) -> bool {
+        let d = b - a;
+        let len = d.norm();
+        if len == 0.0 {
+            return true;
+        }
+        let th = heading(d);
+        let n = (len / self.params.check_step).ceil() as usize;
+        (0..=n).all(|k| self.pose_ok(&(a + d * (k as f64 / n as f64)), th))
+    }
+
+    /// Whether the footprint can turn in place at `p` from `th0` to `th1` (shorter way).
+    pub fn turn_ok(&self, p: &Point, th0: f64, th1: f64) -> bool {
+        let dth = crate::sim::wrap_angle(th1 - th0);
+        let n = (dth.abs() / self.params.heading_step).ceil() as usize;
+        (1..n).all(|k| self.pose_ok(p, th0 + dth * k as f64 / n as f64))
+    }
+
+    /// Indices of the samples of a path whose footprint fails anywhere the tracker takes
+    /// it: along each leg at the leg's heading, and turning between consecutive legs.
+    pub fn failing_samples(&self, samples: &[Point]) -> Vec<usize> {
+        let mut bad = Vec::new();
+        let mut prev_heading: Option<f64> = None;
+        for k in 1..samples.len() {
+            let d = samples[k] - samples[k - 1];
+            if d.norm() < 1e-12 {
+                continue;
+            }
+            let th = heading(d);
+            let turn = prev_heading.is_none_or(|th0| self.turn_ok(&samples[k - 1], th0, th));
+            if !turn || !self.segment_ok(&samples[k - 1], &samples[k]) {
+                bad.push(k);
+            }
+            prev_heading = Some(th);
+        }
+        bad
+    }
+
+    /// Minimum clearance over the path's legs, turns and sample poses, metres (exact at
+    /// the checked poses).
+    pub fn min_clearance(&self, samples: &[Point]) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut prev: Option<f64> = None;
+        for k in 1..samples.len() {
+            let d = samples[k] - samples[k - 1];
+            let len = d.norm();
+            if len < 1e-12 {
+                continue;
+            }
+            let th = heading(d);
+            if let Some(th0) = prev {
+                let dth = crate::sim::wrap_angle(th - th0);
+                let n = (dth.abs() / self.params.heading_step).ceil() as usize;
+                for j in 1..n {
+                    best =
+                        best.min(self.clearance(&samples[k - 1], th0 + dth * j as f64 / n as f64));
+                }
+            }
+            let n = (len / self.params.check_step).ceil() as usize;
+            for j in 0..=n {
+                let p = samples[k - 1] + d * (j as f64 / n as f64);
+                if self.field.lower_bound(&p) >= self.robot.circumscribed_radius() + best.min(1.0) {
+                    continue; // cannot beat the current minimum here
+                }
+                best = best.min(self.clearance(&p, th));
+            }
+            prev = Some(th);
+        }
+        best
+    }
+}
+
+/// The validity the safety pipeline plans with: free on the disc-inflated grid, and the
+/// footprint keeps its clearance along every motion at the motion's heading.
+pub struct SafeValidity<'a> {
+    /// Disc-inflated planning grid.
+    pub grid: &'a Grid,
+    /// Footprint checker.
+    pub footprint: &'a FootprintChecker,
+}
+
+impl Validity for SafeValidity<'_> {
+    fn point_free(&self, p: &Point) -> bool {
+        !self.grid.point_blocked(p)
+    }
+    fn segment_free(&self, a: &Point, b: &Point) -> bool {
+        self.grid.segment_free(a, b) && self.footprint.segment_ok(a, b)
+    }
+    fn bounds(&self) -> (Point, Point) {
+        (self.grid.origin(), self.grid.max_corner())
+    }
+}
+
+/// Samples failing the grid check or the footprint check (sorted, unique).
+pub fn safety_failures(grid: &Grid, footprint: &FootprintChecker, samples: &[Point]) -> Vec<usize> {
+    let mut bad = collisions(grid, samples);
+    bad.extend(footprint.failing_samples(samples));
+    bad.sort_unstable();
+    bad.dedup();
+    bad
+}
+
+/// What the safety stage achieved.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SafetyReport {
+    /// D_s, metres.
+    pub clearance: f64,
+    /// Tracking tolerance, metres.
+    pub tracking_tolerance: f64,
+    /// D_s + tracking tolerance: what every planned pose had to keep, metres.
+    pub required_clearance: f64,
+    /// Smallest footprint clearance over the final smoothed path, metres.
+    pub min_planned_clearance: f64,
+    /// Whether the final path keeps the required clearance everywhere.
+    pub met: bool,
+    /// Whole-path re-plans used.
+    pub replans: usize,
+    /// Disc inflation radius of the search, metres.
+    pub search_radius: f64,
+}
