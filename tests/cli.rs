@@ -401,3 +401,126 @@ fn experiment_has_physics_columns() {
         serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
     assert!(v["trials"][0]["runs"][0]["trajectory"].is_array());
 }
+
+#[test]
+fn shards_merge_to_the_unsharded_result() {
+    let (full, parts, merged) = (tmpdir("full"), tmpdir("parts"), tmpdir("merged"));
+    let base = ["experiment", "--trials", "7", "--seed", "4", "--no-sim"];
+    let out = smoothpath(&[&base[..], &["--out", full.to_str().unwrap()]].concat());
+    assert!(out.status.success());
+    for shard in ["0/3", "1/3", "2/3"] {
+        let out = smoothpath(
+            &[
+                &base[..],
+                &["--shard", shard, "--out", parts.to_str().unwrap()],
+            ]
+            .concat(),
+        );
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let files: Vec<String> = (0..3)
+        .map(|i| {
+            parts
+                .join(format!("trials-shard-{i}-of-3.jsonl"))
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    let mut args = vec!["merge", "--out", merged.to_str().unwrap()];
+    args.extend(files.iter().map(String::as_str));
+    let out = smoothpath(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let strip = |d: &std::path::Path| {
+        let text = std::fs::read_to_string(d.join("trials.jsonl")).unwrap();
+        text.lines()
+            .map(|l| {
+                let mut v: Value = serde_json::from_str(l).unwrap();
+                v.as_object_mut().unwrap().remove("timing_us");
+                v
+            })
+            .collect::<Vec<_>>()
+    };
+    assert!(
+        strip(&full) == strip(&merged),
+        "merged trials differ from the unsharded run"
+    );
+    assert_eq!(
+        std::fs::read(full.join("table2.csv")).unwrap(),
+        std::fs::read(merged.join("table2.csv")).unwrap()
+    );
+    // A missing shard is a gap; a repeated one a duplicate.
+    let out = smoothpath(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        &files[0],
+        &files[2],
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing"));
+    let out = smoothpath(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        &files[0],
+        &files[1],
+        &files[2],
+        &files[1],
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("more than once"));
+}
+
+#[test]
+fn safety_experiment_compares_side_by_side() {
+    let d = tmpdir("safety");
+    let out = smoothpath(&[
+        "experiment",
+        "--trials",
+        "6",
+        "--safety",
+        "0.05",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let cmp = v["comparison"].as_array().unwrap();
+    assert_eq!(cmp[0]["pipeline"], "paper");
+    assert_eq!(cmp[1]["pipeline"], "safety");
+    assert_eq!(cmp[1]["violations"], 0);
+    let t = &v["trials"][0];
+    assert!(
+        t["paper"].is_object(),
+        "each trial carries the paper pipeline's record"
+    );
+    assert!(std::fs::read_to_string(d.join("comparison.md"))
+        .unwrap()
+        .contains("| safety |"));
+    // plan --safety reports the safety stage; plain plan does not.
+    let out = smoothpath(&[
+        "plan", "--start", "1,3", "--goal", "8,8", "--safety", "0.05", "--json", "-",
+    ]);
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(p["params"]["inflation"]["shape"], "disc");
+    assert!(p["safety"]["met"].is_boolean());
+    let out = smoothpath(&["plan", "--start", "1,3", "--goal", "8,8", "--json", "-"]);
+    let p: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(p.get("safety").is_none());
+    let out = smoothpath(&["plan", "--start", "1,3", "--goal", "8,8", "--safety", "-1"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--safety"));
+}
