@@ -104,47 +104,128 @@ pub fn inflate(grid: &Grid, params: &InflateParams) -> (Grid, InflateReport) {
 }
 
 /// Square dilation by `r` cells each side (element width 2r + 1).
+///
+/// Bit-parallel and separable: along rows, a window of 2r + 1 bits is the OR of two
+/// overlapping power-of-two windows built by doubling shifts (van Herk / Gil-Werman in
+/// log₂ steps); along columns the same doubling ORs whole packed rows. Cost
+/// O(cells / 64 · log r). The outside counts as obstacle, so a band of r cells along the
+/// map edge is blocked.
 pub fn dilate_square(grid: &Grid, r: usize) -> Grid {
     let (w, h) = (grid.width(), grid.height());
-    let mut tmp = vec![false; w * h];
-    let mut line = Vec::with_capacity(w.max(h));
-    let mut out_line = vec![false; w.max(h)];
-    for j in 0..h {
-        line.clear();
-        line.extend_from_slice(&grid.cells()[j * w..(j + 1) * w]);
-        dilate_line(&line, r, &mut out_line[..w]);
-        tmp[j * w..(j + 1) * w].copy_from_slice(&out_line[..w]);
-    }
     let mut out = grid.clone();
-    let cells = out.cells_mut();
-    for i in 0..w {
-        line.clear();
-        line.extend((0..h).map(|j| tmp[j * w + i]));
-        dilate_line(&line, r, &mut out_line[..h]);
-        for j in 0..h {
-            cells[j * w + i] = out_line[j];
-        }
+    if r == 0 || w == 0 || h == 0 {
+        return out;
     }
+    let len = 2 * r + 1;
+    let stride = grid.stride();
+    let mut a = vec![0u64; stride];
+    let mut b = vec![0u64; stride];
+    for j in 0..h {
+        window_row(grid.row(j), len, &mut a, &mut b);
+        // Centre the window: cell i takes the window that starts at i - r.
+        shift_up(&a, r, out.row_mut(j));
+    }
+    out.clear_padding();
+    window_columns(&mut out, len, r);
+    block_edges(&mut out, r);
     out
 }
 
-/// 1-D dilation with outside-blocked ends: a cell is set when an obstacle lies within `r`.
-fn dilate_line(src: &[bool], r: usize, dst: &mut [bool]) {
-    let n = src.len();
-    // Distance to the nearest obstacle on the left (the outside sits at index -1).
-    let mut last: isize = -1;
-    for i in 0..n {
-        if src[i] {
-            last = i as isize;
-        }
-        dst[i] = (i as isize - last) as usize <= r;
+/// `dst[i] = src[i - k]` on a packed bit row (bits shifted toward higher indices).
+fn shift_up(src: &[u64], k: usize, dst: &mut [u64]) {
+    let (words, bits) = (k / 64, k % 64);
+    for t in (0..dst.len()).rev() {
+        let hi = if t >= words { src[t - words] } else { 0 };
+        let lo = if t > words { src[t - words - 1] } else { 0 };
+        dst[t] = if bits == 0 {
+            hi
+        } else {
+            (hi << bits) | (lo >> (64 - bits))
+        };
     }
-    let mut next = n;
-    for i in (0..n).rev() {
-        if src[i] {
-            next = i;
+}
+
+/// `dst[i] |= src[i + k]` on a packed bit row (bits shifted toward lower indices).
+fn or_shift_down(src: &[u64], k: usize, dst: &mut [u64]) {
+    let (words, bits) = (k / 64, k % 64);
+    let n = src.len();
+    for t in 0..n {
+        let lo = if t + words < n { src[t + words] } else { 0 };
+        let hi = if t + words + 1 < n {
+            src[t + words + 1]
+        } else {
+            0
+        };
+        dst[t] |= if bits == 0 {
+            lo
+        } else {
+            (lo >> bits) | (hi << (64 - bits))
+        };
+    }
+}
+
+/// `a[i] = OR of row[i .. i + len]` by doubling windows (`b` is scratch).
+fn window_row(row: &[u64], len: usize, a: &mut [u64], b: &mut [u64]) {
+    a.copy_from_slice(row);
+    let mut m = 1;
+    while m * 2 <= len {
+        b.copy_from_slice(a);
+        or_shift_down(b, m, a);
+        m *= 2;
+    }
+    if m < len {
+        b.copy_from_slice(a);
+        or_shift_down(b, len - m, a);
+    }
+}
+
+/// Column pass: row j becomes the OR of rows j − r ..= j + r (rows past the edges empty).
+fn window_columns(g: &mut Grid, len: usize, r: usize) {
+    let (h, stride) = (g.height(), g.stride());
+    let bits = g.bits_mut();
+    // After the doubling, row j holds the OR of rows j .. j + m.
+    let mut m = 1;
+    let mut src = bits.to_vec();
+    let or_rows = |dst: &mut [u64], src: &[u64], k: usize| {
+        for j in 0..h.saturating_sub(k) {
+            let (d, s) = (
+                &mut dst[j * stride..(j + 1) * stride],
+                &src[(j + k) * stride..(j + k + 1) * stride],
+            );
+            for (x, y) in d.iter_mut().zip(s) {
+                *x |= *y;
+            }
         }
-        dst[i] |= next - i <= r;
+    };
+    while m * 2 <= len {
+        or_rows(bits, &src, m);
+        src.copy_from_slice(bits);
+        m *= 2;
+    }
+    if m < len {
+        or_rows(bits, &src, len - m);
+    }
+    // Centre: row j takes the window starting at row j − r.
+    for j in (0..h).rev() {
+        if j >= r {
+            bits.copy_within((j - r) * stride..(j - r + 1) * stride, j * stride);
+        }
+    }
+}
+
+/// Blocks every cell within `r` of the map edge (the outside is obstacle).
+fn block_edges(g: &mut Grid, r: usize) {
+    let (w, h) = (g.width(), g.height());
+    for j in 0..h {
+        let band = j < r || j + r >= h;
+        let cols: Box<dyn Iterator<Item = usize>> = if band {
+            Box::new(0..w)
+        } else {
+            Box::new((0..r.min(w)).chain(w.saturating_sub(r)..w))
+        };
+        for i in cols {
+            g.set(i as i64, j as i64, true);
+        }
     }
 }
 
@@ -153,47 +234,62 @@ fn dilate_line(src: &[bool], r: usize, dst: &mut [bool]) {
 pub fn dilate_disc(grid: &Grid, r_cells: f64) -> Grid {
     let d2 = squared_distance_cells(grid);
     let lim = r_cells * r_cells + 1e-9;
-    let mut out = grid.clone();
-    for (c, d) in out.cells_mut().iter_mut().zip(d2) {
-        *c = d <= lim;
+    let (w, h) = (grid.width(), grid.height());
+    let mut out = Grid::empty(w, h, grid.resolution(), grid.origin());
+    for j in 0..h {
+        for i in 0..w {
+            if d2[j * w + i] <= lim {
+                out.set(i as i64, j as i64, true);
+            }
+        }
     }
     out
 }
 
 /// Exact squared Euclidean distance (in cells, centre to centre) from every cell to the
 /// nearest blocked cell, the ring of cells just outside the map counting as blocked.
+///
+/// Meijster-style: the column phase is two sequential row sweeps (cache-friendly, no
+/// parabolas needed for a binary image); the row phase is Felzenszwalb–Huttenlocher's
+/// lower envelope of parabolas on each row, padded with the outside cells.
 pub fn squared_distance_cells(grid: &Grid) -> Vec<f64> {
     let (w, h) = (grid.width(), grid.height());
-    let (pw, ph) = (w + 2, h + 2);
-    // A finite "infinity" larger than any real squared distance keeps the arithmetic exact.
-    let inf = ((pw + ph) * (pw + ph)) as f64 * 4.0;
-    let mut f = vec![inf; pw * ph];
-    for j in 0..ph {
-        for i in 0..pw {
-            let border = i == 0 || j == 0 || i == pw - 1 || j == ph - 1;
-            if border || grid.cells()[(j - 1) * w + (i - 1)] {
-                f[j * pw + i] = 0.0;
-            }
+    // Column phase: vertical distance to the nearest blocked cell (rows -1 and h blocked).
+    let mut g = vec![0u32; w * h];
+    for j in 0..h {
+        let row = grid.row(j);
+        for i in 0..w {
+            let blocked = (row[i >> 6] >> (i & 63)) & 1 == 1;
+            g[j * w + i] = if blocked {
+                0
+            } else if j == 0 {
+                1
+            } else {
+                g[(j - 1) * w + i] + 1
+            };
         }
     }
-    let n = pw.max(ph);
-    let mut buf = Edt1d::new(n);
-    let mut col = vec![0.0; ph];
-    for i in 0..pw {
-        for j in 0..ph {
-            col[j] = f[j * pw + i];
-        }
-        buf.transform(&mut col);
-        for j in 0..ph {
-            f[j * pw + i] = col[j];
+    for j in (0..h).rev() {
+        let below = if j + 1 == h { None } else { Some((j + 1) * w) };
+        for i in 0..w {
+            let from_below = below.map_or(1, |b| g[b + i] + 1);
+            let v = &mut g[j * w + i];
+            *v = (*v).min(from_below);
         }
     }
-    for j in 0..ph {
-        buf.transform(&mut f[j * pw..(j + 1) * pw]);
-    }
+    // Row phase on padded rows: index 0 and w + 1 are the outside (distance 0).
     let mut out = Vec::with_capacity(w * h);
-    for j in 1..=h {
-        out.extend_from_slice(&f[j * pw + 1..j * pw + 1 + w]);
+    let mut f = vec![0.0; w + 2];
+    let mut buf = Edt1d::new(w + 2);
+    for j in 0..h {
+        f[0] = 0.0;
+        f[w + 1] = 0.0;
+        for i in 0..w {
+            let d = g[j * w + i] as f64;
+            f[i + 1] = d * d;
+        }
+        buf.transform(&mut f);
+        out.extend_from_slice(&f[1..=w]);
     }
     out
 }
@@ -278,6 +374,36 @@ mod tests {
                 let near_edge = i < 7 || j < 7 || i > 33 || j > 33;
                 assert_eq!(out.blocked_at(i, j), near_dot || near_edge, "({i},{j})");
             }
+        }
+    }
+
+    #[test]
+    fn square_matches_brute_force_across_words() {
+        let (w, h) = (150usize, 70usize);
+        let mut g = Grid::empty(w, h, 0.02, Point::origin());
+        let mut rng = crate::rng::Rng::new(8, 0);
+        for _ in 0..40 {
+            g.set(rng.below(w as u64) as i64, rng.below(h as u64) as i64, true);
+        }
+        for r in [0usize, 1, 7, 25, 64, 70] {
+            let out = dilate_square(&g, r);
+            for j in 0..h as i64 {
+                for i in 0..w as i64 {
+                    let r = r as i64;
+                    let mut expect = false;
+                    for jj in j - r..=j + r {
+                        for ii in i - r..=i + r {
+                            expect |= g.blocked_at(ii, jj);
+                        }
+                    }
+                    assert_eq!(out.blocked_at(i, j), expect, "r {r} at ({i},{j})");
+                }
+            }
+            assert_eq!(
+                out,
+                Grid::from_parts(w, h, 0.02, Point::origin(), out.to_bools()),
+                "padding bits stay clear"
+            );
         }
     }
 

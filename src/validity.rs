@@ -10,7 +10,7 @@ use crate::map::Grid;
 pub trait Validity {
     /// Whether the point is free.
     fn point_free(&self, p: &Point) -> bool;
-    /// Whether the straight segment `a`–`b` is free everywhere.
+    /// Whether the straight segment `a`–`b` is free everywhere, its end points included.
     fn segment_free(&self, a: &Point, b: &Point) -> bool;
     /// Sampling bounds (lower-left, upper-right), metres.
     fn bounds(&self) -> (Point, Point);
@@ -43,9 +43,14 @@ pub fn first_collision<V: Validity + ?Sized>(v: &V, points: &[Point]) -> Option<
 pub fn collisions<V: Validity + ?Sized>(v: &V, points: &[Point]) -> Vec<usize> {
     let mut out = Vec::new();
     for (k, p) in points.iter().enumerate() {
-        let bad_point = !v.point_free(p);
-        let bad_leg = k > 0 && !v.segment_free(&points[k - 1], p);
-        if bad_point || bad_leg {
+        // A leg's check covers both of its end cells, so points after the first need no
+        // separate check.
+        let bad = if k == 0 {
+            !v.point_free(p)
+        } else {
+            !v.segment_free(&points[k - 1], p)
+        };
+        if bad {
             out.push(k);
         }
     }

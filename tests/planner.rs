@@ -160,7 +160,7 @@ fn two_rooms() -> World {
         g.set(40, j, true);
     }
     let cells = g
-        .cells()
+        .to_bools()
         .iter()
         .map(|&b| {
             if b {

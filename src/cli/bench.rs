@@ -107,6 +107,7 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
     let pairs = read_pairs(&a.pairs).with_context(|| format!("--pairs {}", a.pairs.display()))?;
     let prepared = a.pipeline.prepare(&world)?;
     let (mut plan, mut prune, mut smooth, mut total) = (vec![], vec![], vec![], vec![]);
+    let mut post = vec![];
     let mut failures = 0;
     for _ in 0..a.repeat.max(1) {
         for (k, (s, g)) in pairs.iter().enumerate() {
@@ -116,6 +117,7 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
                     plan.push(t.plan);
                     prune.push(t.prune);
                     smooth.push(t.smooth);
+                    post.push(t.prune + t.smooth);
                     total.push(t.total);
                 }
                 Err(_) => failures += 1,
@@ -129,6 +131,7 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
         ("plan", stats(plan)),
         ("prune", stats(prune)),
         ("smooth", stats(smooth)),
+        ("prune_smooth_repair", stats(post)),
         ("total", stats(total)),
     ];
     println!(
@@ -139,12 +142,12 @@ fn plan(a: BenchPlanArgs) -> Result<()> {
         failures
     );
     println!(
-        "{:<8} {:>12} {:>12} {:>12}",
+        "{:<20} {:>12} {:>12} {:>12}",
         "stage", "median_us", "p90_us", "min_us"
     );
     for (name, s) in &st {
         println!(
-            "{:<8} {:>12.1} {:>12.1} {:>12.1}",
+            "{:<20} {:>12.1} {:>12.1} {:>12.1}",
             name, s.median_us, s.p90_us, s.min_us
         );
     }

@@ -20,7 +20,7 @@ impl Components {
     /// Labels the free cells of `grid`.
     pub fn new(grid: &Grid) -> Self {
         let (w, h) = (grid.width(), grid.height());
-        let cells = grid.cells();
+        let cells = grid.to_bools();
         let mut labels = vec![u32::MAX; w * h];
         let mut members = Vec::new();
         let mut free = Vec::new();

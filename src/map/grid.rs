@@ -58,13 +58,17 @@ impl OccupancyMap {
 }
 
 /// A binary grid (blocked or free) in the world frame. Everything outside is blocked.
+///
+/// Rows are bit-packed (64 cells a word, bit `i % 64` of word `i / 64`; padding bits of
+/// the last word stay 0), so the grid transforms work on whole words.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     width: usize,
     height: usize,
     resolution: f64,
     origin: Point,
-    blocked: Vec<bool>,
+    stride: usize,
+    bits: Vec<u64>,
 }
 
 impl Grid {
@@ -81,25 +85,32 @@ impl Grid {
         blocked: Vec<bool>,
     ) -> Self {
         assert_eq!(blocked.len(), width * height, "grid size mismatch");
+        let mut g = Self::empty(width, height, resolution, origin);
+        for j in 0..height {
+            let row = &blocked[j * width..(j + 1) * width];
+            let words = g.row_mut(j);
+            for (i, &b) in row.iter().enumerate() {
+                words[i >> 6] |= (b as u64) << (i & 63);
+            }
+        }
+        g
+    }
+
+    /// An all-free grid of the given size.
+    ///
+    /// # Panics
+    /// When the resolution is not positive.
+    pub fn empty(width: usize, height: usize, resolution: f64, origin: Point) -> Self {
         assert!(resolution > 0.0, "resolution must be positive");
+        let stride = width.div_ceil(64);
         Grid {
             width,
             height,
             resolution,
             origin,
-            blocked,
+            stride,
+            bits: vec![0; stride * height],
         }
-    }
-
-    /// An all-free grid of the given size.
-    pub fn empty(width: usize, height: usize, resolution: f64, origin: Point) -> Self {
-        Self::from_parts(
-            width,
-            height,
-            resolution,
-            origin,
-            vec![false; width * height],
-        )
     }
 
     /// Columns.
@@ -125,13 +136,49 @@ impl Grid {
             self.origin.y + self.height as f64 * self.resolution,
         )
     }
-    /// Row-major blocked flags, row 0 at the bottom.
-    pub fn cells(&self) -> &[bool] {
-        &self.blocked
+    /// Words per packed row.
+    pub fn stride(&self) -> usize {
+        self.stride
     }
-    /// Mutable access for the grid transforms of this crate.
-    pub(crate) fn cells_mut(&mut self) -> &mut [bool] {
-        &mut self.blocked
+    /// Packed bits of row `j`.
+    pub fn row(&self, j: usize) -> &[u64] {
+        &self.bits[j * self.stride..(j + 1) * self.stride]
+    }
+    /// Mutable packed bits of row `j` (padding bits must stay 0).
+    pub(crate) fn row_mut(&mut self, j: usize) -> &mut [u64] {
+        &mut self.bits[j * self.stride..(j + 1) * self.stride]
+    }
+    /// All packed rows.
+    pub(crate) fn bits_mut(&mut self) -> &mut [u64] {
+        &mut self.bits
+    }
+    /// Clears the padding bits past the last column of every row.
+    pub(crate) fn clear_padding(&mut self) {
+        let rem = self.width % 64;
+        if rem == 0 {
+            return;
+        }
+        let mask = (1u64 << rem) - 1;
+        for j in 0..self.height {
+            let k = (j + 1) * self.stride - 1;
+            self.bits[k] &= mask;
+        }
+    }
+    /// Row-major blocked flags, row 0 at the bottom (unpacked copy).
+    pub fn to_bools(&self) -> Vec<bool> {
+        let mut out = Vec::with_capacity(self.width * self.height);
+        for j in 0..self.height {
+            let row = self.row(j);
+            out.extend((0..self.width).map(|i| (row[i >> 6] >> (i & 63)) & 1 == 1));
+        }
+        out
+    }
+
+    /// Whether the cell of row-major index `k` (inside the map) is blocked.
+    #[inline]
+    pub fn is_blocked_index(&self, k: usize) -> bool {
+        let (i, j) = (k % self.width, k / self.width);
+        (self.bits[j * self.stride + (i >> 6)] >> (i & 63)) & 1 == 1
     }
 
     /// Whether cell (column `i`, row `j`) is blocked; outside the map is blocked.
@@ -140,13 +187,20 @@ impl Grid {
         if i < 0 || j < 0 || i >= self.width as i64 || j >= self.height as i64 {
             return true;
         }
-        self.blocked[j as usize * self.width + i as usize]
+        let (i, j) = (i as usize, j as usize);
+        (self.bits[j * self.stride + (i >> 6)] >> (i & 63)) & 1 == 1
     }
 
     /// Sets a cell inside the map (ignored outside).
     pub fn set(&mut self, i: i64, j: i64, value: bool) {
         if i >= 0 && j >= 0 && (i as usize) < self.width && (j as usize) < self.height {
-            self.blocked[j as usize * self.width + i as usize] = value;
+            let (i, j) = (i as usize, j as usize);
+            let w = &mut self.bits[j * self.stride + (i >> 6)];
+            if value {
+                *w |= 1 << (i & 63);
+            } else {
+                *w &= !(1 << (i & 63));
+            }
         }
     }
 
@@ -192,6 +246,12 @@ impl Grid {
     /// A supercover traversal (Amanatides–Woo, with both side cells taken where the
     /// segment crosses a cell corner exactly), so no corner can be clipped.
     pub fn segment_free(&self, a: &Point, b: &Point) -> bool {
+        let (ia, ja) = self.cell_of(a);
+        let (ib, jb) = self.cell_of(b);
+        // Same or edge-adjacent cells: the segment touches exactly these two.
+        if (ia - ib).abs() + (ja - jb).abs() <= 1 {
+            return !self.blocked_at(ia, ja) && !self.blocked_at(ib, jb);
+        }
         self.first_blocked_on_segment(a, b).is_none()
     }
 
@@ -278,7 +338,7 @@ impl Grid {
 
     /// Number of blocked cells.
     pub fn blocked_count(&self) -> usize {
-        self.blocked.iter().filter(|b| **b).count()
+        self.bits.iter().map(|w| w.count_ones() as usize).sum()
     }
 }
 
@@ -352,12 +412,12 @@ impl Grid {
             let mut k = 0; // open is sorted by i0; walk it alongside this row's runs
             let mut i = 0;
             while j < h && i < w {
-                if !self.blocked[j * w + i] {
+                if !self.blocked_at(i as i64, j as i64) {
                     i += 1;
                     continue;
                 }
                 let i0 = i;
-                while i < w && self.blocked[j * w + i] {
+                while i < w && self.blocked_at(i as i64, j as i64) {
                     i += 1;
                 }
                 while k < open.len() && open[k].0 < i0 {

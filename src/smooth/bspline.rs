@@ -194,9 +194,61 @@ impl BSpline {
         self.spans() as f64 / (self.t1 - self.t0)
     }
 
-    /// Positions at the given times.
+    /// Positions at the given times. Equal to [`position`](Self::position) at each time,
+    /// bit for bit, but the span's knot terms are computed once per span.
     pub fn sample(&self, times: &[f64]) -> Vec<Point> {
-        times.iter().map(|&t| self.position(t)).collect()
+        let mut out = Vec::with_capacity(times.len());
+        let mut cached: Option<(usize, SpanCache)> = None;
+        for &t in times {
+            let (u, span) = self.locate(t);
+            if cached.as_ref().is_none_or(|(s, _)| *s != span) {
+                cached = Some((span, self.span_cache(span)));
+            }
+            let c = &cached.as_ref().map(|(_, c)| c).expect("cached above");
+            out.push(Point::from(c.eval(u)));
+        }
+        out
+    }
+
+    fn span_cache(&self, span: usize) -> SpanCache {
+        let k = span as isize + 3;
+        let mut terms = [(0.0, 0.0); 6];
+        let mut n = 0;
+        for r in 1..=3isize {
+            for j in (r..=3).rev() {
+                let lo = self.knot(j + k - 3);
+                let hi = self.knot(j + 1 + 3 - r + k - 3);
+                terms[n] = (lo, hi - lo);
+                n += 1;
+            }
+        }
+        SpanCache {
+            pts: [0, 1, 2, 3].map(|j| self.control[span + j].coords),
+            terms,
+        }
+    }
+}
+
+/// One span's control points and (lower knot, knot span) terms of de Boor's recursion.
+struct SpanCache {
+    pts: [Vector; 4],
+    terms: [(f64, f64); 6],
+}
+
+impl SpanCache {
+    /// Same arithmetic as the general de Boor evaluation, so results match bit for bit.
+    fn eval(&self, u: f64) -> Vector {
+        let mut d = self.pts;
+        let mut n = 0;
+        for r in 1..=3 {
+            for j in (r..=3).rev() {
+                let (lo, span) = self.terms[n];
+                let alpha = if span > 0.0 { (u - lo) / span } else { 0.0 };
+                d[j] = d[j - 1] * (1.0 - alpha) + d[j] * alpha;
+                n += 1;
+            }
+        }
+        d[3]
     }
 }
 
@@ -268,6 +320,16 @@ mod tests {
         let t = 5.0 * 3.0 / 5.0; // knot u = 3 starts the span of controls 3..=6
         let expect = (pts[3].coords + pts[4].coords * 4.0 + pts[5].coords) / 6.0;
         assert!((s.position(t).coords - expect).norm() < 1e-12);
+    }
+
+    #[test]
+    fn fast_sampling_equals_position_bits() {
+        let s = BSpline::new(&zigzag(), 0.0, 5.0);
+        let times = SmoothParams::default().times();
+        for (p, &t) in s.sample(&times).iter().zip(&times) {
+            assert_eq!(p.x.to_bits(), s.position(t).x.to_bits());
+            assert_eq!(p.y.to_bits(), s.position(t).y.to_bits());
+        }
     }
 
     #[test]
