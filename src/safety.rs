@@ -38,6 +38,9 @@ pub struct SafetyParams {
     /// Whole-path re-plans (new seed streams) when repair cannot meet the requirement.
     /// Default 3.
     pub replans: usize,
+    /// Arc length behind and ahead whose tangent headings the tracker may hold at a point,
+    /// metres (its heading preview plus lag). Default 0.1, the controller's preview cap.
+    pub heading_window: f64,
 }
 
 impl Default for SafetyParams {
@@ -48,6 +51,7 @@ impl Default for SafetyParams {
             check_step: 0.02,
             heading_step: 0.05,
             replans: 3,
+            heading_window: 0.1,
         }
     }
 }
@@ -115,62 +119,97 @@ impl FootprintChecker {
         (0..=n).all(|k| self.pose_ok(&(a + d * (k as f64 / n as f64)), th))
     }
 
-    /// Whether the footprint can turn in place at `p` from `th0` to `th1` (shorter way).
-    pub fn turn_ok(&self, p: &Point, th0: f64, th1: f64) -> bool {
-        let dth = crate::sim::wrap_angle(th1 - th0);
-        let n = (dth.abs() / self.params.heading_step).ceil() as usize;
-        (1..n).all(|k| self.pose_ok(p, th0 + dth * k as f64 / n as f64))
-    }
-
-    /// Indices of the samples of a path whose footprint fails anywhere the tracker takes
-    /// it: along each leg at the leg's heading, and turning between consecutive legs.
-    pub fn failing_samples(&self, samples: &[Point]) -> Vec<usize> {
-        let mut bad = Vec::new();
-        let mut prev_heading: Option<f64> = None;
-        for k in 1..samples.len() {
+    /// Headings the tracker may hold on each leg of a sampled path: the leg's own heading
+    /// and every leg heading within `heading_window` of arc length behind or ahead, as an
+    /// interval of offsets from the leg's heading (shorter way round). Zero-length legs
+    /// are `None`.
+    fn heading_ranges(&self, samples: &[Point]) -> Vec<Option<(f64, f64, f64)>> {
+        let n = samples.len();
+        let mut cum = vec![0.0; n];
+        let mut th = vec![f64::NAN; n];
+        for k in 1..n {
             let d = samples[k] - samples[k - 1];
-            if d.norm() < 1e-12 {
-                continue;
+            cum[k] = cum[k - 1] + d.norm();
+            if d.norm() >= 1e-12 {
+                th[k] = heading(d);
             }
-            let th = heading(d);
-            let turn = prev_heading.is_none_or(|th0| self.turn_ok(&samples[k - 1], th0, th));
-            if !turn || !self.segment_ok(&samples[k - 1], &samples[k]) {
-                bad.push(k);
-            }
-            prev_heading = Some(th);
         }
-        bad
+        let w = self.params.heading_window;
+        let (mut lo_idx, mut hi_idx) = (1usize, 1usize);
+        (0..n)
+            .map(|k| {
+                if k == 0 || th[k].is_nan() {
+                    return None;
+                }
+                while lo_idx < k && cum[lo_idx] < cum[k - 1] - w {
+                    lo_idx += 1;
+                }
+                while hi_idx + 1 < n && cum[hi_idx] < cum[k] + w {
+                    hi_idx += 1;
+                }
+                let (mut lo, mut hi) = (0.0f64, 0.0f64);
+                for &t in &th[lo_idx..=hi_idx.max(k)] {
+                    if !t.is_nan() {
+                        let d = crate::sim::wrap_angle(t - th[k]);
+                        lo = lo.min(d);
+                        hi = hi.max(d);
+                    }
+                }
+                Some((th[k], lo, hi))
+            })
+            .collect()
     }
 
-    /// Minimum clearance over the path's legs, turns and sample poses, metres (exact at
-    /// the checked poses).
+    /// Poses checked for leg `k` (from sample k − 1 to k): positions every `check_step`,
+    /// each at the headings of the leg's range every `heading_step`.
+    fn leg_poses(
+        &self,
+        a: &Point,
+        b: &Point,
+        range: (f64, f64, f64),
+    ) -> impl Iterator<Item = (Point, f64)> {
+        let (th, lo, hi) = range;
+        let d = b - a;
+        let n = ((d.norm() / self.params.check_step).ceil() as usize).max(1);
+        let m = (((hi - lo) / self.params.heading_step).ceil() as usize).max(1);
+        let a = *a;
+        (0..=n).flat_map(move |i| {
+            let p = a + d * (i as f64 / n as f64);
+            (0..=m).map(move |j| (p, th + lo + (hi - lo) * j as f64 / m as f64))
+        })
+    }
+
+    /// Indices of the samples whose leg fails the footprint check anywhere, at any heading
+    /// the tracker may hold there.
+    pub fn failing_samples(&self, samples: &[Point]) -> Vec<usize> {
+        let ranges = self.heading_ranges(samples);
+        (1..samples.len())
+            .filter(|&k| {
+                ranges[k].is_some_and(|r| {
+                    !self
+                        .leg_poses(&samples[k - 1], &samples[k], r)
+                        .all(|(p, t)| self.pose_ok(&p, t))
+                })
+            })
+            .collect()
+    }
+
+    /// Minimum exact clearance over every pose [`failing_samples`](Self::failing_samples)
+    /// checks, metres.
     pub fn min_clearance(&self, samples: &[Point]) -> f64 {
+        let ranges = self.heading_ranges(samples);
+        let reach = self.robot.circumscribed_radius();
         let mut best = f64::INFINITY;
-        let mut prev: Option<f64> = None;
         for k in 1..samples.len() {
-            let d = samples[k] - samples[k - 1];
-            let len = d.norm();
-            if len < 1e-12 {
-                continue;
-            }
-            let th = heading(d);
-            if let Some(th0) = prev {
-                let dth = crate::sim::wrap_angle(th - th0);
-                let n = (dth.abs() / self.params.heading_step).ceil() as usize;
-                for j in 1..n {
-                    best =
-                        best.min(self.clearance(&samples[k - 1], th0 + dth * j as f64 / n as f64));
+            let Some(r) = ranges[k] else { continue };
+            for (p, t) in self.leg_poses(&samples[k - 1], &samples[k], r) {
+                // The footprint keeps at least lower_bound − reach: skip poses that
+                // cannot beat the current minimum.
+                if self.field.lower_bound(&p) - reach >= best.min(1.0) {
+                    continue;
                 }
+                best = best.min(self.clearance(&p, t));
             }
-            let n = (len / self.params.check_step).ceil() as usize;
-            for j in 0..=n {
-                let p = samples[k - 1] + d * (j as f64 / n as f64);
-                if self.field.lower_bound(&p) >= self.robot.circumscribed_radius() + best.min(1.0) {
-                    continue; // cannot beat the current minimum here
-                }
-                best = best.min(self.clearance(&p, th));
-            }
-            prev = Some(th);
         }
         best
     }

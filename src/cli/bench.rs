@@ -29,8 +29,29 @@ enum BenchCommand {
     /// Plan every pair of a pairs file (pair k with seed k): plan, prune, smooth, total.
     Plan(BenchPlanArgs),
     /// Every other stage: inflation, distance transform, collider build, simulation step,
-    /// whole trial, and scaling with map size.
+    /// whole trial.
     Stages(BenchStagesArgs),
+    /// Scaling: time against map size (the same 10 m office at 500² to 4000² px), plan time
+    /// against start–goal distance, and per-stage shares. Prints Markdown.
+    Scaling(BenchScalingArgs),
+}
+
+/// Flags of `bench scaling`.
+#[derive(Args, Debug)]
+pub struct BenchScalingArgs {
+    /// Trials per map size.
+    #[arg(long, default_value_t = 100)]
+    trials: usize,
+    /// Largest map side in pixels (500, 1000, 2000, 4000 up to this).
+    #[arg(long, default_value_t = 4000)]
+    max_size: usize,
+    /// Also write the Markdown here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+    #[command(flatten)]
+    sim: SimArgs,
 }
 
 /// Flags of `bench plan`.
@@ -98,6 +119,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
     match a.what {
         BenchCommand::Plan(a) => plan(a),
         BenchCommand::Stages(a) => stages(a),
+        BenchCommand::Scaling(a) => scaling(a),
     }
 }
 
@@ -277,6 +299,107 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
             .collect();
         let v = json!({"stages": stages, "real_time_factor": rtf});
         write_output(path, format!("{v:#}\n").as_bytes())?;
+    }
+    Ok(())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn scaling(a: BenchScalingArgs) -> Result<()> {
+    let params = a.pipeline.to_params()?;
+    let (robot, controller) = a.sim.to_config(&a.pipeline)?;
+    let cfg = smoothpath::experiment::ExperimentConfig {
+        trials: a.trials,
+        ..Default::default()
+    };
+    let mut md = String::from("## Time against map size (the same 10 m × 10 m office, finer resolution)\n\n| Map (px) | m/px | Inflation (µs) | RRT-Connect median (µs) | Prune+smooth+repair median (µs) | Whole trial median (ms) | Solved |\n|---:|---:|---:|---:|---:|---:|---:|\n");
+    let mut shares = String::new();
+    for n in [500usize, 1000, 2000, 4000]
+        .into_iter()
+        .filter(|&n| n <= a.max_size)
+    {
+        let world = World::from_map(office_grid("scaled_office", 1, 10.0 / n as f64));
+        let prepared = Prepared::new(&world, params);
+        let comps = Components::new(&prepared.inflated);
+        let eval = smoothpath::experiment::Evaluator {
+            sim: Some(Simulation::new(&world, robot, controller)),
+            checker: None,
+        };
+        let (mut plan, mut post, mut trial, mut simt) = (vec![], vec![], vec![], vec![]);
+        let mut solved = 0;
+        for k in 0..a.trials {
+            let t0 = Instant::now();
+            let t = smoothpath::experiment::run_trial(&prepared, &comps, &cfg, k, &eval)?;
+            let whole = t0.elapsed().as_secs_f64() * 1e6;
+            if let Ok(p) = &t.plan {
+                solved += 1;
+                plan.push(p.timing_us.plan);
+                post.push(p.timing_us.prune + p.timing_us.smooth);
+                simt.push(whole - p.timing_us.total);
+                trial.push(whole);
+            }
+        }
+        md.push_str(&format!(
+            "| {n}² | {:.4} | {:.0} | {:.1} | {:.1} | {:.2} | {solved}/{} |\n",
+            10.0 / n as f64,
+            prepared.inflate_us,
+            median(plan.clone()),
+            median(post.clone()),
+            median(trial.clone()) / 1e3,
+            a.trials
+        ));
+        if n == 500 {
+            let sum = |v: &[f64]| v.iter().sum::<f64>();
+            let total = sum(&trial);
+            shares = format!(
+                "## Where the cost goes (500², {} trials: plan, then raw and smoothed paths in physics)\n\n| Stage | Share of trial time |\n|---|---:|\n| RRT-Connect | {:.1} % |\n| Prune + smooth + repair | {:.1} % |\n| Physics (two runs, clearance every step) | {:.1} % |\n",
+                a.trials, 100.0 * sum(&plan) / total, 100.0 * sum(&post) / total, 100.0 * sum(&simt) / total
+            );
+        }
+    }
+    // Plan time against straight-line distance on the paper world.
+    let world = World::paper_office();
+    let prepared = Prepared::new(&world, params);
+    let comps = Components::new(&prepared.inflated);
+    let cfg = smoothpath::experiment::ExperimentConfig {
+        min_distance: 0.5,
+        ..Default::default()
+    };
+    let mut buckets: Vec<Vec<f64>> = vec![Vec::new(); 6];
+    for k in 0..(a.trials * 10) {
+        let t = smoothpath::experiment::run_trial(&prepared, &comps, &cfg, k, &Default::default())?;
+        if let Ok(p) = &t.plan {
+            let d = (t.goal - t.start).norm();
+            buckets[((d / 2.0) as usize).min(5)].push(p.timing_us.plan);
+        }
+    }
+    md.push_str("\n## RRT-Connect time against straight-line start–goal distance (paper_office)\n\n| Distance (m) | Plans | Median (µs) | p90 (µs) |\n|---|---:|---:|---:|\n");
+    for (b, v) in buckets.into_iter().enumerate() {
+        if v.is_empty() {
+            continue;
+        }
+        let s = stats(v);
+        let label = if b == 5 {
+            "≥ 10".to_string()
+        } else {
+            format!("{}–{}", 2 * b, 2 * b + 2)
+        };
+        md.push_str(&format!(
+            "| {label} | {} | {:.1} | {:.1} |\n",
+            s.n, s.median_us, s.p90_us
+        ));
+    }
+    md.push('\n');
+    md.push_str(&shares);
+    print!("{md}");
+    if let Some(out) = &a.out {
+        write_output(out, md.as_bytes())?;
     }
     Ok(())
 }

@@ -19,8 +19,8 @@ mod world;
 
 pub use metrics::{SimReport, TrajectoryPoint};
 pub use pure_pursuit::{
-    braking_speed_limit, curvature_speed_limit, heading_rate, limit_accel, lookahead_distance,
-    turn_curvature, wrap_angle, Controller, Steering, TrackPath,
+    braking_speed_limit, curvature_speed_limit, heading_rate, heading_speed_scale, limit_accel,
+    lookahead_distance, turn_curvature, wrap_angle, Controller, Steering, TrackPath,
 };
 pub use robot::{HeadingMode, Robot};
 pub use world::{obstacle_rects, BodyState, PhysicsScene};
@@ -28,6 +28,10 @@ pub use world::{obstacle_rects, BodyState, PhysicsScene};
 use crate::geom::{Point, Vector};
 use crate::map::Rect;
 use crate::world::World;
+
+/// Arc length over which the tracker takes the direction of travel, metres (one sample
+/// spacing of a typical smoothed path; within the safety check's heading window).
+const TANGENT_SPAN: f64 = 0.02;
 
 /// Why a simulation could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -169,8 +173,33 @@ impl Simulation {
         ));
         let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel) + lookahead_distance(c, speed);
         for (sk, kappa) in track.curvatures(s, s + reach) {
-            let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel);
+            // A creep floor: a corner with (numerically) infinite curvature must still be
+            // passed; the heading alignment stops translation while the body turns there.
+            let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel).max(c.creep_speed);
             v_lim = v_lim.min(braking_speed_limit(v_k, sk - s, r.max_accel));
+        }
+        let target_heading = match r.heading {
+            HeadingMode::Fixed => theta0,
+            HeadingMode::Tangent => {
+                // Preview by v / k: on a constant curvature this makes the proportional
+                // law k·(θ(s + v/k) − θ) equal κ·v plus the correction, i.e. feed-forward
+                // of the turn rate, so the heading does not lag behind the tangent. The
+                // preview is capped so the body does not turn early into a sharp corner.
+                let t = track.direction_over(
+                    s + (speed / c.heading_gain).min(c.heading_preview),
+                    TANGENT_SPAN,
+                );
+                t.y.atan2(t.x)
+            }
+        };
+        // Turn (nearly) in place when the heading is far off, so the body never travels
+        // rotated much away from the tangent (e.g. leaving a cusp).
+        if r.heading == HeadingMode::Tangent {
+            v_lim *= heading_speed_scale(
+                wrap_angle(target_heading - st.theta).abs(),
+                c.align_start,
+                c.align_stop,
+            );
         }
         let here = track.point_at(s);
         let desired = match c.steering {
@@ -182,7 +211,8 @@ impl Simulation {
                 } else {
                     here
                 };
-                let v = track.tangent_at(s) * v_lim + (target - st.position) * c.lateral_gain;
+                let v = track.direction_over(s, TANGENT_SPAN) * v_lim
+                    + (target - st.position) * c.lateral_gain;
                 if v.norm() > r.max_speed {
                     v * (r.max_speed / v.norm())
                 } else {
@@ -200,16 +230,6 @@ impl Simulation {
             }
         };
         let v = limit_accel(st.velocity, desired, r.max_accel, c.dt);
-        let target_heading = match r.heading {
-            HeadingMode::Fixed => theta0,
-            HeadingMode::Tangent => {
-                // Preview by v / k: on a constant curvature this makes the proportional
-                // law k·(θ(s + v/k) − θ) equal κ·v plus the correction, i.e. feed-forward
-                // of the turn rate, so the heading does not lag behind the tangent.
-                let t = track.tangent_at(s + v.norm() / c.heading_gain);
-                t.y.atan2(t.x)
-            }
-        };
         let omega = heading_rate(st.theta, target_heading, c.heading_gain, r.max_turn_rate);
         (v, omega)
     }

@@ -31,8 +31,19 @@ pub struct Controller {
     pub lateral_gain: f64,
     /// Heading gain, 1/s. Default 6.
     pub heading_gain: f64,
+    /// Cap on the heading preview distance v / heading_gain, metres. Default 0.1 (above
+    /// 0.5 m/s / 6 per s, so inactive at the default limits; the safety checks cover
+    /// headings up to this far ahead and behind).
+    pub heading_preview: f64,
+    /// Heading error (rad) above which the speed is scaled down (tangent mode). Default 0.05.
+    pub align_start: f64,
+    /// Heading error (rad) at which translation stops and the robot turns in place.
+    /// Default 0.2.
+    pub align_stop: f64,
     /// Goal tolerance, metres. Default 0.05.
     pub goal_tolerance: f64,
+    /// Lowest speed the curvature limit may ask for, m/s. Default 0.02.
+    pub creep_speed: f64,
     /// Time step, seconds. Default 0.01.
     pub dt: f64,
     /// A run making less than 1 cm of progress for this long ends as stalled, s. Default 2.
@@ -51,7 +62,11 @@ impl Default for Controller {
             lookahead_time: 0.0,
             lateral_gain: 4.0,
             heading_gain: 6.0,
+            heading_preview: 0.1,
+            align_start: 0.05,
+            align_stop: 0.2,
             goal_tolerance: 0.05,
+            creep_speed: 0.02,
             dt: 0.01,
             stall_time: 2.0,
             time_factor: 2.0,
@@ -128,6 +143,18 @@ impl TrackPath {
         (self.pts[k + 1] - self.pts[k]).normalize()
     }
 
+    /// Direction of travel over the stretch [s, s + ds]: robust to the tiny legs that
+    /// clustered control points leave behind (the segment tangent when the chord vanishes).
+    /// It lies within the range of the leg headings of that stretch.
+    pub fn direction_over(&self, s: f64, ds: f64) -> Vector {
+        let chord = self.point_at(s + ds) - self.point_at(s);
+        if chord.norm() > 0.25 * ds {
+            chord.normalize()
+        } else {
+            self.tangent_at(s)
+        }
+    }
+
     /// Closest point to `p` with arc length in [s0, s1]: (arc length, distance).
     pub fn project(&self, p: &Point, s0: f64, s1: f64) -> (f64, f64) {
         if self.pts.len() < 2 {
@@ -187,6 +214,17 @@ pub fn curvature_speed_limit(kappa: f64, max_turn_rate: Option<f64>, max_accel: 
 /// at `max_accel`.
 pub fn braking_speed_limit(v_then: f64, distance: f64, max_accel: f64) -> f64 {
     (v_then * v_then + 2.0 * max_accel * distance.max(0.0)).sqrt()
+}
+
+/// Speed factor for a heading error: 1 up to `start`, falling linearly to 0 at `stop`.
+pub fn heading_speed_scale(error: f64, start: f64, stop: f64) -> f64 {
+    if error <= start {
+        1.0
+    } else if error >= stop {
+        0.0
+    } else {
+        (stop - error) / (stop - start)
+    }
 }
 
 /// Lookahead distance at speed `v`.
