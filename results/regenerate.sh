@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Regenerates everything in results/ (release build). Takes about 3 minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release
+sp=target/release/smoothpath
+# The README's main command: the paper's Tables 2 and 3 (+ physics) on paper_office.
+cargo run --release -- experiment
+for w in paper_office clutter maze large_office; do
+  # The paper's pipeline in physics, 100 trials per world.
+  $sp experiment --world "$w" --trials 100 --out "results/physics100/$w" > /dev/null
+  # Paper pipeline vs safety pipeline, 1000 trials per world, side by side.
+  $sp experiment --world "$w" --trials 1000 --safety 0.05 --out "results/safety/$w" > /dev/null
+done
+# Scaling tables and per-stage benchmarks.
+$sp bench scaling --trials 100 --out results/scaling.md > /dev/null
+$sp experiment --trials 1000 --no-sim --out /tmp/smoothpath-pairs > /dev/null
+$sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json results/bench_plan.json
+$sp bench stages --repeat 20 --json results/bench_stages.json
