@@ -17,3 +17,11 @@ $sp bench scaling --trials 100 --out results/scaling.md > /dev/null
 $sp experiment --trials 1000 --no-sim --out /tmp/smoothpath-pairs > /dev/null
 $sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json results/bench_plan.json
 $sp bench stages --repeat 20 --json results/bench_stages.json
+# Third-party ROS maps (skipped when ../shared/maps is absent).
+if [ -d ../shared/maps/ros ]; then
+  for m in warehouse aws_small_house willow-2010-02-18-0.10 turtlebot3_world; do
+    $sp experiment --world "../shared/maps/ros/$m.yaml" --trials 100 --safety 0.05 --out "results/real_maps/$m" > /dev/null
+  done
+else
+  echo "SKIP: ../shared/maps absent; results/real_maps not regenerated" >&2
+fi

@@ -342,6 +342,14 @@ pub struct SimArgs {
         help_heading = "Physics controller"
     )]
     pub lookahead: f64,
+    /// Extra lookahead per m/s of speed, seconds (0 = fixed --lookahead).
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub lookahead_time: f64,
     /// Goal tolerance, metres.
     #[arg(
         long,
@@ -375,6 +383,12 @@ impl SimArgs {
                 bail!("--{flag} must be positive, got {v}");
             }
         }
+        if !(self.lookahead_time.is_finite() && self.lookahead_time >= 0.0) {
+            bail!(
+                "--lookahead-time must be non-negative, got {}",
+                self.lookahead_time
+            );
+        }
         if self.dt > 0.1 {
             bail!("--dt must be at most 0.1 s, got {}", self.dt);
         }
@@ -389,6 +403,7 @@ impl SimArgs {
         let controller = Controller {
             steering: self.steering,
             lookahead: self.lookahead,
+            lookahead_time: self.lookahead_time,
             goal_tolerance: self.goal_tolerance,
             dt: self.dt,
             ..Controller::default()

@@ -200,8 +200,16 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
         "{:<44} {:>12} {:>12} {:>12}",
         "stage", "median_us", "p90_us", "min_us"
     );
+    let tmp = std::env::temp_dir().join(format!("smoothpath-bench-{}", std::process::id()));
     for (tiles, label) in [(1usize, "500x500"), (4, "2000x2000")] {
         let world = World::from_map(office_grid("bench", tiles, 0.02));
+        let yaml = smoothpath::map::write_world(&world.map, &tmp)?;
+        let s = stats(
+            (0..n)
+                .map(|_| time_us(|| drop(std::hint::black_box(World::load(&yaml)))))
+                .collect(),
+        );
+        add(format!("map load (YAML + PNG), {label}"), s);
         let g = &world.obstacles;
         for w in [15usize, 31, 51] {
             let s = stats(
@@ -230,6 +238,7 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
         );
         add(format!("obstacle rectangles, {label}"), s);
     }
+    let _ = std::fs::remove_dir_all(&tmp);
     // Collider build, simulation step and whole trial on paper_office.
     let world = World::paper_office();
     let prepared = Prepared::new(&world, params);
