@@ -213,3 +213,78 @@ fn same_path_same_report() {
     let b = serde_json::to_string(&s.follow(&path).unwrap()).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn cusp_turns_in_place_and_reaches_the_goal() {
+    // Regression: a path that doubles back (a cusp, as clustered control points make)
+    // must not leave the robot translating while rotated, nor stall at the cusp.
+    let world = world_with(6.0, 6.0, &[]);
+    let mut path: Vec<Point> = (0..=100)
+        .map(|k| Point::new(1.0 + 0.02 * k as f64, 3.0))
+        .collect();
+    path.extend((1..=100).map(|k| Point::new(3.0 - 0.02 * k as f64, 3.0 + 0.0002 * k as f64)));
+    let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
+    assert!(
+        run.reached_goal,
+        "stalled {} at {:?}",
+        run.stalled,
+        run.trajectory.as_ref().and_then(|t| t.last())
+    );
+    // The safety checks' model of the tracker: its heading stays within the range of the
+    // path's leg headings within 0.1 m of arc length of where it is (plus a small lag).
+    let mut cum = vec![0.0];
+    for w in path.windows(2) {
+        cum.push(cum.last().unwrap() + (w[1] - w[0]).norm());
+    }
+    let leg_heading = |k: usize| (path[k + 1].y - path[k].y).atan2(path[k + 1].x - path[k].x);
+    for st in run.trajectory.unwrap() {
+        let p = Point::new(st[1], st[2]);
+        let (k, _) = (0..path.len() - 1)
+            .map(|k| {
+                (
+                    k,
+                    smoothpath::geom::segment_distance(&p, &path[k], &path[k + 1]).0,
+                )
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        let near: Vec<f64> = (0..path.len() - 1)
+            .filter(|&j| cum[j + 1] >= cum[k] - 0.1 && cum[j] <= cum[k + 1] + 0.1)
+            .map(leg_heading)
+            .collect();
+        let dist = |h: f64| {
+            near.iter()
+                .map(|&t| smoothpath::sim::wrap_angle(h - t).abs())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let (lo, hi) = near
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &t| {
+                (a.min(t), b.max(t))
+            });
+        let inside = st[3] >= lo - 0.05 && st[3] <= hi + 0.05;
+        assert!(
+            inside || dist(st[3]) < 0.05,
+            "t {}: heading {} outside the legs' range [{lo}, {hi}]",
+            st[0],
+            st[3]
+        );
+    }
+}
+
+#[test]
+fn corner_of_infinite_curvature_is_passed() {
+    // Regression: tripled control points put many samples on one corner; the curvature
+    // limit there must not freeze the robot short of the corner.
+    let world = world_with(6.0, 6.0, &[]);
+    let corner = Point::new(3.0, 1.0);
+    let mut path = vec![Point::new(1.0, 1.0)];
+    path.extend(
+        std::iter::repeat_n(corner, 5)
+            .enumerate()
+            .map(|(k, c)| c + smoothpath::geom::Vector::new(1e-7 * k as f64, 0.0)),
+    );
+    path.push(Point::new(3.0, 4.0));
+    let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
+    assert!(run.reached_goal && !run.stalled);
+}
