@@ -114,9 +114,7 @@ impl FootprintChecker {
         if len == 0.0 {
             return true;
         }
-        let th = heading(d);
-        let n = (len / self.params.check_step).ceil() as usize;
-        (0..=n).all(|k| self.pose_ok(&(a + d * (k as f64 / n as f64)), th))
+        self.leg_min(a, b, (heading(d), 0.0, 0.0), Some(self.required)) >= self.required
     }
 
     /// Headings the tracker may hold on each leg of a sampled path: the leg's own heading
@@ -160,23 +158,63 @@ impl FootprintChecker {
             .collect()
     }
 
-    /// Poses checked for leg `k` (from sample k − 1 to k): positions every `check_step`,
-    /// each at the headings of the leg's range every `heading_step`.
-    fn leg_poses(
-        &self,
-        a: &Point,
-        b: &Point,
-        range: (f64, f64, f64),
-    ) -> impl Iterator<Item = (Point, f64)> {
+    /// Branch and bound over a leg's poses: positions along `a → b` times the headings of
+    /// `range`. Clearance is 1-Lipschitz in translation and R-Lipschitz in rotation (R the
+    /// circumscribed radius), so one exact query at a region's centre bounds the whole
+    /// region; regions are split until they are proven, or down to `check_step` ×
+    /// `heading_step`, whose corners are then checked exactly.
+    ///
+    /// With `target`: returns the smallest clearance found, stopping as soon as a pose is
+    /// below `target` (so `>= target` means the whole leg is safe). Without: the minimum.
+    fn leg_min(&self, a: &Point, b: &Point, range: (f64, f64, f64), target: Option<f64>) -> f64 {
         let (th, lo, hi) = range;
         let d = b - a;
-        let n = ((d.norm() / self.params.check_step).ceil() as usize).max(1);
-        let m = (((hi - lo) / self.params.heading_step).ceil() as usize).max(1);
-        let a = *a;
-        (0..=n).flat_map(move |i| {
-            let p = a + d * (i as f64 / n as f64);
-            (0..=m).map(move |j| (p, th + lo + (hi - lo) * j as f64 / m as f64))
-        })
+        let len = d.norm();
+        let reach = self.robot.circumscribed_radius();
+        let pose = |s: f64, h: f64| (a + d * s, th + h);
+        let mut best = f64::INFINITY;
+        let mut stack = vec![(0.0f64, 1.0f64, lo, hi)];
+        while let Some((s0, s1, h0, h1)) = stack.pop() {
+            let bar = target.unwrap_or(best);
+            let (sm, hm) = (0.5 * (s0 + s1), 0.5 * (h0 + h1));
+            let (p, t) = pose(sm, hm);
+            let shift = 0.5 * len * (s1 - s0);
+            if self.field.lower_bound(&p) - reach - shift >= bar {
+                continue;
+            }
+            let c = self.clearance(&p, t);
+            best = best.min(c);
+            if target.is_some_and(|req| best < req) {
+                return best;
+            }
+            if c - shift - reach * 0.5 * (h1 - h0) >= target.unwrap_or(best) {
+                continue;
+            }
+            let (fine_s, fine_h) = (
+                len * (s1 - s0) <= self.params.check_step,
+                h1 - h0 <= self.params.heading_step,
+            );
+            if fine_s && fine_h {
+                for (s, h) in [(s0, h0), (s0, h1), (s1, h0), (s1, h1)] {
+                    let (p, t) = pose(s, h);
+                    best = best.min(self.clearance(&p, t));
+                }
+                if target.is_some_and(|req| best < req) {
+                    return best;
+                }
+            } else if !fine_s
+                && (fine_h
+                    || len * (s1 - s0) / self.params.check_step
+                        >= (h1 - h0) / self.params.heading_step)
+            {
+                stack.push((s0, sm, h0, h1));
+                stack.push((sm, s1, h0, h1));
+            } else {
+                stack.push((s0, s1, h0, hm));
+                stack.push((s0, s1, hm, h1));
+            }
+        }
+        best
     }
 
     /// Indices of the samples whose leg fails the footprint check anywhere, at any heading
@@ -186,29 +224,36 @@ impl FootprintChecker {
         (1..samples.len())
             .filter(|&k| {
                 ranges[k].is_some_and(|r| {
-                    !self
-                        .leg_poses(&samples[k - 1], &samples[k], r)
-                        .all(|(p, t)| self.pose_ok(&p, t))
+                    self.leg_min(&samples[k - 1], &samples[k], r, Some(self.required))
+                        < self.required
                 })
             })
             .collect()
     }
 
-    /// Minimum exact clearance over every pose [`failing_samples`](Self::failing_samples)
-    /// checks, metres.
+    /// Minimum exact clearance over the poses of every leg at the headings the tracker may
+    /// hold, on the `check_step` × `heading_step` grid, metres.
     pub fn min_clearance(&self, samples: &[Point]) -> f64 {
         let ranges = self.heading_ranges(samples);
         let reach = self.robot.circumscribed_radius();
         let mut best = f64::INFINITY;
         for k in 1..samples.len() {
-            let Some(r) = ranges[k] else { continue };
-            for (p, t) in self.leg_poses(&samples[k - 1], &samples[k], r) {
-                // The footprint keeps at least lower_bound − reach: skip poses that
+            let Some((th, lo, hi)) = ranges[k] else {
+                continue;
+            };
+            let (a, d) = (samples[k - 1], samples[k] - samples[k - 1]);
+            let n = ((d.norm() / self.params.check_step).ceil() as usize).max(1);
+            let m = (((hi - lo) / self.params.heading_step).ceil() as usize).max(1);
+            for i in 0..=n {
+                let p = a + d * (i as f64 / n as f64);
+                // The footprint keeps at least lower_bound − reach: skip positions that
                 // cannot beat the current minimum.
                 if self.field.lower_bound(&p) - reach >= best.min(1.0) {
                     continue;
                 }
-                best = best.min(self.clearance(&p, t));
+                for j in 0..=m {
+                    best = best.min(self.clearance(&p, th + lo + (hi - lo) * j as f64 / m as f64));
+                }
             }
         }
         best
