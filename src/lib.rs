@@ -13,7 +13,12 @@
 //! 5. [`prune`]: Ramer–Douglas–Peucker with MATLAB `reducepoly` semantics;
 //! 6. [`smooth`]: clamped uniform cubic B-spline (`bsplinepolytraj`) and mid-point repair;
 //! 7. [`pipeline`]: all of the above for one query, with the plan report;
-//! 8. [`experiment`]: seeded trials, the paper's Tables 2 and 3.
+//! 8. [`sim`]: a rigid-body robot drives the path in rapier2d; contacts and the footprint's
+//!    exact clearance ([`footprint`]) are measured every step;
+//! 9. [`safety`]: beyond the paper, paths whose footprint keeps a safety distance
+//!    (with the optional [`shortcut`] stage);
+//! 10. [`experiment`]: seeded, parallel, shardable trials; Tables 2 and 3, physics and
+//!     comparison tables.
 //!
 //! ```
 //! use smoothpath::{geom::Point, pipeline::{PipelineParams, Prepared}, world::World};
@@ -41,5 +46,6 @@ pub mod safety;
 pub mod shortcut;
 pub mod sim;
 pub mod smooth;
+pub mod stats;
 pub mod validity;
 pub mod world;

@@ -13,6 +13,7 @@ use smoothpath::inflate::{dilate_square, squared_distance_cells};
 use smoothpath::map::{office_grid, Components};
 use smoothpath::pipeline::Prepared;
 use smoothpath::sim::Simulation;
+use smoothpath::stats::quantile;
 use smoothpath::world::World;
 
 use super::args::{load_world, write_output, PipelineArgs, SimArgs};
@@ -98,12 +99,10 @@ struct Stats {
 }
 
 fn stats(mut v: Vec<f64>) -> Stats {
-    v.sort_by(f64::total_cmp);
-    let q = |f: f64| v[((v.len() - 1) as f64 * f).round() as usize];
     Stats {
-        median_us: q(0.5),
-        p90_us: q(0.9),
-        min_us: v[0],
+        median_us: quantile(&mut v, 0.5),
+        p90_us: quantile(&mut v, 0.9),
+        min_us: quantile(&mut v, 0.0),
         n: v.len(),
     }
 }
@@ -313,11 +312,7 @@ fn stages(a: BenchStagesArgs) -> Result<()> {
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    quantile(&mut v, 0.5)
 }
 
 fn scaling(a: BenchScalingArgs) -> Result<()> {

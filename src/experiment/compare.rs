@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Trial;
+use crate::stats::quantile;
 
 /// Aggregates of one pipeline over a set of trials.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -44,14 +45,6 @@ pub struct PipelineStats {
     pub median_plan_us: f64,
     /// 90th percentile planning time, µs.
     pub p90_plan_us: f64,
-}
-
-fn quantile(v: &mut [f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
 /// Statistics of `trials` (a pipeline's) judged against D_s = `clearance` with tolerance

@@ -5,6 +5,7 @@ use std::fmt::Write;
 use serde::{Deserialize, Serialize};
 
 use super::Trial;
+use crate::stats::quantile;
 
 /// Aggregate figures over the successful trials.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -209,14 +210,6 @@ pub struct SimStats {
     pub free_start_min_clearance_median: f64,
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    if sorted.is_empty() {
-        return f64::NAN;
-    }
-    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
-    sorted[k]
-}
-
 /// Physics statistics per path kind.
 pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
     ["raw", "smoothed"]
@@ -239,8 +232,8 @@ pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
                 free_start_runs: free.len(),
                 free_start_touched: free.iter().filter(|r| r.contacts > 0).count(),
                 free_start_min_clearance_min: free_clear.first().copied().unwrap_or(f64::NAN),
-                free_start_min_clearance_p5: quantile(&free_clear, 0.05),
-                free_start_min_clearance_median: quantile(&free_clear, 0.5),
+                free_start_min_clearance_p5: quantile(&mut free_clear, 0.05),
+                free_start_min_clearance_median: quantile(&mut free_clear, 0.5),
                 path: kind.to_string(),
                 runs: runs.len(),
                 reached: runs.iter().filter(|r| r.reached_goal).count(),
@@ -248,8 +241,8 @@ pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
                 touched: runs.iter().filter(|r| r.contacts > 0).count(),
                 mean_contacts: runs.iter().map(|r| r.contacts as f64).sum::<f64>() / n,
                 min_clearance_min: clear.first().copied().unwrap_or(f64::NAN),
-                min_clearance_p5: quantile(&clear, 0.05),
-                min_clearance_median: quantile(&clear, 0.5),
+                min_clearance_p5: quantile(&mut clear, 0.05),
+                min_clearance_median: quantile(&mut clear, 0.5),
                 min_clearance_mean: clear.iter().sum::<f64>() / n,
                 mean_time_to_goal: times.iter().sum::<f64>() / times.len().max(1) as f64,
             }
