@@ -216,15 +216,18 @@ fn window_columns(g: &mut Grid, len: usize, r: usize) {
 /// Blocks every cell within `r` of the map edge (the outside is obstacle).
 fn block_edges(g: &mut Grid, r: usize) {
     let (w, h) = (g.width(), g.height());
-    for j in 0..h {
-        let band = j < r || j + r >= h;
-        let cols: Box<dyn Iterator<Item = usize>> = if band {
-            Box::new(0..w)
-        } else {
-            Box::new((0..r.min(w)).chain(w.saturating_sub(r)..w))
-        };
+    let set_cols = |g: &mut Grid, j: usize, cols: std::ops::Range<usize>| {
         for i in cols {
             g.set(i as i64, j as i64, true);
+        }
+    };
+    for j in 0..h {
+        if j < r || j + r >= h {
+            set_cols(g, j, 0..w);
+        } else {
+            // Only the two side bands; the interior of the row is untouched.
+            set_cols(g, j, 0..r.min(w));
+            set_cols(g, j, w.saturating_sub(r)..w);
         }
     }
 }

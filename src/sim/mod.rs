@@ -184,7 +184,7 @@ impl Simulation {
                 // Preview by v / k: on a constant curvature this makes the proportional
                 // law k·(θ(s + v/k) − θ) equal κ·v plus the correction, i.e. feed-forward
                 // of the turn rate, so the heading does not lag behind the tangent. The
-                // preview is capped so the body does not turn early into a sharp corner.
+                // preview is capped at `heading_preview`, the window the safety checks cover.
                 let t = track.direction_over(
                     s + (speed / c.heading_gain).min(c.heading_preview),
                     TANGENT_SPAN,

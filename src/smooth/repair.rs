@@ -136,16 +136,15 @@ pub fn repair_with(
     sp: &SmoothParams,
     rp: &RepairParams,
 ) -> Repaired {
-    let v = check;
     let times = sp.times();
     let mut control = pad_control_points(pruned);
-    let mut a = attempt(v, &control, sp, &times);
+    let mut a = attempt(check, &control, sp, &times);
     let initial = !a.bad.is_empty();
     let mut rounds = 0;
     while !a.bad.is_empty() && rounds < rp.max_rounds && control.len() < rp.max_control_points {
         rounds += 1;
         control = insert_midpoints(&a, &times, rp.rule);
-        a = attempt(v, &control, sp, &times);
+        a = attempt(check, &control, sp, &times);
     }
     if a.bad.is_empty() {
         return done(a, initial, rounds, Fallback::None);
@@ -160,7 +159,7 @@ pub fn repair_with(
             .filter(|&i| keep[i])
             .map(|i| raw[i])
             .collect();
-        a = attempt(v, &chosen, sp, &times);
+        a = attempt(check, &chosen, sp, &times);
         rounds += 1;
         if a.bad.is_empty() {
             return done(a, initial, rounds, Fallback::RawWaypoints);
@@ -173,7 +172,7 @@ pub fn repair_with(
     let tripled: Vec<Point> = pruned.iter().flat_map(|p| [*p, *p, *p]).collect();
     rounds += 1;
     done(
-        attempt(v, &tripled, sp, &times),
+        attempt(check, &tripled, sp, &times),
         initial,
         rounds,
         Fallback::TripledPolyline,
