@@ -1,10 +1,7 @@
 //! Plans one query on `paper_office`, drives the raw, pruned and smoothed paths in physics
 //! and prints one row each: `cargo run --release --example compare [SEED]`.
 
-use smoothpath::geom::{from_pairs, Point};
-use smoothpath::pipeline::{PipelineParams, Prepared};
-use smoothpath::sim::{Controller, Robot, Simulation};
-use smoothpath::world::World;
+use smoothpath::prelude::*;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let seed = std::env::args()
@@ -13,7 +10,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .transpose()?
         .unwrap_or(7);
     let world = World::paper_office();
-    let plan = Prepared::new(&world, PipelineParams::default()).plan(
+    let plan = Prepared::new(&world, PipelineParams::default())?.plan(
         Point::new(1.0, 3.0),
         Point::new(8.0, 8.0),
         seed,
@@ -23,17 +20,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{:<9} {:>8} {:>8} {:>9} {:>12} {:>10}",
         "path", "length", "reached", "contacts", "min_clear_m", "time_s"
     );
-    let r = &plan.report;
     for (name, pts) in [
-        ("raw", &r.raw.points),
-        ("pruned", &r.pruned.points),
-        ("smoothed", &r.smoothed.points),
+        ("raw", &plan.raw.points),
+        ("pruned", &plan.pruned.points),
+        ("smoothed", &plan.smoothed.samples),
     ] {
-        let run = sim.follow(&from_pairs(pts))?;
+        let run = sim.follow(pts)?;
         println!(
             "{:<9} {:>8.2} {:>8} {:>9} {:>12.4} {:>10.2}",
             name,
-            smoothpath::geom::path_length(&from_pairs(pts)),
+            path_length(pts),
             run.reached_goal,
             run.contacts,
             run.min_clearance,

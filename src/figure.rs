@@ -4,11 +4,10 @@ use std::path::Path;
 
 use image::{Rgb, RgbImage};
 
-use crate::geom::{from_pairs, Point};
+use crate::geom::Point;
 use crate::map::{Cell, Grid, OccupancyMap};
 use crate::pipeline::Plan;
 use crate::plan::Tree;
-use crate::smooth::{BSpline, SmoothParams};
 
 /// Colours used in the figures.
 pub mod colour {
@@ -51,7 +50,7 @@ impl Figure {
         let mut img = RgbImage::new(w, h);
         for j in 0..map.height {
             for i in 0..map.width {
-                let cell = map.cells[j * map.width + i];
+                let cell = map.cell(i, j).unwrap_or(Cell::Unknown);
                 let c = match cell {
                     Cell::Occupied => Rgb([0, 0, 0]),
                     Cell::Unknown => Rgb([128, 128, 128]),
@@ -154,30 +153,17 @@ impl Figure {
 
 /// Draws a plan the way the paper's Figure 3 does: trees, raw, pruned, the first
 /// smoothing (orange, drawn only when it differs from the final one) and the final path.
-pub fn plan_figure(
-    map: &OccupancyMap,
-    inflated: &Grid,
-    plan: &Plan,
-    smooth: &SmoothParams,
-) -> Figure {
-    let r = &plan.report;
-    let (raw, pruned, smoothed) = (
-        from_pairs(&r.raw.points),
-        from_pairs(&r.pruned.points),
-        from_pairs(&r.smoothed.points),
-    );
+pub fn plan_figure(map: &OccupancyMap, inflated: &Grid, plan: &Plan) -> Figure {
+    let raw = &plan.raw.points;
     let mut f = Figure::new(map, Some(inflated));
-    f.tree(&plan.trees[0], colour::START_TREE);
-    f.tree(&plan.trees[1], colour::GOAL_TREE);
-    f.polyline(&raw, colour::RAW, 0);
-    f.polyline(&pruned, colour::PRUNED, 1);
-    if r.smoothed.initial_collision {
-        let first = BSpline::new(&pruned, smooth.t_start, smooth.t_end).sample(&smooth.times());
-        f.polyline(&first, colour::FIRST_SMOOTHING, 0);
+    f.tree(&plan.raw.trees[0], colour::START_TREE);
+    f.tree(&plan.raw.trees[1], colour::GOAL_TREE);
+    f.polyline(raw, colour::RAW, 0);
+    f.polyline(&plan.pruned.points, colour::PRUNED, 1);
+    if plan.smoothed.initial_collision {
+        f.polyline(&plan.smoothed.first_samples, colour::FIRST_SMOOTHING, 0);
     }
-    let raw = &raw;
-    let smoothed = &smoothed;
-    f.polyline(smoothed, colour::SMOOTHED, 1);
+    f.polyline(&plan.smoothed.samples, colour::SMOOTHED, 1);
     if let (Some(s), Some(g)) = (raw.first(), raw.last()) {
         f.marker(s, colour::RAW, 4);
         f.marker(g, colour::SMOOTHED, 4);
@@ -189,7 +175,7 @@ pub fn plan_figure(
 /// footprints in contact in red, and the pose of minimum clearance in magenta.
 pub fn sim_figure(
     map: &OccupancyMap,
-    robot: &crate::sim::Robot,
+    robot: &crate::robot::Robot,
     paths: &[(&[Point], Rgb<u8>)],
     runs: &[&crate::sim::SimReport],
     every: f64,

@@ -40,9 +40,15 @@ pub fn to_pairs(points: &[Point]) -> Vec<[f64; 2]> {
     points.iter().map(|p| [p.x, p.y]).collect()
 }
 
-/// Converts `[x, y]` pairs back to points.
-pub fn from_pairs(pairs: &[[f64; 2]]) -> Vec<Point> {
-    pairs.iter().map(|p| Point::new(p[0], p[1])).collect()
+/// Wraps an angle to (−π, π].
+pub fn wrap_angle(a: f64) -> f64 {
+    let mut a = a % std::f64::consts::TAU;
+    if a > std::f64::consts::PI {
+        a -= std::f64::consts::TAU;
+    } else if a <= -std::f64::consts::PI {
+        a += std::f64::consts::TAU;
+    }
+    a
 }
 
 #[cfg(test)]

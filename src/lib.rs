@@ -6,46 +6,67 @@
 //!
 //! The pipeline, one module a stage, data flowing one way:
 //!
-//! 1. [`map`] / [`world`]: ROS map_server worlds (YAML + PGM/PNG), metres, y up;
+//! 1. [`map`] / [`world`]: ROS map_server worlds (YAML + PGM/PNG), metres, y up; the only
+//!    place where cells meet metres (morphology included);
 //! 2. [`inflate`]: square (paper) or disc dilation of the obstacles;
-//! 3. [`validity`]: exact supercover segment checks on the inflated grid;
-//! 4. [`plan`]: RRT-Connect (Algorithm 1, Table 1);
-//! 5. [`prune`]: Ramer–Douglas–Peucker with MATLAB `reducepoly` semantics;
-//! 6. [`smooth`]: clamped uniform cubic B-spline (`bsplinepolytraj`) and mid-point repair;
-//! 7. [`pipeline`]: all of the above for one query, with the plan report;
-//! 8. [`sim`]: a rigid-body robot drives the path in rapier2d; contacts and the footprint's
-//!    exact clearance ([`footprint`]) are measured every step;
-//! 9. [`safety`]: beyond the paper, paths whose footprint keeps a safety distance
-//!    (with the optional [`shortcut`] stage);
-//! 10. [`experiment`]: seeded, parallel, shardable trials; Tables 2 and 3, physics and
-//!     comparison tables.
+//! 3. [`validity`]: exact supercover segment checks; the [`validity::Checker`] the
+//!    pipeline is generic over;
+//! 4. [`plan`]: RRT-Connect (Algorithm 1, Table 1) → [`plan::RawPath`];
+//! 5. [`prune`]: Ramer–Douglas–Peucker with MATLAB `reducepoly` semantics → [`prune::Pruned`];
+//! 6. [`smooth`]: clamped uniform cubic B-spline (`bsplinepolytraj`) and mid-point repair
+//!    → [`smooth::Repaired`];
+//! 7. [`pipeline`]: all of the above for one query → [`pipeline::Plan`], and its JSON report;
+//! 8. [`safety`]: beyond the paper, paths whose footprint keeps a safety distance
+//!    (with the optional [`shortcut`] stage), on the footprint checks of [`collision`];
+//! 9. [`track`]: the path tracker as a pure unit, and a kinematic model to run it on;
+//! 10. [`sim`]: the rapier2d harness: the tracker drives a rigid body; contacts and the
+//!     footprint's exact clearance are measured every step;
+//! 11. [`experiment`]: seeded, parallel, shardable trials; Tables 2 and 3, physics and
+//!     comparison tables; [`figure`] and [`bench`] on top.
 //!
 //! ```
-//! use smoothpath::{geom::Point, pipeline::{PipelineParams, Prepared}, world::World};
+//! use smoothpath::prelude::*;
 //!
 //! let world = World::paper_office();
-//! let prepared = Prepared::new(&world, PipelineParams::default());
+//! let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
 //! let plan = prepared.plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 42).unwrap();
-//! assert!(plan.report.smoothed.collision_free);
-//! assert!(plan.report.smoothed.length <= plan.report.raw.length);
+//! assert!(plan.collision_free);
+//! assert!(path_length(plan.smoothed_points()) <= path_length(&plan.raw.points));
 //! ```
 #![warn(missing_docs)]
 
+pub mod bench;
+pub mod collision;
 pub mod experiment;
 pub mod figure;
-pub mod footprint;
 pub mod geom;
 pub mod inflate;
 pub mod map;
 pub mod output;
+pub mod params;
 pub mod pipeline;
 pub mod plan;
 pub mod prune;
 pub mod rng;
+pub mod robot;
 pub mod safety;
 pub mod shortcut;
 pub mod sim;
 pub mod smooth;
 pub mod stats;
+pub mod track;
 pub mod validity;
 pub mod world;
+
+/// The types most programs need.
+pub mod prelude {
+    pub use crate::geom::{path_length, Point};
+    pub use crate::params::ParamError;
+    pub use crate::pipeline::{PipelineParams, Plan, PlanReport, Prepared};
+    pub use crate::plan::PlanError;
+    pub use crate::robot::Robot;
+    pub use crate::safety::SafetyParams;
+    pub use crate::sim::{SimError, SimReport, Simulation};
+    pub use crate::track::{Controller, Harness, HeadingMode, Steering, Tracker};
+    pub use crate::world::World;
+}

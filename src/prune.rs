@@ -2,6 +2,7 @@
 //! plus a collision-aware split so the pruned polyline stays free.
 
 use crate::geom::{line_distance, Point};
+use crate::params::{within, ParamError};
 use crate::validity::Validity;
 
 /// Pruning parameters.
@@ -21,6 +22,13 @@ impl Default for PruneParams {
             tolerance: 0.03,
             collision_aware: true,
         }
+    }
+}
+
+impl PruneParams {
+    /// Rejects a tolerance outside [0, 1].
+    pub fn validate(&self) -> Result<(), ParamError> {
+        within("rdp_tolerance", self.tolerance, 0.0, 1.0)
     }
 }
 

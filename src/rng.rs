@@ -3,8 +3,14 @@
 //! The seed is expanded by SplitMix64 (our own code, not `seed_from_u64`, whose
 //! expansion belongs to `rand_core`), and floats are made by our own conversion, so a
 //! seed gives the same stream bit for bit on every platform and rand release.
+//!
+//! [`Rng`] implements `rand`'s generator traits, so any `rand` distribution or sequence
+//! helper can draw from a trial's stream; the crate itself only uses the raw 64-bit
+//! output and the conversions below, whose values `rand` does not promise to keep.
 
-use rand_chacha::rand_core::{Rng as _, SeedableRng};
+use std::convert::Infallible;
+
+use rand::{Rng as _, SeedableRng, TryRng};
 use rand_chacha::ChaCha8Rng;
 
 /// One SplitMix64 step: a fixed, well-mixed bijection of `u64`.
@@ -62,6 +68,23 @@ impl Rng {
                 return x % n;
             }
         }
+    }
+}
+
+impl TryRng for Rng {
+    type Error = Infallible;
+
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok(self.0.next_u32())
+    }
+
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(self.0.next_u64())
+    }
+
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        self.0.fill_bytes(dst);
+        Ok(())
     }
 }
 

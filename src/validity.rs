@@ -28,6 +28,18 @@ impl Validity for Grid {
     }
 }
 
+/// A validity that also judges sampled curves: the indices of the samples whose own
+/// position, or the leg arriving at them, fails. The pipeline and the repair are generic
+/// over it, so the paper's mode and the safety mode differ only by the checker plugged in.
+pub trait Checker: Validity {
+    /// Indices of the failing samples (sorted, unique).
+    fn failing_samples(&self, samples: &[Point]) -> Vec<usize> {
+        collisions(self, samples)
+    }
+}
+
+impl Checker for Grid {}
+
 /// Whether every point of a polyline and every leg between consecutive points is free.
 pub fn polyline_free<V: Validity + ?Sized>(v: &V, points: &[Point]) -> bool {
     points.iter().all(|p| v.point_free(p))

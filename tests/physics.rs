@@ -30,11 +30,11 @@ fn world_with(w: f64, h: f64, blocks: &[(f64, f64, f64, f64)]) -> World {
 fn sim(world: &World, heading: HeadingMode) -> Simulation {
     Simulation::new(
         world,
-        Robot {
+        Robot::default(),
+        Controller {
             heading,
-            ..Robot::default()
+            ..Controller::default()
         },
-        Controller::default(),
     )
 }
 
@@ -117,7 +117,7 @@ fn right_angle_turn_heading_modes() {
         end[3]
     );
     for w in traj.windows(2) {
-        let rate = smoothpath::sim::wrap_angle(w[1][3] - w[0][3]).abs() / run.dt;
+        let rate = smoothpath::geom::wrap_angle(w[1][3] - w[0][3]).abs() / run.dt;
         assert!(rate <= robot.max_turn_rate + 1e-3, "turn rate {rate}");
     }
     // Fixed: the heading stays along the first leg (+x) all the way.
@@ -254,7 +254,7 @@ fn cusp_turns_in_place_and_reaches_the_goal() {
             .collect();
         let dist = |h: f64| {
             near.iter()
-                .map(|&t| smoothpath::sim::wrap_angle(h - t).abs())
+                .map(|&t| smoothpath::geom::wrap_angle(h - t).abs())
                 .fold(f64::INFINITY, f64::min)
         };
         let (lo, hi) = near

@@ -6,14 +6,14 @@ use common::{polyline_free_bruteforce, segment_free_bruteforce};
 use smoothpath::experiment::{run_trial, summary, ExperimentConfig};
 use smoothpath::geom::Point;
 use smoothpath::map::{Components, Grid, OccupancyMap};
-use smoothpath::pipeline::{PipelineParams, Prepared};
+use smoothpath::pipeline::{PipelineParams, PlanReport, Prepared};
 use smoothpath::plan::{PlanError, Planner, RrtConnect, RrtParams};
 use smoothpath::prune::{prune, PruneParams};
 use smoothpath::rng::Rng;
 use smoothpath::world::World;
 
 fn raw_paths_free(world: &World, seeds: u64, max_iterations: usize) {
-    let prepared = Prepared::new(world, PipelineParams::default());
+    let prepared = Prepared::new(world, PipelineParams::default()).unwrap();
     let planner = RrtConnect::new(RrtParams {
         max_iterations,
         ..Default::default()
@@ -31,9 +31,9 @@ fn raw_paths_free(world: &World, seeds: u64, max_iterations: usize) {
             Err(e) => panic!("{} seed {k}: {e}", world.name()),
         };
         solved += 1;
-        assert_eq!(plan.path.first(), Some(&start));
-        assert_eq!(plan.path.last(), Some(&goal));
-        for w in plan.path.windows(2) {
+        assert_eq!(plan.points.first(), Some(&start));
+        assert_eq!(plan.points.last(), Some(&goal));
+        for w in plan.points.windows(2) {
             assert!(
                 segment_free_bruteforce(&prepared.inflated, &w[0], &w[1]),
                 "{} seed {k}: edge {:?} -> {:?} crosses an inflated cell",
@@ -44,15 +44,15 @@ fn raw_paths_free(world: &World, seeds: u64, max_iterations: usize) {
         }
         // Pruned points are a subsequence of the raw path and stay free.
         let pruned = prune(
-            &plan.path,
+            &plan.points,
             &PruneParams::default(),
             Some(&prepared.inflated),
         );
         assert_eq!(pruned.indices.first(), Some(&0));
-        assert_eq!(pruned.indices.last(), Some(&(plan.path.len() - 1)));
+        assert_eq!(pruned.indices.last(), Some(&(plan.points.len() - 1)));
         assert!(pruned.indices.windows(2).all(|w| w[0] < w[1]));
         for (p, &i) in pruned.points.iter().zip(&pruned.indices) {
-            assert_eq!(*p, plan.path[i]);
+            assert_eq!(*p, plan.points[i]);
         }
         assert!(
             polyline_free_bruteforce(&prepared.inflated, &pruned.points),
@@ -61,7 +61,7 @@ fn raw_paths_free(world: &World, seeds: u64, max_iterations: usize) {
         );
         // Collision-aware pruning keeps every point plain reducepoly keeps.
         let plain = prune::<Grid>(
-            &plan.path,
+            &plan.points,
             &PruneParams {
                 collision_aware: false,
                 ..Default::default()
@@ -94,14 +94,18 @@ fn raw_paths_are_free_on_large_world() {
 #[test]
 fn smoothed_paths_are_free_and_shorter_on_paper_office() {
     let world = World::paper_office();
-    let prepared = Prepared::new(&world, PipelineParams::default());
+    let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
     let comps = Components::new(&prepared.inflated);
     let cfg = ExperimentConfig {
         trials: 100,
         ..Default::default()
     };
     let trials: Vec<_> = (0..cfg.trials)
-        .map(|k| run_trial(&prepared, &comps, &cfg, k, &Default::default()).unwrap())
+        .map(|k| {
+            run_trial(&prepared, &comps, &cfg, k, &Default::default())
+                .unwrap()
+                .0
+        })
         .collect();
     for t in &trials {
         let p = t.plan.as_ref().unwrap();
@@ -136,20 +140,20 @@ fn smoothed_paths_are_free_and_shorter_on_paper_office() {
 #[test]
 fn same_seed_same_plan_bits() {
     let world = World::builtin("clutter").unwrap();
-    let prepared = Prepared::new(&world, PipelineParams::default());
+    let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
     let comps = Components::new(&prepared.inflated);
     let (s, g) =
         smoothpath::experiment::trial_pair(&prepared, &comps, &ExperimentConfig::default(), 3)
             .unwrap();
-    let mut a = prepared.plan(s, g, 99).unwrap().report;
-    let mut b = prepared.plan(s, g, 99).unwrap().report;
+    let mut a = PlanReport::new(&prepared.plan(s, g, 99).unwrap(), &prepared);
+    let mut b = PlanReport::new(&prepared.plan(s, g, 99).unwrap(), &prepared);
     a.timing_us = Default::default();
     b.timing_us = Default::default();
     assert_eq!(
         serde_json::to_string(&a).unwrap(),
         serde_json::to_string(&b).unwrap()
     );
-    let c = prepared.plan(s, g, 100).unwrap().report;
+    let c = PlanReport::new(&prepared.plan(s, g, 100).unwrap(), &prepared);
     assert_ne!(a.raw.points, c.raw.points);
 }
 
@@ -190,7 +194,7 @@ fn typed_errors() {
         },
         ..Default::default()
     };
-    let prepared = Prepared::new(&world, params);
+    let prepared = Prepared::new(&world, params).unwrap();
     let err = |s, g| prepared.plan(s, g, 1).unwrap_err();
     assert!(matches!(
         err(Point::new(2.0, 1.0), Point::new(3.0, 1.0)),

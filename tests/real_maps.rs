@@ -48,7 +48,7 @@ fn warehouse_frame_has_negative_origin() {
         },
         ..Default::default()
     };
-    let p = Prepared::new(&w, params);
+    let p = Prepared::new(&w, params).unwrap();
     assert_eq!(p.inflation.width_cells, 11); // 0.3 m / 0.03 m = 10 → next odd
     let comps = smoothpath::map::Components::new(&p.inflated);
     let cfg = smoothpath::experiment::ExperimentConfig::default();
@@ -56,7 +56,7 @@ fn warehouse_frame_has_negative_origin() {
     let mut ok = 0;
     for seed in 0..5 {
         if let Ok(plan) = p.plan(s, g, seed) {
-            assert!(plan.report.smoothed.collision_free);
+            assert!(plan.collision_free);
             ok += 1;
         }
     }

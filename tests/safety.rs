@@ -1,11 +1,14 @@
 //! The safety pipeline: footprint checks are conservative, and successful plans keep D_s
 //! in physics with zero contacts.
 
+mod common;
+
+use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{run_trial, Evaluator, ExperimentConfig};
-use smoothpath::geom::{from_pairs, path_length, Point};
+use smoothpath::geom::{path_length, Point};
 use smoothpath::map::{Components, DistanceField};
 use smoothpath::pipeline::{PipelineParams, Prepared};
-use smoothpath::safety::{FootprintChecker, SafetyParams};
+use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Controller, Robot, Simulation};
 use smoothpath::world::World;
 
@@ -19,13 +22,14 @@ fn distance_field_lower_bound_is_conservative() {
         ..Robot::default()
     };
     let checker = FootprintChecker::new(
-        &world,
+        &world.obstacles,
         robot,
         SafetyParams {
             clearance: 0.0,
             tracking_tolerance: 0.0,
             ..Default::default()
-        },
+        }
+        .check(),
     );
     let mut rng = smoothpath::rng::Rng::new(3, 0);
     for _ in 0..3000 {
@@ -48,7 +52,7 @@ fn distance_field_lower_bound_is_conservative() {
 fn pose_ok_never_accepts_an_unsafe_pose() {
     let world = World::paper_office();
     let params = SafetyParams::default();
-    let checker = FootprintChecker::new(&world, Robot::default(), params);
+    let checker = FootprintChecker::new(&world.obstacles, Robot::default(), params.check());
     let mut rng = smoothpath::rng::Rng::new(4, 0);
     let mut accepted = 0;
     for _ in 0..3000 {
@@ -70,8 +74,8 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         clearance: 0.05,
         ..Default::default()
     };
-    let paper = Prepared::new(&world, PipelineParams::default());
-    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp);
+    let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
+    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp).unwrap();
     let comps = Components::new(&paper.inflated);
     let cfg = ExperimentConfig {
         trials: 40,
@@ -84,7 +88,7 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
     };
     let mut successes = 0;
     for k in 0..cfg.trials {
-        let t = run_trial(&safe, &comps, &cfg, k, &eval).unwrap();
+        let t = run_trial(&safe, &comps, &cfg, k, &eval).unwrap().0;
         let Ok(plan) = &t.plan else { continue };
         let s = plan.safety.as_ref().unwrap();
         assert_eq!(s.required_clearance, 0.07);
@@ -114,7 +118,8 @@ fn start_too_close_for_the_safety_distance_fails_honestly() {
         PipelineParams::default(),
         Robot::default(),
         SafetyParams::default(),
-    );
+    )
+    .unwrap();
     // 0.2 m from the outer wall's inner face: fine for the paper, not for 0.15 + 0.07 m.
     let err = safe
         .plan(Point::new(0.3, 3.0), Point::new(2.6, 3.0), 1)
@@ -123,7 +128,7 @@ fn start_too_close_for_the_safety_distance_fails_honestly() {
         matches!(err, smoothpath::plan::PlanError::StartBlocked(_)),
         "{err}"
     );
-    let paper = Prepared::new(&world, PipelineParams::default());
+    let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
     assert!(paper
         .plan(Point::new(0.3, 3.0), Point::new(2.6, 3.0), 1)
         .is_ok());
@@ -136,16 +141,18 @@ fn shortcut_is_shorter_and_pruned_from_it() {
         shortcut: Some(200),
         ..Default::default()
     };
-    let prepared = Prepared::new(&world, params);
+    let prepared = Prepared::new(&world, params).unwrap();
     let comps = Components::new(&prepared.inflated);
     let cfg = ExperimentConfig::default();
     let mut ratio = 0.0;
     for k in 0..30 {
-        let t = run_trial(&prepared, &comps, &cfg, k, &Evaluator::default()).unwrap();
+        let t = run_trial(&prepared, &comps, &cfg, k, &Evaluator::default())
+            .unwrap()
+            .0;
         let p = t.plan.unwrap();
         let sc = p.shortcut.as_ref().unwrap();
         assert!(sc.length <= p.raw.length + 1e-9);
-        let sc_pts = from_pairs(&sc.points);
+        let sc_pts = common::from_pairs(&sc.points);
         assert!(smoothpath::validity::polyline_free(
             &prepared.inflated,
             &sc_pts

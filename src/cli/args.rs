@@ -1,17 +1,24 @@
 //! Flags shared by several subcommands, converted once into checked library configs.
 
-use anyhow::{bail, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 
 use smoothpath::geom::Point;
 use smoothpath::inflate::{InflateParams, Shape};
-use smoothpath::pipeline::{PipelineParams, Prepared};
+use smoothpath::params::ParamError;
+use smoothpath::pipeline::{PipelineParams, Prepared, DEFAULT_SHORTCUT_ROUNDS};
 use smoothpath::plan::RrtParams;
 use smoothpath::prune::PruneParams;
+use smoothpath::robot::Robot;
 use smoothpath::safety::SafetyParams;
-use smoothpath::sim::{Controller, HeadingMode, Robot, Steering};
 use smoothpath::smooth::{MidpointRule, RepairParams, SmoothParams};
+use smoothpath::track::{Controller, Harness, HeadingMode, Steering};
 use smoothpath::world::World;
+
+/// A library parameter error as a flag error: `--max-speed must be …, got -1`.
+pub fn flag_error(e: ParamError) -> anyhow::Error {
+    anyhow!("{} {}, got {}", e.flag(), e.reason, e.value)
+}
 
 /// Parses `X,Y` in metres (negative values allowed).
 pub fn parse_point(s: &str) -> std::result::Result<Point, String> {
@@ -34,8 +41,7 @@ pub struct PipelineArgs {
     /// (radius = --inflation-radius).
     #[arg(
         long,
-        value_enum,
-        default_value = "square",
+        default_value_t = InflateParams::default().shape,
         help_heading = "Inflation (Section 2A)"
     )]
     pub inflation: Shape,
@@ -43,7 +49,7 @@ pub struct PipelineArgs {
     /// rounded up to an odd number of cells.
     #[arg(
         long,
-        default_value_t = 0.3,
+        default_value_t = InflateParams::default().width,
         allow_negative_numbers = true,
         help_heading = "Inflation (Section 2A)"
     )]
@@ -51,7 +57,7 @@ pub struct PipelineArgs {
     /// Disc element radius in metres (with --inflation disc).
     #[arg(
         long,
-        default_value_t = 0.15,
+        default_value_t = InflateParams::default().radius,
         allow_negative_numbers = true,
         help_heading = "Inflation (Section 2A)"
     )]
@@ -59,7 +65,7 @@ pub struct PipelineArgs {
     /// RRT-Connect EXTEND step ε in metres (0.4 m = 20 px, Table 1).
     #[arg(
         long,
-        default_value_t = 0.4,
+        default_value_t = RrtParams::default().step,
         allow_negative_numbers = true,
         help_heading = "RRT-Connect (Table 1)"
     )]
@@ -67,7 +73,7 @@ pub struct PipelineArgs {
     /// Connection threshold in metres (0.4 m = 20 px, Table 1).
     #[arg(
         long,
-        default_value_t = 0.4,
+        default_value_t = RrtParams::default().threshold,
         allow_negative_numbers = true,
         help_heading = "RRT-Connect (Table 1)"
     )]
@@ -75,7 +81,7 @@ pub struct PipelineArgs {
     /// Maximum iterations k (Table 1).
     #[arg(
         long,
-        default_value_t = 10_000,
+        default_value_t = RrtParams::default().max_iterations,
         allow_negative_numbers = true,
         help_heading = "RRT-Connect (Table 1)"
     )]
@@ -84,7 +90,7 @@ pub struct PipelineArgs {
     /// (0.03, Section 3).
     #[arg(
         long,
-        default_value_t = 0.03,
+        default_value_t = PruneParams::default().tolerance,
         allow_negative_numbers = true,
         help_heading = "Pruning (Section 2C)"
     )]
@@ -95,7 +101,7 @@ pub struct PipelineArgs {
     /// End of the spline parameter interval [0, T] (5, Section 2C).
     #[arg(
         long,
-        default_value_t = 5.0,
+        default_value_t = SmoothParams::default().t_end,
         allow_negative_numbers = true,
         help_heading = "Smoothing (Section 2C)"
     )]
@@ -103,7 +109,7 @@ pub struct PipelineArgs {
     /// Sampling step of the spline parameter (0.01 → 501 samples, Section 2C).
     #[arg(
         long,
-        default_value_t = 0.01,
+        default_value_t = default_t_step(),
         allow_negative_numbers = true,
         help_heading = "Smoothing (Section 2C)"
     )]
@@ -112,15 +118,14 @@ pub struct PipelineArgs {
     /// `eq4` ((P(i−1) + P(i+1)) / 2, as Eq. 4 is printed).
     #[arg(
         long,
-        value_enum,
-        default_value = "neighbours",
+        default_value_t = RepairParams::default().rule,
         help_heading = "Repair (Section 2D)"
     )]
     pub repair_rule: MidpointRule,
     /// Mid-point rounds before the raw-waypoint fallback.
     #[arg(
         long,
-        default_value_t = 20,
+        default_value_t = RepairParams::default().max_rounds,
         allow_negative_numbers = true,
         help_heading = "Repair (Section 2D)"
     )]
@@ -128,7 +133,7 @@ pub struct PipelineArgs {
     /// Control-point cap of mid-point insertion.
     #[arg(
         long,
-        default_value_t = 100,
+        default_value_t = RepairParams::default().max_control_points,
         allow_negative_numbers = true,
         help_heading = "Repair (Section 2D)"
     )]
@@ -137,7 +142,7 @@ pub struct PipelineArgs {
     /// --robot-width.
     #[arg(
         long,
-        default_value_t = 0.5,
+        default_value_t = Robot::default().length,
         allow_negative_numbers = true,
         help_heading = "Beyond the paper"
     )]
@@ -151,7 +156,7 @@ pub struct PipelineArgs {
     /// Tracking tolerance of the controller, metres: planned footprints keep D_s + this.
     #[arg(
         long,
-        default_value_t = 0.02,
+        default_value_t = SafetyParams::default().tracking_tolerance,
         allow_negative_numbers = true,
         help_heading = "Beyond the paper"
     )]
@@ -161,45 +166,24 @@ pub struct PipelineArgs {
     #[arg(long, help_heading = "Beyond the paper")]
     pub shortcut: bool,
     /// Random shortcut attempts of --shortcut.
-    #[arg(long, default_value_t = 200, help_heading = "Beyond the paper")]
+    #[arg(long, default_value_t = DEFAULT_SHORTCUT_ROUNDS, help_heading = "Beyond the paper")]
     pub shortcut_rounds: usize,
 }
 
+/// The default spline sampling step: (t_end − t_start) / (samples − 1).
+fn default_t_step() -> f64 {
+    let sp = SmoothParams::default();
+    (sp.t_end - sp.t_start) / (sp.samples - 1) as f64
+}
+
 impl PipelineArgs {
-    /// Checks the flags and builds the library parameters.
+    /// Builds the library parameters; the library checks them.
     pub fn to_params(&self) -> Result<PipelineParams> {
-        let positive = |name: &str, v: f64| -> Result<()> {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("--{name} must be a positive number of metres, got {v}");
-            }
-            Ok(())
-        };
-        positive("robot-width", self.robot_width)?;
-        positive("inflation-radius", self.inflation_radius)?;
-        positive("step", self.step)?;
-        positive("threshold", self.threshold)?;
-        positive("t-end", self.t_end)?;
-        positive("t-step", self.t_step)?;
-        if !(0.0..=1.0).contains(&self.rdp_tolerance) {
-            bail!(
-                "--rdp-tolerance must lie in [0, 1], got {}",
-                self.rdp_tolerance
-            );
+        if !(self.t_step.is_finite() && self.t_step > 0.0) {
+            bail!("--t-step must be a positive number, got {}", self.t_step);
         }
-        if self.max_iterations == 0 {
-            bail!("--max-iterations must be at least 1");
-        }
-        if self.max_control_points < 4 {
-            bail!(
-                "--max-control-points must be at least 4, got {}",
-                self.max_control_points
-            );
-        }
-        let samples = (self.t_end / self.t_step).round() as usize + 1;
-        if !(2..=10_000_000).contains(&samples) {
-            bail!("--t-end / --t-step gives {samples} samples; need 2 to 10^7");
-        }
-        Ok(PipelineParams {
+        let samples = (self.t_end / self.t_step).round();
+        let params = PipelineParams {
             inflate: InflateParams {
                 shape: self.inflation,
                 width: self.robot_width,
@@ -217,7 +201,11 @@ impl PipelineArgs {
             smooth: SmoothParams {
                 t_start: 0.0,
                 t_end: self.t_end,
-                samples,
+                samples: if samples.is_finite() && samples < 1e12 {
+                    samples as usize + 1
+                } else {
+                    usize::MAX
+                },
             },
             repair: RepairParams {
                 rule: self.repair_rule,
@@ -225,7 +213,10 @@ impl PipelineArgs {
                 max_control_points: self.max_control_points,
             },
             shortcut: self.shortcut.then_some(self.shortcut_rounds),
-        })
+        };
+        params.validate().map_err(flag_error)?;
+        self.robot().validate().map_err(flag_error)?;
+        Ok(params)
     }
 
     /// The robot these flags describe (limits at their defaults).
@@ -242,32 +233,23 @@ impl PipelineArgs {
         let Some(d) = self.safety else {
             return Ok(None);
         };
-        if !(d.is_finite() && d >= 0.0) {
-            bail!("--safety must be a non-negative distance in metres, got {d}");
-        }
-        if !(self.tracking_tolerance.is_finite() && self.tracking_tolerance >= 0.0) {
-            bail!(
-                "--tracking-tolerance must be non-negative, got {}",
-                self.tracking_tolerance
-            );
-        }
-        if !(self.robot_length.is_finite() && self.robot_length > 0.0) {
-            bail!("--robot-length must be positive, got {}", self.robot_length);
-        }
-        Ok(Some(SafetyParams {
+        let sp = SafetyParams {
             clearance: d,
             tracking_tolerance: self.tracking_tolerance,
             ..SafetyParams::default()
-        }))
+        };
+        sp.validate().map_err(flag_error)?;
+        Ok(Some(sp))
     }
 
     /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety.
-    pub fn prepare<'w>(&self, world: &'w World) -> Result<Prepared<'w>> {
+    pub fn prepare<'w>(&self, world: &'w World, robot: Robot) -> Result<Prepared<'w>> {
         let params = self.to_params()?;
-        Ok(match self.safety_params()? {
-            Some(sp) => Prepared::with_safety(world, params, self.robot(), sp),
+        match self.safety_params()? {
+            Some(sp) => Prepared::with_safety(world, params, robot, sp),
             None => Prepared::new(world, params),
-        })
+        }
+        .map_err(flag_error)
     }
 }
 
@@ -295,7 +277,7 @@ pub struct SimArgs {
     /// Speed limit, m/s.
     #[arg(
         long,
-        default_value_t = 0.5,
+        default_value_t = Robot::default().max_speed,
         allow_negative_numbers = true,
         help_heading = "Physics robot"
     )]
@@ -303,7 +285,7 @@ pub struct SimArgs {
     /// Acceleration limit, m/s².
     #[arg(
         long,
-        default_value_t = 1.0,
+        default_value_t = Robot::default().max_accel,
         allow_negative_numbers = true,
         help_heading = "Physics robot"
     )]
@@ -311,7 +293,7 @@ pub struct SimArgs {
     /// Turn-rate limit, rad/s.
     #[arg(
         long,
-        default_value_t = 2.0,
+        default_value_t = Robot::default().max_turn_rate,
         allow_negative_numbers = true,
         help_heading = "Physics robot"
     )]
@@ -320,8 +302,7 @@ pub struct SimArgs {
     /// (keeps the direction of the first leg).
     #[arg(
         long,
-        value_enum,
-        default_value = "tangent",
+        default_value_t = Controller::default().heading,
         help_heading = "Physics robot"
     )]
     pub heading: HeadingMode,
@@ -329,15 +310,14 @@ pub struct SimArgs {
     /// `pure-pursuit` (head for the lookahead point).
     #[arg(
         long,
-        value_enum,
-        default_value = "tangent",
+        default_value_t = Controller::default().steering,
         help_heading = "Physics controller"
     )]
     pub steering: Steering,
     /// Lookahead distance L, metres.
     #[arg(
         long,
-        default_value_t = 0.5,
+        default_value_t = Controller::default().lookahead,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
@@ -345,7 +325,7 @@ pub struct SimArgs {
     /// Extra lookahead per m/s of speed, seconds (0 = fixed --lookahead).
     #[arg(
         long,
-        default_value_t = 0.0,
+        default_value_t = Controller::default().lookahead_time,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
@@ -353,7 +333,7 @@ pub struct SimArgs {
     /// Goal tolerance, metres.
     #[arg(
         long,
-        default_value_t = 0.05,
+        default_value_t = Controller::default().goal_tolerance,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
@@ -361,7 +341,7 @@ pub struct SimArgs {
     /// Simulation time step, seconds.
     #[arg(
         long,
-        default_value_t = 0.01,
+        default_value_t = Harness::default().dt,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
@@ -369,45 +349,30 @@ pub struct SimArgs {
 }
 
 impl SimArgs {
-    /// Checks the flags and builds the robot and controller.
-    pub fn to_config(&self, pipeline: &PipelineArgs) -> Result<(Robot, Controller)> {
-        for (flag, v) in [
-            ("max-speed", self.max_speed),
-            ("max-accel", self.max_accel),
-            ("max-turn-rate", self.max_turn_rate),
-            ("lookahead", self.lookahead),
-            ("goal-tolerance", self.goal_tolerance),
-            ("dt", self.dt),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                bail!("--{flag} must be positive, got {v}");
-            }
-        }
-        if !(self.lookahead_time.is_finite() && self.lookahead_time >= 0.0) {
-            bail!(
-                "--lookahead-time must be non-negative, got {}",
-                self.lookahead_time
-            );
-        }
-        if self.dt > 0.1 {
-            bail!("--dt must be at most 0.1 s, got {}", self.dt);
-        }
+    /// Builds the robot, the tracker and the harness; the library checks them.
+    pub fn to_config(&self, pipeline: &PipelineArgs) -> Result<(Robot, Controller, Harness)> {
         let robot = Robot {
             length: pipeline.robot_length,
             width: pipeline.robot_width,
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,
-            heading: self.heading,
         };
         let controller = Controller {
             steering: self.steering,
+            heading: self.heading,
             lookahead: self.lookahead,
             lookahead_time: self.lookahead_time,
             goal_tolerance: self.goal_tolerance,
-            dt: self.dt,
             ..Controller::default()
         };
-        Ok((robot, controller))
+        let harness = Harness {
+            dt: self.dt,
+            ..Harness::default()
+        };
+        robot.validate().map_err(flag_error)?;
+        controller.validate().map_err(flag_error)?;
+        harness.validate().map_err(flag_error)?;
+        Ok((robot, controller, harness))
     }
 }

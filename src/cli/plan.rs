@@ -7,7 +7,7 @@ use clap::Args;
 
 use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
-use smoothpath::pipeline::Plan;
+use smoothpath::pipeline::PlanReport;
 
 use super::args::{load_world, parse_point, write_output, PipelineArgs};
 
@@ -38,8 +38,7 @@ pub struct PlanArgs {
 }
 
 /// One-paragraph human summary of a plan.
-pub fn summary_text(plan: &Plan) -> String {
-    let r = &plan.report;
+pub fn summary_text(r: &PlanReport) -> String {
     format!(
         "{}: {} iterations, raw {:.2} m ({} pts), pruned {:.2} m ({} pts), smoothed {:.2} m ({} control pts), \
 collision_free={}, repair rounds {}, fallback {:?}, total {:.0} us",
@@ -63,7 +62,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
     let world = load_world(&a.world)?;
-    let prepared = a.pipeline.prepare(&world)?;
+    let prepared = a.pipeline.prepare(&world, a.pipeline.robot())?;
     let plan = prepared.plan(a.start, a.goal, a.seed).with_context(|| {
         format!(
             "planning on {} from {:?} to {:?}",
@@ -73,24 +72,20 @@ pub fn run(a: PlanArgs) -> Result<()> {
         )
     })?;
     let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
-    let text = summary_text(&plan);
+    let report = PlanReport::new(&plan, &prepared);
+    let text = summary_text(&report);
     if to_stdout {
         eprintln!("{text}");
     } else {
         println!("{text}");
     }
     if let Some(png) = &a.png {
-        plan_figure(
-            &world.map,
-            &prepared.inflated,
-            &plan,
-            &prepared.params.smooth,
-        )
-        .save(png)
-        .with_context(|| format!("writing {}", png.display()))?;
+        plan_figure(&world.map, &prepared.inflated, &plan)
+            .save(png)
+            .with_context(|| format!("writing {}", png.display()))?;
     }
     if let Some(json) = &a.json {
-        let mut bytes = serde_json::to_vec_pretty(&plan.report)?;
+        let mut bytes = serde_json::to_vec_pretty(&report)?;
         bytes.push(b'\n');
         write_output(json, &bytes)?;
     }

@@ -6,8 +6,10 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::{json, Value};
 
+use smoothpath::experiment::{controller_record, robot_record};
 use smoothpath::figure::{colour, sim_figure};
 use smoothpath::geom::Point;
+use smoothpath::pipeline::PlanReport;
 use smoothpath::sim::{SimReport, Simulation};
 
 use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
@@ -66,19 +68,37 @@ fn read_csv(path: &Path, text: &str) -> Result<Vec<Point>> {
     Ok(pts)
 }
 
-fn plan_paths(plan: &Value, kinds: &[String], path: &Path) -> Result<Vec<(String, Vec<Point>)>> {
+/// The paths of a plan JSON, read by their contract keys (`raw`, `pruned`, `smoothed`).
+#[derive(serde::Deserialize)]
+struct PlanPaths {
+    raw: Option<PathPoints>,
+    pruned: Option<PathPoints>,
+    smoothed: Option<PathPoints>,
+}
+
+#[derive(serde::Deserialize)]
+struct PathPoints {
+    points: Vec<[f64; 2]>,
+}
+
+fn plan_paths(text: &str, kinds: &[String], path: &Path) -> Result<Vec<(String, Vec<Point>)>> {
+    let plan: PlanPaths = serde_json::from_str(text)
+        .with_context(|| format!("--path-file {}: not a plan JSON", path.display()))?;
     kinds
         .iter()
         .map(|k| {
-            let pts = plan[k.as_str()]["points"]
-                .as_array()
+            let stage = match k.as_str() {
+                "raw" => &plan.raw,
+                "pruned" => &plan.pruned,
+                _ => &plan.smoothed,
+            };
+            let pts = stage
+                .as_ref()
                 .with_context(|| format!("{}: no `{k}.points` in the plan JSON", path.display()))?
+                .points
                 .iter()
-                .map(|p| match (p[0].as_f64(), p[1].as_f64()) {
-                    (Some(x), Some(y)) => Ok(Point::new(x, y)),
-                    _ => bail!("{}: bad point {p} in `{k}.points`", path.display()),
-                })
-                .collect::<Result<Vec<_>>>()?;
+                .map(|p| Point::new(p[0], p[1]))
+                .collect();
             Ok((k.clone(), pts))
         })
         .collect()
@@ -97,7 +117,7 @@ fn check_kinds(kinds: &[String]) -> Result<()> {
 pub fn run(a: SimulateArgs) -> Result<()> {
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
-    let (robot, controller) = a.sim.to_config(&a.pipeline)?;
+    let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
     check_kinds(&a.paths)?;
     let world = load_world(&a.world)?;
     let (plan_json, paths): (Option<Value>, Vec<(String, Vec<Point>)>) =
@@ -108,14 +128,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 if text.trim_start().starts_with('{') {
                     let v: Value = serde_json::from_str(&text)
                         .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                    let paths = plan_paths(&v, &a.paths, f)?;
+                    let paths = plan_paths(&text, &a.paths, f)?;
                     (Some(v), paths)
                 } else {
                     (None, vec![("file".to_string(), read_csv(f, &text)?)])
                 }
             }
             (None, Some(start), Some(goal)) => {
-                let prepared = a.pipeline.prepare(&world)?;
+                let prepared = a.pipeline.prepare(&world, robot)?;
                 let plan = prepared.plan(start, goal, a.seed).with_context(|| {
                     format!(
                         "planning on {} from {:?} to {:?}",
@@ -124,13 +144,24 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                         goal
                     )
                 })?;
-                let v = serde_json::to_value(&plan.report)?;
-                let paths = plan_paths(&v, &a.paths, Path::new("plan"))?;
-                (Some(v), paths)
+                let paths = a
+                    .paths
+                    .iter()
+                    .map(|k| {
+                        let pts = match k.as_str() {
+                            "raw" => plan.raw.points.clone(),
+                            "pruned" => plan.pruned.points.clone(),
+                            _ => plan.smoothed.samples.clone(),
+                        };
+                        (k.clone(), pts)
+                    })
+                    .collect();
+                let report = PlanReport::new(&plan, &prepared);
+                (Some(serde_json::to_value(&report)?), paths)
             }
             _ => bail!("give --start and --goal, or --path-file"),
         };
-    let sim = Simulation::new(&world, robot, controller);
+    let sim = Simulation::new(&world, robot, controller).with_harness(harness);
     let mut runs: Vec<SimReport> = Vec::new();
     for (name, pts) in &paths {
         let mut r = sim
@@ -166,8 +197,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if let Some(json_path) = &a.json {
         let mut v = json!({
             "world": world.name(),
-            "robot": robot,
-            "controller": controller,
+            "robot": robot_record(&robot, &controller),
+            "controller": controller_record(&controller, &harness),
             "runs": runs,
         });
         if let Some(p) = plan_json {

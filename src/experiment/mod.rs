@@ -6,7 +6,14 @@
 
 mod compare;
 mod record;
+mod run;
 mod tables;
+mod write;
+
+pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown};
+pub use write::{
+    controller_record, jsonl, robot_record, sim_stats_md, write_figures, write_results,
+};
 
 pub use record::{parse_record, read_records, trial_record, RecordError};
 
@@ -21,11 +28,12 @@ use std::path::Path;
 
 use serde::Deserialize;
 
+use crate::collision::FootprintChecker;
 use crate::geom::Point;
 use crate::map::Components;
-use crate::pipeline::{PlanReport, Prepared};
+use crate::pipeline::{Plan, PlanReport, Prepared};
+use crate::plan::PlanError;
 use crate::rng::{trial_seed, Rng};
-use crate::safety::FootprintChecker;
 use crate::sim::{SimReport, Simulation};
 
 /// Why an experiment could not run.
@@ -46,6 +54,25 @@ pub enum ExperimentError {
         path: std::path::PathBuf,
         /// Parser message.
         message: String,
+    },
+    /// An output could not be written.
+    #[error("writing {path}: {source}")]
+    Write {
+        /// File.
+        path: std::path::PathBuf,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// The thread pool could not be built.
+    #[error("thread pool: {0}")]
+    Threads(String),
+    /// The experiment settings are inconsistent.
+    #[error("invalid experiment setting {name}: {reason}")]
+    Config {
+        /// Setting.
+        name: &'static str,
+        /// What is wrong.
+        reason: String,
     },
     /// No start/goal pair could be drawn.
     #[error("trial {trial}: no start/goal pair at least {min_distance} m apart in one free component after {retries} draws")]
@@ -107,8 +134,8 @@ pub struct Trial {
     pub start: Point,
     /// Goal, metres.
     pub goal: Point,
-    /// The plan, or why planning failed.
-    pub plan: Result<PlanReport, String>,
+    /// The plan's report, or why planning failed.
+    pub plan: Result<PlanReport, PlanError>,
     /// Physics runs of the raw and smoothed paths (empty without simulation).
     pub runs: Vec<SimReport>,
     /// Smallest footprint clearance of the smoothed path as planned (the tracker's
@@ -127,27 +154,29 @@ pub struct Evaluator {
     pub checker: Option<FootprintChecker>,
 }
 
-/// Drives the raw and smoothed paths of a plan; trajectories are dropped unless kept.
-pub fn simulate_plan(
-    sim: &Simulation,
-    plan: &PlanReport,
-    keep_trajectories: bool,
-) -> Vec<SimReport> {
+/// A trial's typed plan and its physics runs with trajectories (what figures draw).
+pub type Kept = (Plan, Vec<SimReport>);
+
+/// Drives the raw and smoothed paths of a plan (trajectories kept).
+pub fn simulate_plan(sim: &Simulation, plan: &Plan) -> Vec<SimReport> {
     [
         ("raw", &plan.raw.points),
-        ("smoothed", &plan.smoothed.points),
+        ("smoothed", &plan.smoothed.samples),
     ]
     .into_iter()
     .filter_map(|(name, pts)| {
-        let mut run = sim.follow(&crate::geom::from_pairs(pts)).ok()?;
+        let mut run = sim.follow(pts).ok()?;
         run.path = name.to_string();
-        if !keep_trajectories {
-            run.trajectory = None;
-            run.contact_flags.clear();
-        }
         Some(run)
     })
     .collect()
+}
+
+/// A run without its per-step data, as trial records keep it by default.
+pub fn strip_trajectory(mut run: SimReport) -> SimReport {
+    run.trajectory = None;
+    run.contact_flags.clear();
+    run
 }
 
 #[derive(Deserialize)]
@@ -191,7 +220,10 @@ pub fn trial_pair(
     k: usize,
 ) -> Result<(Point, Point), ExperimentError> {
     if let Some(pairs) = &cfg.pairs {
-        return Ok(pairs[k]);
+        return pairs.get(k).copied().ok_or(ExperimentError::Config {
+            name: "pairs",
+            reason: format!("trial {k} has no pair ({} given)", pairs.len()),
+        });
     }
     let mut rng = Rng::new(trial_seed(cfg.seed, k as u64), 1);
     components
@@ -208,38 +240,54 @@ pub fn trial_pair(
         })
 }
 
-/// Runs trial `k`; the evaluator's simulation drives its raw and smoothed paths.
+/// Runs trial `k`; the evaluator's simulation drives its raw and smoothed paths. Returns
+/// the trial and, when planning succeeded, the typed plan with its full physics runs
+/// (for drawing).
 pub fn run_trial(
     prepared: &Prepared,
     components: &Components,
     cfg: &ExperimentConfig,
     k: usize,
     eval: &Evaluator,
-) -> Result<Trial, ExperimentError> {
-    let sim = eval.sim.as_ref();
+) -> Result<(Trial, Option<Kept>), ExperimentError> {
     let (start, goal) = trial_pair(prepared, components, cfg, k)?;
     let seed = trial_seed(cfg.seed, k as u64);
-    let plan = prepared
-        .plan(start, goal, seed)
-        .map(|p| p.report)
-        .map_err(|e| e.to_string());
-    let runs = match (&plan, sim) {
-        (Ok(p), Some(sim)) => simulate_plan(sim, p, cfg.trajectories),
+    let planned = prepared.plan(start, goal, seed);
+    let full_runs = match (&planned, &eval.sim) {
+        (Ok(p), Some(sim)) => simulate_plan(sim, p),
         _ => Vec::new(),
     };
-    let footprint_clearance = match (&plan, &eval.checker) {
+    let footprint_clearance = match (&planned, &eval.checker) {
         (Ok(p), _) if p.safety.is_some() => p.safety.as_ref().map(|s| s.min_planned_clearance),
-        (Ok(p), Some(c)) => Some(c.min_clearance(&crate::geom::from_pairs(&p.smoothed.points))),
+        (Ok(p), Some(c)) => Some(c.min_clearance(&p.smoothed.samples)),
         _ => None,
     };
-    Ok(Trial {
-        index: k,
-        seed,
-        start,
-        goal,
-        plan,
-        runs,
-        footprint_clearance,
-        baseline: None,
-    })
+    let runs = full_runs
+        .iter()
+        .cloned()
+        .map(|r| {
+            if cfg.trajectories {
+                r
+            } else {
+                strip_trajectory(r)
+            }
+        })
+        .collect();
+    let (report, kept) = match planned {
+        Ok(p) => (Ok(PlanReport::new(&p, prepared)), Some((p, full_runs))),
+        Err(e) => (Err(e), None),
+    };
+    Ok((
+        Trial {
+            index: k,
+            seed,
+            start,
+            goal,
+            plan: report,
+            runs,
+            footprint_clearance,
+            baseline: None,
+        },
+        kept,
+    ))
 }

@@ -8,6 +8,7 @@ use serde_json::{json, Value};
 use super::Trial;
 use crate::geom::Point;
 use crate::pipeline::PlanReport;
+use crate::plan::PlanError;
 use crate::sim::SimReport;
 
 /// Why trial records could not be read or merged.
@@ -43,12 +44,12 @@ pub enum RecordError {
 }
 
 /// A trial as one JSON object: its plan in the `plan --json` contract (or `error`), plus
-/// `trial`, `ok`, `seed`, `start`, `goal`, `runs`, `footprint_clearance` and, when
+/// `trial`, `ok`, `seed`, (on failure `error` and the typed `failure`), `start`, `goal`, `runs`, `footprint_clearance` and, when
 /// compared, the paper pipeline's record under `paper`.
 pub fn trial_record(t: &Trial) -> Value {
     let mut v = match &t.plan {
         Ok(p) => serde_json::to_value(p).unwrap_or(Value::Null),
-        Err(e) => json!({"error": e}),
+        Err(e) => json!({"error": e.to_string(), "failure": e}),
     };
     if let Value::Object(m) = &mut v {
         m.insert("trial".into(), json!(t.index));
@@ -85,7 +86,8 @@ pub fn parse_record(v: &Value) -> Result<Trial, String> {
     let plan = if v["ok"].as_bool() == Some(true) {
         Ok(serde_json::from_value::<PlanReport>(v.clone()).map_err(|e| format!("plan: {e}"))?)
     } else {
-        Err(v["error"].as_str().unwrap_or("unknown error").to_string())
+        Err(serde_json::from_value::<PlanError>(v["failure"].clone())
+            .map_err(|e| format!("failure: {e}"))?)
     };
     let runs: Vec<SimReport> = match v.get("runs") {
         Some(r) => serde_json::from_value(r.clone()).map_err(|e| format!("runs: {e}"))?,

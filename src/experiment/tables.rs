@@ -114,7 +114,7 @@ pub fn table2_csv(trials: &[Trial]) -> String {
                     "{},{},,,,,,\"{}\"",
                     t.index + 1,
                     t.seed,
-                    e.replace('"', "'")
+                    e.to_string().replace('"', "'")
                 );
             }
         }

@@ -15,7 +15,7 @@ impl DistanceField {
     /// The field of `grid`'s blocked cells (the outside counts as blocked).
     pub fn new(grid: &Grid) -> Self {
         let res = grid.resolution();
-        let dist = crate::inflate::squared_distance_cells(grid)
+        let dist = super::morph::squared_distance_cells(grid)
             .into_iter()
             .map(|d2| (d2.sqrt() * res) as f32)
             .collect();

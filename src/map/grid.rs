@@ -31,6 +31,11 @@ pub struct OccupancyMap {
 }
 
 impl OccupancyMap {
+    /// The cell in column `i`, row `j` (row 0 at the bottom); `None` outside the map.
+    pub fn cell(&self, i: usize, j: usize) -> Option<Cell> {
+        (i < self.width && j < self.height).then(|| self.cells[j * self.width + i])
+    }
+
     /// The obstacle grid: occupied and unknown cells are blocked.
     pub fn obstacles(&self) -> Grid {
         let blocked = self.cells.iter().map(|c| *c != Cell::Free).collect();

@@ -5,7 +5,10 @@ mod rrt_connect;
 
 pub use rrt_connect::{RrtConnect, RrtParams};
 
+use serde::{Deserialize, Serialize};
+
 use crate::geom::Point;
+use crate::params::ParamError;
 use crate::rng::Rng;
 use crate::validity::Validity;
 
@@ -68,21 +71,27 @@ impl Tree {
     }
 }
 
-/// What a planner returns.
+/// What a planner returns: the raw path and how it was found.
 #[derive(Clone, Debug, PartialEq)]
-pub struct PlanResult {
+pub struct RawPath {
     /// The path from start to goal, metres.
-    pub path: Vec<Point>,
-    /// The tree rooted at the start.
-    pub start_tree: Tree,
-    /// The tree rooted at the goal.
-    pub goal_tree: Tree,
+    pub points: Vec<Point>,
+    /// The trees rooted at the start and at the goal.
+    pub trees: [Tree; 2],
     /// Iterations used (each samples one random configuration).
     pub iterations: usize,
 }
 
-/// Why planning failed.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+impl RawPath {
+    /// Nodes in both trees.
+    pub fn tree_nodes(&self) -> usize {
+        self.trees[0].nodes.len() + self.trees[1].nodes.len()
+    }
+}
+
+/// Why planning failed. Serializable, so a trial record keeps the typed cause.
+#[derive(Debug, Clone, PartialEq, thiserror::Error, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
 pub enum PlanError {
     /// The start lies outside the map.
     #[error("start ({}, {}) is outside the map", .0.x, .0.y)]
@@ -100,13 +109,32 @@ pub enum PlanError {
     #[error("no path found within {0} iterations")]
     NoPath(usize),
     /// A parameter is out of range.
-    #[error("invalid parameter {name}: {value}")]
+    #[error("invalid parameter {name}: {value} ({reason})")]
     Param {
         /// Parameter name.
-        name: &'static str,
+        name: String,
         /// Value given.
         value: String,
+        /// What it must be.
+        reason: String,
     },
+    /// The safety requirement could not be met: the start or goal pose cannot keep it,
+    /// or no path found within the re-plans keeps it everywhere.
+    #[error("no path keeps the safety distance: {reason}")]
+    Unsafe {
+        /// Which requirement failed, and by how much.
+        reason: String,
+    },
+}
+
+impl From<ParamError> for PlanError {
+    fn from(e: ParamError) -> Self {
+        PlanError::Param {
+            name: e.name.to_string(),
+            value: e.value,
+            reason: e.reason.to_string(),
+        }
+    }
 }
 
 /// A single-query planner.
@@ -118,7 +146,7 @@ pub trait Planner {
         start: Point,
         goal: Point,
         rng: &mut Rng,
-    ) -> Result<PlanResult, PlanError>;
+    ) -> Result<RawPath, PlanError>;
 }
 
 /// Rejects a start or goal outside the bounds or in an obstacle.

@@ -1,7 +1,8 @@
 //! RRT-Connect (Algorithm 1; Kuffner & LaValle 2000) with the paper's parameters.
 
-use super::{check_endpoints, Growth, PlanError, PlanResult, Planner, Tree};
+use super::{check_endpoints, Growth, PlanError, Planner, RawPath, Tree};
 use crate::geom::Point;
+use crate::params::{positive, ParamError};
 use crate::rng::Rng;
 use crate::validity::Validity;
 
@@ -29,19 +30,11 @@ impl Default for RrtParams {
 
 impl RrtParams {
     /// Rejects parameters that cannot work.
-    pub fn validate(&self) -> Result<(), PlanError> {
-        let bad = |name, value: f64| PlanError::Param {
-            name,
-            value: value.to_string(),
-        };
-        if !(self.step.is_finite() && self.step > 0.0) {
-            return Err(bad("step", self.step));
-        }
-        if !(self.threshold.is_finite() && self.threshold > 0.0) {
-            return Err(bad("threshold", self.threshold));
-        }
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("step", self.step)?;
+        positive("threshold", self.threshold)?;
         if self.max_iterations == 0 {
-            return Err(bad("max_iterations", 0.0));
+            return Err(ParamError::new("max_iterations", 0, "must be at least 1"));
         }
         Ok(())
     }
@@ -104,7 +97,7 @@ impl Planner for RrtConnect {
         start: Point,
         goal: Point,
         rng: &mut Rng,
-    ) -> Result<PlanResult, PlanError> {
+    ) -> Result<RawPath, PlanError> {
         self.params.validate()?;
         check_endpoints(v, start, goal)?;
         let mut trees = [Tree::new(start), Tree::new(goal)];
@@ -135,12 +128,10 @@ impl Planner for RrtConnect {
     }
 }
 
-fn finish(trees: [Tree; 2], path: Vec<Point>, iterations: usize) -> PlanResult {
-    let [start_tree, goal_tree] = trees;
-    PlanResult {
-        path,
-        start_tree,
-        goal_tree,
+fn finish(trees: [Tree; 2], points: Vec<Point>, iterations: usize) -> RawPath {
+    RawPath {
+        points,
+        trees,
         iterations,
     }
 }

@@ -2,19 +2,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::world::BodyState;
 use crate::geom::Point;
+use crate::track::{Outcome, State as BodyState};
 
 /// One trajectory sample: `[t, x, y, theta]`.
 pub type TrajectoryPoint = [f64; 4];
-
-/// How a run ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Outcome {
-    Reached(f64),
-    Stalled,
-    TimeLimit,
-}
 
 /// What one run measured.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -2,20 +2,20 @@
 
 use rapier2d::prelude::*;
 
-use crate::footprint::ObstacleIndex;
+use crate::collision::ObstacleIndex;
 use crate::geom::Point;
-use crate::map::{Grid, Rect};
+use crate::map::Rect;
+use crate::robot::Robot;
+use crate::track::{Command, Plant, State};
 
-use super::robot::Robot;
+/// The robot's pose and velocity as read back from the body.
+pub type BodyState = State;
 
 /// Contact points up to this distance count as touching, metres. Rapier's speculative
 /// contacts stop a body pushed into a wall at about +1e-7 m rather than at 0, so a strict
 /// `dist <= 0` would miss resting contact; 0.1 mm is far below the 0.02 m prediction
 /// distance, whose near-misses must not count.
 pub const CONTACT_TOLERANCE: f32 = 1e-4;
-
-/// Thickness of the walls added outside the map edge, metres.
-const EDGE_WALL: f64 = 1.0;
 
 /// Obstacle colliders plus one dynamic robot body.
 pub struct PhysicsScene {
@@ -24,41 +24,6 @@ pub struct PhysicsScene {
     robot_collider: ColliderHandle,
     robot: Robot,
     index: ObstacleIndex,
-}
-
-/// The robot's pose and velocity as read back from the body.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyState {
-    /// Position, metres.
-    pub position: Point,
-    /// Heading of the long axis, radians.
-    pub theta: f64,
-    /// Linear velocity, m/s.
-    pub velocity: crate::geom::Vector,
-}
-
-/// The obstacle rectangles for a grid: merged blocked cells plus walls outside each edge.
-pub fn obstacle_rects(grid: &Grid) -> Vec<Rect> {
-    let mut rects = grid.rectangles();
-    let (lo, hi) = (grid.origin(), grid.max_corner());
-    let t = EDGE_WALL;
-    rects.push(Rect {
-        min: Point::new(lo.x - t, lo.y - t),
-        max: Point::new(hi.x + t, lo.y),
-    });
-    rects.push(Rect {
-        min: Point::new(lo.x - t, hi.y),
-        max: Point::new(hi.x + t, hi.y + t),
-    });
-    rects.push(Rect {
-        min: Point::new(lo.x - t, lo.y),
-        max: Point::new(lo.x, hi.y),
-    });
-    rects.push(Rect {
-        min: Point::new(hi.x, lo.y),
-        max: Point::new(hi.x + t, hi.y),
-    });
-    rects
 }
 
 fn v2(x: f64, y: f64) -> Vector {
@@ -154,5 +119,15 @@ impl PhysicsScene {
         let st = self.state();
         self.index
             .clearance(&self.robot.corners(st.position.x, st.position.y, st.theta))
+    }
+}
+
+impl Plant for PhysicsScene {
+    fn state(&self) -> State {
+        PhysicsScene::state(self)
+    }
+
+    fn step(&mut self, cmd: &Command) {
+        PhysicsScene::step(self, cmd.velocity.x, cmd.velocity.y, cmd.omega);
     }
 }

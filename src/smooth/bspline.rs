@@ -5,6 +5,7 @@
 //! is C2 everywhere and stays inside the convex hull of each span's four points.
 
 use crate::geom::{Point, Vector};
+use crate::params::{positive, ParamError};
 
 /// Sampling of the smoothed path.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +29,33 @@ impl Default for SmoothParams {
 }
 
 impl SmoothParams {
+    /// Rejects an empty or reversed interval and sample counts outside 2..=10⁷.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if !(self.t_start.is_finite() && self.t_start >= 0.0) {
+            return Err(ParamError::new(
+                "t_start",
+                self.t_start,
+                "must be finite and >= 0",
+            ));
+        }
+        positive("t_end", self.t_end)?;
+        if self.t_end <= self.t_start {
+            return Err(ParamError::new(
+                "t_end",
+                self.t_end,
+                "must be larger than t_start",
+            ));
+        }
+        if !(2..=10_000_000).contains(&self.samples) {
+            return Err(ParamError::new(
+                "t_step",
+                self.samples,
+                "gives a sample count outside 2 to 10^7 (samples = t_end / t_step + 1)",
+            ));
+        }
+        Ok(())
+    }
+
     /// Sample times, evenly spaced and computed without accumulated drift.
     pub fn times(&self) -> Vec<f64> {
         let n = self.samples.max(2);

@@ -4,4 +4,4 @@ mod bspline;
 mod repair;
 
 pub use bspline::{pad_control_points, BSpline, SmoothParams};
-pub use repair::{repair, repair_with, Fallback, MidpointRule, RepairParams, Repaired};
+pub use repair::{repair, Fallback, MidpointRule, RepairParams, Repaired};

@@ -10,10 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use super::bspline::{pad_control_points, BSpline, SmoothParams};
 use crate::geom::{segment_distance, Point};
-use crate::validity::{collisions, Validity};
+use crate::params::ParamError;
+use crate::validity::Checker;
 
 /// Which mid-points a colliding span gets.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum MidpointRule {
     /// Section 2D: mid-points of P(i−1)P(i) and P(i)P(i+1) (default).
@@ -22,6 +23,11 @@ pub enum MidpointRule {
     /// side of the collision.
     Eq4,
 }
+
+crate::params::named_enum!(MidpointRule {
+    "neighbours" => MidpointRule::Neighbours,
+    "eq4" => MidpointRule::Eq4,
+});
 
 /// Repair parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,6 +50,20 @@ impl Default for RepairParams {
     }
 }
 
+impl RepairParams {
+    /// Rejects a control-point cap below the 4 points of one cubic span.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.max_control_points < 4 {
+            return Err(ParamError::new(
+                "max_control_points",
+                self.max_control_points,
+                "must be at least 4",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// Which fallback produced the final spline, if any.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -63,6 +83,8 @@ pub struct Repaired {
     pub spline: BSpline,
     /// Samples of the final spline.
     pub samples: Vec<Point>,
+    /// Samples of the first smoothing, before any repair (the paper's Figure 3 draws it).
+    pub first_samples: Vec<Point>,
     /// Whether every sample and every leg between samples passes the check.
     pub collision_free: bool,
     /// Whether the first smoothing collided.
@@ -79,15 +101,15 @@ struct Attempt {
     bad: Vec<usize>,
 }
 
-fn attempt(
-    check: &dyn Fn(&[Point]) -> Vec<usize>,
+fn attempt<C: Checker + ?Sized>(
+    check: &C,
     control: &[Point],
     sp: &SmoothParams,
     times: &[f64],
 ) -> Attempt {
     let spline = BSpline::new(control, sp.t_start, sp.t_end);
     let samples = spline.sample(times);
-    let bad = check(&samples);
+    let bad = check.failing_samples(&samples);
     Attempt {
         spline,
         samples,
@@ -95,8 +117,9 @@ fn attempt(
     }
 }
 
-fn done(a: Attempt, initial: bool, rounds: usize, fallback: Fallback) -> Repaired {
+fn done(a: Attempt, first: &[Point], initial: bool, rounds: usize, fallback: Fallback) -> Repaired {
     Repaired {
+        first_samples: first.to_vec(),
         collision_free: a.bad.is_empty(),
         spline: a.spline,
         samples: a.samples,
@@ -106,30 +129,11 @@ fn done(a: Attempt, initial: bool, rounds: usize, fallback: Fallback) -> Repaire
     }
 }
 
-/// Smooths `pruned` (a subsequence of `raw` at `indices`) and repairs collisions on `v`:
-/// every sample and every leg between samples must be free.
-pub fn repair<V: Validity + ?Sized>(
-    v: &V,
-    raw: &[Point],
-    pruned: &[Point],
-    indices: &[usize],
-    sp: &SmoothParams,
-    rp: &RepairParams,
-) -> Repaired {
-    repair_with(
-        &|samples: &[Point]| collisions(v, samples),
-        raw,
-        pruned,
-        indices,
-        sp,
-        rp,
-    )
-}
-
-/// [`repair`] with any sample check: `check` returns the indices of the samples that fail
-/// (a sample, or the leg arriving at it). The safety pipeline checks footprints with it.
-pub fn repair_with(
-    check: &dyn Fn(&[Point]) -> Vec<usize>,
+/// Smooths `pruned` (a subsequence of `raw` at `indices`) and repairs what `check`
+/// rejects: every sample and every leg between samples must pass. The paper's mode plugs
+/// the inflated grid in, the safety mode the footprint checker.
+pub fn repair<C: Checker + ?Sized>(
+    check: &C,
     raw: &[Point],
     pruned: &[Point],
     indices: &[usize],
@@ -140,6 +144,7 @@ pub fn repair_with(
     let mut control = pad_control_points(pruned);
     let mut a = attempt(check, &control, sp, &times);
     let initial = !a.bad.is_empty();
+    let first = a.samples.clone();
     let mut rounds = 0;
     while !a.bad.is_empty() && rounds < rp.max_rounds && control.len() < rp.max_control_points {
         rounds += 1;
@@ -147,7 +152,7 @@ pub fn repair_with(
         a = attempt(check, &control, sp, &times);
     }
     if a.bad.is_empty() {
-        return done(a, initial, rounds, Fallback::None);
+        return done(a, &first, initial, rounds, Fallback::None);
     }
     // Fallback 1: raw waypoints of the pruned legs nearest to each collision.
     let mut keep: Vec<bool> = vec![false; raw.len()];
@@ -162,7 +167,7 @@ pub fn repair_with(
         a = attempt(check, &chosen, sp, &times);
         rounds += 1;
         if a.bad.is_empty() {
-            return done(a, initial, rounds, Fallback::RawWaypoints);
+            return done(a, &first, initial, rounds, Fallback::RawWaypoints);
         }
         if !add_raw_waypoints(&a, raw, indices, &mut keep) {
             break;
@@ -173,6 +178,7 @@ pub fn repair_with(
     rounds += 1;
     done(
         attempt(check, &tripled, sp, &times),
+        &first,
         initial,
         rounds,
         Fallback::TripledPolyline,

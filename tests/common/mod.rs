@@ -79,3 +79,8 @@ pub fn shared_maps() -> Option<std::path::PathBuf> {
         None
     }
 }
+
+/// `[x, y]` pairs of a JSON report as points (tests read reports back; stages never do).
+pub fn from_pairs(pairs: &[[f64; 2]]) -> Vec<Point> {
+    pairs.iter().map(|p| Point::new(p[0], p[1])).collect()
+}

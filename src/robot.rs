@@ -1,23 +1,17 @@
-//! The simulated robot: a holonomic rectangular rigid body and its limits.
+//! The robot: one description of the rectangular footprint and the motion limits, used
+//! by inflation (its width), the safety checks (its footprint) and physics (both).
 
 use serde::{Deserialize, Serialize};
 
-/// How the robot's long axis is steered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum HeadingMode {
-    /// The long axis turns toward the path tangent, rate-limited (default).
-    Tangent,
-    /// The heading stays at its start value (the direction of the first leg).
-    Fixed,
-}
+use crate::geom::Point;
+use crate::params::{positive, ParamError};
 
 /// Robot geometry and limits. Defaults: the paper's 0.5 m × 0.3 m robot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Robot {
     /// Length along the heading, metres. Default 0.5 (Section 3).
     pub length: f64,
-    /// Width across the heading, metres. Default 0.3 (Section 3).
+    /// Width across the heading, metres. Default 0.3 (Section 3, the inflation width).
     pub width: f64,
     /// Speed limit, m/s. Default 0.5.
     pub max_speed: f64,
@@ -25,8 +19,6 @@ pub struct Robot {
     pub max_accel: f64,
     /// Turn-rate limit, rad/s. Default 2.
     pub max_turn_rate: f64,
-    /// Heading mode. Default tangent.
-    pub heading: HeadingMode,
 }
 
 impl Default for Robot {
@@ -37,18 +29,26 @@ impl Default for Robot {
             max_speed: 0.5,
             max_accel: 1.0,
             max_turn_rate: 2.0,
-            heading: HeadingMode::Tangent,
         }
     }
 }
 
 impl Robot {
+    /// Rejects non-positive or non-finite sizes and limits.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("robot_length", self.length)?;
+        positive("robot_width", self.width)?;
+        positive("max_speed", self.max_speed)?;
+        positive("max_accel", self.max_accel)?;
+        positive("max_turn_rate", self.max_turn_rate)
+    }
+
     /// Half extents (along, across) the heading, metres.
     pub fn half_extents(&self) -> (f64, f64) {
         (self.length / 2.0, self.width / 2.0)
     }
 
-    /// Radius of the inscribed circle (half the width), metres.
+    /// Radius of the inscribed circle (half the shorter side), metres.
     pub fn inscribed_radius(&self) -> f64 {
         self.length.min(self.width) / 2.0
     }
@@ -59,10 +59,10 @@ impl Robot {
     }
 
     /// Corners of the footprint at pose (x, y, θ), counter-clockwise.
-    pub fn corners(&self, x: f64, y: f64, theta: f64) -> [crate::geom::Point; 4] {
+    pub fn corners(&self, x: f64, y: f64, theta: f64) -> [Point; 4] {
         let (hx, hy) = self.half_extents();
         let (s, c) = theta.sin_cos();
-        let at = |u: f64, v: f64| crate::geom::Point::new(x + c * u - s * v, y + s * u + c * v);
+        let at = |u: f64, v: f64| Point::new(x + c * u - s * v, y + s * u + c * v);
         [at(hx, hy), at(-hx, hy), at(-hx, -hy), at(hx, -hy)]
     }
 }

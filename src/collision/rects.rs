@@ -2,7 +2,35 @@
 //! obstacle rectangles, in f64, with a bucket grid so a query touches only nearby ones.
 
 use crate::geom::{segment_distance, Point, Vector};
-use crate::map::Rect;
+use crate::map::{Grid, Rect};
+
+/// Thickness of the walls added outside the map edge, metres.
+pub const EDGE_WALL: f64 = 1.0;
+
+/// The obstacle rectangles of a grid: merged blocked cells (row runs) plus walls outside
+/// each edge, so that leaving the map is a collision like any other.
+pub fn obstacle_rects(grid: &Grid) -> Vec<Rect> {
+    let mut rects = grid.rectangles();
+    let (lo, hi) = (grid.origin(), grid.max_corner());
+    let t = EDGE_WALL;
+    rects.push(Rect {
+        min: Point::new(lo.x - t, lo.y - t),
+        max: Point::new(hi.x + t, lo.y),
+    });
+    rects.push(Rect {
+        min: Point::new(lo.x - t, hi.y),
+        max: Point::new(hi.x + t, hi.y + t),
+    });
+    rects.push(Rect {
+        min: Point::new(lo.x - t, lo.y),
+        max: Point::new(lo.x, hi.y),
+    });
+    rects.push(Rect {
+        min: Point::new(hi.x, lo.y),
+        max: Point::new(hi.x + t, hi.y),
+    });
+    rects
+}
 
 /// Signed distance between a convex quadrilateral (counter-clockwise corners) and a
 /// rectangle: the separation when apart, minus the penetration depth when overlapping

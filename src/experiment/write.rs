@@ -1,0 +1,201 @@
+//! Writing an experiment's result set: tables (Markdown, CSV), the JSON and JSON Lines
+//! records, the pairs, and the figures of the shown trial.
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::{
+    comparison_md, pipeline_stats, sim_summary, sim_table_csv, sim_table_md, summary, table2_csv,
+    table2_md, table3_csv, table3_md, trial_record, ExperimentError, PipelineStats, Shown,
+    SimStats, Trial,
+};
+use crate::figure::{colour, plan_figure, sim_figure};
+use crate::output::write_atomic;
+use crate::pipeline::Prepared;
+use crate::robot::Robot;
+use crate::track::{Controller, Harness};
+
+fn json_err(e: serde_json::Error) -> ExperimentError {
+    ExperimentError::Config {
+        name: "json",
+        reason: e.to_string(),
+    }
+}
+
+/// The `robot` JSON object: the robot plus the heading mode it drives with (the key
+/// the contract has always had).
+pub fn robot_record(robot: &Robot, controller: &Controller) -> Value {
+    let mut v = serde_json::to_value(robot).unwrap_or(Value::Null);
+    v["heading"] = json!(controller.heading);
+    v
+}
+
+/// The `controller` JSON object: tracker parameters and harness settings in one.
+pub fn controller_record(controller: &Controller, harness: &Harness) -> Value {
+    let mut v = serde_json::to_value(controller).unwrap_or(Value::Null);
+    if let (Value::Object(m), Ok(Value::Object(h))) = (&mut v, serde_json::to_value(harness)) {
+        m.extend(h);
+    }
+    v
+}
+
+/// Markdown table of the physics statistics.
+pub fn sim_stats_md(stats: &[SimStats]) -> String {
+    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (m) | Mean time to goal (s) | Start overlaps | Free start: touched | Free start: min clearance min / p5 / median (m) |\n|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
+    for st in stats {
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} ({:.1} %) | {:.2} | {:.4} / {:.4} / {:.4} / {:.4} | {:.2} | {} | {} of {} ({:.1} %) | {:.4} / {:.4} / {:.4} |\n",
+            st.path,
+            st.runs,
+            st.reached,
+            st.stalled,
+            st.touched,
+            100.0 * st.touched as f64 / st.runs.max(1) as f64,
+            st.mean_contacts,
+            st.min_clearance_min,
+            st.min_clearance_p5,
+            st.min_clearance_median,
+            st.min_clearance_mean,
+            st.mean_time_to_goal,
+            st.start_overlaps,
+            st.free_start_touched,
+            st.free_start_runs,
+            100.0 * st.free_start_touched as f64 / st.free_start_runs.max(1) as f64,
+            st.free_start_min_clearance_min,
+            st.free_start_min_clearance_p5,
+            st.free_start_min_clearance_median
+        ));
+    }
+    s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out.\n");
+    s
+}
+
+/// The comparison rows (paper vs safety) when the trials carry a baseline.
+fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
+    let safety = trials
+        .iter()
+        .find_map(|t| t.plan.as_ref().ok().and_then(|p| p.safety.clone()))?;
+    let base: Vec<Trial> = trials
+        .iter()
+        .filter_map(|t| t.baseline.as_deref().cloned())
+        .collect();
+    let (d, tol) = (safety.clearance, safety.tracking_tolerance);
+    Some((
+        vec![
+            pipeline_stats("paper", &base, d, tol),
+            pipeline_stats("safety", trials, d, tol),
+        ],
+        d,
+        tol,
+    ))
+}
+
+/// The trials as JSON Lines, one record per line.
+pub fn jsonl(trials: &[Trial]) -> Vec<u8> {
+    let mut out = Vec::new();
+    for t in trials {
+        out.extend_from_slice(trial_record(t).to_string().as_bytes());
+        out.push(b'\n');
+    }
+    out
+}
+
+/// Writes every table, the JSON and the JSON Lines of `trials` into `out`.
+pub fn write_results(
+    out: &Path,
+    meta: &Value,
+    trials: &[Trial],
+) -> Result<String, ExperimentError> {
+    let s = summary(trials);
+    let has_runs = trials.iter().any(|t| !t.runs.is_empty());
+    let stats = sim_summary(trials);
+    let cmp = comparison(trials);
+    let mut md = format!(
+        "# Experiment on `{}`\n\nCommand: `{}`\n\n",
+        meta["world"].as_str().unwrap_or(""),
+        meta["command"].as_str().unwrap_or("")
+    );
+    if let Some((rows, d, tol)) = &cmp {
+        md.push_str(&format!(
+            "## Paper pipeline vs safety pipeline (D_s = {d} m, tracking tolerance {tol} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
+            comparison_md(rows, *d, *tol)
+        ));
+    }
+    md.push_str(&format!(
+        "## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
+        table2_md(trials), table3_md(trials), s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
+    ));
+    if has_runs {
+        md.push_str(&format!(
+            "\n## Physics: raw and smoothed paths driven by the robot in rapier2d\n\n{}\n{}",
+            sim_stats_md(&stats),
+            sim_table_md(trials)
+        ));
+    }
+    let mut json = meta.clone();
+    json["trials"] = Value::Array(trials.iter().map(trial_record).collect());
+    json["summary"] = serde_json::to_value(&s).map_err(json_err)?;
+    if has_runs {
+        json["sim_summary"] = serde_json::to_value(&stats).map_err(json_err)?;
+    }
+    if let Some((rows, _, _)) = &cmp {
+        json["comparison"] = serde_json::to_value(rows).map_err(json_err)?;
+    }
+    let mut bytes = serde_json::to_vec(&json).map_err(json_err)?;
+    bytes.push(b'\n');
+    let pairs = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
+    let mut files: Vec<(&str, Vec<u8>)> = vec![
+        ("tables.md", md.clone().into_bytes()),
+        ("table2.md", table2_md(trials).into_bytes()),
+        ("table2.csv", table2_csv(trials).into_bytes()),
+        ("table3.md", table3_md(trials).into_bytes()),
+        ("table3.csv", table3_csv(trials).into_bytes()),
+        ("experiment.json", bytes),
+        ("trials.jsonl", jsonl(trials)),
+        ("pairs.json", format!("{pairs}\n").into_bytes()),
+    ];
+    if has_runs {
+        files.push(("physics.md", sim_table_md(trials).into_bytes()));
+        files.push(("physics.csv", sim_table_csv(trials).into_bytes()));
+    }
+    if let Some((rows, d, tol)) = &cmp {
+        files.push(("comparison.md", comparison_md(rows, *d, *tol).into_bytes()));
+    }
+    for (name, bytes) in &files {
+        let path = out.join(name);
+        write_atomic(&path, bytes).map_err(|source| ExperimentError::Write { path, source })?;
+    }
+    Ok(md)
+}
+
+/// Figure 3 (the shown trial's plan) and its physics runs into `out`.
+pub fn write_figures(
+    out: &Path,
+    prepared: &Prepared,
+    robot: &Robot,
+    shown: &Shown,
+) -> Result<(), ExperimentError> {
+    let save = |name: &str, fig: crate::figure::Figure| {
+        let path = out.join(name);
+        fig.save(&path)
+            .map_err(|source| ExperimentError::Write { path, source })
+    };
+    let world = prepared.world;
+    save(
+        "figure3.png",
+        plan_figure(&world.map, &prepared.inflated, &shown.plan),
+    )?;
+    if !shown.runs.is_empty() {
+        let paths = [
+            (shown.plan.raw.points.as_slice(), colour::RAW),
+            (shown.plan.smoothed.samples.as_slice(), colour::PRUNED),
+        ];
+        let runs: Vec<_> = shown.runs.iter().collect();
+        save(
+            "physics.png",
+            sim_figure(&world.map, robot, &paths, &runs, 1.0),
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,338 @@
+//! Morphology on grids: square dilation (bit-parallel, cost independent of the element)
+//! and the exact Euclidean distance transform. Here, inside `map`, because both work on
+//! the packed cells; `inflate` and the distance field call them with metres converted.
+
+use super::grid::Grid;
+
+/// Square dilation by `r` cells each side (element width 2r + 1).
+///
+/// Bit-parallel and separable: along rows, a window of 2r + 1 bits is the OR of two
+/// overlapping power-of-two windows built by doubling shifts (van Herk / Gil-Werman in
+/// log₂ steps); along columns the same doubling ORs whole packed rows. Cost
+/// O(cells / 64 · log r). The outside counts as obstacle, so a band of r cells along the
+/// map edge is blocked.
+pub fn dilate_square(grid: &Grid, r: usize) -> Grid {
+    let (w, h) = (grid.width(), grid.height());
+    let mut out = grid.clone();
+    if r == 0 || w == 0 || h == 0 {
+        return out;
+    }
+    let len = 2 * r + 1;
+    let stride = grid.stride();
+    let mut a = vec![0u64; stride];
+    let mut b = vec![0u64; stride];
+    for j in 0..h {
+        window_row(grid.row(j), len, &mut a, &mut b);
+        // Centre the window: cell i takes the window that starts at i - r.
+        shift_up(&a, r, out.row_mut(j));
+    }
+    out.clear_padding();
+    window_columns(&mut out, len, r);
+    block_edges(&mut out, r);
+    out
+}
+
+/// `dst[i] = src[i - k]` on a packed bit row (bits shifted toward higher indices).
+fn shift_up(src: &[u64], k: usize, dst: &mut [u64]) {
+    let (words, bits) = (k / 64, k % 64);
+    for t in (0..dst.len()).rev() {
+        let hi = if t >= words { src[t - words] } else { 0 };
+        let lo = if t > words { src[t - words - 1] } else { 0 };
+        dst[t] = if bits == 0 {
+            hi
+        } else {
+            (hi << bits) | (lo >> (64 - bits))
+        };
+    }
+}
+
+/// `dst[i] |= src[i + k]` on a packed bit row (bits shifted toward lower indices).
+fn or_shift_down(src: &[u64], k: usize, dst: &mut [u64]) {
+    let (words, bits) = (k / 64, k % 64);
+    let n = src.len();
+    for t in 0..n {
+        let lo = if t + words < n { src[t + words] } else { 0 };
+        let hi = if t + words + 1 < n {
+            src[t + words + 1]
+        } else {
+            0
+        };
+        dst[t] |= if bits == 0 {
+            lo
+        } else {
+            (lo >> bits) | (hi << (64 - bits))
+        };
+    }
+}
+
+/// `a[i] = OR of row[i .. i + len]` by doubling windows (`b` is scratch).
+fn window_row(row: &[u64], len: usize, a: &mut [u64], b: &mut [u64]) {
+    a.copy_from_slice(row);
+    let mut m = 1;
+    while m * 2 <= len {
+        b.copy_from_slice(a);
+        or_shift_down(b, m, a);
+        m *= 2;
+    }
+    if m < len {
+        b.copy_from_slice(a);
+        or_shift_down(b, len - m, a);
+    }
+}
+
+/// Column pass: row j becomes the OR of rows j − r ..= j + r (rows past the edges empty).
+fn window_columns(g: &mut Grid, len: usize, r: usize) {
+    let (h, stride) = (g.height(), g.stride());
+    let bits = g.bits_mut();
+    // After the doubling, row j holds the OR of rows j .. j + m.
+    let mut m = 1;
+    let mut src = bits.to_vec();
+    let or_rows = |dst: &mut [u64], src: &[u64], k: usize| {
+        for j in 0..h.saturating_sub(k) {
+            let (d, s) = (
+                &mut dst[j * stride..(j + 1) * stride],
+                &src[(j + k) * stride..(j + k + 1) * stride],
+            );
+            for (x, y) in d.iter_mut().zip(s) {
+                *x |= *y;
+            }
+        }
+    };
+    while m * 2 <= len {
+        or_rows(bits, &src, m);
+        src.copy_from_slice(bits);
+        m *= 2;
+    }
+    if m < len {
+        or_rows(bits, &src, len - m);
+    }
+    // Centre: row j takes the window starting at row j − r.
+    for j in (0..h).rev() {
+        if j >= r {
+            bits.copy_within((j - r) * stride..(j - r + 1) * stride, j * stride);
+        }
+    }
+}
+
+/// Blocks every cell within `r` of the map edge (the outside is obstacle).
+fn block_edges(g: &mut Grid, r: usize) {
+    let (w, h) = (g.width(), g.height());
+    let set_cols = |g: &mut Grid, j: usize, cols: std::ops::Range<usize>| {
+        for i in cols {
+            g.set(i as i64, j as i64, true);
+        }
+    };
+    for j in 0..h {
+        if j < r || j + r >= h {
+            set_cols(g, j, 0..w);
+        } else {
+            // Only the two side bands; the interior of the row is untouched.
+            set_cols(g, j, 0..r.min(w));
+            set_cols(g, j, w.saturating_sub(r)..w);
+        }
+    }
+}
+
+/// Disc dilation: cells whose centre lies within `r_cells` of an obstacle cell centre
+/// (or of the outside border).
+pub fn dilate_disc(grid: &Grid, r_cells: f64) -> Grid {
+    let d2 = squared_distance_cells(grid);
+    let lim = r_cells * r_cells + 1e-9;
+    let (w, h) = (grid.width(), grid.height());
+    let mut out = Grid::empty(w, h, grid.resolution(), grid.origin());
+    for j in 0..h {
+        for i in 0..w {
+            if d2[j * w + i] <= lim {
+                out.set(i as i64, j as i64, true);
+            }
+        }
+    }
+    out
+}
+
+/// Exact squared Euclidean distance (in cells, centre to centre) from every cell to the
+/// nearest blocked cell, the ring of cells just outside the map counting as blocked.
+///
+/// Meijster-style: the column phase is two sequential row sweeps (cache-friendly, no
+/// parabolas needed for a binary image); the row phase is Felzenszwalb–Huttenlocher's
+/// lower envelope of parabolas on each row, padded with the outside cells.
+pub fn squared_distance_cells(grid: &Grid) -> Vec<f64> {
+    let (w, h) = (grid.width(), grid.height());
+    // Column phase: vertical distance to the nearest blocked cell (rows -1 and h blocked).
+    let mut g = vec![0u32; w * h];
+    for j in 0..h {
+        let row = grid.row(j);
+        for i in 0..w {
+            let blocked = (row[i >> 6] >> (i & 63)) & 1 == 1;
+            g[j * w + i] = if blocked {
+                0
+            } else if j == 0 {
+                1
+            } else {
+                g[(j - 1) * w + i] + 1
+            };
+        }
+    }
+    for j in (0..h).rev() {
+        let below = if j + 1 == h { None } else { Some((j + 1) * w) };
+        for i in 0..w {
+            let from_below = below.map_or(1, |b| g[b + i] + 1);
+            let v = &mut g[j * w + i];
+            *v = (*v).min(from_below);
+        }
+    }
+    // Row phase on padded rows: index 0 and w + 1 are the outside (distance 0).
+    let mut out = Vec::with_capacity(w * h);
+    let mut f = vec![0.0; w + 2];
+    let mut buf = Edt1d::new(w + 2);
+    for j in 0..h {
+        f[0] = 0.0;
+        f[w + 1] = 0.0;
+        for i in 0..w {
+            let d = g[j * w + i] as f64;
+            f[i + 1] = d * d;
+        }
+        buf.transform(&mut f);
+        out.extend_from_slice(&f[1..=w]);
+    }
+    out
+}
+
+/// Scratch space for the 1-D lower-envelope transform of Felzenszwalb & Huttenlocher.
+struct Edt1d {
+    v: Vec<usize>,
+    z: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Edt1d {
+    fn new(n: usize) -> Self {
+        Edt1d {
+            v: vec![0; n],
+            z: vec![0.0; n + 1],
+            d: vec![0.0; n],
+        }
+    }
+
+    fn transform(&mut self, f: &mut [f64]) {
+        let n = f.len();
+        let (v, z, d) = (&mut self.v, &mut self.z, &mut self.d);
+        let mut k = 0usize;
+        v[0] = 0;
+        z[0] = f64::NEG_INFINITY;
+        z[1] = f64::INFINITY;
+        for q in 1..n {
+            loop {
+                let p = v[k];
+                let s =
+                    ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
+                if s <= z[k] && k > 0 {
+                    k -= 1;
+                } else {
+                    k += 1;
+                    v[k] = q;
+                    z[k] = s;
+                    z[k + 1] = f64::INFINITY;
+                    break;
+                }
+            }
+        }
+        k = 0;
+        for (q, dq) in d.iter_mut().enumerate().take(n) {
+            while z[k + 1] < q as f64 {
+                k += 1;
+            }
+            let p = v[k];
+            let dx = q as f64 - p as f64;
+            *dq = dx * dx + f[p];
+        }
+        f.copy_from_slice(&d[..n]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Point;
+
+    fn dot_grid() -> Grid {
+        let mut g = Grid::empty(41, 41, 0.02, Point::origin());
+        g.set(20, 20, true);
+        g
+    }
+
+    #[test]
+    fn square_matches_brute_force() {
+        let g = dot_grid();
+        let out = dilate_square(&g, 7);
+        for j in 0..41i64 {
+            for i in 0..41i64 {
+                let near_dot = (i - 20).abs() <= 7 && (j - 20).abs() <= 7;
+                let near_edge = i < 7 || j < 7 || i > 33 || j > 33;
+                assert_eq!(out.blocked_at(i, j), near_dot || near_edge, "({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn square_matches_brute_force_across_words() {
+        let (w, h) = (150usize, 70usize);
+        let mut g = Grid::empty(w, h, 0.02, Point::origin());
+        let mut rng = crate::rng::Rng::new(8, 0);
+        for _ in 0..40 {
+            g.set(rng.below(w as u64) as i64, rng.below(h as u64) as i64, true);
+        }
+        for r in [0usize, 1, 7, 25, 64, 70] {
+            let out = dilate_square(&g, r);
+            for j in 0..h as i64 {
+                for i in 0..w as i64 {
+                    let r = r as i64;
+                    let mut expect = false;
+                    for jj in j - r..=j + r {
+                        for ii in i - r..=i + r {
+                            expect |= g.blocked_at(ii, jj);
+                        }
+                    }
+                    assert_eq!(out.blocked_at(i, j), expect, "r {r} at ({i},{j})");
+                }
+            }
+            assert_eq!(
+                out,
+                Grid::from_parts(w, h, 0.02, Point::origin(), out.to_bools()),
+                "padding bits stay clear"
+            );
+        }
+    }
+
+    #[test]
+    fn edt_matches_brute_force() {
+        let mut g = Grid::empty(30, 20, 0.1, Point::origin());
+        for &(i, j) in &[(3, 4), (17, 11), (25, 2), (10, 15)] {
+            g.set(i, j, true);
+        }
+        let d2 = squared_distance_cells(&g);
+        for j in 0..20i64 {
+            for i in 0..30i64 {
+                let mut best = f64::INFINITY;
+                for jj in -1..=20i64 {
+                    for ii in -1..=30i64 {
+                        if g.blocked_at(ii, jj) {
+                            let d = ((ii - i).pow(2) + (jj - j).pow(2)) as f64;
+                            best = best.min(d);
+                        }
+                    }
+                }
+                assert_eq!(d2[(j * 30 + i) as usize], best, "({i},{j})");
+            }
+        }
+    }
+
+    #[test]
+    fn disc_is_round() {
+        let g = dot_grid();
+        let out = dilate_disc(&g, 5.0);
+        assert!(out.blocked_at(25, 20));
+        assert!(out.blocked_at(23, 24)); // 3² + 4² = 25
+        assert!(!out.blocked_at(24, 24)); // 32 > 25
+    }
+}

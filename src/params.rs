@@ -1,0 +1,91 @@
+//! Parameter checking shared by every stage: one typed error naming the parameter, the
+//! value and the reason, so the library rejects bad input itself and the command line
+//! only maps the name to its flag (`max_speed` → `--max-speed`).
+
+/// A parameter outside its range, or an inconsistent combination.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("invalid parameter {name} = {value}: {reason}")]
+pub struct ParamError {
+    /// Parameter name (the field name; the CLI flag is the same with `-` for `_`).
+    pub name: &'static str,
+    /// The value given, as text.
+    pub value: String,
+    /// What the value must be.
+    pub reason: &'static str,
+}
+
+impl ParamError {
+    /// An error for `name` with `value`.
+    pub fn new(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> Self {
+        ParamError {
+            name,
+            value: value.to_string(),
+            reason,
+        }
+    }
+
+    /// The command-line flag of the parameter.
+    pub fn flag(&self) -> String {
+        format!("--{}", self.name.replace('_', "-"))
+    }
+}
+
+/// `Ok` if `v` is finite and > 0.
+pub fn positive(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(name, v, "must be a positive finite number"))
+    }
+}
+
+/// `Ok` if `v` is finite and ≥ 0.
+pub fn non_negative(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            name,
+            v,
+            "must be a non-negative finite number",
+        ))
+    }
+}
+
+/// `Ok` if `v` lies in `[lo, hi]`.
+pub fn within(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(ParamError::new(name, v, "is out of its range"))
+    }
+}
+
+/// Implements `FromStr` and `Display` for a unit enum from its names, so the command line
+/// can parse it without the library knowing about any argument parser.
+macro_rules! named_enum {
+    ($ty:ty { $($name:literal => $variant:expr),+ $(,)? }) => {
+        impl std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($name => Ok($variant),)+
+                    _ => Err(format!(
+                        "unknown value `{s}` (expected one of: {})",
+                        [$($name),+].join(", ")
+                    )),
+                }
+            }
+        }
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                let name = match self {
+                    $(v if *v == $variant => $name,)+
+                    _ => unreachable!(),
+                };
+                f.write_str(name)
+            }
+        }
+    };
+}
+pub(crate) use named_enum;

@@ -1,0 +1,314 @@
+//! One query end to end: inflate → RRT-Connect → (shortcut) → prune → smooth → repair.
+//!
+//! Each stage takes the previous stage's typed value and returns its own
+//! ([`RawPath`] → [`Pruned`] → [`Repaired`]), gathered in a [`Plan`]; the JSON report
+//! ([`PlanReport`]) is built from the plan at the edge. The paper's mode and the safety
+//! mode run the same code with a different [`Checker`] plugged in.
+
+mod report;
+
+pub use report::{ControlReport, ParamsReport, PathReport, PlanReport, SmoothedReport, Timing};
+
+use std::time::Instant;
+
+use crate::collision::FootprintChecker;
+use crate::geom::Point;
+use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
+use crate::map::Grid;
+use crate::params::ParamError;
+use crate::plan::{PlanError, Planner, RawPath, RrtConnect, RrtParams};
+use crate::prune::{prune, PruneParams, Pruned};
+use crate::rng::Rng;
+use crate::robot::Robot;
+use crate::safety::{SafeValidity, SafetyParams, SafetyReport};
+use crate::shortcut::shortcut;
+use crate::smooth::{repair, RepairParams, Repaired, SmoothParams};
+use crate::validity::{collisions, Checker};
+use crate::world::World;
+
+/// Every parameter of the pipeline; `Default` is the paper's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PipelineParams {
+    /// Obstacle inflation (Section 2A).
+    pub inflate: InflateParams,
+    /// RRT-Connect (Table 1).
+    pub rrt: RrtParams,
+    /// Pruning (Section 2C).
+    pub prune: PruneParams,
+    /// Smoothing (Section 2C).
+    pub smooth: SmoothParams,
+    /// Repair (Section 2D).
+    pub repair: RepairParams,
+    /// Random shortcut rounds of the optional shortcut stage before pruning (None = off,
+    /// the paper's pipeline; [`DEFAULT_SHORTCUT_ROUNDS`] when switched on).
+    pub shortcut: Option<usize>,
+}
+
+/// Random shortcut attempts of the shortcut stage when it is switched on.
+pub const DEFAULT_SHORTCUT_ROUNDS: usize = 200;
+
+impl PipelineParams {
+    /// The paper's parameters for `robot`: the square element is the robot's width (Eq. 3).
+    pub fn for_robot(robot: &Robot) -> Self {
+        let mut p = PipelineParams::default();
+        p.inflate.width = robot.width;
+        p
+    }
+
+    /// Checks every stage's parameters.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.inflate.validate()?;
+        self.rrt.validate()?;
+        self.prune.validate()?;
+        self.smooth.validate()?;
+        self.repair.validate()
+    }
+}
+
+/// A world with its obstacles inflated once, ready for many queries.
+#[derive(Clone, Debug)]
+pub struct Prepared<'w> {
+    /// The world.
+    pub world: &'w World,
+    /// Parameters.
+    pub params: PipelineParams,
+    /// Inflated obstacle grid (the planning grid).
+    pub inflated: Grid,
+    /// What the inflation did.
+    pub inflation: InflateReport,
+    /// Inflation time, µs.
+    pub inflate_us: f64,
+    /// The safety pipeline's footprint checker, when it is on.
+    pub safety: Option<Safety>,
+}
+
+/// Safety settings of a prepared world.
+#[derive(Clone, Debug)]
+pub struct Safety {
+    /// Parameters.
+    pub params: SafetyParams,
+    /// The robot whose footprint must keep the clearance.
+    pub robot: Robot,
+    /// Footprint checker on the true obstacles.
+    pub checker: FootprintChecker,
+}
+
+/// A planned query: every stage's value, in metres.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Planner seed.
+    pub seed: u64,
+    /// Start, metres.
+    pub start: Point,
+    /// Goal, metres.
+    pub goal: Point,
+    /// RRT-Connect's path and trees.
+    pub raw: RawPath,
+    /// After the optional shortcut stage (pruning starts from here).
+    pub shortcut: Option<Vec<Point>>,
+    /// After pruning.
+    pub pruned: Pruned,
+    /// Smoothed and repaired.
+    pub smoothed: Repaired,
+    /// Largest |curvature| over the sample times, 1/m.
+    pub max_curvature: f64,
+    /// Every sample and every leg between samples is free on the planning grid (the
+    /// same meaning in both modes; the safety verdict is in `safety`).
+    pub collision_free: bool,
+    /// The safety stage's verdict (safety pipeline only).
+    pub safety: Option<SafetyReport>,
+    /// Stage times, µs (all attempts of a re-planned query added up).
+    pub timing: Timing,
+}
+
+impl Plan {
+    /// The smoothed path's samples, metres.
+    pub fn smoothed_points(&self) -> &[Point] {
+        &self.smoothed.samples
+    }
+}
+
+fn micros(t: Instant) -> f64 {
+    t.elapsed().as_secs_f64() * 1e6
+}
+
+fn add_timing(t: &mut Timing, more: &Timing) {
+    t.plan += more.plan;
+    t.prune += more.prune;
+    t.smooth += more.smooth;
+    t.shortcut += more.shortcut;
+    t.total += more.total;
+}
+
+/// Runs `attempt(0)` and, while `accept` rejects the latest success, `attempt(1)` …
+/// `attempt(retries)`; `on_success` sees every success. The first attempt's error is
+/// returned; later errors are skipped. Returns the last success and the retries made.
+pub fn retry<T, E>(
+    retries: usize,
+    mut attempt: impl FnMut(u64) -> Result<T, E>,
+    accept: impl Fn(&T) -> bool,
+    mut on_success: impl FnMut(&T),
+) -> Result<(T, usize), E> {
+    let mut best = attempt(0)?;
+    on_success(&best);
+    let mut used = 0;
+    while !accept(&best) && used < retries {
+        used += 1;
+        if let Ok(next) = attempt(used as u64) {
+            on_success(&next);
+            best = next;
+        }
+    }
+    Ok((best, used))
+}
+
+impl<'w> Prepared<'w> {
+    /// Inflates the world's obstacles once (the paper's pipeline).
+    pub fn new(world: &'w World, params: PipelineParams) -> Result<Self, ParamError> {
+        params.validate()?;
+        let t = Instant::now();
+        let (inflated, inflation) = inflate(&world.obstacles, &params.inflate);
+        Ok(Prepared {
+            world,
+            params,
+            inflated,
+            inflation,
+            inflate_us: micros(t),
+            safety: None,
+        })
+    }
+
+    /// The safety pipeline: search on a disc inflation of the inscribed radius + D_s +
+    /// tracking tolerance, footprint checks on every edge, and smoothed paths whose
+    /// footprint keeps D_s + tolerance at every sample. The search inflation is derived
+    /// from the robot and D_s, so a disc element chosen in `params` is rejected rather
+    /// than silently replaced.
+    pub fn with_safety(
+        world: &'w World,
+        mut params: PipelineParams,
+        robot: Robot,
+        safety: SafetyParams,
+    ) -> Result<Self, ParamError> {
+        robot.validate()?;
+        safety.validate()?;
+        if params.inflate.shape != Shape::Square {
+            return Err(ParamError::new(
+                "inflation",
+                params.inflate.shape,
+                "the safety pipeline plans on its own disc (inscribed radius + D_s + tolerance); leave the paper's square",
+            ));
+        }
+        params.inflate = InflateParams {
+            shape: Shape::Disc,
+            radius: safety.search_radius(&robot),
+            ..params.inflate
+        };
+        let mut prepared = Self::new(world, params)?;
+        prepared.safety = Some(Safety {
+            params: safety,
+            robot,
+            checker: FootprintChecker::new(&world.obstacles, robot, safety.check()),
+        });
+        Ok(prepared)
+    }
+
+    /// Runs the pipeline for one query with planner seed `seed`.
+    pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
+        let Some(safety) = &self.safety else {
+            return self.plan_once(&self.inflated, start, goal, seed, 0);
+        };
+        let v = SafeValidity {
+            grid: &self.inflated,
+            footprint: &safety.checker,
+        };
+        let mut timing: Option<Timing> = None;
+        // Re-plan the whole path on fresh seed streams while the requirement fails.
+        let (mut best, replans) = retry(
+            safety.params.replans,
+            |attempt| self.plan_once(&v, start, goal, seed, attempt),
+            |p: &Plan| p.smoothed.collision_free,
+            |p: &Plan| match &mut timing {
+                None => timing = Some(p.timing.clone()),
+                Some(t) => add_timing(t, &p.timing),
+            },
+        )?;
+        best.timing = timing.unwrap_or_default();
+        let samples = &best.smoothed.samples;
+        let min = safety.checker.min_clearance(samples);
+        best.safety = Some(SafetyReport {
+            clearance: safety.params.clearance,
+            tracking_tolerance: safety.params.tracking_tolerance,
+            required_clearance: safety.params.required(),
+            min_planned_clearance: min,
+            met: safety.checker.failing_samples(samples).is_empty()
+                && min >= safety.params.required() - 1e-9,
+            replans,
+            search_radius: safety.params.search_radius(&safety.robot),
+        });
+        Ok(best)
+    }
+
+    /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
+    /// stream (0 for the first attempt).
+    fn plan_once<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        attempt: u64,
+    ) -> Result<Plan, PlanError> {
+        let p = &self.params;
+        let t0 = Instant::now();
+        let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
+        let raw = RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?;
+        let plan_us = micros(t0);
+        let ts = Instant::now();
+        let shortcut = p.shortcut.map(|rounds| {
+            let mut rng = Rng::new(seed, 2 + 1000 * attempt);
+            shortcut(c, &raw.points, rounds, &mut rng)
+        });
+        let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
+        let base = shortcut.as_deref().unwrap_or(&raw.points);
+        let t1 = Instant::now();
+        let pruned = prune(base, &p.prune, Some(c));
+        let prune_us = micros(t1);
+        let t2 = Instant::now();
+        let smoothed = repair(
+            c,
+            base,
+            &pruned.points,
+            &pruned.indices,
+            &p.smooth,
+            &p.repair,
+        );
+        let smooth_us = micros(t2);
+        let max_curvature = p
+            .smooth
+            .times()
+            .iter()
+            .map(|&t| smoothed.spline.curvature(t).abs())
+            .fold(0.0, f64::max);
+        let collision_free = collisions(&self.inflated, &smoothed.samples).is_empty();
+        Ok(Plan {
+            seed,
+            start,
+            goal,
+            raw,
+            shortcut,
+            pruned,
+            smoothed,
+            max_curvature,
+            collision_free,
+            safety: None,
+            timing: Timing {
+                inflate: self.inflate_us,
+                plan: plan_us,
+                prune: prune_us,
+                smooth: smooth_us,
+                total: plan_us + shortcut_us + prune_us + smooth_us,
+                shortcut: shortcut_us,
+            },
+        })
+    }
+}

@@ -1,0 +1,201 @@
+//! The plan JSON contract, built once from a [`Plan`] at the edge and never read back
+//! by the stages.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Plan, Prepared};
+use crate::geom::{path_length, to_pairs, Point};
+use crate::inflate::InflateReport;
+use crate::safety::SafetyReport;
+use crate::smooth::{Fallback, MidpointRule};
+
+/// Parameters as the plan JSON records them.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ParamsReport {
+    /// Inflation element.
+    pub inflation: InflateReport,
+    /// EXTEND step, m.
+    pub step: f64,
+    /// Connection threshold, m.
+    pub threshold: f64,
+    /// Iteration budget.
+    pub max_iterations: usize,
+    /// reducepoly tolerance.
+    pub rdp_tolerance: f64,
+    /// Whether pruning splits chords that cross obstacles.
+    pub collision_aware_prune: bool,
+    /// Spline parameter interval.
+    pub t_interval: [f64; 2],
+    /// Samples over the interval.
+    pub samples: usize,
+    /// Mid-point rule of the repair.
+    pub repair_rule: MidpointRule,
+    /// Mid-point rounds before the fallbacks.
+    pub max_repair_rounds: usize,
+    /// Control-point cap of the mid-point stage.
+    pub max_control_points: usize,
+}
+
+/// A polyline stage of the output.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PathReport {
+    /// Points, metres.
+    pub points: Vec<[f64; 2]>,
+    /// Length (Eq. 5), metres.
+    pub length: f64,
+    /// Length in pixels (metres / resolution).
+    pub length_px: f64,
+    /// Number of points.
+    pub waypoints: usize,
+}
+
+impl PathReport {
+    /// The report of a polyline on a map of `resolution` metres per cell.
+    pub fn new(points: &[Point], resolution: f64) -> Self {
+        let length = path_length(points);
+        PathReport {
+            points: to_pairs(points),
+            length,
+            length_px: length / resolution,
+            waypoints: points.len(),
+        }
+    }
+}
+
+/// The control points the final spline was built from.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ControlReport {
+    /// Control points, metres.
+    pub points: Vec<[f64; 2]>,
+    /// Their number (Table 3, post-collision).
+    pub count: usize,
+}
+
+/// The smoothed path.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct SmoothedReport {
+    /// Samples, metres.
+    pub points: Vec<[f64; 2]>,
+    /// Length, metres.
+    pub length: f64,
+    /// Length, pixels.
+    pub length_px: f64,
+    /// Every sample and every leg between samples is free on the planning grid.
+    pub collision_free: bool,
+    /// The first smoothing collided (the paper's bold rows).
+    pub initial_collision: bool,
+    /// Repair rounds.
+    pub repair_rounds: usize,
+    /// Fallback used by the repair.
+    pub fallback: Fallback,
+    /// Largest |curvature| over the samples, 1/m.
+    pub max_curvature: f64,
+}
+
+/// Time per stage, µs.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct Timing {
+    /// Inflation (once per world).
+    pub inflate: f64,
+    /// RRT-Connect.
+    pub plan: f64,
+    /// Pruning.
+    pub prune: f64,
+    /// Smoothing, checking and repair.
+    pub smooth: f64,
+    /// Plan + prune + smooth (inflation excluded: it is shared by all queries).
+    pub total: f64,
+    /// The optional shortcut stage (included in `total`).
+    pub shortcut: f64,
+}
+
+/// The plan JSON contract.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PlanReport {
+    /// World name.
+    pub world: String,
+    /// Metres per cell.
+    pub resolution: f64,
+    /// Seed of the planner.
+    pub seed: u64,
+    /// Start, metres.
+    pub start: [f64; 2],
+    /// Goal, metres.
+    pub goal: [f64; 2],
+    /// Parameters.
+    pub params: ParamsReport,
+    /// RRT-Connect iterations used.
+    pub iterations: usize,
+    /// Nodes in the two trees.
+    pub tree_nodes: usize,
+    /// The planner's path.
+    pub raw: PathReport,
+    /// After the optional shortcut stage (pruning then starts from here).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shortcut: Option<PathReport>,
+    /// After pruning.
+    pub pruned: PathReport,
+    /// Final control points.
+    pub control: ControlReport,
+    /// Smoothed and repaired.
+    pub smoothed: SmoothedReport,
+    /// The safety stage (safety pipeline only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safety: Option<SafetyReport>,
+    /// Stage times.
+    pub timing_us: Timing,
+}
+
+impl PlanReport {
+    /// The report of `plan`, made on `prepared`.
+    pub fn new(plan: &Plan, prepared: &Prepared) -> Self {
+        let p = &prepared.params;
+        let res = prepared.world.resolution();
+        let smoothed = PathReport::new(&plan.smoothed.samples, res);
+        let rep = &plan.smoothed;
+        PlanReport {
+            world: prepared.world.name().to_string(),
+            resolution: res,
+            seed: plan.seed,
+            start: [plan.start.x, plan.start.y],
+            goal: [plan.goal.x, plan.goal.y],
+            params: ParamsReport {
+                inflation: prepared.inflation.clone(),
+                step: p.rrt.step,
+                threshold: p.rrt.threshold,
+                max_iterations: p.rrt.max_iterations,
+                rdp_tolerance: p.prune.tolerance,
+                collision_aware_prune: p.prune.collision_aware,
+                t_interval: [p.smooth.t_start, p.smooth.t_end],
+                samples: p.smooth.samples,
+                repair_rule: p.repair.rule,
+                max_repair_rounds: p.repair.max_rounds,
+                max_control_points: p.repair.max_control_points,
+            },
+            iterations: plan.raw.iterations,
+            tree_nodes: plan.raw.tree_nodes(),
+            raw: PathReport::new(&plan.raw.points, res),
+            shortcut: plan
+                .shortcut
+                .as_deref()
+                .map(|pts| PathReport::new(pts, res)),
+            pruned: PathReport::new(&plan.pruned.points, res),
+            control: ControlReport {
+                points: to_pairs(rep.spline.control()),
+                count: rep.spline.control().len(),
+            },
+            smoothed: SmoothedReport {
+                points: smoothed.points,
+                length: smoothed.length,
+                length_px: smoothed.length_px,
+                collision_free: plan.collision_free,
+                initial_collision: rep.initial_collision,
+                repair_rounds: rep.rounds,
+                fallback: rep.fallback,
+                max_curvature: plan.max_curvature,
+            },
+            safety: plan.safety.clone(),
+            timing_us: plan.timing.clone(),
+        }
+    }
+}

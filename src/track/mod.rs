@@ -1,0 +1,199 @@
+//! Path tracking as a pure unit: a [`Tracker`] maps (state, progress) to a velocity
+//! command, and [`drive`] runs the loop observe → command → step → record on any
+//! [`Plant`] — the rapier2d body of [`crate::sim`] or the [`kinematic`] model, so the
+//! same tracker code drives physics and a fast prediction.
+//!
+//! ```
+//! use smoothpath::geom::Point;
+//! use smoothpath::robot::Robot;
+//! use smoothpath::track::{kinematic, Controller, Harness};
+//!
+//! let path = [Point::new(0.0, 0.0), Point::new(2.0, 0.0)];
+//! let run = kinematic::predict(&path, &Robot::default(), &Controller::default(), &Harness::default()).unwrap();
+//! assert!(run.reached_goal());
+//! ```
+
+mod controller;
+pub mod kinematic;
+mod path;
+mod regulation;
+
+pub use controller::{Controller, HeadingMode, Steering};
+pub use path::TrackPath;
+pub use regulation::{
+    braking_speed_limit, curvature_speed_limit, heading_rate, heading_speed_scale, limit_accel,
+    turn_curvature,
+};
+
+pub use crate::geom::wrap_angle;
+
+use serde::{Deserialize, Serialize};
+
+use crate::geom::{Point, Vector};
+use crate::params::{positive, ParamError};
+use crate::robot::Robot;
+
+/// The robot's pose and velocity as observed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct State {
+    /// Position, metres.
+    pub position: Point,
+    /// Heading of the long axis, radians.
+    pub theta: f64,
+    /// Linear velocity (world frame), m/s.
+    pub velocity: Vector,
+}
+
+/// A velocity command: world-frame linear velocity and turn rate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Linear velocity, m/s.
+    pub velocity: Vector,
+    /// Turn rate, rad/s.
+    pub omega: f64,
+}
+
+/// What a tracker needs besides the state: the robot's limits, the step and the start
+/// heading (for fixed-heading mode).
+#[derive(Clone, Copy, Debug)]
+pub struct TrackContext<'a> {
+    /// The robot (limits).
+    pub robot: &'a Robot,
+    /// Control period, seconds.
+    pub dt: f64,
+    /// Heading at the start, radians.
+    pub theta0: f64,
+}
+
+/// A path tracker: returns a command, never moves a body.
+pub trait Tracker {
+    /// The command for state `st` at progress `s` (arc length) along `track`.
+    fn command(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> Command;
+    /// Distance to the goal at which the run counts as arrived, metres.
+    fn goal_tolerance(&self) -> f64;
+    /// Lookahead at speed `v`, metres (the progress search window grows with it).
+    fn lookahead(&self, v: f64) -> f64;
+    /// Progress must be within this of the path's end for the goal to count, metres.
+    fn finish_distance(&self) -> f64;
+}
+
+/// Something the tracker can drive: it reports its state and executes one command for
+/// one control period.
+pub trait Plant {
+    /// The current state.
+    fn state(&self) -> State;
+    /// Applies `cmd` and advances one period.
+    fn step(&mut self, cmd: &Command);
+}
+
+/// Loop settings, apart from the tracker: step, stall detection and time limit.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Harness {
+    /// Time step, seconds. Default 0.01.
+    pub dt: f64,
+    /// A run making less than 1 cm of progress for this long ends as stalled, s. Default 2.
+    pub stall_time: f64,
+    /// Time limit = this × path length / max speed + `time_margin`. Default 2.
+    pub time_factor: f64,
+    /// See `time_factor`, seconds. Default 10.
+    pub time_margin: f64,
+}
+
+impl Default for Harness {
+    fn default() -> Self {
+        Harness {
+            dt: 0.01,
+            stall_time: 2.0,
+            time_factor: 2.0,
+            time_margin: 10.0,
+        }
+    }
+}
+
+impl Harness {
+    /// Rejects non-positive settings and steps above 0.1 s.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("dt", self.dt)?;
+        if self.dt > 0.1 {
+            return Err(ParamError::new("dt", self.dt, "must be at most 0.1 s"));
+        }
+        positive("stall_time", self.stall_time)?;
+        positive("time_factor", self.time_factor)?;
+        positive("time_margin", self.time_margin)
+    }
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Outcome {
+    /// Within the goal tolerance at this time, seconds.
+    Reached(f64),
+    /// No progress for the stall time.
+    Stalled,
+    /// The time limit ran out.
+    TimeLimit,
+}
+
+/// Start heading: the direction of the path's first leg.
+pub fn start_heading(track: &TrackPath) -> f64 {
+    if track.points().len() > 1 {
+        let t = track.tangent_at(0.0);
+        t.y.atan2(t.x)
+    } else {
+        0.0
+    }
+}
+
+/// Drives `plant` along `track` until it reaches the goal, stalls or runs out of time.
+/// `record(plant, step, state, tracking_error)` is called for the start pose (step 0)
+/// and after every step.
+pub fn drive<P: Plant, T: Tracker + ?Sized>(
+    plant: &mut P,
+    tracker: &T,
+    robot: &Robot,
+    harness: &Harness,
+    track: &TrackPath,
+    mut record: impl FnMut(&P, usize, &State, f64),
+) -> Outcome {
+    let dt = harness.dt;
+    let goal = *track.points().last().unwrap_or(&track.points()[0]);
+    let ctx = TrackContext {
+        robot,
+        dt,
+        theta0: start_heading(track),
+    };
+    let time_limit = harness.time_factor * track.length() / robot.max_speed + harness.time_margin;
+    let max_steps = (time_limit / dt).ceil() as usize;
+    record(plant, 0, &plant.state(), 0.0);
+    let (mut s, mut best_s, mut best_t) = (0.0f64, 0.0f64, 0.0f64);
+    let mut best_theta = ctx.theta0;
+    for step in 1..=max_steps {
+        let st = plant.state();
+        let t = (step - 1) as f64 * dt;
+        let window = tracker.lookahead(st.velocity.norm()) + 2.0 * robot.max_speed * dt + 0.25;
+        let (s_new, _) = track.project(&st.position, s, s + window);
+        s = s.max(s_new);
+        // Progress: 1 cm along the path, or 0.05 rad of turning (in place at a corner).
+        if s > best_s + 0.01 || wrap_angle(st.theta - best_theta).abs() > 0.05 {
+            best_s = s;
+            best_t = t;
+            best_theta = st.theta;
+        }
+        if (goal - st.position).norm() <= tracker.goal_tolerance()
+            && track.length() - s <= tracker.finish_distance()
+        {
+            return Outcome::Reached(t);
+        }
+        if t - best_t > harness.stall_time {
+            return Outcome::Stalled;
+        }
+        let cmd = tracker.command(track, &st, s, &ctx);
+        plant.step(&cmd);
+        let after = plant.state();
+        let err = track
+            .project(&after.position, (s - 0.5).max(0.0), s + window)
+            .1;
+        record(plant, step, &after, err);
+    }
+    Outcome::TimeLimit
+}

@@ -1,0 +1,139 @@
+//! The path as the tracker sees it: a polyline with arc length and discrete curvature,
+//! projection in a window of arc length (progress never jumps back to an earlier stretch
+//! passing nearby), lookahead points and tangents.
+
+use super::regulation::turn_curvature;
+use crate::geom::{Point, Vector};
+
+/// A polyline with arc length and discrete curvature, for tracking.
+#[derive(Clone, Debug)]
+pub struct TrackPath {
+    pts: Vec<Point>,
+    s: Vec<f64>,
+    kappa: Vec<f64>,
+}
+
+impl TrackPath {
+    /// Builds the tracking path; consecutive duplicate points are dropped.
+    pub fn new(points: &[Point]) -> Self {
+        let mut pts: Vec<Point> = Vec::with_capacity(points.len());
+        for p in points {
+            if pts.last().is_none_or(|q| (p - q).norm() > 1e-9) {
+                pts.push(*p);
+            }
+        }
+        let mut s = vec![0.0; pts.len()];
+        for k in 1..pts.len() {
+            s[k] = s[k - 1] + (pts[k] - pts[k - 1]).norm();
+        }
+        let mut kappa = vec![0.0; pts.len()];
+        for k in 1..pts.len().saturating_sub(1) {
+            kappa[k] = turn_curvature(&pts[k - 1], &pts[k], &pts[k + 1]);
+        }
+        TrackPath { pts, s, kappa }
+    }
+
+    /// Total length, metres.
+    pub fn length(&self) -> f64 {
+        *self.s.last().unwrap_or(&0.0)
+    }
+
+    /// Points.
+    pub fn points(&self) -> &[Point] {
+        &self.pts
+    }
+
+    fn segment_at(&self, s: f64) -> usize {
+        let k = self.s.partition_point(|&x| x <= s);
+        k.saturating_sub(1).min(self.pts.len().saturating_sub(2))
+    }
+
+    /// Point at arc length `s` (clamped).
+    pub fn point_at(&self, s: f64) -> Point {
+        if self.pts.len() == 1 {
+            return self.pts[0];
+        }
+        let s = s.clamp(0.0, self.length());
+        let k = self.segment_at(s);
+        let len = self.s[k + 1] - self.s[k];
+        let f = if len > 0.0 {
+            (s - self.s[k]) / len
+        } else {
+            0.0
+        };
+        self.pts[k] + (self.pts[k + 1] - self.pts[k]) * f
+    }
+
+    /// Unit tangent at arc length `s`.
+    pub fn tangent_at(&self, s: f64) -> Vector {
+        if self.pts.len() < 2 {
+            return Vector::x();
+        }
+        let k = self.segment_at(s.clamp(0.0, self.length()));
+        (self.pts[k + 1] - self.pts[k]).normalize()
+    }
+
+    /// Direction of travel over the stretch [s, s + ds]: robust to the tiny legs that
+    /// clustered control points leave behind (the segment tangent when the chord vanishes).
+    /// It lies within the range of the leg headings of that stretch.
+    pub fn direction_over(&self, s: f64, ds: f64) -> Vector {
+        let chord = self.point_at(s + ds) - self.point_at(s);
+        if chord.norm() > 0.25 * ds {
+            chord.normalize()
+        } else {
+            self.tangent_at(s)
+        }
+    }
+
+    /// Closest point to `p` with arc length in [s0, s1]: (arc length, distance).
+    pub fn project(&self, p: &Point, s0: f64, s1: f64) -> (f64, f64) {
+        if self.pts.len() < 2 {
+            return (0.0, (p - self.pts[0]).norm());
+        }
+        let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
+        let mut best = (s0, f64::INFINITY);
+        for k in k0..=k1 {
+            let (d, f) = crate::geom::segment_distance(p, &self.pts[k], &self.pts[k + 1]);
+            let s = (self.s[k] + f * (self.s[k + 1] - self.s[k])).clamp(s0, s1);
+            let d = if s == self.s[k] + f * (self.s[k + 1] - self.s[k]) {
+                d
+            } else {
+                (p - self.point_at(s)).norm()
+            };
+            if d < best.1 {
+                best = (s, d);
+            }
+        }
+        best
+    }
+
+    /// Vertices with arc length in [s0, s1] as (arc length, curvature).
+    pub fn curvatures(&self, s0: f64, s1: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let k0 = self.s.partition_point(|&x| x < s0);
+        self.s[k0..]
+            .iter()
+            .zip(&self.kappa[k0..])
+            .take_while(move |(s, _)| **s <= s1)
+            .map(|(s, k)| (*s, *k))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn projection_is_windowed() {
+        // A hairpin: the window keeps progress on the first leg.
+        let p = TrackPath::new(&[
+            Point::new(0.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(2.0, 0.2),
+            Point::new(0.0, 0.2),
+        ]);
+        let (s, _) = p.project(&Point::new(0.5, 0.15), 0.0, 1.0);
+        assert!((s - 0.5).abs() < 1e-12);
+        let (s, _) = p.project(&Point::new(0.5, 0.15), 0.0, p.length());
+        assert!(s > 2.0);
+    }
+}
