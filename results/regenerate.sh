@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates everything in results/ (release build). Takes about 3 minutes on 2 cores.
+# Regenerates everything in results/ (release build). Takes about 25 minutes on 2 cores.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
@@ -9,8 +9,12 @@ cargo run --release -- experiment
 for w in paper_office clutter maze large_office; do
   # The paper's pipeline in physics, 100 trials per world.
   $sp experiment --world "$w" --trials 100 --out "results/physics100/$w" > /dev/null
-  # Paper pipeline vs safety pipeline, 1000 trials per world, side by side.
-  $sp experiment --world "$w" --trials 1000 --safety 0.05 --out "results/safety/$w" > /dev/null
+  # Paper pipeline vs safety pipeline, 1000 trials per world, side by side; every
+  # accepted run must keep D_s = 0.05 m with no contact (exit 3 otherwise).
+  $sp experiment --world "$w" --trials 1000 --safety 0.05 --require-clearance 0.05 \
+    --max-contacts 0 --out "results/safety/$w" > /dev/null
+  # The paper pipeline driven by the previous default (tangent) controller, for comparison.
+  $sp experiment --world "$w" --trials 100 --steering tangent --out "results/physics100_tangent/$w" > /dev/null
 done
 # Scaling tables and per-stage benchmarks.
 $sp bench scaling --trials 100 --out results/scaling.md > /dev/null
@@ -20,8 +24,11 @@ $sp bench stages --repeat 20 --json results/bench_stages.json
 # Third-party ROS maps (skipped when ../shared/maps is absent).
 if [ -d ../shared/maps/ros ]; then
   for m in warehouse aws_small_house willow-2010-02-18-0.10 turtlebot3_world; do
-    $sp experiment --world "../shared/maps/ros/$m.yaml" --trials 100 --safety 0.05 --out "results/real_maps/$m" > /dev/null
+    $sp experiment --world "../shared/maps/ros/$m.yaml" --trials 100 --safety 0.05 \
+      --require-clearance 0.05 --max-contacts 0 --out "results/real_maps/$m" > /dev/null
   done
 else
   echo "SKIP: ../shared/maps absent; results/real_maps not regenerated" >&2
 fi
+# Tangent steering and fixed heading under the safety pipeline.
+bash results/controllers.sh

@@ -56,6 +56,7 @@ pub mod smooth;
 pub mod stats;
 pub mod track;
 pub mod validity;
+pub mod verify;
 pub mod world;
 
 /// The types most programs need.

@@ -11,6 +11,12 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(broken) = e.downcast_ref::<cli::LimitsBroken>() {
+                for line in &broken.0 {
+                    eprintln!("limit broken: {line}");
+                }
+                return ExitCode::from(3);
+            }
             eprintln!("error: {e:#}");
             ExitCode::from(1)
         }

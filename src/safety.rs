@@ -22,7 +22,9 @@ use crate::geom::Point;
 use crate::map::Grid;
 use crate::params::{non_negative, positive, ParamError};
 use crate::robot::Robot;
+use crate::track::{HeadingMode, Steering};
 use crate::validity::{collisions, Checker, Validity};
+use crate::verify::Verdict;
 
 /// Safety parameters.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -139,4 +141,44 @@ pub struct SafetyReport {
     pub replans: usize,
     /// Disc inflation radius of the search, metres.
     pub search_radius: f64,
+    /// The driving controller's predicted run (when plans are verified for it).
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub prediction: Option<PredictionReport>,
+}
+
+/// The verdict for the controller that drives, as the plan JSON's `safety` records it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PredictionReport {
+    /// Steering law of the predicted controller.
+    pub controller: Steering,
+    /// Its heading mode.
+    pub heading: HeadingMode,
+    /// Margin beyond D_s the prediction must prove, metres.
+    pub margin: f64,
+    /// D_s + margin, metres.
+    #[serde(rename = "predicted_required")]
+    pub required_clearance: f64,
+    /// What the prediction showed.
+    #[serde(flatten)]
+    pub verdict: Verdict,
+    /// Verification round that produced the accepted plan (0 = first).
+    #[serde(rename = "verify_round")]
+    pub round: usize,
+}
+
+/// Why a safety report's verdict does not hold, in words and numbers.
+pub fn unmet_reason(s: &SafetyReport) -> String {
+    match &s.prediction {
+        Some(p) if !p.verdict.predicted_reached_goal => {
+            format!("the predicted {} run does not reach the goal", p.controller)
+        }
+        Some(p) => format!(
+            "the predicted {} run keeps {:.4} m < D_s + margin = {:.4} m",
+            p.controller, p.verdict.proven_clearance, p.required_clearance
+        ),
+        None => format!(
+            "the planned path keeps {:.4} m < D_s + tolerance = {:.4} m after {} re-plans",
+            s.min_planned_clearance, s.required_clearance, s.replans
+        ),
+    }
 }

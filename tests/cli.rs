@@ -524,3 +524,73 @@ fn safety_experiment_compares_side_by_side() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--safety"));
 }
+
+#[test]
+fn broken_limits_exit_3_naming_the_run_value_and_limit() {
+    // A straight 1.2 m drive in open space keeps about 0.45 m: 10 m cannot be met.
+    let d = tmpdir("limits");
+    let csv = d.join("p.csv");
+    std::fs::write(&csv, "x,y\n1,3\n2.2,3\n").unwrap();
+    let csv = csv.to_str().unwrap();
+    let out = smoothpath(&["simulate", "--path-file", csv, "--require-clearance", "10"]);
+    assert_eq!(out.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("`file`") && err.contains("required 10 m"),
+        "{err}"
+    );
+    // The same run within its limits passes.
+    let out = smoothpath(&[
+        "simulate",
+        "--path-file",
+        csv,
+        "--require-clearance",
+        "0.05",
+        "--max-contacts",
+        "0",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // A path straight into the outer wall: contacts break --max-contacts 0.
+    std::fs::write(d.join("w.csv"), "0.5,3\n-1,3\n").unwrap();
+    let out = smoothpath(&[
+        "simulate",
+        "--path-file",
+        d.join("w.csv").to_str().unwrap(),
+        "--max-contacts",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("contacts > allowed 0"));
+    // experiment: the smoothed runs of the reported successes.
+    let out = smoothpath(&[
+        "experiment",
+        "--trials",
+        "2",
+        "--out",
+        d.join("e").to_str().unwrap(),
+        "--require-clearance",
+        "10",
+    ]);
+    assert_eq!(out.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("trial 1 smoothed"));
+}
+
+#[test]
+fn pure_pursuit_is_the_default_controller_and_is_recorded() {
+    let out = smoothpath(&[
+        "simulate", "--start", "1,3", "--goal", "8,8", "--seed", "2", "--json", "-",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["controller"]["steering"], "pure-pursuit");
+    assert_eq!(v["controller"]["use_velocity_scaled_lookahead_dist"], true);
+    assert_eq!(v["robot"]["heading"], "tangent");
+}

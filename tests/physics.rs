@@ -223,7 +223,17 @@ fn cusp_turns_in_place_and_reaches_the_goal() {
         .map(|k| Point::new(1.0 + 0.02 * k as f64, 3.0))
         .collect();
     path.extend((1..=100).map(|k| Point::new(3.0 - 0.02 * k as f64, 3.0 + 0.0002 * k as f64)));
-    let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
+    // The heading-window model of the planned-path check describes the tangent law.
+    let run = Simulation::new(
+        &world,
+        Robot::default(),
+        Controller {
+            steering: smoothpath::track::Steering::Tangent,
+            ..Controller::default()
+        },
+    )
+    .follow(&path)
+    .unwrap();
     assert!(
         run.reached_goal,
         "stalled {} at {:?}",

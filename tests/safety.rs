@@ -75,7 +75,10 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         ..Default::default()
     };
     let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
-    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp).unwrap();
+    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+        .unwrap()
+        .verify_with(smoothpath::verify::DriveModel::new(robot))
+        .unwrap();
     let comps = Components::new(&paper.inflated);
     let cfg = ExperimentConfig {
         trials: 40,
@@ -92,16 +95,17 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         let Ok(plan) = &t.plan else { continue };
         let s = plan.safety.as_ref().unwrap();
         assert_eq!(s.required_clearance, 0.07);
-        if !s.met {
-            continue;
-        }
+        // A safety plan is returned only when its verdict holds.
+        assert!(s.met);
         successes += 1;
         assert!(s.min_planned_clearance >= s.required_clearance - 1e-9);
         assert!(plan.smoothed.collision_free);
         let run = t.runs.iter().find(|r| r.path == "smoothed").unwrap();
         assert_eq!(run.contacts, 0, "trial {k}");
+        // The default controller's predicted run was proven to keep D_s + 5 mm; physics
+        // must keep at least D_s (the measured gap is below 1 mm).
         assert!(
-            run.min_clearance >= sp.clearance - sp.tracking_tolerance,
+            run.min_clearance >= sp.clearance,
             "trial {k}: {}",
             run.min_clearance
         );

@@ -13,6 +13,7 @@ use smoothpath::robot::Robot;
 use smoothpath::safety::SafetyParams;
 use smoothpath::smooth::{MidpointRule, RepairParams, SmoothParams};
 use smoothpath::track::{Controller, Harness, HeadingMode, Steering};
+use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
 /// A library parameter error as a flag error: `--max-speed must be …, got -1`.
@@ -242,11 +243,13 @@ impl PipelineArgs {
         Ok(Some(sp))
     }
 
-    /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety.
-    pub fn prepare<'w>(&self, world: &'w World, robot: Robot) -> Result<Prepared<'w>> {
+    /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety
+    /// whose plans must survive `drive`'s predicted run.
+    pub fn prepare<'w>(&self, world: &'w World, drive: DriveModel) -> Result<Prepared<'w>> {
         let params = self.to_params()?;
         match self.safety_params()? {
-            Some(sp) => Prepared::with_safety(world, params, robot, sp),
+            Some(sp) => Prepared::with_safety(world, params, drive.robot, sp)
+                .and_then(|p| p.verify_with(drive)),
             None => Prepared::new(world, params),
         }
         .map_err(flag_error)
@@ -314,15 +317,18 @@ pub struct SimArgs {
         help_heading = "Physics controller"
     )]
     pub steering: Steering,
-    /// Lookahead distance L, metres.
+    /// Lookahead distance L, metres (Nav2 `lookahead_dist`): pure pursuit's when it is not
+    /// velocity-scaled, and the tangent law's progress window.
     #[arg(
         long,
+        visible_alias = "lookahead-dist",
         default_value_t = Controller::default().lookahead,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
     pub lookahead: f64,
-    /// Extra lookahead per m/s of speed, seconds (0 = fixed --lookahead).
+    /// Extra lookahead per m/s of speed, seconds, added to L (L + v·t, the flag's meaning
+    /// before Nav2's velocity scaling; see --velocity-lookahead-time for clamp(v·t, min, max)).
     #[arg(
         long,
         default_value_t = Controller::default().lookahead_time,
@@ -338,6 +344,40 @@ pub struct SimArgs {
         help_heading = "Physics controller"
     )]
     pub goal_tolerance: f64,
+    /// Nav2 `lookahead_time`: pure pursuit's lookahead is clamp(v · this, min, max), s.
+    #[arg(long, default_value_t = Controller::default().velocity_lookahead_time, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub velocity_lookahead_time: f64,
+    /// Nav2 `min_lookahead_dist`, metres.
+    #[arg(long, default_value_t = Controller::default().min_lookahead_dist, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub min_lookahead_dist: f64,
+    /// Nav2 `max_lookahead_dist`, metres.
+    #[arg(long, default_value_t = Controller::default().max_lookahead_dist, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub max_lookahead_dist: f64,
+    /// Pure pursuit with the fixed --lookahead instead of the velocity-scaled one (Nav2
+    /// `use_velocity_scaled_lookahead_dist: false`).
+    #[arg(long, help_heading = "Physics controller")]
+    pub no_velocity_scaled_lookahead: bool,
+    /// Nav2 `regulated_linear_scaling_min_radius`, metres.
+    #[arg(long, default_value_t = Controller::default().regulated_linear_scaling_min_radius, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub regulated_linear_scaling_min_radius: f64,
+    /// Nav2 `regulated_linear_scaling_min_speed`, m/s.
+    #[arg(long, default_value_t = Controller::default().regulated_linear_scaling_min_speed, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub regulated_linear_scaling_min_speed: f64,
+    /// Nav2 `approach_velocity_scaling_dist`, metres.
+    #[arg(long, default_value_t = Controller::default().approach_velocity_scaling_dist, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub approach_velocity_scaling_dist: f64,
+    /// Nav2 `min_approach_linear_velocity`, m/s.
+    #[arg(long, default_value_t = Controller::default().min_approach_linear_velocity, allow_negative_numbers = true, help_heading = "Physics controller")]
+    pub min_approach_linear_velocity: f64,
+    /// Safety plans: clearance beyond D_s the controller's predicted run must prove,
+    /// covering the kinematic-vs-physics gap, metres.
+    #[arg(
+        long,
+        default_value_t = 0.005,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub prediction_margin: f64,
     /// Simulation time step, seconds.
     #[arg(
         long,
@@ -364,6 +404,14 @@ impl SimArgs {
             lookahead: self.lookahead,
             lookahead_time: self.lookahead_time,
             goal_tolerance: self.goal_tolerance,
+            use_velocity_scaled_lookahead_dist: !self.no_velocity_scaled_lookahead,
+            velocity_lookahead_time: self.velocity_lookahead_time,
+            min_lookahead_dist: self.min_lookahead_dist,
+            max_lookahead_dist: self.max_lookahead_dist,
+            regulated_linear_scaling_min_radius: self.regulated_linear_scaling_min_radius,
+            regulated_linear_scaling_min_speed: self.regulated_linear_scaling_min_speed,
+            approach_velocity_scaling_dist: self.approach_velocity_scaling_dist,
+            min_approach_linear_velocity: self.min_approach_linear_velocity,
             ..Controller::default()
         };
         let harness = Harness {
@@ -374,5 +422,44 @@ impl SimArgs {
         controller.validate().map_err(flag_error)?;
         harness.validate().map_err(flag_error)?;
         Ok((robot, controller, harness))
+    }
+
+    /// The controller a safety plan is verified for: the one these flags drive with.
+    pub fn drive_model(&self, pipeline: &PipelineArgs) -> Result<DriveModel> {
+        let (robot, controller, harness) = self.to_config(pipeline)?;
+        let model = DriveModel {
+            robot,
+            controller,
+            harness,
+            margin: self.prediction_margin,
+        };
+        model.validate().map_err(flag_error)?;
+        Ok(model)
+    }
+}
+
+/// CI-friendly assertions on physics runs: `--require-clearance D`, `--max-contacts N`.
+#[derive(Args, Debug, Clone)]
+pub struct LimitArgs {
+    /// Fail (exit 3) if any run's minimum footprint clearance is below this, metres.
+    #[arg(long, allow_negative_numbers = true, help_heading = "Assertions")]
+    pub require_clearance: Option<f64>,
+    /// Fail (exit 3) if any run has more contact starts than this.
+    #[arg(long, help_heading = "Assertions")]
+    pub max_contacts: Option<usize>,
+}
+
+impl LimitArgs {
+    /// The library's limits.
+    pub fn limits(&self) -> Result<smoothpath::sim::Limits> {
+        if let Some(d) = self.require_clearance {
+            if !d.is_finite() {
+                bail!("--require-clearance must be a finite distance, got {d}");
+            }
+        }
+        Ok(smoothpath::sim::Limits {
+            min_clearance: self.require_clearance,
+            max_contacts: self.max_contacts,
+        })
     }
 }

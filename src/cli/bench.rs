@@ -8,6 +8,7 @@ use clap::{Args, Subcommand};
 use smoothpath::bench;
 use smoothpath::experiment::read_pairs;
 use smoothpath::sim::Simulation;
+use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
 use super::args::{load_world, write_output, PipelineArgs, SimArgs};
@@ -90,7 +91,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let world = load_world(&a.world)?;
             let pairs =
                 read_pairs(&a.pairs).with_context(|| format!("--pairs {}", a.pairs.display()))?;
-            let prepared = a.pipeline.prepare(&world, a.pipeline.robot())?;
+            let prepared = a
+                .pipeline
+                .prepare(&world, DriveModel::new(a.pipeline.robot()))?;
             let (text, v) = bench::plan(&prepared, &pairs, a.repeat)
                 .with_context(|| format!("--pairs {}", a.pairs.display()))?;
             print!("{text}");

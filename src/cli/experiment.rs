@@ -15,9 +15,10 @@ use smoothpath::experiment::{
 use smoothpath::map::Components;
 use smoothpath::pipeline::Prepared;
 use smoothpath::safety::SafetyParams;
-use smoothpath::sim::Simulation;
+use smoothpath::sim::{Limits, Simulation};
 
-use super::args::{flag_error, load_world, write_output, PipelineArgs, SimArgs};
+use super::args::{flag_error, load_world, write_output, LimitArgs, PipelineArgs, SimArgs};
+use super::LimitsBroken;
 
 /// Flags of `experiment`.
 #[derive(Args, Debug)]
@@ -57,6 +58,8 @@ pub struct ExperimentArgs {
     pub pipeline: PipelineArgs,
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Flags of `merge`.
@@ -99,6 +102,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let params = a.pipeline.to_params()?;
     let safety = a.pipeline.safety_params()?;
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
+    let drive = a.sim.drive_model(&a.pipeline)?;
+    let limits = a.limits.limits()?;
     if !(a.min_distance.is_finite() && a.min_distance >= 0.0) {
         bail!(
             "--min-distance must be a non-negative number of metres, got {}",
@@ -122,7 +127,11 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let paper = Prepared::new(&world, params).map_err(flag_error)?;
     let components = Components::new(&paper.inflated);
     let safe = match safety {
-        Some(sp) => Some(Prepared::with_safety(&world, params, robot, sp).map_err(flag_error)?),
+        Some(sp) => Some(
+            Prepared::with_safety(&world, params, robot, sp)
+                .and_then(|p| p.verify_with(drive))
+                .map_err(flag_error)?,
+        ),
         None => None,
     };
     let eval = Evaluator {
@@ -174,7 +183,38 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     if let Some(shown) = &result.shown {
         write_figures(&a.out, main, &robot, shown)?;
     }
-    Ok(())
+    check_limits(&result.trials, &limits)
+}
+
+/// The smoothed runs of the trials the main pipeline reports as successes must respect
+/// the limits (raw runs are the comparison, not the product).
+fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Result<()> {
+    let broken: Vec<String> = trials
+        .iter()
+        .filter(|t| {
+            t.plan.as_ref().is_ok_and(|p| {
+                p.safety
+                    .as_ref()
+                    .map_or(p.smoothed.collision_free, |s| s.met)
+            })
+        })
+        .flat_map(|t| {
+            t.runs
+                .iter()
+                .filter(|r| r.path == "smoothed")
+                .flat_map(move |r| {
+                    let mut r = r.clone();
+                    r.path = format!("trial {} smoothed", t.index + 1);
+                    r.violations(limits)
+                })
+        })
+        .map(|v| v.to_string())
+        .collect();
+    if broken.is_empty() {
+        Ok(())
+    } else {
+        Err(LimitsBroken(broken).into())
+    }
 }
 
 /// Runs `merge`.

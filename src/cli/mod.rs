@@ -42,6 +42,18 @@ struct WorldsArgs {
     out: std::path::PathBuf,
 }
 
+/// Runs that broke `--require-clearance` / `--max-contacts`: the command exits with 3.
+#[derive(Debug)]
+pub struct LimitsBroken(pub Vec<String>);
+
+impl std::fmt::Display for LimitsBroken {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} run(s) broke the limits", self.0.len())
+    }
+}
+
+impl std::error::Error for LimitsBroken {}
+
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     match cli.command {

@@ -9,7 +9,7 @@ use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 
-use super::args::{load_world, parse_point, write_output, PipelineArgs};
+use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
 
 /// Flags of `plan`.
 #[derive(Args, Debug)]
@@ -35,6 +35,9 @@ pub struct PlanArgs {
     pub png: Option<PathBuf>,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
+    /// The controller a --safety plan is verified for.
+    #[command(flatten)]
+    pub sim: SimArgs,
 }
 
 /// One-paragraph human summary of a plan.
@@ -62,7 +65,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
     let world = load_world(&a.world)?;
-    let prepared = a.pipeline.prepare(&world, a.pipeline.robot())?;
+    let prepared = a
+        .pipeline
+        .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
     let plan = prepared.plan(a.start, a.goal, a.seed).with_context(|| {
         format!(
             "planning on {} from {:?} to {:?}",

@@ -12,7 +12,8 @@ use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 use smoothpath::sim::{SimReport, Simulation};
 
-use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
+use super::args::{load_world, parse_point, write_output, LimitArgs, PipelineArgs, SimArgs};
+use super::LimitsBroken;
 
 /// Flags of `simulate`.
 #[derive(Args, Debug)]
@@ -46,6 +47,8 @@ pub struct SimulateArgs {
     pub pipeline: PipelineArgs,
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// Reads a CSV path file: `x,y` per line, an optional header, `#` comments.
@@ -118,6 +121,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
+    let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
     let world = load_world(&a.world)?;
     let (plan_json, paths): (Option<Value>, Vec<(String, Vec<Point>)>) =
@@ -135,7 +139,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 }
             }
             (None, Some(start), Some(goal)) => {
-                let prepared = a.pipeline.prepare(&world, robot)?;
+                let prepared = a
+                    .pipeline
+                    .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
                 let plan = prepared.plan(start, goal, a.seed).with_context(|| {
                     format!(
                         "planning on {} from {:?} to {:?}",
@@ -207,6 +213,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         let mut bytes = serde_json::to_vec(&v)?;
         bytes.push(b'\n');
         write_output(json_path, &bytes)?;
+    }
+    let broken: Vec<String> = runs
+        .iter()
+        .flat_map(|r| r.violations(&limits))
+        .map(|v| v.to_string())
+        .collect();
+    if !broken.is_empty() {
+        return Err(LimitsBroken(broken).into());
     }
     Ok(())
 }

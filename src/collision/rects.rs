@@ -163,22 +163,38 @@ impl ObstacleIndex {
         }
         let span = (self.nx.max(self.ny) as f64) * self.bucket;
         let mut r = self.bucket;
-        let mut seen = vec![false; self.rects.len()];
         let mut best = f64::INFINITY;
+        // Buckets already scanned by a smaller box: each growth scans only the new ring.
+        let mut done: Option<(usize, usize, usize, usize)> = None;
         loop {
             let (i0, j0, i1, j1) = self.range(lo - Vector::repeat(r), hi + Vector::repeat(r));
             for j in j0..=j1 {
                 for i in i0..=i1 {
+                    if done.is_some_and(|(a0, b0, a1, b1)| i >= a0 && i <= a1 && j >= b0 && j <= b1)
+                    {
+                        continue;
+                    }
                     for &k in &self.buckets[j * self.nx + i] {
-                        if !std::mem::replace(&mut seen[k as usize], true) {
-                            best = best.min(rect_distance(poly, &self.rects[k as usize]));
+                        let rect = &self.rects[k as usize];
+                        // The bounding boxes' gap never exceeds the true distance: a
+                        // separated rectangle that far away cannot improve on `best`
+                        // (overlapping boxes may hide a deeper penetration).
+                        let gx = (rect.min.x - hi.x).max(lo.x - rect.max.x).max(0.0);
+                        let gy = (rect.min.y - hi.y).max(lo.y - rect.max.y).max(0.0);
+                        let gap = gx.hypot(gy);
+                        if gap > 0.0 && gap >= best {
+                            continue;
                         }
+                        // A rectangle listed in several buckets may be measured twice;
+                        // cheaper than a visited set per query.
+                        best = best.min(rect_distance(poly, rect));
                     }
                 }
             }
             if best <= r || r > 2.0 * span {
                 return best;
             }
+            done = Some((i0, j0, i1, j1));
             r *= 2.0;
         }
     }

@@ -45,6 +45,13 @@ pub struct PipelineStats {
     pub median_plan_us: f64,
     /// 90th percentile planning time, µs.
     pub p90_plan_us: f64,
+    /// Smallest predicted clearance of the driving controller's run over the successes,
+    /// metres (NaN when plans are not verified against a prediction).
+    pub predicted_clearance_min: f64,
+    /// Largest |physics min clearance − predicted min clearance| over the successes, metres.
+    pub max_prediction_gap: f64,
+    /// Largest tracking error of the successes' smoothed runs in physics, metres.
+    pub max_tracking_error: f64,
 }
 
 /// Statistics of `trials` (a pipeline's) judged against D_s = `clearance` with tolerance
@@ -79,6 +86,17 @@ pub fn pipeline_stats(
     let mut physics: Vec<f64> = runs.iter().map(|r| r.min_clearance).collect();
     let mut times: Vec<f64> = plans.iter().map(|p| p.timing_us.total).collect();
     let n = ok.len();
+    let predicted: Vec<(f64, Option<f64>)> = ok
+        .iter()
+        .filter_map(|t| {
+            let p = t.plan.as_ref().ok()?.safety.as_ref()?.prediction.as_ref()?;
+            let run = t.runs.iter().find(|r| r.path == "smoothed");
+            Some((
+                p.verdict.predicted_min_clearance,
+                run.map(|r| r.min_clearance),
+            ))
+        })
+        .collect();
     PipelineStats {
         pipeline: name.to_string(),
         trials: trials.len(),
@@ -101,18 +119,27 @@ pub fn pipeline_stats(
         reached: runs.iter().filter(|r| r.reached_goal).count(),
         median_plan_us: quantile(&mut times, 0.5),
         p90_plan_us: quantile(&mut times, 0.9),
+        predicted_clearance_min: predicted.iter().map(|p| p.0).fold(f64::NAN, f64::min),
+        max_prediction_gap: predicted
+            .iter()
+            .filter_map(|&(pred, phys)| phys.map(|c| (c - pred).abs()))
+            .fold(f64::NAN, f64::max),
+        max_tracking_error: runs
+            .iter()
+            .map(|r| r.max_tracking_error)
+            .fold(f64::NAN, f64::max),
     }
 }
 
 /// The comparison as a Markdown table, one row per pipeline.
 pub fn comparison_md(stats: &[PipelineStats], clearance: f64, tolerance: f64) -> String {
     let mut s = format!(
-        "| Pipeline | Trials | Success | Length / raw | Max curvature median / max (1/m) | Planned clearance min / median (m) | Physics clearance min / p5 / median (m) | Runs touching | Contacts | Violations (< D_s − tol = {:.3} m or contact) | Reached | Plan time median / p90 (µs) |\n|---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---|\n",
+        "| Pipeline | Trials | Success | Length / raw | Max curvature median / max (1/m) | Planned clearance min / median (m) | Physics clearance min / p5 / median (m) | Runs touching | Contacts | Violations (< D_s − tol = {:.3} m or contact) | Reached | Plan time median / p90 (µs) | Predicted clearance min (m) | Max \\|physics − predicted\\| (m) | Max tracking error (m) |\n|---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|\n",
         clearance - tolerance
     );
     for st in stats {
         s.push_str(&format!(
-            "| {} | {} | {} ({:.1} %) | {:.3} | {:.2} / {:.2} | {:.4} / {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {} | {} | {:.0} / {:.0} |\n",
+            "| {} | {} | {} ({:.1} %) | {:.3} | {:.2} / {:.2} | {:.4} / {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {} | {} | {:.0} / {:.0} | {:.4} | {:.5} | {:.4} |\n",
             st.pipeline,
             st.trials,
             st.successes,
@@ -130,7 +157,10 @@ pub fn comparison_md(stats: &[PipelineStats], clearance: f64, tolerance: f64) ->
             st.violations,
             st.reached,
             st.median_plan_us,
-            st.p90_plan_us
+            st.p90_plan_us,
+            st.predicted_clearance_min,
+            st.max_prediction_gap,
+            st.max_tracking_error
         ));
     }
     s

@@ -116,6 +116,13 @@ pub fn write_results(
         meta["world"].as_str().unwrap_or(""),
         meta["command"].as_str().unwrap_or("")
     );
+    if let Some(c) = meta.get("controller") {
+        md.push_str(&format!(
+            "Controller: steering `{}`, heading `{}`.\n\n",
+            c["steering"].as_str().unwrap_or("?"),
+            c["heading"].as_str().unwrap_or("?")
+        ));
+    }
     if let Some((rows, d, tol)) = &cmp {
         md.push_str(&format!(
             "## Paper pipeline vs safety pipeline (D_s = {d} m, tracking tolerance {tol} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",

@@ -20,10 +20,11 @@ use crate::plan::{PlanError, Planner, RawPath, RrtConnect, RrtParams};
 use crate::prune::{prune, PruneParams, Pruned};
 use crate::rng::Rng;
 use crate::robot::Robot;
-use crate::safety::{SafeValidity, SafetyParams, SafetyReport};
+use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyParams, SafetyReport};
 use crate::shortcut::shortcut;
 use crate::smooth::{repair, RepairParams, Repaired, SmoothParams};
 use crate::validity::{collisions, Checker};
+use crate::verify::{verify_path, DriveModel};
 use crate::world::World;
 
 /// Every parameter of the pipeline; `Default` is the paper's.
@@ -91,7 +92,14 @@ pub struct Safety {
     pub robot: Robot,
     /// Footprint checker on the true obstacles.
     pub checker: FootprintChecker,
+    /// The controller whose predicted run must keep D_s + margin (None: the planned path
+    /// is judged alone, with the tracking tolerance as the stated assumption).
+    pub drive: Option<DriveModel>,
 }
+
+/// Whole-pipeline re-plans (each with the safety stage's own re-plans) when the predicted
+/// run of the driving controller does not keep the requirement.
+pub const VERIFY_REPLANS: usize = 3;
 
 /// A planned query: every stage's value, in metres.
 #[derive(Clone, Debug)]
@@ -138,6 +146,7 @@ fn add_timing(t: &mut Timing, more: &Timing) {
     t.smooth += more.smooth;
     t.shortcut += more.shortcut;
     t.total += more.total;
+    t.verify += more.verify;
 }
 
 /// Runs `attempt(0)` and, while `accept` rejects the latest success, `attempt(1)` …
@@ -208,24 +217,88 @@ impl<'w> Prepared<'w> {
             params: safety,
             robot,
             checker: FootprintChecker::new(&world.obstacles, robot, safety.check()),
+            drive: None,
         });
         Ok(prepared)
     }
 
-    /// Runs the pipeline for one query with planner seed `seed`.
+    /// Judges safety plans by the predicted run of `model`'s controller: a plan is
+    /// accepted only when that run reaches the goal and provably keeps D_s + margin.
+    pub fn verify_with(mut self, model: DriveModel) -> Result<Self, ParamError> {
+        model.validate()?;
+        if let Some(s) = &mut self.safety {
+            if model.robot.length != s.robot.length || model.robot.width != s.robot.width {
+                return Err(ParamError::new(
+                    "robot_length",
+                    model.robot.length,
+                    "the driving robot must be the one the safety checks use",
+                ));
+            }
+            s.drive = Some(model);
+        }
+        Ok(self)
+    }
+
+    /// Runs the pipeline for one query with planner seed `seed`. In the safety mode a
+    /// plan is returned only when its verdict holds; otherwise `PlanError::Unsafe`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         let Some(safety) = &self.safety else {
             return self.plan_once(&self.inflated, start, goal, seed, 0);
         };
+        let outer = if safety.drive.is_some() {
+            VERIFY_REPLANS
+        } else {
+            0
+        };
+        let mut timing: Option<Timing> = None;
+        let mut last_reason = String::new();
+        let (best, _) = retry(
+            outer,
+            |round| {
+                let r = self.safety_round(safety, start, goal, seed, round);
+                if let Ok(p) = &r {
+                    match &mut timing {
+                        None => timing = Some(p.timing.clone()),
+                        Some(acc) => add_timing(acc, &p.timing),
+                    }
+                }
+                r
+            },
+            |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met),
+            |_| {},
+        )?;
+        let mut best = best;
+        best.timing = timing.unwrap_or_default();
+        let s = best.safety.as_ref().expect("safety report");
+        if s.met {
+            return Ok(best);
+        }
+        last_reason.push_str(&unmet_reason(s));
+        Err(PlanError::Unsafe {
+            reason: last_reason,
+        })
+    }
+
+    /// One round of the safety pipeline: its re-plans until the planned path keeps
+    /// D_s + tolerance, then the verdict (and, with a drive model, the predicted run).
+    fn safety_round(
+        &self,
+        safety: &Safety,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        round: u64,
+    ) -> Result<Plan, PlanError> {
         let v = SafeValidity {
             grid: &self.inflated,
             footprint: &safety.checker,
         };
         let mut timing: Option<Timing> = None;
+        let base = 10 * round;
         // Re-plan the whole path on fresh seed streams while the requirement fails.
         let (mut best, replans) = retry(
             safety.params.replans,
-            |attempt| self.plan_once(&v, start, goal, seed, attempt),
+            |attempt| self.plan_once(&v, start, goal, seed, base + attempt),
             |p: &Plan| p.smoothed.collision_free,
             |p: &Plan| match &mut timing {
                 None => timing = Some(p.timing.clone()),
@@ -233,18 +306,45 @@ impl<'w> Prepared<'w> {
             },
         )?;
         best.timing = timing.unwrap_or_default();
+        let t_check = Instant::now();
         let samples = &best.smoothed.samples;
         let min = safety.checker.min_clearance(samples);
-        best.safety = Some(SafetyReport {
+        let planned_ok = safety.checker.failing_samples(samples).is_empty()
+            && min >= safety.params.required() - 1e-9;
+        let check_us = micros(t_check);
+        best.timing.smooth += check_us;
+        best.timing.total += check_us;
+        let mut report = SafetyReport {
             clearance: safety.params.clearance,
             tracking_tolerance: safety.params.tracking_tolerance,
             required_clearance: safety.params.required(),
             min_planned_clearance: min,
-            met: safety.checker.failing_samples(samples).is_empty()
-                && min >= safety.params.required() - 1e-9,
+            met: planned_ok,
             replans,
             search_radius: safety.params.search_radius(&safety.robot),
-        });
+            prediction: None,
+        };
+        if let (true, Some(model)) = (planned_ok, &safety.drive) {
+            let required = safety.params.clearance + model.margin;
+            let t_verify = Instant::now();
+            let verdict = verify_path(&safety.checker, model, samples, required).map_err(|e| {
+                PlanError::Unsafe {
+                    reason: e.to_string(),
+                }
+            })?;
+            best.timing.verify = micros(t_verify);
+            best.timing.total += best.timing.verify;
+            report.met = verdict.holds(required);
+            report.prediction = Some(PredictionReport {
+                controller: model.controller.steering,
+                heading: model.controller.heading,
+                margin: model.margin,
+                required_clearance: required,
+                verdict,
+                round: round as usize,
+            });
+        }
+        best.safety = Some(report);
         Ok(best)
     }
 
@@ -308,6 +408,7 @@ impl<'w> Prepared<'w> {
                 smooth: smooth_us,
                 total: plan_us + shortcut_us + prune_us + smooth_us,
                 shortcut: shortcut_us,
+                verify: 0.0,
             },
         })
     }

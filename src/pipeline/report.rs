@@ -107,6 +107,9 @@ pub struct Timing {
     pub total: f64,
     /// The optional shortcut stage (included in `total`).
     pub shortcut: f64,
+    /// Predicting and proving the driving controller's run (safety mode; in `total`).
+    #[serde(default)]
+    pub verify: f64,
 }
 
 /// The plan JSON contract.

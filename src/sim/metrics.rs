@@ -178,3 +178,73 @@ impl Recorder {
         }
     }
 }
+
+/// Limits a run must respect, for assertions in tests and CI (`--require-clearance`,
+/// `--max-contacts`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Limits {
+    /// Smallest allowed minimum clearance, metres.
+    pub min_clearance: Option<f64>,
+    /// Largest allowed number of contact starts.
+    pub max_contacts: Option<usize>,
+}
+
+/// A run that broke a limit.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum Violation {
+    /// The footprint came closer than allowed.
+    #[error("run `{path}`: min clearance {value:.4} m < required {limit} m")]
+    Clearance {
+        /// The run (`raw`, `smoothed`, `file`, or `trial K smoothed`).
+        path: String,
+        /// Its minimum clearance, metres.
+        value: f64,
+        /// The limit, metres.
+        limit: f64,
+    },
+    /// More contacts than allowed.
+    #[error("run `{path}`: {value} contacts > allowed {limit}")]
+    Contacts {
+        /// The run.
+        path: String,
+        /// Its contact starts.
+        value: usize,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+impl SimReport {
+    /// Every limit this run breaks (empty when it respects them all). A NaN clearance
+    /// breaks any clearance limit.
+    pub fn violations(&self, limits: &Limits) -> Vec<Violation> {
+        let mut out = Vec::new();
+        if let Some(limit) = limits.min_clearance {
+            if self.min_clearance.is_nan() || self.min_clearance < limit {
+                out.push(Violation::Clearance {
+                    path: self.path.clone(),
+                    value: self.min_clearance,
+                    limit,
+                });
+            }
+        }
+        if let Some(limit) = limits.max_contacts {
+            if self.contacts > limit {
+                out.push(Violation::Contacts {
+                    path: self.path.clone(),
+                    value: self.contacts,
+                    limit,
+                });
+            }
+        }
+        out
+    }
+
+    /// `Ok` if the run respects `limits`, else the first violation.
+    pub fn check(&self, limits: &Limits) -> Result<(), Violation> {
+        match self.violations(limits).into_iter().next() {
+            None => Ok(()),
+            Some(v) => Err(v),
+        }
+    }
+}

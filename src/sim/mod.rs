@@ -16,7 +16,7 @@
 mod metrics;
 mod world;
 
-pub use metrics::{SimReport, TrajectoryPoint};
+pub use metrics::{Limits, SimReport, TrajectoryPoint, Violation};
 pub use world::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
 
 pub use crate::collision::obstacle_rects;

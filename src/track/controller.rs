@@ -21,9 +21,11 @@ const TANGENT_SPAN: f64 = 0.02;
 #[serde(rename_all = "kebab-case")]
 pub enum Steering {
     /// Follow the path tangent at the progress point plus a lateral correction toward
-    /// the path (tracks tightly, no corner cutting).
+    /// the path (tracks tightly, no corner cutting; kept for comparison).
     Tangent,
-    /// Classic pure pursuit: head for the lookahead point (cuts corners by about L² / 8R).
+    /// Regulated pure pursuit for a holonomic base (Nav2's rules), the default: the
+    /// velocity points at the lookahead (carrot) point; it cuts a curve of radius R by
+    /// about L² / 2R, which the safety verdict predicts and checks.
     PurePursuit,
 }
 
@@ -47,17 +49,42 @@ crate::params::named_enum!(HeadingMode {
     "fixed" => HeadingMode::Fixed,
 });
 
-/// Tracker parameters; `Default` holds the documented defaults.
+/// Tracker parameters; `Default` holds the documented defaults. Pure-pursuit names follow
+/// Nav2's Regulated Pure Pursuit; the values suit a 0.5 m/s base (Nav2's are for 0.5 m/s
+/// too, but with a 1.5 s lookahead time that cuts indoor corners by decimetres).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
-    /// Steering law. Default tangent.
+    /// Steering law. Default pure pursuit.
     pub steering: Steering,
     /// Heading mode. Default tangent.
     pub heading: HeadingMode,
-    /// Lookahead distance L, metres. Default 0.5.
+    /// Lookahead distance L when it is not velocity-scaled (Nav2 `lookahead_dist`), and
+    /// the progress window of the tangent law, metres. Default 0.5.
     pub lookahead: f64,
-    /// Extra lookahead per m/s of speed, seconds (0 = fixed L). Default 0.
+    /// Extra lookahead per m/s of speed, seconds, added to L (the flag's meaning before
+    /// pure pursuit had Nav2's velocity scaling: L + v·t, not Nav2's clamp(v·t)). Default 0.
     pub lookahead_time: f64,
+    /// Scale the lookahead with speed: L = clamp(v · velocity_lookahead_time, min, max)
+    /// (Nav2 `use_velocity_scaled_lookahead_dist`). Default true.
+    pub use_velocity_scaled_lookahead_dist: bool,
+    /// Nav2 `lookahead_time`: seconds of travel the scaled lookahead covers. Default 0.5.
+    pub velocity_lookahead_time: f64,
+    /// Nav2 `min_lookahead_dist`, metres. Default 0.1.
+    pub min_lookahead_dist: f64,
+    /// Nav2 `max_lookahead_dist`, metres. Default 0.9.
+    pub max_lookahead_dist: f64,
+    /// Nav2 `regulated_linear_scaling_min_radius`: below this pursuit-arc radius the speed
+    /// scales with radius / this, metres. Default 0.9.
+    pub regulated_linear_scaling_min_radius: f64,
+    /// Nav2 `regulated_linear_scaling_min_speed`: the curvature regulation's floor, m/s.
+    /// Default 0.25.
+    pub regulated_linear_scaling_min_speed: f64,
+    /// Nav2 `approach_velocity_scaling_dist`: within this of the goal the speed scales
+    /// with the remaining distance, metres. Default 0.6.
+    pub approach_velocity_scaling_dist: f64,
+    /// Nav2 `min_approach_linear_velocity`: the approach regulation's floor, m/s.
+    /// Default 0.05.
+    pub min_approach_linear_velocity: f64,
     /// Lateral correction gain, 1/s. Default 4.
     pub lateral_gain: f64,
     /// Heading gain, 1/s. Default 6.
@@ -80,10 +107,18 @@ pub struct Controller {
 impl Default for Controller {
     fn default() -> Self {
         Controller {
-            steering: Steering::Tangent,
+            steering: Steering::PurePursuit,
             heading: HeadingMode::Tangent,
             lookahead: 0.5,
             lookahead_time: 0.0,
+            use_velocity_scaled_lookahead_dist: true,
+            velocity_lookahead_time: 0.5,
+            min_lookahead_dist: 0.1,
+            max_lookahead_dist: 0.9,
+            regulated_linear_scaling_min_radius: 0.9,
+            regulated_linear_scaling_min_speed: 0.25,
+            approach_velocity_scaling_dist: 0.6,
+            min_approach_linear_velocity: 0.05,
             lateral_gain: 4.0,
             heading_gain: 6.0,
             heading_preview: 0.1,
@@ -106,6 +141,33 @@ impl Controller {
         positive("goal_tolerance", self.goal_tolerance)?;
         non_negative("creep_speed", self.creep_speed)?;
         non_negative("align_start", self.align_start)?;
+        positive("velocity_lookahead_time", self.velocity_lookahead_time)?;
+        positive("min_lookahead_dist", self.min_lookahead_dist)?;
+        if !(self.max_lookahead_dist.is_finite()
+            && self.max_lookahead_dist >= self.min_lookahead_dist)
+        {
+            return Err(ParamError::new(
+                "max_lookahead_dist",
+                self.max_lookahead_dist,
+                "must be at least min_lookahead_dist",
+            ));
+        }
+        positive(
+            "regulated_linear_scaling_min_radius",
+            self.regulated_linear_scaling_min_radius,
+        )?;
+        non_negative(
+            "regulated_linear_scaling_min_speed",
+            self.regulated_linear_scaling_min_speed,
+        )?;
+        positive(
+            "approach_velocity_scaling_dist",
+            self.approach_velocity_scaling_dist,
+        )?;
+        non_negative(
+            "min_approach_linear_velocity",
+            self.min_approach_linear_velocity,
+        )?;
         if !(self.align_stop.is_finite() && self.align_stop > self.align_start) {
             return Err(ParamError::new(
                 "align_stop",
@@ -116,9 +178,18 @@ impl Controller {
         Ok(())
     }
 
-    /// Lookahead distance at speed `v`, metres.
+    /// Lookahead distance at speed `v`, metres: for pure pursuit Nav2's velocity-scaled
+    /// clamp(v · t, min, max) (or the fixed L), plus the legacy `lookahead_time` · v; for
+    /// the tangent law L + `lookahead_time` · v.
     pub fn lookahead_distance(&self, v: f64) -> f64 {
-        self.lookahead + self.lookahead_time * v
+        let base =
+            if self.steering == Steering::PurePursuit && self.use_velocity_scaled_lookahead_dist {
+                (v * self.velocity_lookahead_time)
+                    .clamp(self.min_lookahead_dist, self.max_lookahead_dist)
+            } else {
+                self.lookahead
+            };
+        base + self.lookahead_time * v
     }
 
     /// Speed limit at progress `s`: the robot's limit, the goal, and every curvature
@@ -192,16 +263,61 @@ impl Controller {
                 }
             }
             Steering::PurePursuit => {
-                let target = track.point_at(s + self.lookahead_distance(st.velocity.norm()));
-                let d = target - st.position;
-                if d.norm() > 1e-9 {
-                    d * (v_lim.min(d.norm() / ctx.dt) / d.norm())
-                } else {
-                    Vector::zeros()
+                let (carrot, _) =
+                    track.carrot(&st.position, s, self.lookahead_distance(st.velocity.norm()));
+                let d = carrot - st.position;
+                if d.norm() <= 1e-9 {
+                    return Vector::zeros();
                 }
+                let v = v_lim.min(self.regulated_speed(track, st, s, d, v_lim, goal));
+                d * (v.min(d.norm() / ctx.dt) / d.norm())
             }
         }
     }
+}
+
+impl Controller {
+    /// Nav2's regulation of the pure-pursuit speed: the curvature of the pursuit arc (from
+    /// the direction of travel through the carrot at `d`) and the approach to the goal,
+    /// each with its floor; never above `v_lim` (the braking, curvature and heading limits).
+    fn regulated_speed(
+        &self,
+        track: &TrackPath,
+        st: &State,
+        s: f64,
+        d: Vector,
+        v_lim: f64,
+        goal: crate::geom::Point,
+    ) -> f64 {
+        let travel = if st.velocity.norm() > 1e-3 {
+            st.velocity.normalize()
+        } else {
+            track.tangent_at(s)
+        };
+        let kappa = pursuit_curvature(travel, d);
+        let mut v = v_lim;
+        let radius = 1.0 / kappa.abs().max(1e-12);
+        if radius < self.regulated_linear_scaling_min_radius {
+            v = (v * radius / self.regulated_linear_scaling_min_radius)
+                .max(self.regulated_linear_scaling_min_speed);
+        }
+        let remaining = (goal - st.position).norm();
+        if remaining < self.approach_velocity_scaling_dist {
+            v = (v * remaining / self.approach_velocity_scaling_dist)
+                .max(self.min_approach_linear_velocity);
+        }
+        v.min(v_lim)
+    }
+}
+
+/// Curvature of the pure-pursuit arc leaving along unit direction `travel` and passing
+/// through the carrot at offset `d`: κ = 2 sin α / |d| (α the angle between them).
+pub fn pursuit_curvature(travel: Vector, d: Vector) -> f64 {
+    let l = d.norm();
+    if l <= 1e-12 {
+        return 0.0;
+    }
+    2.0 * (travel.x * d.y - travel.y * d.x) / (l * l)
 }
 
 impl Tracker for Controller {

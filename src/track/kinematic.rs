@@ -116,3 +116,122 @@ pub fn predict(
         outcome,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! Tracker tests on the kinematic model: no rapier involved.
+    use super::*;
+    use crate::track::{HeadingMode, Steering};
+
+    fn run(path: &[Point], c: &Controller) -> Prediction {
+        predict(path, &Robot::default(), c, &Harness::default()).unwrap()
+    }
+
+    fn law(steering: Steering) -> Controller {
+        Controller {
+            steering,
+            ..Controller::default()
+        }
+    }
+
+    #[test]
+    fn straight_line_has_no_deviation_under_both_laws() {
+        let path = [Point::new(0.0, 0.0), Point::new(3.0, 0.0)];
+        for s in [Steering::PurePursuit, Steering::Tangent] {
+            let r = run(&path, &law(s));
+            assert!(r.reached_goal(), "{s:?}");
+            assert!(
+                r.max_tracking_error < 1e-9,
+                "{s:?}: {}",
+                r.max_tracking_error
+            );
+            assert!(r
+                .poses
+                .iter()
+                .all(|q| q[2].abs() < 1e-9 && q[3].abs() < 1e-9));
+            let end = r.poses.last().unwrap();
+            assert!((end[1] - 3.0).abs() <= Controller::default().goal_tolerance);
+        }
+    }
+
+    #[test]
+    fn pure_pursuit_cuts_a_circle_by_the_tangent_point_geometry() {
+        // Holonomic pursuit of a carrot at Euclidean distance L on a circle of radius R
+        // settles on the concentric circle where the carrot direction is tangent:
+        // r = sqrt(R² − L²), a cut of R − r ≈ L² / 2R inward.
+        let (radius, l) = (2.0, 0.5);
+        let path: Vec<Point> = (0..=4000)
+            .map(|k| {
+                let a = k as f64 / 4000.0 * 1.5 * std::f64::consts::PI;
+                Point::new(radius * a.cos(), radius * a.sin())
+            })
+            .collect();
+        let c = Controller {
+            use_velocity_scaled_lookahead_dist: false,
+            lookahead: l,
+            ..law(Steering::PurePursuit)
+        };
+        let r = run(&path, &c);
+        assert!(r.reached_goal());
+        let expect = radius - (radius * radius - l * l).sqrt();
+        // Steady state: the middle third of the run.
+        let n = r.poses.len();
+        for q in &r.poses[n / 3..2 * n / 3] {
+            let cut = radius - q[1].hypot(q[2]);
+            assert!((cut - expect).abs() < 2e-3, "cut {cut} vs {expect}");
+        }
+    }
+
+    #[test]
+    fn right_angle_respects_turn_rate_and_acceleration() {
+        let path = [
+            Point::new(0.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(2.0, 2.0),
+        ];
+        let robot = Robot::default();
+        let h = Harness::default();
+        for (s, heading) in [
+            (Steering::PurePursuit, HeadingMode::Tangent),
+            (Steering::Tangent, HeadingMode::Tangent),
+            (Steering::PurePursuit, HeadingMode::Fixed),
+        ] {
+            let c = Controller { heading, ..law(s) };
+            let r = run(&path, &c);
+            assert!(r.reached_goal(), "{s:?} {heading:?}");
+            for w in r.commands.windows(2) {
+                assert!(w[1][2].abs() <= robot.max_turn_rate + 1e-9);
+                let dv = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                assert!(dv <= robot.max_accel * h.dt + 1e-9, "dv {dv}");
+            }
+            let end = r.poses.last().unwrap();
+            let want = if heading == HeadingMode::Fixed {
+                0.0
+            } else {
+                std::f64::consts::FRAC_PI_2
+            };
+            assert!(
+                (end[3] - want).abs() < 0.05,
+                "{s:?} {heading:?}: heading {}",
+                end[3]
+            );
+        }
+    }
+
+    #[test]
+    fn goal_approach_brakes_in_time_and_stops_at_the_goal() {
+        let path = [Point::new(0.0, 0.0), Point::new(1.5, 0.0)];
+        let robot = Robot::default();
+        let h = Harness::default();
+        let c = Controller::default();
+        let r = run(&path, &c);
+        assert!(r.reached_goal());
+        for (q, v) in r.poses.iter().zip(&r.commands) {
+            let d = (1.5 - q[1]).max(0.0);
+            let speed = v[0].hypot(v[1]);
+            assert!(speed <= (2.0 * robot.max_accel * d).sqrt() + robot.max_accel * h.dt + 1e-9);
+            assert!(q[1] <= 1.5 + 1e-9, "overshoot to {}", q[1]);
+        }
+        assert!((1.5 - r.poses.last().unwrap()[1]) <= c.goal_tolerance);
+    }
+}

@@ -18,7 +18,7 @@ pub mod kinematic;
 mod path;
 mod regulation;
 
-pub use controller::{Controller, HeadingMode, Steering};
+pub use controller::{pursuit_curvature, Controller, HeadingMode, Steering};
 pub use path::TrackPath;
 pub use regulation::{
     braking_speed_limit, curvature_speed_limit, heading_rate, heading_speed_scale, limit_accel,

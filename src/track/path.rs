@@ -107,6 +107,50 @@ impl TrackPath {
         best
     }
 
+    /// The carrot of pure pursuit (Nav2's convention): the first point of the path after
+    /// progress `s0` whose Euclidean distance from `p` reaches `lookahead`, interpolated
+    /// on its segment; the path's end when none does. Returns the point and its arc length.
+    pub fn carrot(&self, p: &Point, s0: f64, lookahead: f64) -> (Point, f64) {
+        let n = self.pts.len();
+        if n < 2 {
+            return (self.pts[0], 0.0);
+        }
+        let s0 = s0.clamp(0.0, self.length());
+        let k0 = self.segment_at(s0);
+        for k in k0..n - 1 {
+            let (a, sa) = if k == k0 {
+                (self.point_at(s0), s0)
+            } else {
+                (self.pts[k], self.s[k])
+            };
+            if (a - p).norm() >= lookahead {
+                // Off the path by more than the lookahead: pursue the progress point.
+                return (a, sa);
+            }
+            let b = self.pts[k + 1];
+            if (b - p).norm() < lookahead {
+                continue;
+            }
+            // |a + t (b − a) − p| = L: the larger root in [0, 1] (a is inside or the
+            // circle is first crossed on this segment).
+            let d = b - a;
+            let f = a - p;
+            let (qa, qb, qc) = (
+                d.dot(&d),
+                2.0 * f.dot(&d),
+                f.dot(&f) - lookahead * lookahead,
+            );
+            let t = if qa <= 0.0 {
+                1.0
+            } else {
+                let disc = (qb * qb - 4.0 * qa * qc).max(0.0);
+                ((-qb + disc.sqrt()) / (2.0 * qa)).clamp(0.0, 1.0)
+            };
+            return (a + d * t, sa + t * (self.s[k + 1] - sa));
+        }
+        (self.pts[n - 1], self.length())
+    }
+
     /// Vertices with arc length in [s0, s1] as (arc length, curvature).
     pub fn curvatures(&self, s0: f64, s1: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         let k0 = self.s.partition_point(|&x| x < s0);

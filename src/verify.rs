@@ -1,0 +1,154 @@
+//! The safety verdict for the controller that drives: the tracker's run along a planned
+//! path is predicted on the kinematic model (the same tracker code, limits, step and stop
+//! rules as physics), and the footprint's clearance along that predicted motion is
+//! *proven* to stay above the requirement, continuously between the predicted poses.
+//!
+//! Why the bound holds between poses: within one control period the body moves with a
+//! constant velocity and turn rate, so its pose is the linear interpolation of the two
+//! end poses. The footprint's signed clearance is 1-Lipschitz in translation and
+//! R-Lipschitz in rotation (R the circumscribed radius), so over a step of length d and
+//! rotation Δθ it is at least min(c₀, c₁) − (d + R·|Δθ|) / 2. Steps whose bound falls
+//! short are bisected with exact queries until proven or below 0.1 mm of motion. The end
+//! values are exact f64 rectangle distances, or the distance field's lower bound minus R
+//! where that already clears the requirement by 5 cm.
+//!
+//! What it does not cover: the gap between the kinematic model and rapier (f32, the
+//! solver); that gap is measured in every experiment (`prediction_gap`) and covered by
+//! `margin`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::collision::FootprintChecker;
+use crate::geom::{wrap_angle, Point};
+use crate::params::{non_negative, ParamError};
+use crate::robot::Robot;
+use crate::track::kinematic::{predict, PredictError};
+use crate::track::{Controller, Harness};
+
+/// The controller whose run a safety plan must survive, and the margin left for the gap
+/// between its kinematic prediction and physics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DriveModel {
+    /// The robot (limits and footprint).
+    pub robot: Robot,
+    /// The tracker that will drive.
+    pub controller: Controller,
+    /// Step, stall and time-limit settings.
+    pub harness: Harness,
+    /// Extra clearance the prediction must prove beyond D_s, metres. Default 0.005 (the
+    /// largest |physics − prediction| clearance gap measured is below 1 mm; see README).
+    pub margin: f64,
+}
+
+impl DriveModel {
+    /// The default tracker and harness for `robot`, with the default margin.
+    pub fn new(robot: Robot) -> Self {
+        DriveModel {
+            robot,
+            controller: Controller::default(),
+            harness: Harness::default(),
+            margin: 0.005,
+        }
+    }
+
+    /// Checks every part.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.robot.validate()?;
+        self.controller.validate()?;
+        self.harness.validate()?;
+        non_negative("prediction_margin", self.margin)
+    }
+}
+
+/// What the prediction of one path showed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verdict {
+    /// Smallest footprint clearance at the predicted poses, metres (exact).
+    pub predicted_min_clearance: f64,
+    /// Proven lower bound of the clearance over the whole predicted motion, metres.
+    pub proven_clearance: f64,
+    /// Pose `[x, y, θ]` of the smallest predicted clearance.
+    pub predicted_min_pose: [f64; 3],
+    /// Largest predicted distance from the robot's centre to the path, metres.
+    pub predicted_max_tracking_error: f64,
+    /// The predicted run reached the goal.
+    pub predicted_reached_goal: bool,
+    /// Predicted steps.
+    pub predicted_steps: usize,
+}
+
+impl Verdict {
+    /// Whether the run reaches the goal and is proven to keep `required`.
+    pub fn holds(&self, required: f64) -> bool {
+        self.predicted_reached_goal && self.proven_clearance >= required
+    }
+}
+
+/// A lower bound of the footprint's clearance at a pose: the distance field's when it
+/// already reaches `skip_above`, else the exact value (returned with `true`).
+fn pose_bound(c: &FootprintChecker, x: f64, y: f64, th: f64, skip_above: f64) -> (f64, bool) {
+    let p = Point::new(x, y);
+    let lb = c.field().lower_bound(&p) - c.robot().circumscribed_radius();
+    if lb >= skip_above {
+        (lb, false)
+    } else {
+        (c.clearance(&p, th), true)
+    }
+}
+
+/// Proven lower bound of the clearance over the straight, uniformly rotating motion from
+/// pose `a` (clearance bound `ca`) to `b` (`cb`), bisecting until it reaches `target`.
+fn prove_step(
+    c: &FootprintChecker,
+    a: [f64; 3],
+    b: [f64; 3],
+    ca: f64,
+    cb: f64,
+    target: f64,
+) -> f64 {
+    let r = c.robot().circumscribed_radius();
+    let dth = wrap_angle(b[2] - a[2]);
+    let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
+    let bound = ca.min(cb) - 0.5 * reach;
+    if bound >= target || reach < 1e-4 {
+        return bound;
+    }
+    let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
+    let (cm, _) = pose_bound(c, m[0], m[1], m[2], target + 0.05);
+    prove_step(c, a, m, ca, cm, target).min(prove_step(c, m, b, cm, cb, target))
+}
+
+/// Predicts `model`'s run along `path` and bounds the footprint's clearance over it.
+pub fn verify_path(
+    checker: &FootprintChecker,
+    model: &DriveModel,
+    path: &[Point],
+    target: f64,
+) -> Result<Verdict, PredictError> {
+    let run = predict(path, &model.robot, &model.controller, &model.harness)?;
+    let mut min = (f64::INFINITY, [0.0; 3]);
+    let mut proven = f64::INFINITY;
+    let mut prev: Option<([f64; 3], f64)> = None;
+    for q in &run.poses {
+        let pose = [q[1], q[2], q[3]];
+        // Exact wherever the pose could be the run's minimum or near the requirement.
+        let skip = min.0;
+        let (cb, exact) = pose_bound(checker, pose[0], pose[1], pose[2], skip);
+        if exact && cb < min.0 {
+            min = (cb, pose);
+        }
+        proven = match prev {
+            None => proven.min(cb),
+            Some((pa, ca)) => proven.min(prove_step(checker, pa, pose, ca, cb, target)),
+        };
+        prev = Some((pose, cb));
+    }
+    Ok(Verdict {
+        predicted_min_clearance: min.0,
+        proven_clearance: proven,
+        predicted_min_pose: min.1,
+        predicted_max_tracking_error: run.max_tracking_error,
+        predicted_reached_goal: run.reached_goal(),
+        predicted_steps: run.poses.len().saturating_sub(1),
+    })
+}
