@@ -21,7 +21,8 @@ impl World {
     }
 
     /// Loads a ROS map_server YAML world, or a MovingAI `.map` at 0.05 m/px.
-    pub fn load(path: &Path) -> Result<Self, MapError> {
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, MapError> {
+        let path = path.as_ref();
         let map = if path.extension().is_some_and(|e| e == "map") {
             map::load_movingai(path, 0.05)?
         } else {

@@ -218,7 +218,7 @@ fn typed_errors() {
 fn committed_worlds_match_generators() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds");
     for name in smoothpath::map::BUILTIN {
-        let loaded = World::load(&dir.join(format!("{name}.yaml"))).unwrap();
+        let loaded = World::load(dir.join(format!("{name}.yaml"))).unwrap();
         let generated = World::builtin(name).unwrap();
         assert_eq!(
             loaded.obstacles, generated.obstacles,

@@ -34,7 +34,7 @@ fn warehouse_frame_has_negative_origin() {
     let Some(dir) = common::shared_maps() else {
         return;
     };
-    let w = World::load(&dir.join("ros/warehouse.yaml")).unwrap();
+    let w = World::load(dir.join("ros/warehouse.yaml")).unwrap();
     assert_eq!((w.map.width, w.map.height), (1006, 1674));
     assert_eq!(
         w.obstacles.origin(),
@@ -68,7 +68,7 @@ fn willow_grey_walls_are_unknown_and_block() {
     let Some(dir) = common::shared_maps() else {
         return;
     };
-    let w = World::load(&dir.join("ros/willow-2010-02-18-0.10.yaml")).unwrap();
+    let w = World::load(dir.join("ros/willow-2010-02-18-0.10.yaml")).unwrap();
     let (_, occ, unk) = w.map.counts();
     assert!(occ < 1000 && unk > 200_000, "occupied {occ}, unknown {unk}");
     assert_eq!(w.obstacles.blocked_count(), occ + unk);

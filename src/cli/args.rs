@@ -373,7 +373,7 @@ pub struct SimArgs {
     /// covering the kinematic-vs-physics gap, metres.
     #[arg(
         long,
-        default_value_t = 0.005,
+        default_value_t = DriveModel::new(Robot::default()).margin,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]

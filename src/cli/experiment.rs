@@ -27,16 +27,16 @@ pub struct ExperimentArgs {
     #[arg(long, default_value = "paper_office")]
     pub world: String,
     /// Number of random trials (the paper runs 10).
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = ExperimentConfig::default().trials)]
     pub trials: usize,
     /// Experiment seed; trial k uses a seed mixed from (seed, k).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = ExperimentConfig::default().seed)]
     pub seed: u64,
     /// Start/goal pairs file `{"pairs": [{"start": [x, y], "goal": [x, y]}, …]}`.
     #[arg(long)]
     pub pairs: Option<PathBuf>,
     /// Minimum start–goal distance of random pairs, metres.
-    #[arg(long, default_value_t = 3.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = ExperimentConfig::default().min_distance, allow_negative_numbers = true)]
     pub min_distance: f64,
     /// Output folder.
     #[arg(long, default_value = "results/paper")]
