@@ -84,6 +84,12 @@ pub struct BenchStagesArgs {
     sim: SimArgs,
 }
 
+/// The robot, tracker and harness of the flags, as a simulation the benchmarks copy.
+fn prototype(sim: &SimArgs, pipeline: &PipelineArgs) -> Result<Simulation> {
+    let (robot, controller, harness) = sim.to_config(pipeline)?;
+    Ok(Simulation::new(&World::paper_office(), robot, controller).with_harness(harness))
+}
+
 /// Runs `bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
     match a.what {
@@ -103,9 +109,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         BenchCommand::Stages(a) => {
             let params = a.pipeline.to_params()?;
-            let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
-            let sim =
-                Simulation::new(&World::paper_office(), robot, controller).with_harness(harness);
+            let sim = prototype(&a.sim, &a.pipeline)?;
             let (text, v) = bench::stages(params, &sim, a.repeat)?;
             print!("{text}");
             if let Some(path) = &a.json {
@@ -114,9 +118,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         BenchCommand::Scaling(a) => {
             let params = a.pipeline.to_params()?;
-            let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
-            let sim =
-                Simulation::new(&World::paper_office(), robot, controller).with_harness(harness);
+            let sim = prototype(&a.sim, &a.pipeline)?;
             let md = bench::scaling(params, &sim, a.trials, a.max_size)?;
             print!("{md}");
             if let Some(out) = &a.out {

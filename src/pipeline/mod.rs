@@ -251,7 +251,6 @@ impl<'w> Prepared<'w> {
             0
         };
         let mut timing: Option<Timing> = None;
-        let mut last_reason = String::new();
         let (best, _) = retry(
             outer,
             |round| {
@@ -273,9 +272,8 @@ impl<'w> Prepared<'w> {
         if s.met {
             return Ok(best);
         }
-        last_reason.push_str(&unmet_reason(s));
         Err(PlanError::Unsafe {
-            reason: last_reason,
+            reason: unmet_reason(s),
         })
     }
 
