@@ -11,39 +11,43 @@
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
+use std::time::Instant;
 
 use smoothpath::collision::{FootprintCheck, FootprintChecker};
 use smoothpath::experiment::{run_trial, trial_pair, Evaluator, ExperimentConfig};
 use smoothpath::geom::{wrap_angle, Point};
+use smoothpath::inflate::{inflate, InflateParams, Shape};
 use smoothpath::map::Components;
 use smoothpath::prelude::*;
 use smoothpath::verify::DriveModel;
 
 const CELL: f64 = 0.05;
 const HEADINGS: i64 = 32;
-const MAX_EXPANSIONS: usize = 400_000;
+const MAX_EXPANSIONS: usize = 2_000_000;
 
 struct Oracle<'a> {
     c: &'a FootprintChecker,
     required: f64,
+    /// The exact start: lattice cell (i, j) is centred at anchor + (i, j)·CELL.
+    anchor: Point,
     lo: Point,
-    nx: i64,
-    ny: i64,
+    hi: Point,
     clearance: HashMap<(i64, i64, i64), f64>,
 }
 
 impl Oracle<'_> {
     fn pose(&self, s: (i64, i64, i64)) -> (Point, f64) {
         let p = Point::new(
-            self.lo.x + (s.0 as f64 + 0.5) * CELL,
-            self.lo.y + (s.1 as f64 + 0.5) * CELL,
+            self.anchor.x + s.0 as f64 * CELL,
+            self.anchor.y + s.1 as f64 * CELL,
         );
         (p, s.2 as f64 * std::f64::consts::TAU / HEADINGS as f64)
     }
 
     /// Exact clearance of a lattice pose (cached); off the map counts as blocked.
     fn clr(&mut self, s: (i64, i64, i64)) -> f64 {
-        if s.0 < 0 || s.1 < 0 || s.0 >= self.nx || s.1 >= self.ny {
+        let (p, _) = self.pose(s);
+        if p.x < self.lo.x || p.y < self.lo.y || p.x > self.hi.x || p.y > self.hi.y {
             return f64::NEG_INFINITY;
         }
         if let Some(&v) = self.clearance.get(&s) {
@@ -87,20 +91,29 @@ impl Oracle<'_> {
         self.motion_ok(self.pose(a), self.pose(b), ca, cb)
     }
 
-    /// Whether some lattice motion joins start and goal (any heading at either end).
+    /// Whether some lattice motion joins the exact start and the exact goal (any heading
+    /// at either end). The lattice is anchored at the start; the goal is reached by one
+    /// straight move (≤ 3.6 cm, heading held) from a pose of the goal's lattice cell.
     fn feasible(&mut self, start: Point, goal: Point) -> Option<bool> {
-        let cell = |p: Point| {
-            (
-                ((p.x - self.lo.x) / CELL).floor() as i64,
-                ((p.y - self.lo.y) / CELL).floor() as i64,
-            )
-        };
-        let (s, g) = (cell(start), cell(goal));
+        self.anchor = start;
+        self.clearance.clear();
+        let gc = (
+            ((goal.x - start.x) / CELL).round() as i64,
+            ((goal.y - start.y) / CELL).round() as i64,
+        );
+        let heading = |k: i64| k as f64 * std::f64::consts::TAU / HEADINGS as f64;
+        let goal_ok: Vec<bool> = (0..HEADINGS)
+            .map(|k| self.c.clearance(&goal, heading(k)) >= self.required)
+            .collect();
+        if !goal_ok.iter().any(|&b| b) {
+            return Some(false);
+        }
+        let g = gc;
         let h = |a: (i64, i64, i64)| (((a.0 - g.0).pow(2) + (a.1 - g.1).pow(2)) as f64).sqrt();
         let mut open = BinaryHeap::new();
         let mut seen: HashMap<(i64, i64, i64), ()> = HashMap::new();
         for k in 0..HEADINGS {
-            let st = (s.0, s.1, k);
+            let st = (0, 0, k);
             if self.ok(st) {
                 open.push(Reverse(((h(st) * 1000.0) as i64, st)));
             }
@@ -110,8 +123,13 @@ impl Oracle<'_> {
             if seen.insert(st, ()).is_some() {
                 continue;
             }
-            if (st.0, st.1) == g {
-                return Some(true);
+            if (st.0, st.1) == g && goal_ok[st.2 as usize] {
+                let cs = self.clr(st);
+                let th = heading(st.2);
+                let cg = self.c.clearance(&goal, th);
+                if self.motion_ok(self.pose(st), (goal, th), cs, cg) {
+                    return Some(true);
+                }
             }
             expansions += 1;
             if expansions > MAX_EXPANSIONS {
@@ -143,18 +161,26 @@ impl Oracle<'_> {
     }
 }
 
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let trials: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(100);
     let mut worlds: Vec<String> = args.collect();
     if worlds.is_empty() {
-        worlds = ["paper_office", "clutter", "maze"]
+        worlds = ["paper_office", "clutter", "maze", "large_office"]
             .map(String::from)
             .to_vec();
     }
     let sp = SafetyParams::default();
-    println!("| World | Trials | Pipeline solved | Oracle feasible | Solved of feasible | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) |");
-    println!("|---|---:|---:|---:|---:|---:|---:|");
+    println!("| World | Trials | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
         let world = World::builtin(name).ok_or("unknown world")?;
         let robot = Robot::default();
@@ -162,6 +188,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)?
             .verify_with(DriveModel::new(robot))?;
         let comps = Components::new(&paper.inflated);
+        // Pairs that need no cleverness: a disc of the circumscribed radius + requirement
+        // joins them, so the robot may turn freely all the way.
+        let wide_params = InflateParams {
+            shape: Shape::Disc,
+            radius: robot.circumscribed_radius() + sp.required(),
+            ..InflateParams::default()
+        };
+        let (wide_grid, _) = inflate(&world.obstacles, &wide_params);
+        let wide = Components::new(&wide_grid);
         let cfg = ExperimentConfig {
             trials,
             ..Default::default()
@@ -178,18 +213,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut oracle = Oracle {
             c: &checker,
             required: sp.required(),
+            anchor: lo,
             lo,
-            nx: ((hi.x - lo.x) / CELL).floor() as i64,
-            ny: ((hi.y - lo.y) / CELL).floor() as i64,
+            hi,
             clearance: HashMap::new(),
         };
         let (mut solved, mut feasible, mut both, mut extra, mut gave_up) = (0, 0, 0, 0, 0);
+        let (mut n_wide, mut wide_solved) = (0, 0);
+        let mut times = Vec::new();
         let mut missed: Vec<String> = Vec::new();
         for k in 0..trials {
             let (start, goal) = trial_pair(&paper, &comps, &cfg, k)?;
+            let t0 = Instant::now();
             let (t, _) = run_trial(&safe, &comps, &cfg, k, &Evaluator::default())?;
+            let ms = t0.elapsed().as_secs_f64() * 1e3;
             let ok = t.plan.is_ok();
             solved += ok as usize;
+            if ok {
+                times.push(ms);
+            }
+            if wide.connected(&wide_grid, &start, &goal) {
+                n_wide += 1;
+                wide_solved += ok as usize;
+                if let Err(e) = &t.plan {
+                    missed.push(format!("trial {} (wide pair): {e}", k + 1));
+                }
+            }
             match oracle.feasible(start, goal) {
                 Some(true) => {
                     feasible += 1;
@@ -202,9 +251,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 None => gave_up += 1,
             }
         }
+        let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
         println!(
-            "| {name} | {trials} | {solved} | {feasible} | {both} ({:.1} %) | {extra} | {gave_up} |",
-            100.0 * both as f64 / feasible.max(1) as f64
+            "| {name} | {trials} | {solved} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
+            pct(both, feasible),
+            pct(wide_solved, n_wide),
+            quantile(&mut times, 0.5),
+            quantile(&mut times, 0.9),
+            quantile(&mut times, 1.0),
         );
         for m in missed {
             eprintln!("{name}: feasible but not solved: {m}");

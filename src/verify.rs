@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::collision::FootprintChecker;
-use crate::geom::{wrap_angle, Point};
+use crate::geom::Point;
 use crate::params::{non_negative, ParamError};
 use crate::robot::Robot;
 use crate::track::kinematic::{predict, PredictError};
@@ -84,40 +84,6 @@ impl Verdict {
     }
 }
 
-/// A lower bound of the footprint's clearance at a pose: the distance field's when it
-/// already reaches `skip_above`, else the exact value (returned with `true`).
-fn pose_bound(c: &FootprintChecker, x: f64, y: f64, th: f64, skip_above: f64) -> (f64, bool) {
-    let p = Point::new(x, y);
-    let lb = c.field().lower_bound(&p) - c.robot().circumscribed_radius();
-    if lb >= skip_above {
-        (lb, false)
-    } else {
-        (c.clearance(&p, th), true)
-    }
-}
-
-/// Proven lower bound of the clearance over the straight, uniformly rotating motion from
-/// pose `a` (clearance bound `ca`) to `b` (`cb`), bisecting until it reaches `target`.
-fn prove_step(
-    c: &FootprintChecker,
-    a: [f64; 3],
-    b: [f64; 3],
-    ca: f64,
-    cb: f64,
-    target: f64,
-) -> f64 {
-    let r = c.robot().circumscribed_radius();
-    let dth = wrap_angle(b[2] - a[2]);
-    let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
-    let bound = ca.min(cb) - 0.5 * reach;
-    if bound >= target || reach < 1e-4 {
-        return bound;
-    }
-    let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
-    let (cm, _) = pose_bound(c, m[0], m[1], m[2], target + 0.05);
-    prove_step(c, a, m, ca, cm, target).min(prove_step(c, m, b, cm, cb, target))
-}
-
 /// Predicts `model`'s run along `path` and bounds the footprint's clearance over it.
 pub fn verify_path(
     checker: &FootprintChecker,
@@ -133,13 +99,13 @@ pub fn verify_path(
         let pose = [q[1], q[2], q[3]];
         // Exact wherever the pose could be the run's minimum or near the requirement.
         let skip = min.0;
-        let (cb, exact) = pose_bound(checker, pose[0], pose[1], pose[2], skip);
+        let (cb, exact) = checker.pose_bound(&pose, skip);
         if exact && cb < min.0 {
             min = (cb, pose);
         }
         proven = match prev {
             None => proven.min(cb),
-            Some((pa, ca)) => proven.min(prove_step(checker, pa, pose, ca, cb, target)),
+            Some((pa, ca)) => proven.min(checker.prove_motion(&pa, &pose, ca, cb, target)),
         };
         prev = Some((pose, cb));
     }

@@ -131,8 +131,8 @@ fn right_angle_turn_heading_modes() {
 /// Independent signed distance by parry (f32): GJK distance when apart, contact depth
 /// when overlapping.
 fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
-    use rapier2d::math::{Pose, Vector};
-    use rapier2d::parry::{query, shape::Cuboid};
+    use parry2d::math::{Pose, Vector};
+    use parry2d::{query, shape::Cuboid};
     let (hx, hy) = robot.half_extents();
     let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
     let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);

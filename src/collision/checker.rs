@@ -83,6 +83,59 @@ impl FootprintChecker {
         self.clearance(p, theta) >= self.required
     }
 
+    /// A lower bound of the footprint's clearance at pose `[x, y, θ]`: the distance
+    /// field's when it already reaches `skip_above` (no exact query needed), else the exact
+    /// value (returned with `true`).
+    pub fn pose_bound(&self, pose: &[f64; 3], skip_above: f64) -> (f64, bool) {
+        let p = Point::new(pose[0], pose[1]);
+        let lb = self.field.lower_bound(&p) - self.robot.circumscribed_radius();
+        if lb >= skip_above {
+            (lb, false)
+        } else {
+            (self.clearance(&p, pose[2]), true)
+        }
+    }
+
+    /// Proven lower bound of the clearance over the straight, uniformly rotating motion
+    /// from pose `a` (clearance bound `ca`) to `b` (`cb`). The signed clearance is
+    /// 1-Lipschitz in translation and R-Lipschitz in rotation (R the circumscribed radius),
+    /// so a motion of length d and turn Δθ keeps min(ca, cb) − (d + R·|Δθ|) / 2; motions
+    /// whose bound falls short of `target` are bisected with exact queries until proven or
+    /// below 0.1 mm of motion.
+    pub fn prove_motion(&self, a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64, target: f64) -> f64 {
+        let r = self.robot.circumscribed_radius();
+        let dth = wrap_angle(b[2] - a[2]);
+        let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
+        let bound = ca.min(cb) - 0.5 * reach;
+        if bound >= target || reach < 1e-4 {
+            return bound;
+        }
+        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
+        let (cm, _) = self.pose_bound(&m, target + 0.05);
+        self.prove_motion(a, &m, ca, cm, target)
+            .min(self.prove_motion(&m, b, cm, cb, target))
+    }
+
+    /// Whether the motion of [`prove_motion`](Self::prove_motion) provably keeps `target`;
+    /// stops at the first pose found below it.
+    pub fn motion_ok(&self, a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64, target: f64) -> bool {
+        if ca.min(cb) < target {
+            return false;
+        }
+        let r = self.robot.circumscribed_radius();
+        let dth = wrap_angle(b[2] - a[2]);
+        let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
+        if ca.min(cb) - 0.5 * reach >= target {
+            return true;
+        }
+        if reach < 1e-4 {
+            return false;
+        }
+        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
+        let (cm, _) = self.pose_bound(&m, target + 0.05);
+        self.motion_ok(a, &m, ca, cm, target) && self.motion_ok(&m, b, cm, cb, target)
+    }
+
     /// Whether the footprint, heading along `a → b`, keeps the clearance all along.
     pub fn segment_ok(&self, a: &Point, b: &Point) -> bool {
         let d = b - a;

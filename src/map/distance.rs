@@ -25,6 +25,11 @@ impl DistanceField {
         }
     }
 
+    /// Metres per cell.
+    pub fn resolution(&self) -> f64 {
+        self.frame.resolution()
+    }
+
     /// A lower bound on the distance from `p` to any blocked cell, metres: the cell-centre
     /// distance less one cell diagonal (half for `p`'s offset in its cell, half for the
     /// obstacle cell's extent). Never larger than the true distance.

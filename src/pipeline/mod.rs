@@ -16,13 +16,13 @@ use crate::geom::Point;
 use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::params::ParamError;
-use crate::plan::{PlanError, Planner, RawPath, RrtConnect, RrtParams};
+use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, RrtParams, Se2Params};
 use crate::prune::{prune, PruneParams, Pruned};
 use crate::rng::Rng;
 use crate::robot::Robot;
 use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyParams, SafetyReport};
 use crate::shortcut::shortcut;
-use crate::smooth::{repair, RepairParams, Repaired, SmoothParams};
+use crate::smooth::{follow_polyline, repair, RepairParams, Repaired, SmoothParams};
 use crate::validity::{collisions, Checker};
 use crate::verify::{verify_path, DriveModel};
 use crate::world::World;
@@ -97,6 +97,22 @@ pub struct Safety {
     pub drive: Option<DriveModel>,
 }
 
+/// Where a plan's raw path came from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Source {
+    /// RRT-Connect on the planning grid (the paper's planner).
+    #[default]
+    RrtConnect,
+    /// The safety pipeline's fallback: the SE(2) hybrid A* search with exact footprints.
+    Se2Search,
+}
+
+crate::params::named_enum!(Source {
+    "rrt-connect" => Source::RrtConnect,
+    "se2-search" => Source::Se2Search,
+});
+
 /// Whole-pipeline re-plans (each with the safety stage's own re-plans) when the predicted
 /// run of the driving controller does not keep the requirement.
 pub const VERIFY_REPLANS: usize = 3;
@@ -110,7 +126,10 @@ pub struct Plan {
     pub start: Point,
     /// Goal, metres.
     pub goal: Point,
-    /// RRT-Connect's path and trees.
+    /// The planner that found the raw path.
+    pub source: Source,
+    /// RRT-Connect's path and trees (the SE(2) search's path, with bare trees, for the
+    /// SE(2) fallback).
     pub raw: RawPath,
     /// After the optional shortcut stage (pruning starts from here).
     pub shortcut: Option<Vec<Point>>,
@@ -147,6 +166,20 @@ fn add_timing(t: &mut Timing, more: &Timing) {
     t.shortcut += more.shortcut;
     t.total += more.total;
     t.verify += more.verify;
+}
+
+/// Adds `more` to the running total `acc` (the first addition sets it).
+fn accumulate(acc: &mut Option<Timing>, more: &Timing) {
+    match acc {
+        None => *acc = Some(more.clone()),
+        Some(t) => add_timing(t, more),
+    }
+}
+
+/// `plan` with the stage times of every attempt that led to it.
+fn with_timing(mut plan: Plan, timing: Option<Timing>) -> Plan {
+    plan.timing = timing.unwrap_or_default();
+    plan
 }
 
 /// Runs `attempt(0)` and, while `accept` rejects the latest success, `attempt(1)` …
@@ -243,7 +276,7 @@ impl<'w> Prepared<'w> {
     /// plan is returned only when its verdict holds; otherwise `PlanError::Unsafe`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         let Some(safety) = &self.safety else {
-            return self.plan_once(&self.inflated, start, goal, seed, 0);
+            return self.plan_once(&self.inflated, start, goal, seed, 0, Source::RrtConnect);
         };
         let outer = if safety.drive.is_some() {
             VERIFY_REPLANS
@@ -251,30 +284,63 @@ impl<'w> Prepared<'w> {
             0
         };
         let mut timing: Option<Timing> = None;
-        let (best, _) = retry(
+        let primary = retry(
             outer,
             |round| {
-                let r = self.safety_round(safety, start, goal, seed, round);
+                let r = self.safety_round(safety, start, goal, seed, round, Source::RrtConnect);
                 if let Ok(p) = &r {
-                    match &mut timing {
-                        None => timing = Some(p.timing.clone()),
-                        Some(acc) => add_timing(acc, &p.timing),
-                    }
+                    accumulate(&mut timing, &p.timing);
                 }
                 r
             },
             |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met),
             |_| {},
-        )?;
-        let mut best = best;
-        best.timing = timing.unwrap_or_default();
-        let s = best.safety.as_ref().expect("safety report");
-        if s.met {
-            return Ok(best);
+        );
+        let primary_err = match primary {
+            Ok((best, _)) if best.safety.as_ref().is_some_and(|s| s.met) => {
+                return Ok(with_timing(best, timing));
+            }
+            Ok((best, _)) => PlanError::Unsafe {
+                reason: unmet_reason(best.safety.as_ref().expect("safety report")),
+            },
+            Err(e) => e,
+        };
+        if !matches!(
+            primary_err,
+            PlanError::NoPath(_)
+                | PlanError::Unsafe { .. }
+                | PlanError::StartBlocked(_)
+                | PlanError::GoalBlocked(_)
+        ) {
+            return Err(primary_err);
         }
-        Err(PlanError::Unsafe {
-            reason: unmet_reason(s),
-        })
+        // The disc search or the spline could not meet the requirement: search with the
+        // heading, then smooth and verify that path the same way.
+        let fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
+        match fallback {
+            Ok(p) => {
+                accumulate(&mut timing, &p.timing);
+                let s = p.safety.as_ref().expect("safety report");
+                if s.met {
+                    return Ok(with_timing(p, timing));
+                }
+                Err(PlanError::Unsafe {
+                    reason: format!(
+                        "{primary_err}; the SE(2) fallback's path: {}",
+                        unmet_reason(s)
+                    ),
+                })
+            }
+            Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
+                if matches!(primary_err, PlanError::NoPath(_)) =>
+            {
+                Err(e)
+            }
+            Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
+                reason: format!("{primary_err}; the SE(2) fallback: {e}"),
+            }),
+            Err(_) => Err(primary_err),
+        }
     }
 
     /// One round of the safety pipeline: its re-plans until the planned path keeps
@@ -286,6 +352,7 @@ impl<'w> Prepared<'w> {
         goal: Point,
         seed: u64,
         round: u64,
+        source: Source,
     ) -> Result<Plan, PlanError> {
         let v = SafeValidity {
             grid: &self.inflated,
@@ -294,21 +361,26 @@ impl<'w> Prepared<'w> {
         let mut timing: Option<Timing> = None;
         let base = 10 * round;
         // Re-plan the whole path on fresh seed streams while the requirement fails.
+        // The SE(2) search is deterministic: re-running it would give the same path.
+        let replans = match source {
+            Source::RrtConnect => safety.params.replans,
+            Source::Se2Search => 0,
+        };
         let (mut best, replans) = retry(
-            safety.params.replans,
-            |attempt| self.plan_once(&v, start, goal, seed, base + attempt),
+            replans,
+            |attempt| self.plan_once(&v, start, goal, seed, base + attempt, source),
             |p: &Plan| p.smoothed.collision_free,
-            |p: &Plan| match &mut timing {
-                None => timing = Some(p.timing.clone()),
-                Some(t) => add_timing(t, &p.timing),
-            },
+            |p: &Plan| accumulate(&mut timing, &p.timing),
         )?;
         best.timing = timing.unwrap_or_default();
         let t_check = Instant::now();
         let samples = &best.smoothed.samples;
         let min = safety.checker.min_clearance(samples);
-        let planned_ok = safety.checker.failing_samples(samples).is_empty()
-            && min >= safety.params.required() - 1e-9;
+        // The SE(2) search proved its own path driven with turns in place; the heading
+        // window (a tracker that turns early or late) is left to the predicted run.
+        let planned_ok = (source == Source::Se2Search && safety.drive.is_some())
+            || (safety.checker.failing_samples(samples).is_empty()
+                && min >= safety.params.required() - 1e-9);
         let check_us = micros(t_check);
         best.timing.smooth += check_us;
         best.timing.total += check_us;
@@ -355,11 +427,24 @@ impl<'w> Prepared<'w> {
         goal: Point,
         seed: u64,
         attempt: u64,
+        source: Source,
     ) -> Result<Plan, PlanError> {
         let p = &self.params;
         let t0 = Instant::now();
-        let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
-        let raw = RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?;
+        let raw = match (source, &self.safety) {
+            (Source::Se2Search, Some(s)) => plan_se2(
+                &s.checker,
+                &Se2Params::default(),
+                s.params.required(),
+                start,
+                goal,
+                c.bounds(),
+            )?,
+            _ => {
+                let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
+                RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
+            }
+        };
         let plan_us = micros(t0);
         let ts = Instant::now();
         let shortcut = p.shortcut.map(|rounds| {
@@ -369,10 +454,19 @@ impl<'w> Prepared<'w> {
         let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
         let base = shortcut.as_deref().unwrap_or(&raw.points);
         let t1 = Instant::now();
-        let pruned = prune(base, &p.prune, Some(c));
+        // The SE(2) path's vertices are where it turns in place, each proven: keep them all.
+        let pruned = match source {
+            Source::Se2Search => Pruned {
+                points: base.to_vec(),
+                indices: (0..base.len()).collect(),
+                threshold: 0.0,
+                collision_splits: 0,
+            },
+            Source::RrtConnect => prune(base, &p.prune, Some(c)),
+        };
         let prune_us = micros(t1);
         let t2 = Instant::now();
-        let smoothed = repair(
+        let mut smoothed = repair(
             c,
             base,
             &pruned.points,
@@ -380,6 +474,9 @@ impl<'w> Prepared<'w> {
             &p.smooth,
             &p.repair,
         );
+        if source == Source::Se2Search && !smoothed.collision_free {
+            smoothed = follow_polyline(c, &pruned.points, &p.smooth, 0.01, smoothed);
+        }
         let smooth_us = micros(t2);
         let max_curvature = p
             .smooth
@@ -392,6 +489,7 @@ impl<'w> Prepared<'w> {
             seed,
             start,
             goal,
+            source,
             raw,
             shortcut,
             pruned,

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Plan, Prepared};
+use super::{Plan, Prepared, Source};
 use crate::geom::{path_length, to_pairs, Point};
 use crate::inflate::InflateReport;
 use crate::safety::SafetyReport;
@@ -127,6 +127,11 @@ pub struct PlanReport {
     pub goal: [f64; 2],
     /// Parameters.
     pub params: ParamsReport,
+    /// The planner that found the raw path: `rrt-connect`, or `se2-search` when the
+    /// safety pipeline fell back to its SE(2) search (then `iterations` counts its
+    /// expansions).
+    #[serde(default)]
+    pub planner: Source,
     /// RRT-Connect iterations used.
     pub iterations: usize,
     /// Nodes in the two trees.
@@ -162,6 +167,7 @@ impl PlanReport {
             seed: plan.seed,
             start: [plan.start.x, plan.start.y],
             goal: [plan.goal.x, plan.goal.y],
+            planner: plan.source,
             params: ParamsReport {
                 inflation: prepared.inflation.clone(),
                 step: p.rrt.step,

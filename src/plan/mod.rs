@@ -2,8 +2,10 @@
 //! a start, a goal and an explicit random generator.
 
 mod rrt_connect;
+mod se2;
 
 pub use rrt_connect::{RrtConnect, RrtParams};
+pub use se2::{plan_se2, Se2Params};
 
 use serde::{Deserialize, Serialize};
 
@@ -108,6 +110,13 @@ pub enum PlanError {
     /// No path was found within the iteration budget.
     #[error("no path found within {0} iterations")]
     NoPath(usize),
+    /// The SE(2) search (the safety fallback) ran out of expansions.
+    #[error("no path found: the SE(2) search (the safety fallback) gave up after {0} expansions")]
+    Se2Budget(usize),
+    /// The SE(2) search explored every pose it could reach without finding the goal
+    /// (or the goal keeps the clearance at no heading): no searched motion of the footprint keeps the clearance.
+    #[error("no motion of the footprint keeps the safety distance: the SE(2) search exhausted all {0} reachable poses")]
+    Se2Exhausted(usize),
     /// A parameter is out of range.
     #[error("invalid parameter {name}: {value} ({reason})")]
     Param {

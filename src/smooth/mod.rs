@@ -4,4 +4,4 @@ mod bspline;
 mod repair;
 
 pub use bspline::{pad_control_points, BSpline, SmoothParams};
-pub use repair::{repair, Fallback, MidpointRule, RepairParams, Repaired};
+pub use repair::{follow_polyline, repair, Fallback, MidpointRule, RepairParams, Repaired};

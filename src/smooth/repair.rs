@@ -185,6 +185,35 @@ pub fn repair<C: Checker + ?Sized>(
     )
 }
 
+/// The polyline itself as the path, for a polyline whose legs and vertices are already
+/// proven (the SE(2) search's): the spline of its tripled points (which runs on it), but
+/// sampled at every vertex and at most `spacing` metres apart along each leg, so that no
+/// chord between samples cuts a corner. `before` is the repair that did not pass.
+pub fn follow_polyline<C: Checker + ?Sized>(
+    check: &C,
+    points: &[Point],
+    sp: &SmoothParams,
+    spacing: f64,
+    before: Repaired,
+) -> Repaired {
+    let tripled: Vec<Point> = points.iter().flat_map(|p| [*p, *p, *p]).collect();
+    let mut samples = vec![points[0]];
+    for w in points.windows(2) {
+        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
+        samples.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+    }
+    let bad = check.failing_samples(&samples);
+    Repaired {
+        spline: BSpline::new(&tripled, sp.t_start, sp.t_end),
+        collision_free: bad.is_empty(),
+        samples,
+        first_samples: before.first_samples,
+        initial_collision: before.initial_collision,
+        rounds: before.rounds + 1,
+        fallback: Fallback::TripledPolyline,
+    }
+}
+
 /// New control points with mid-points around every colliding span (no duplicates).
 fn insert_midpoints(a: &Attempt, times: &[f64], rule: MidpointRule) -> Vec<Point> {
     let ctrl = a.spline.control();

@@ -1,0 +1,460 @@
+//! Beyond the paper: a search over position *and heading* for the safety pipeline's
+//! fallback, when the disc search cannot find a way that the real footprint fits.
+//!
+//! Hybrid A* (Dolgov et al. 2008) for a holonomic base that drives along its heading, as
+//! the tangent-heading tracker does: from a pose the robot either drives `step` metres
+//! straight ahead or turns in place by one heading step (2π / `headings`). Positions stay
+//! continuous (the start is exact); poses are merged by bins of `bin` metres × one heading
+//! step. Every pose is checked by the exact footprint clearance and every motion is
+//! *proven* by Lipschitz bisection ([`FootprintChecker::motion_ok`]), so the returned
+//! polyline, driven leg by leg with turns in place at its vertices, keeps the requirement.
+//! The goal is joined by one straight move of at most `step` from a pose near it.
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+use std::f64::consts::TAU;
+
+use super::{PlanError, RawPath, Tree};
+use crate::collision::FootprintChecker;
+use crate::geom::Point;
+use crate::params::{positive, ParamError};
+
+/// SE(2) search parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Se2Params {
+    /// Drive step, metres. Default 0.05.
+    pub step: f64,
+    /// Position bin of the closed set, metres (below `step` / √2 so one step leaves its
+    /// bin). Default 0.03.
+    pub bin: f64,
+    /// Headings per turn. Default 64 (5.6° steps).
+    pub headings: u16,
+    /// Cost of a turn in place per radian, in metres of driving (turning is slow and
+    /// sweeps the footprint's corners). Default 0.3, about the circumscribed radius.
+    pub turn_cost: f64,
+    /// Expansions before the search gives up. Default 1 000 000.
+    pub max_expansions: usize,
+    /// Heuristic weight (1 = A*; above 1 trades length for speed). Default 1.5.
+    pub weight: f64,
+    /// Clearance above the requirement the search prefers, metres: a drive step whose
+    /// clearance falls short of requirement + this costs up to `1 + clearance_cost` times
+    /// its length, so the path keeps to the middle of passages where it can and a tracker
+    /// that cuts corners has room. Default 0.15.
+    pub preferred_margin: f64,
+    /// Weight of the clearance term. Default 4.
+    pub clearance_cost: f64,
+}
+
+impl Default for Se2Params {
+    fn default() -> Self {
+        Se2Params {
+            step: 0.05,
+            bin: 0.03,
+            headings: 64,
+            turn_cost: 0.3,
+            max_expansions: 1_000_000,
+            weight: 2.5,
+            preferred_margin: 0.15,
+            clearance_cost: 4.0,
+        }
+    }
+}
+
+impl Se2Params {
+    /// Rejects non-positive sizes, a bin a step cannot leave, and weights below 1.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("se2_step", self.step)?;
+        positive("se2_bin", self.bin)?;
+        positive("se2_turn_cost", self.turn_cost)?;
+        crate::params::non_negative("se2_preferred_margin", self.preferred_margin)?;
+        crate::params::non_negative("se2_clearance_cost", self.clearance_cost)?;
+        if self.bin * std::f64::consts::SQRT_2 >= self.step {
+            return Err(ParamError::new(
+                "se2_bin",
+                self.bin,
+                "must be below step / √2 so that a drive step leaves its bin",
+            ));
+        }
+        if self.headings < 4 {
+            return Err(ParamError::new(
+                "se2_headings",
+                self.headings,
+                "must be at least 4",
+            ));
+        }
+        if !(self.weight >= 1.0 && self.weight.is_finite()) {
+            return Err(ParamError::new(
+                "se2_weight",
+                self.weight,
+                "must be finite and at least 1",
+            ));
+        }
+        if self.max_expansions == 0 {
+            return Err(ParamError::new(
+                "se2_max_expansions",
+                0,
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A reached pose: continuous position, heading index, cost, clearance bound, parent.
+struct Node {
+    q: [f64; 3],
+    k: u16,
+    g: f64,
+    clr: f64,
+    parent: u32,
+}
+
+type Bin = (i32, i32, u16);
+
+struct Search<'a> {
+    c: &'a FootprintChecker,
+    p: Se2Params,
+    required: f64,
+    start: Point,
+    lo: Point,
+    hi: Point,
+}
+
+impl Search<'_> {
+    fn bin(&self, q: &[f64; 3], k: u16) -> Bin {
+        (
+            ((q[0] - self.start.x) / self.p.bin).round() as i32,
+            ((q[1] - self.start.y) / self.p.bin).round() as i32,
+            k,
+        )
+    }
+
+    fn theta(&self, k: u16) -> f64 {
+        k as f64 * TAU / self.p.headings as f64
+    }
+
+    /// Clearance bound of a pose; off the map counts as blocked.
+    fn clr(&self, q: &[f64; 3]) -> f64 {
+        if q[0] < self.lo.x || q[1] < self.lo.y || q[0] > self.hi.x || q[1] > self.hi.y {
+            return f64::NEG_INFINITY;
+        }
+        self.c
+            .pose_bound(q, self.required + self.p.preferred_margin)
+            .0
+    }
+
+    /// Cost of a motion of `length` ending at clearance `c`: longer where it is tight.
+    fn cost(&self, length: f64, c: f64) -> f64 {
+        let m = self.p.preferred_margin;
+        let short = if m > 0.0 {
+            ((self.required + m - c) / m).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        length * (1.0 + self.p.clearance_cost * short)
+    }
+}
+
+/// Plans from `start` to `goal`, every motion keeping `required` clearance for
+/// `checker`'s footprint, inside `bounds`. The raw path is the polyline of the drive legs
+/// (vertices where the heading changes); `iterations` counts expansions.
+pub fn plan_se2(
+    checker: &FootprintChecker,
+    params: &Se2Params,
+    required: f64,
+    start: Point,
+    goal: Point,
+    bounds: (Point, Point),
+) -> Result<RawPath, PlanError> {
+    params.validate()?;
+    let s = Search {
+        c: checker,
+        p: *params,
+        required,
+        start,
+        lo: bounds.0,
+        hi: bounds.1,
+    };
+    let heur = Heuristic::new(checker, required, goal, bounds, params.step);
+    let h = |q: &[f64; 3]| heur.at(q, goal) * params.weight;
+    let key = |f: f64| (f * 1e6) as i64;
+    let mut nodes: Vec<Node> = Vec::new();
+    let mut best: HashMap<Bin, f64> = HashMap::new();
+    let mut closed: HashMap<Bin, ()> = HashMap::new();
+    let mut open: BinaryHeap<Reverse<(i64, u32)>> = BinaryHeap::new();
+    for k in 0..params.headings {
+        let q = [start.x, start.y, s.theta(k)];
+        let clr = s.clr(&q);
+        if clr >= required {
+            open.push(Reverse((key(h(&q)), nodes.len() as u32)));
+            best.insert(s.bin(&q, k), 0.0);
+            nodes.push(Node {
+                q,
+                k,
+                g: 0.0,
+                clr,
+                parent: u32::MAX,
+            });
+        }
+    }
+    if !(0..params.headings).any(|k| s.clr(&[goal.x, goal.y, s.theta(k)]) >= required) {
+        return Err(PlanError::Se2Exhausted(0));
+    }
+    let mut expansions = 0;
+    while let Some(Reverse((_, id))) = open.pop() {
+        let (q, k, g0, c0) = {
+            let n = &nodes[id as usize];
+            (n.q, n.k, n.g, n.clr)
+        };
+        if closed.insert(s.bin(&q, k), ()).is_some() {
+            continue;
+        }
+        // Analytic expansion (as hybrid A* shoots Reeds–Shepp curves): turn in place
+        // toward the goal and drive straight to it; always tried next to the goal.
+        let near = (q[0] - goal.x).hypot(q[1] - goal.y) <= params.step;
+        if (near || expansions % SHOT_EVERY == 0) && shot(&s, &q, c0, goal) {
+            if let Some(raw) = finish(&s, &nodes, id, start, goal, expansions) {
+                return Ok(raw);
+            }
+        }
+        expansions += 1;
+        if expansions > params.max_expansions {
+            return Err(PlanError::Se2Budget(params.max_expansions));
+        }
+        let fwd = [
+            q[0] + params.step * q[2].cos(),
+            q[1] + params.step * q[2].sin(),
+            q[2],
+        ];
+        let dth = TAU / params.headings as f64;
+        let succ = [
+            (fwd, k, params.step),
+            (
+                [q[0], q[1], s.theta((k + 1) % params.headings)],
+                (k + 1) % params.headings,
+                params.turn_cost * dth,
+            ),
+            (
+                [
+                    q[0],
+                    q[1],
+                    s.theta((k + params.headings - 1) % params.headings),
+                ],
+                (k + params.headings - 1) % params.headings,
+                params.turn_cost * dth,
+            ),
+        ];
+        for (qn, kn, step) in succ {
+            let b = s.bin(&qn, kn);
+            if closed.contains_key(&b) {
+                continue;
+            }
+            let cn = s.clr(&qn);
+            let gn = g0 + s.cost(step, cn);
+            if best.get(&b).is_some_and(|&c| c <= gn) {
+                continue;
+            }
+            if cn < required || !checker.motion_ok(&q, &qn, c0, cn, required) {
+                continue;
+            }
+            best.insert(b, gn);
+            open.push(Reverse((key(gn + h(&qn)), nodes.len() as u32)));
+            nodes.push(Node {
+                q: qn,
+                k: kn,
+                g: gn,
+                clr: cn,
+                parent: id,
+            });
+        }
+    }
+    Err(PlanError::Se2Exhausted(expansions))
+}
+
+/// The heuristic: shortest 8-connected distance to the goal over the cells where the
+/// footprint's inscribed disc might keep the requirement (hybrid A*'s "obstacle-aware,
+/// non-holonomic-free" heuristic). Optimistic by construction, so it only guides.
+struct Heuristic {
+    lo: Point,
+    cell: f64,
+    w: usize,
+    h: usize,
+    dist: Vec<f64>,
+}
+
+impl Heuristic {
+    fn new(
+        c: &FootprintChecker,
+        required: f64,
+        goal: Point,
+        bounds: (Point, Point),
+        cell: f64,
+    ) -> Self {
+        let (lo, hi) = bounds;
+        let w = ((hi.x - lo.x) / cell).ceil().max(1.0) as usize;
+        let h = ((hi.y - lo.y) / cell).ceil().max(1.0) as usize;
+        let res = c.field().resolution();
+        let need = c.robot().inscribed_radius() + required;
+        let slack = 2.0 * res * std::f64::consts::SQRT_2 + cell * std::f64::consts::FRAC_1_SQRT_2;
+        let free: Vec<bool> = (0..w * h)
+            .map(|k| {
+                let p = Point::new(
+                    lo.x + ((k % w) as f64 + 0.5) * cell,
+                    lo.y + ((k / w) as f64 + 0.5) * cell,
+                );
+                c.field().lower_bound(&p) + slack >= need
+            })
+            .collect();
+        let mut dist = vec![f64::INFINITY; w * h];
+        let mut heap = BinaryHeap::new();
+        let gi = (((goal.x - lo.x) / cell) as usize).min(w - 1);
+        let gj = (((goal.y - lo.y) / cell) as usize).min(h - 1);
+        dist[gj * w + gi] = 0.0;
+        heap.push(Reverse(((0.0f64).to_bits(), gj * w + gi)));
+        while let Some(Reverse((db, k))) = heap.pop() {
+            let d = f64::from_bits(db);
+            if d > dist[k] {
+                continue;
+            }
+            let (i, j) = ((k % w) as i64, (k / w) as i64);
+            for (di, dj, len) in [
+                (1, 0, 1.0),
+                (-1, 0, 1.0),
+                (0, 1, 1.0),
+                (0, -1, 1.0),
+                (1, 1, std::f64::consts::SQRT_2),
+                (1, -1, std::f64::consts::SQRT_2),
+                (-1, 1, std::f64::consts::SQRT_2),
+                (-1, -1, std::f64::consts::SQRT_2),
+            ] {
+                let (ni, nj) = (i + di, j + dj);
+                if ni < 0 || nj < 0 || ni >= w as i64 || nj >= h as i64 {
+                    continue;
+                }
+                let n = nj as usize * w + ni as usize;
+                let nd = d + len * cell;
+                if free[n] && nd < dist[n] {
+                    dist[n] = nd;
+                    heap.push(Reverse((nd.to_bits(), n)));
+                }
+            }
+        }
+        Heuristic {
+            lo,
+            cell,
+            w,
+            h,
+            dist,
+        }
+    }
+
+    /// Distance-to-goal estimate at `q`: the grid distance, or (off the searched cells)
+    /// the straight-line distance to `goal`, whichever is larger.
+    fn at(&self, q: &[f64; 3], goal: Point) -> f64 {
+        let e = (q[0] - goal.x).hypot(q[1] - goal.y);
+        let i = ((q[0] - self.lo.x) / self.cell).floor();
+        let j = ((q[1] - self.lo.y) / self.cell).floor();
+        if i < 0.0 || j < 0.0 || i >= self.w as f64 || j >= self.h as f64 {
+            return e;
+        }
+        let d = self.dist[j as usize * self.w + i as usize];
+        // A cell the grid search never reached: still reachable by the exact search, so
+        // keep it finite but unattractive.
+        if d.is_finite() {
+            d.max(e - self.cell)
+        } else {
+            10.0 * e + 100.0
+        }
+    }
+}
+
+/// Expansions between two analytic shots at the goal.
+const SHOT_EVERY: usize = 8;
+
+/// Whether the robot at `q` can turn in place toward `goal` and drive straight to it,
+/// keeping the requirement all the way.
+fn shot(s: &Search, q: &[f64; 3], cq: f64, goal: Point) -> bool {
+    let d = (goal.x - q[0]).hypot(goal.y - q[1]);
+    if d < 1e-9 {
+        return true;
+    }
+    let phi = (goal.y - q[1]).atan2(goal.x - q[0]);
+    let turned = [q[0], q[1], q[2] + crate::geom::wrap_angle(phi - q[2])];
+    let ct = s.clr(&turned);
+    let end = [goal.x, goal.y, turned[2]];
+    let ce = s.clr(&end);
+    let r = s.required;
+    s.c.motion_ok(q, &turned, cq, ct, r) && s.c.motion_ok(&turned, &end, ct, ce, r)
+}
+
+/// The polyline of the drive legs from the start to node `last`, then the exact goal;
+/// `None` if, driven as a tracker drives it (each leg at its own heading, the shorter
+/// turn in place at each vertex), it does not provably keep the requirement (the search
+/// may have turned the long way round an obstacle).
+fn finish(
+    s: &Search,
+    nodes: &[Node],
+    last: u32,
+    start: Point,
+    goal: Point,
+    expansions: usize,
+) -> Option<RawPath> {
+    let mut chain = vec![last];
+    let mut k = last;
+    while nodes[k as usize].parent != u32::MAX {
+        k = nodes[k as usize].parent;
+        chain.push(k);
+    }
+    chain.reverse();
+    let mut points = vec![start];
+    let mut push = |p: Point| {
+        if (p - *points.last().expect("start")).norm() > 1e-12 {
+            points.push(p);
+        }
+    };
+    for w in chain.windows(2) {
+        let (a, b) = (&nodes[w[0] as usize], &nodes[w[1] as usize]);
+        // A turn in place: a vertex of the polyline.
+        if a.k != b.k {
+            push(Point::new(a.q[0], a.q[1]));
+        }
+    }
+    let q = nodes[last as usize].q;
+    push(Point::new(q[0], q[1]));
+    push(goal);
+    polyline_ok(s, &points).then(|| RawPath {
+        points,
+        trees: [Tree::new(start), Tree::new(goal)],
+        iterations: expansions,
+    })
+}
+
+/// Proves the polyline driven leg by leg with the shorter turn in place at each vertex.
+fn polyline_ok(s: &Search, points: &[Point]) -> bool {
+    let r = s.required;
+    let legs: Vec<f64> = points
+        .windows(2)
+        .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
+        .collect();
+    for (k, w) in points.windows(2).enumerate() {
+        let th = legs[k];
+        let a = [w[0].x, w[0].y, th];
+        let b = [w[1].x, w[1].y, th];
+        let (ca, cb) = (s.clr(&a), s.clr(&b));
+        if !s.c.motion_ok(&a, &b, ca, cb, r) {
+            return false;
+        }
+        if k + 1 < legs.len() {
+            let t = [
+                w[1].x,
+                w[1].y,
+                th + crate::geom::wrap_angle(legs[k + 1] - th),
+            ];
+            let ct = s.clr(&t);
+            if !s.c.motion_ok(&b, &t, cb, ct, r) {
+                return false;
+            }
+        }
+    }
+    true
+}

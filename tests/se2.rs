@@ -1,0 +1,208 @@
+//! The SE(2) fallback search of the safety pipeline, against independent geometry: its
+//! paths swept densely with parry2d's distance, a door the footprint cannot pass by
+//! construction, and a tight door solved end to end and confirmed in physics.
+
+use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker};
+use smoothpath::geom::{wrap_angle, Point};
+use smoothpath::map::{Cell, OccupancyMap};
+use smoothpath::pipeline::{PipelineParams, Prepared, Source};
+use smoothpath::plan::{plan_se2, PlanError, Se2Params};
+use smoothpath::robot::Robot;
+use smoothpath::safety::SafetyParams;
+use smoothpath::sim::Simulation;
+use smoothpath::track::Controller;
+use smoothpath::verify::DriveModel;
+use smoothpath::world::World;
+
+const REQUIRED: f64 = 0.07;
+
+/// 6 m × 3 m with a 0.2 m wall at x = 2.9..3.1 pierced by a door of `door` metres
+/// (a multiple of the 0.02 m cells) from y = 1.28.
+fn door_world(door: f64) -> World {
+    let res = 0.02;
+    let (w, h) = (300usize, 150usize);
+    let mut cells = vec![Cell::Free; w * h];
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = ((i as f64 + 0.5) * res, (j as f64 + 0.5) * res);
+            if (2.9..3.1).contains(&x) && !(1.28..1.28 + door).contains(&y) {
+                cells[j * w + i] = Cell::Occupied;
+            }
+        }
+    }
+    World::from_map(OccupancyMap {
+        name: "door".into(),
+        width: w,
+        height: h,
+        resolution: res,
+        origin: Point::origin(),
+        cells,
+    })
+}
+
+fn checker(world: &World) -> FootprintChecker {
+    FootprintChecker::new(
+        &world.obstacles,
+        Robot::default(),
+        FootprintCheck {
+            required: REQUIRED,
+            check_step: 0.02,
+            heading_step: 0.05,
+            heading_window: 0.1,
+        },
+    )
+}
+
+/// parry2d's signed distance between the footprint at (x, y, θ) and every obstacle
+/// rectangle (f32 GJK when apart, contact depth when overlapping).
+fn parry_clearance(world: &World, robot: &Robot, x: f64, y: f64, th: f64) -> f64 {
+    use parry2d::math::{Pose, Vector};
+    use parry2d::query;
+    use parry2d::shape::Cuboid;
+    let (hx, hy) = robot.half_extents();
+    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
+    let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
+    obstacle_rects(&world.obstacles)
+        .iter()
+        .map(|r| {
+            let b = Cuboid::new(Vector::new(
+                ((r.max.x - r.min.x) / 2.0) as f32,
+                ((r.max.y - r.min.y) / 2.0) as f32,
+            ));
+            let pb = Pose::new(
+                Vector::new(
+                    ((r.max.x + r.min.x) / 2.0) as f32,
+                    ((r.max.y + r.min.y) / 2.0) as f32,
+                ),
+                0.0,
+            );
+            let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
+            if d > 0.0 {
+                d as f64
+            } else {
+                query::contact(&pa, &a, &pb, &b, 0.0)
+                    .unwrap()
+                    .map_or(0.0, |c| c.dist as f64)
+            }
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The polyline driven as the tangent tracker drives it — each leg at its own heading,
+/// the shorter turn in place at each vertex — swept at 5 mm and 0.01 rad with parry2d.
+fn swept_min(world: &World, points: &[Point]) -> f64 {
+    let robot = Robot::default();
+    let heading = |a: &Point, b: &Point| (b.y - a.y).atan2(b.x - a.x);
+    let mut min = f64::INFINITY;
+    for (k, w) in points.windows(2).enumerate() {
+        let th = heading(&w[0], &w[1]);
+        let n = ((w[1] - w[0]).norm() / 5e-3).ceil().max(1.0) as usize;
+        for s in 0..=n {
+            let p = w[0] + (w[1] - w[0]) * (s as f64 / n as f64);
+            min = min.min(parry_clearance(world, &robot, p.x, p.y, th));
+        }
+        if let Some(next) = points.get(k + 2) {
+            let dth = wrap_angle(heading(&w[1], next) - th);
+            let m = (dth.abs() / 0.01).ceil() as usize;
+            for s in 0..=m {
+                let t = th + dth * s as f64 / m.max(1) as f64;
+                min = min.min(parry_clearance(world, &robot, w[1].x, w[1].y, t));
+            }
+        }
+    }
+    min
+}
+
+#[test]
+fn se2_paths_keep_the_requirement_under_an_independent_sweep() {
+    // The door admits the footprint head-on only: 0.5 m against 0.3 m + 2 × 0.07 m.
+    let world = door_world(0.5);
+    let c = checker(&world);
+    let bounds = (world.obstacles.origin(), world.obstacles.max_corner());
+    for (start, goal) in [
+        (Point::new(1.0, 1.5), Point::new(5.0, 1.5)),
+        (Point::new(1.0, 0.5), Point::new(5.0, 2.5)),
+        (Point::new(2.4, 2.6), Point::new(3.6, 0.4)),
+    ] {
+        let raw = plan_se2(&c, &Se2Params::default(), REQUIRED, start, goal, bounds).unwrap();
+        assert_eq!(raw.points.first(), Some(&start));
+        assert_eq!(raw.points.last(), Some(&goal));
+        let swept = swept_min(&world, &raw.points);
+        eprintln!(
+            "{start:?} → {goal:?}: {} vertices, swept min {swept:.4}",
+            raw.points.len()
+        );
+        // f32 parry against the f64 proof: a 0.1 mm allowance.
+        assert!(
+            swept >= REQUIRED - 1e-4,
+            "{start:?} → {goal:?}: swept {swept}"
+        );
+    }
+}
+
+#[test]
+fn a_door_narrower_than_the_footprint_plus_twice_the_requirement_is_proven_closed() {
+    // 0.40 m < 0.3 m + 2 × 0.07 m: no pose of the footprint fits through the 0.2 m deep
+    // door, so the halves are disconnected.
+    let world = door_world(0.40);
+    let c = checker(&world);
+    let bounds = (world.obstacles.origin(), world.obstacles.max_corner());
+    let r = plan_se2(
+        &c,
+        &Se2Params::default(),
+        REQUIRED,
+        Point::new(1.0, 1.5),
+        Point::new(5.0, 1.5),
+        bounds,
+    );
+    assert!(
+        matches!(r, Err(PlanError::Se2Exhausted(n)) if n > 1000),
+        "{r:?}"
+    );
+    // A goal that keeps the requirement at no heading is refused at once.
+    let r = plan_se2(
+        &c,
+        &Se2Params::default(),
+        REQUIRED,
+        Point::new(1.0, 1.5),
+        Point::new(2.7, 1.5),
+        bounds,
+    );
+    assert!(matches!(r, Err(PlanError::Se2Exhausted(0))), "{r:?}");
+}
+
+#[test]
+fn the_safety_pipeline_passes_a_tight_door_and_physics_confirms_it() {
+    let world = door_world(0.46);
+    let robot = Robot::default();
+    let sp = SafetyParams::default();
+    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+        .unwrap()
+        .verify_with(DriveModel::new(robot))
+        .unwrap();
+    let plan = safe
+        .plan(Point::new(1.0, 1.5), Point::new(5.0, 1.5), 7)
+        .unwrap();
+    let s = plan.safety.as_ref().unwrap();
+    let p = s.prediction.as_ref().unwrap();
+    eprintln!(
+        "source {:?}, proven {}",
+        plan.source, p.verdict.proven_clearance
+    );
+    // 1 cm of slack each side: the disc search cannot thread it, the SE(2) search does.
+    assert_eq!(plan.source, Source::Se2Search);
+    assert!(p.verdict.proven_clearance >= sp.clearance + 0.005);
+    // Geometry caps any passage of the door at (0.46 − 0.30) / 2 = 0.08 m.
+    assert!(p.verdict.proven_clearance <= 0.08 + 1e-9);
+    let run = Simulation::new(&world, robot, Controller::default())
+        .follow(plan.smoothed_points())
+        .unwrap();
+    assert!(run.reached_goal);
+    assert_eq!(run.contacts, 0);
+    eprintln!("physics min {}", run.min_clearance);
+    assert!(
+        (sp.clearance..=0.08).contains(&run.min_clearance),
+        "physics min {}",
+        run.min_clearance
+    );
+}
