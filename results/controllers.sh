@@ -1,14 +1,30 @@
 #!/usr/bin/env bash
-# The safety pipeline under the three controllers (pure pursuit is regenerate.sh's safety/):
-# tangent steering and fixed heading, 200 trials per built-in world, each run asserted with
-# --require-clearance 0.05 --max-contacts 0 (the command exits 3 if an accepted run breaks them).
+# The safety pipeline under the other two controllers (regulated pure pursuit, the default,
+# is regenerate.sh's safety/ and real_maps/): tangent steering and fixed heading, 1000
+# trials per built-in world and 100 per third-party ROS map, the safety pipeline alone
+# (--no-baseline), every accepted run asserted with --require-clearance 0.05
+# --max-contacts 0 (the command exits 3 if one breaks them).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
 sp=target/release/smoothpath
-for w in paper_office clutter maze large_office; do
-  $sp experiment --world "$w" --trials 200 --safety 0.05 --steering tangent \
-    --require-clearance 0.05 --max-contacts 0 --out "results/controllers/tangent/$w" > /dev/null
-  $sp experiment --world "$w" --trials 200 --safety 0.05 --heading fixed \
-    --require-clearance 0.05 --max-contacts 0 --out "results/controllers/fixed/$w" > /dev/null
+run() {
+  local law=$1 world=$2 trials=$3 out=$4
+  local flags=(--steering tangent)
+  [ "$law" = fixed ] && flags=(--heading fixed)
+  $sp experiment --world "$world" --trials "$trials" --safety 0.05 --no-baseline "${flags[@]}" \
+    --require-clearance 0.05 --max-contacts 0 --out "$out" > /dev/null
+}
+for law in tangent fixed; do
+  for w in paper_office clutter maze large_office; do
+    run "$law" "$w" 1000 "results/controllers/$law/$w"
+  done
+  if [ -d ../shared/maps/ros ]; then
+    for y in ../shared/maps/ros/*.yaml; do
+      m=$(basename "$y" .yaml)
+      run "$law" "$y" 100 "results/controllers/$law/real_maps/$m"
+    done
+  else
+    echo "SKIP: ../shared/maps absent; results/controllers/$law/real_maps not regenerated" >&2
+  fi
 done

@@ -23,8 +23,9 @@ $sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json result
 $sp bench stages --repeat 20 --json results/bench_stages.json
 # Third-party ROS maps (skipped when ../shared/maps is absent).
 if [ -d ../shared/maps/ros ]; then
-  for m in warehouse aws_small_house willow-2010-02-18-0.10 turtlebot3_world; do
-    $sp experiment --world "../shared/maps/ros/$m.yaml" --trials 100 --safety 0.05 \
+  for y in ../shared/maps/ros/*.yaml; do
+    m=$(basename "$y" .yaml)
+    $sp experiment --world "$y" --trials 100 --safety 0.05 \
       --require-clearance 0.05 --max-contacts 0 --out "results/real_maps/$m" > /dev/null
   done
 else

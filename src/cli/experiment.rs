@@ -54,6 +54,10 @@ pub struct ExperimentArgs {
     /// Keep every physics step's pose in the trial records (large for many trials).
     #[arg(long)]
     pub trajectories: bool,
+    /// With --safety: skip the paper pipeline's side-by-side run of every trial (about
+    /// half the time; the tables then show the safety pipeline alone).
+    #[arg(long, requires = "safety")]
+    pub no_baseline: bool,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
     #[command(flatten)]
@@ -151,7 +155,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let main = safe.as_ref().unwrap_or(&paper);
     let batch = Batch {
         main,
-        baseline: safe.as_ref().map(|_| &paper),
+        baseline: safe.as_ref().filter(|_| !a.no_baseline).map(|_| &paper),
         components: &components,
         cfg: &cfg,
         eval: &eval,

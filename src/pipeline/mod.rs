@@ -305,13 +305,20 @@ impl<'w> Prepared<'w> {
             },
             Err(e) => e,
         };
-        if !matches!(
-            primary_err,
-            PlanError::NoPath(_)
-                | PlanError::Unsafe { .. }
-                | PlanError::StartBlocked(_)
-                | PlanError::GoalBlocked(_)
-        ) {
+        // The SE(2) search models a robot that drives along its heading; a fixed-heading
+        // tracker cannot follow its turns in place.
+        let drives_along_heading = safety
+            .drive
+            .is_some_and(|m| m.controller.heading == crate::track::HeadingMode::Tangent);
+        if !drives_along_heading
+            || !matches!(
+                primary_err,
+                PlanError::NoPath(_)
+                    | PlanError::Unsafe { .. }
+                    | PlanError::StartBlocked(_)
+                    | PlanError::GoalBlocked(_)
+            )
+        {
             return Err(primary_err);
         }
         // The disc search or the spline could not meet the requirement: search with the

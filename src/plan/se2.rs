@@ -32,7 +32,7 @@ pub struct Se2Params {
     /// Cost of a turn in place per radian, in metres of driving (turning is slow and
     /// sweeps the footprint's corners). Default 0.3, about the circumscribed radius.
     pub turn_cost: f64,
-    /// Expansions before the search gives up. Default 1 000 000.
+    /// Expansions before the search gives up. Default 500 000 (about 2 s).
     pub max_expansions: usize,
     /// Heuristic weight (1 = A*; above 1 trades length for speed). Default 1.5.
     pub weight: f64,
@@ -52,7 +52,7 @@ impl Default for Se2Params {
             bin: 0.03,
             headings: 64,
             turn_cost: 0.3,
-            max_expansions: 1_000_000,
+            max_expansions: 500_000,
             weight: 2.5,
             preferred_margin: 0.15,
             clearance_cost: 4.0,
