@@ -1,13 +1,17 @@
 //! An independent feasibility oracle for the safety pipeline: does *any* motion of the
 //! 0.5 m × 0.3 m holonomic robot keep D_s + tolerance from the obstacles between a trial's
-//! start and goal? A* over an SE(2) lattice (5 cm cells, 32 headings; moves: translate to
-//! one of the 8 neighbouring cells at a fixed heading, or turn in place by one heading step),
-//! each pose checked exactly and each move proven by Lipschitz bisection — nothing of the
-//! pipeline's RRT, disc inflation, spline or repair is used.
+//! start and goal? A* over an SE(2) lattice anchored at the exact start (5 cm cells, 32
+//! headings; moves: translate to one of the 8 neighbouring cells at a fixed heading — a
+//! holonomic base may move sideways — or turn in place by one heading step), each pose
+//! checked exactly and each move proven by Lipschitz bisection, the exact goal joined by
+//! one short translation from its lattice cell. It shares nothing with the pipeline's RRT,
+//! disc inflation, spline, repair or SE(2) fallback (a continuous-position hybrid A* that
+//! only drives along its heading) but the exact footprint distance.
 //!
-//! `cargo run --release --example feasibility [TRIALS] [WORLD…]` reads nothing: it replays
-//! `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs), runs the pipeline and
-//! the oracle on each, and prints the completeness table (Markdown) to stdout.
+//! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]` reads
+//! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
+//! runs the pipeline on each and the oracle on the first ORACLE_TRIALS, and prints the
+//! completeness table (Markdown) to stdout, the misses to stderr.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -172,6 +176,12 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let trials: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(100);
+    // The oracle is slow (about 1 s a query): it judges the first ORACLE_TRIALS only.
+    let oracle_trials: usize = args
+        .next()
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(trials);
     let mut worlds: Vec<String> = args.collect();
     if worlds.is_empty() {
         worlds = ["paper_office", "clutter", "maze", "large_office"]
@@ -179,7 +189,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .to_vec();
     }
     let sp = SafetyParams::default();
-    println!("| World | Trials | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
+    println!("| World | Trials (oracle on) | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
         let world = World::builtin(name).ok_or("unknown world")?;
@@ -239,6 +249,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     missed.push(format!("trial {} (wide pair): {e}", k + 1));
                 }
             }
+            if k >= oracle_trials {
+                continue;
+            }
             match oracle.feasible(start, goal) {
                 Some(true) => {
                     feasible += 1;
@@ -253,7 +266,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
         println!(
-            "| {name} | {trials} | {solved} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
+            "| {name} | {trials} ({oracle_trials}) | {solved} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
             pct(both, feasible),
             pct(wide_solved, n_wide),
             quantile(&mut times, 0.5),

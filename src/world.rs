@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use crate::map::{self, Grid, MapError, OccupancyMap};
+use crate::params::ParamError;
 
 /// A planning and simulation world.
 #[derive(Clone, Debug)]
@@ -15,9 +16,47 @@ pub struct World {
 
 impl World {
     /// Wraps a loaded map.
+    ///
+    /// # Panics
+    /// When the map is inconsistent (see [`World::try_from_map`], which returns the error
+    /// instead): the loaders never build such a map, a hand-made one may.
     pub fn from_map(map: OccupancyMap) -> Self {
+        match Self::try_from_map(map) {
+            Ok(w) => w,
+            Err(e) => panic!("{e}"),
+        }
+    }
+
+    /// Wraps a hand-made map after checking it: a cell per column × row (at most
+    /// [`map::MAX_CELLS`]), a finite positive resolution and a finite origin.
+    pub fn try_from_map(map: OccupancyMap) -> Result<Self, ParamError> {
+        let n = map
+            .width
+            .checked_mul(map.height)
+            .filter(|&n| n > 0 && n <= map::MAX_CELLS);
+        if n != Some(map.cells.len()) {
+            return Err(ParamError::new(
+                "cells",
+                map.cells.len(),
+                "must be width × height (at least 1, at most MAX_CELLS)",
+            ));
+        }
+        if !(map.resolution.is_finite() && map.resolution > 0.0) {
+            return Err(ParamError::new(
+                "resolution",
+                map.resolution,
+                "must be finite and positive",
+            ));
+        }
+        if !(map.origin.x.is_finite() && map.origin.y.is_finite()) {
+            return Err(ParamError::new(
+                "origin",
+                format!("[{}, {}]", map.origin.x, map.origin.y),
+                "must be finite",
+            ));
+        }
         let obstacles = map.obstacles();
-        World { map, obstacles }
+        Ok(World { map, obstacles })
     }
 
     /// Loads a ROS map_server YAML world, or a MovingAI `.map` at 0.05 m/px.

@@ -523,6 +523,39 @@ fn safety_experiment_compares_side_by_side() {
     let out = smoothpath(&["plan", "--start", "1,3", "--goal", "8,8", "--safety", "-1"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--safety"));
+    assert_eq!(p["planner"], "rrt-connect");
+}
+
+#[test]
+fn no_baseline_drops_the_paper_side_and_needs_safety() {
+    let d = tmpdir("no-baseline");
+    let out = smoothpath(&[
+        "experiment",
+        "--trials",
+        "3",
+        "--safety",
+        "0.05",
+        "--no-baseline",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value =
+        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let trials = v["trials"].as_array().unwrap();
+    assert_eq!(trials.len(), 3);
+    assert!(trials.iter().all(|t| t.get("paper").is_none()));
+    let cmp = v["comparison"].as_array().unwrap();
+    assert_eq!(cmp.len(), 1, "the safety row alone, no empty paper row");
+    assert_eq!(cmp[0]["pipeline"], "safety");
+    // Without the safety pipeline there is nothing to drop: a usage error.
+    let out = smoothpath(&["experiment", "--trials", "1", "--no-baseline"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--safety"));
 }
 
 #[test]
@@ -554,8 +587,9 @@ fn broken_limits_exit_3_naming_the_run_value_and_limit() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    // A path straight into the outer wall: contacts break --max-contacts 0.
-    std::fs::write(d.join("w.csv"), "0.5,3\n-1,3\n").unwrap();
+    // A path straight into the outer wall (its end on the map edge): contacts break
+    // --max-contacts 0.
+    std::fs::write(d.join("w.csv"), "0.5,3\n0,3\n").unwrap();
     let out = smoothpath(&[
         "simulate",
         "--path-file",

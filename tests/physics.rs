@@ -1,7 +1,10 @@
 //! Physics validation: walls stop the robot, clearance is exact, headings behave.
 
+mod common;
+
+use common::parry_signed_distance;
 use smoothpath::geom::Point;
-use smoothpath::map::{Cell, OccupancyMap, Rect};
+use smoothpath::map::{Cell, OccupancyMap};
 use smoothpath::sim::{obstacle_rects, Controller, HeadingMode, PhysicsScene, Robot, Simulation};
 use smoothpath::world::World;
 
@@ -126,34 +129,6 @@ fn right_angle_turn_heading_modes() {
     for s in run.trajectory.unwrap() {
         assert!(s[3].abs() < 1e-3, "heading drifted to {}", s[3]);
     }
-}
-
-/// Independent signed distance by parry (f32): GJK distance when apart, contact depth
-/// when overlapping.
-fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
-    use parry2d::math::{Pose, Vector};
-    use parry2d::{query, shape::Cuboid};
-    let (hx, hy) = robot.half_extents();
-    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
-    let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
-    let b = Cuboid::new(Vector::new(
-        ((r.max.x - r.min.x) / 2.0) as f32,
-        ((r.max.y - r.min.y) / 2.0) as f32,
-    ));
-    let pb = Pose::new(
-        Vector::new(
-            ((r.max.x + r.min.x) / 2.0) as f32,
-            ((r.max.y + r.min.y) / 2.0) as f32,
-        ),
-        0.0,
-    );
-    let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
-    if d > 0.0 {
-        return d as f64;
-    }
-    query::contact(&pa, &a, &pb, &b, 0.0)
-        .unwrap()
-        .map_or(0.0, |c| c.dist as f64)
 }
 
 #[test]

@@ -2,6 +2,9 @@
 //! paths swept densely with parry2d's distance, a door the footprint cannot pass by
 //! construction, and a tight door solved end to end and confirmed in physics.
 
+mod common;
+
+use common::parry_signed_distance;
 use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker};
 use smoothpath::geom::{wrap_angle, Point};
 use smoothpath::map::{Cell, OccupancyMap};
@@ -53,38 +56,12 @@ fn checker(world: &World) -> FootprintChecker {
     )
 }
 
-/// parry2d's signed distance between the footprint at (x, y, θ) and every obstacle
-/// rectangle (f32 GJK when apart, contact depth when overlapping).
+/// parry2d's signed distance from the footprint at (x, y, θ) to the nearest obstacle
+/// rectangle (map edge included).
 fn parry_clearance(world: &World, robot: &Robot, x: f64, y: f64, th: f64) -> f64 {
-    use parry2d::math::{Pose, Vector};
-    use parry2d::query;
-    use parry2d::shape::Cuboid;
-    let (hx, hy) = robot.half_extents();
-    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
-    let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
     obstacle_rects(&world.obstacles)
         .iter()
-        .map(|r| {
-            let b = Cuboid::new(Vector::new(
-                ((r.max.x - r.min.x) / 2.0) as f32,
-                ((r.max.y - r.min.y) / 2.0) as f32,
-            ));
-            let pb = Pose::new(
-                Vector::new(
-                    ((r.max.x + r.min.x) / 2.0) as f32,
-                    ((r.max.y + r.min.y) / 2.0) as f32,
-                ),
-                0.0,
-            );
-            let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
-            if d > 0.0 {
-                d as f64
-            } else {
-                query::contact(&pa, &a, &pb, &b, 0.0)
-                    .unwrap()
-                    .map_or(0.0, |c| c.dist as f64)
-            }
-        })
+        .map(|r| parry_signed_distance(robot, x, y, th, r))
         .fold(f64::INFINITY, f64::min)
 }
 

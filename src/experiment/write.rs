@@ -71,7 +71,8 @@ pub fn sim_stats_md(stats: &[SimStats]) -> String {
     s
 }
 
-/// The comparison rows (paper vs safety) when the trials carry a baseline.
+/// The comparison rows (paper vs safety, or safety alone without a baseline) of a safety
+/// experiment.
 fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
     let safety = trials
         .iter()
@@ -81,14 +82,13 @@ fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
         .filter_map(|t| t.baseline.as_deref().cloned())
         .collect();
     let (d, tol) = (safety.clearance, safety.tracking_tolerance);
-    Some((
-        vec![
-            pipeline_stats("paper", &base, d, tol),
-            pipeline_stats("safety", trials, d, tol),
-        ],
-        d,
-        tol,
-    ))
+    // Without a baseline (`--no-baseline`) the table has the safety row alone.
+    let mut rows = Vec::new();
+    if !base.is_empty() {
+        rows.push(pipeline_stats("paper", &base, d, tol));
+    }
+    rows.push(pipeline_stats("safety", trials, d, tol));
+    Some((rows, d, tol))
 }
 
 /// The trials as JSON Lines, one record per line.
@@ -124,8 +124,13 @@ pub fn write_results(
         ));
     }
     if let Some((rows, d, tol)) = &cmp {
+        let title = if rows.len() > 1 {
+            "Paper pipeline vs safety pipeline"
+        } else {
+            "Safety pipeline"
+        };
         md.push_str(&format!(
-            "## Paper pipeline vs safety pipeline (D_s = {d} m, tracking tolerance {tol} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
+            "## {title} (D_s = {d} m, tracking tolerance {tol} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
             comparison_md(rows, *d, *tol)
         ));
     }

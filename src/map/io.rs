@@ -232,6 +232,12 @@ fn decode(
             message: "empty image".into(),
         });
     }
+    if width.saturating_mul(height) > MAX_CELLS {
+        return Err(MapError::Image {
+            path: image_path.to_path_buf(),
+            message: format!("{width} × {height} pixels is more than the limit of {MAX_CELLS}"),
+        });
+    }
     // map_server averages the colour channels; grey images pass through unchanged.
     let values: Vec<u8> = if img.color().has_color() {
         img.to_rgb8()
@@ -257,6 +263,10 @@ fn decode(
         cells,
     })
 }
+
+/// The most cells a map may have (10⁸: a 500 m × 500 m map at 5 cm), checked before
+/// anything is allocated.
+pub const MAX_CELLS: usize = 100_000_000;
 
 /// Loads a MovingAI `.map` grid: `.`, `G` and `S` are free; everything else is blocked.
 /// MovingAI maps carry no scale, so the resolution is given; the origin is (0, 0).
@@ -285,7 +295,26 @@ pub fn load_movingai(path: &Path, resolution: f64) -> Result<OccupancyMap, MapEr
     if width == 0 || height == 0 {
         return Err(bad(1, "missing width/height header".into()));
     }
-    let mut cells = vec![Cell::Occupied; width * height];
+    // Checked before allocating: the rows must be in the file, one byte per cell at least.
+    let cells_n = width
+        .checked_mul(height)
+        .filter(|&n| n <= MAX_CELLS)
+        .ok_or_else(|| {
+            bad(
+                1,
+                format!("{width} × {height} cells is more than the limit of {MAX_CELLS}"),
+            )
+        })?;
+    if cells_n > text.len() {
+        return Err(bad(
+            1,
+            format!(
+                "the header declares {width} × {height} cells but the file holds only {} bytes",
+                text.len()
+            ),
+        ));
+    }
+    let mut cells = vec![Cell::Occupied; cells_n];
     let mut r = 0;
     for (n, line) in lines {
         let line = line.trim_end_matches('\r');

@@ -45,6 +45,21 @@ pub enum SimError {
         /// Its y, metres.
         y: f64,
     },
+    /// A path point lies outside the map, where nothing is known (and no physics run
+    /// would mean anything).
+    #[error("path point {index} ({x}, {y}) is outside the map [{}, {}] × [{}, {}]", .lo[0], .hi[0], .lo[1], .hi[1])]
+    OffMap {
+        /// Index of the point.
+        index: usize,
+        /// Its x, metres.
+        x: f64,
+        /// Its y, metres.
+        y: f64,
+        /// Lower-left map corner, metres.
+        lo: [f64; 2],
+        /// Upper-right map corner, metres.
+        hi: [f64; 2],
+    },
     /// A robot, tracker or harness parameter is out of range.
     #[error(transparent)]
     Param(#[from] ParamError),
@@ -54,6 +69,8 @@ pub enum SimError {
 #[derive(Clone, Debug)]
 pub struct Simulation {
     obstacles: Vec<Rect>,
+    /// Lower-left and upper-right map corners: every path point must lie inside.
+    bounds: (Point, Point),
     /// The robot.
     pub robot: Robot,
     /// The tracker that drives.
@@ -68,6 +85,7 @@ impl Simulation {
     pub fn new(world: &World, robot: Robot, controller: Controller) -> Self {
         Simulation {
             obstacles: obstacle_rects(&world.obstacles),
+            bounds: (world.obstacles.origin(), world.obstacles.max_corner()),
             robot,
             controller,
             harness: Harness::default(),
@@ -112,6 +130,20 @@ impl Simulation {
                 index,
                 x: p.x,
                 y: p.y,
+            });
+        }
+        let (lo, hi) = self.bounds;
+        if let Some((index, p)) = path
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.x < lo.x || p.y < lo.y || p.x > hi.x || p.y > hi.y)
+        {
+            return Err(SimError::OffMap {
+                index,
+                x: p.x,
+                y: p.y,
+                lo: [lo.x, lo.y],
+                hi: [hi.x, hi.y],
             });
         }
         let track = TrackPath::new(path);

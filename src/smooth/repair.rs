@@ -132,6 +132,11 @@ fn done(a: Attempt, first: &[Point], initial: bool, rounds: usize, fallback: Fal
 /// Smooths `pruned` (a subsequence of `raw` at `indices`) and repairs what `check`
 /// rejects: every sample and every leg between samples must pass. The paper's mode plugs
 /// the inflated grid in, the safety mode the footprint checker.
+///
+/// # Panics
+/// When `pruned` is empty or the smoothing interval is empty (`t_end <= t_start`); the
+/// pipeline never calls it so (its planners return at least the start and the goal, and
+/// [`SmoothParams::validate`] rejects the interval).
 pub fn repair<C: Checker + ?Sized>(
     check: &C,
     raw: &[Point],

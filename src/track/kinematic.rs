@@ -62,13 +62,18 @@ impl Prediction {
 /// Why a prediction could not run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PredictError {
-    /// The path has no points or a non-finite one.
-    #[error("the path to follow is empty or has a non-finite point")]
+    /// The path has no points, a non-finite one, or is longer than
+    /// [`MAX_PATH_LENGTH`] (the run's step budget grows with the length).
+    #[error("the path to follow is empty, has a non-finite point or is longer than 10⁶ m")]
     BadPath,
     /// A parameter is out of range.
     #[error(transparent)]
     Param(#[from] crate::params::ParamError),
 }
+
+/// The longest path a prediction drives, metres: its step budget (and memory) grows with
+/// the length, so a path of 10³⁰⁰ m must be refused, not driven.
+pub const MAX_PATH_LENGTH: f64 = 1e6;
 
 /// Predicts the run of `controller` along `path` on the kinematic model.
 pub fn predict(
@@ -84,6 +89,9 @@ pub fn predict(
         return Err(PredictError::BadPath);
     }
     let track = TrackPath::new(path);
+    if !track.length().is_finite() || track.length() > MAX_PATH_LENGTH {
+        return Err(PredictError::BadPath);
+    }
     let mut plant = Kinematic::new(track.points()[0], start_heading(&track), harness.dt);
     let mut poses = Vec::new();
     let mut max_err = 0.0f64;

@@ -94,7 +94,10 @@ impl TrackPath {
         let mut best = (s0, f64::INFINITY);
         for k in k0..=k1 {
             let (d, f) = crate::geom::segment_distance(p, &self.pts[k], &self.pts[k + 1]);
-            let s = (self.s[k] + f * (self.s[k + 1] - self.s[k])).clamp(s0, s1);
+            // max/min rather than clamp: no panic if a degenerate path makes s0 > s1.
+            let s = (self.s[k] + f * (self.s[k + 1] - self.s[k]))
+                .max(s0)
+                .min(s1);
             let d = if s == self.s[k] + f * (self.s[k + 1] - self.s[k]) {
                 d
             } else {

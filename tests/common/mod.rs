@@ -2,7 +2,36 @@
 #![allow(dead_code)]
 
 use smoothpath::geom::Point;
-use smoothpath::map::Grid;
+use smoothpath::map::{Grid, Rect};
+use smoothpath::robot::Robot;
+
+/// Independent signed distance by parry2d (f32) between the footprint at (x, y, θ) and
+/// one obstacle rectangle: GJK distance when apart, contact depth when overlapping.
+pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
+    use parry2d::math::{Pose, Vector};
+    use parry2d::{query, shape::Cuboid};
+    let (hx, hy) = robot.half_extents();
+    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
+    let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
+    let b = Cuboid::new(Vector::new(
+        ((r.max.x - r.min.x) / 2.0) as f32,
+        ((r.max.y - r.min.y) / 2.0) as f32,
+    ));
+    let pb = Pose::new(
+        Vector::new(
+            ((r.max.x + r.min.x) / 2.0) as f32,
+            ((r.max.y + r.min.y) / 2.0) as f32,
+        ),
+        0.0,
+    );
+    let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
+    if d > 0.0 {
+        return d as f64;
+    }
+    query::contact(&pa, &a, &pb, &b, 0.0)
+        .unwrap()
+        .map_or(0.0, |c| c.dist as f64)
+}
 
 /// Independent exact check: every cell whose interior the segment meets must be free.
 /// Brute force over the segment's bounding box with a Liang–Barsky clip per cell.

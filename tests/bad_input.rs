@@ -1,0 +1,151 @@
+//! Hostile input from issue 11's corpus that used to panic, allocate without bound or
+//! succeed on garbage: each now ends with a clear error (exit 1 from the CLI, a typed
+//! `Err` from the library).
+
+use std::process::Command;
+
+use smoothpath::geom::Point;
+use smoothpath::robot::Robot;
+use smoothpath::sim::{SimError, Simulation};
+use smoothpath::track::{kinematic, Controller, Harness};
+use smoothpath::world::World;
+
+fn smoothpath(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn tmpfile(name: &str, text: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("smoothpath-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let p = d.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn fails_naming(out: &std::process::Output, what: &[&str]) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for w in what {
+        assert!(err.contains(w), "stderr lacks {w:?}: {err}");
+    }
+}
+
+#[test]
+fn movingai_header_whose_cell_count_overflows_is_refused() {
+    let p = tmpfile(
+        "overflow.map",
+        "type octile\nheight 9223372036854775808\nwidth 4\nmap\n....\n",
+    );
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        p.to_str().unwrap(),
+        "--start",
+        "0.01,0.01",
+        "--goal",
+        "0.1,0.01",
+    ]);
+    fails_naming(&out, &["overflow.map", "limit"]);
+}
+
+#[test]
+fn movingai_header_larger_than_its_file_is_refused_before_allocating() {
+    // 60 bytes declaring 10¹⁰ cells (used to allocate about 10 GB before the row check).
+    let p = tmpfile(
+        "huge.map",
+        "type octile\nheight 100000\nwidth 100000\nmap\n....\n....\n",
+    );
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        p.to_str().unwrap(),
+        "--start",
+        "0.01,0.01",
+        "--goal",
+        "0.1,0.01",
+    ]);
+    fails_naming(&out, &["huge.map", "100000"]);
+    let p = tmpfile(
+        "short.map",
+        "type octile\nheight 1000\nwidth 1000\nmap\n....\n",
+    );
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        p.to_str().unwrap(),
+        "--start",
+        "0.01,0.01",
+        "--goal",
+        "0.1,0.01",
+    ]);
+    fails_naming(&out, &["short.map", "only"]);
+}
+
+#[test]
+fn a_path_off_the_map_is_an_error_not_a_success() {
+    // paper_office is 10 m × 10 m; this path lies entirely to its right.
+    let p = tmpfile("off.csv", "x,y\n20,5\n25,5\n");
+    let out = smoothpath(&[
+        "simulate",
+        "--world",
+        "paper_office",
+        "--path-file",
+        p.to_str().unwrap(),
+    ]);
+    fails_naming(&out, &["outside the map"]);
+}
+
+#[test]
+fn library_refuses_off_map_and_huge_points_without_panicking() {
+    let world = World::paper_office();
+    let sim = Simulation::new(&world, Robot::default(), Controller::default());
+    for path in [
+        vec![Point::new(20.0, 5.0), Point::new(25.0, 5.0)],
+        vec![Point::new(1.0, 1.0), Point::new(1e300, -1e300)],
+        vec![Point::new(-1e300, 1e300), Point::new(1.0, 1.0)],
+    ] {
+        match sim.follow(&path) {
+            Err(SimError::OffMap { index, .. }) => assert!(index < path.len()),
+            other => panic!("{path:?}: expected OffMap, got {other:?}"),
+        }
+    }
+    // The kinematic predictor has no map: a path of 10³⁰⁰ m is refused, not driven (its
+    // step budget used to be unbounded).
+    let path = [Point::new(0.0, 0.0), Point::new(1e300, -1e300)];
+    let r = kinematic::predict(
+        &path,
+        &Robot::default(),
+        &Controller::default(),
+        &Harness::default(),
+    );
+    assert!(matches!(r, Err(kinematic::PredictError::BadPath)), "{r:?}");
+}
+
+#[test]
+fn hand_made_maps_are_checked_not_trusted() {
+    use smoothpath::map::{Cell, OccupancyMap};
+    let map = |w: usize, h: usize, n: usize, res: f64, ox: f64| OccupancyMap {
+        name: "hand".into(),
+        width: w,
+        height: h,
+        resolution: res,
+        origin: Point::new(ox, 0.0),
+        cells: vec![Cell::Free; n],
+    };
+    for (m, field) in [
+        (map(10, 10, 99, 0.05, 0.0), "cells"),
+        (map(usize::MAX, 2, 4, 0.05, 0.0), "cells"),
+        (map(0, 0, 0, 0.05, 0.0), "cells"),
+        (map(10, 10, 100, 0.0, 0.0), "resolution"),
+        (map(10, 10, 100, f64::NAN, 0.0), "resolution"),
+        (map(10, 10, 100, 0.05, f64::INFINITY), "origin"),
+    ] {
+        let e = World::try_from_map(m).unwrap_err();
+        assert_eq!(e.name, field, "{e}");
+    }
+    assert!(World::try_from_map(map(10, 10, 100, 0.05, -3.0)).is_ok());
+}
