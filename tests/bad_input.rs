@@ -149,3 +149,39 @@ fn hand_made_maps_are_checked_not_trusted() {
     }
     assert!(World::try_from_map(map(10, 10, 100, 0.05, -3.0)).is_ok());
 }
+
+#[test]
+fn trial_and_thread_counts_are_bounded() {
+    for (flag, value) in [
+        ("--trials", "0"),
+        ("--trials", "1000000000000000"),
+        ("--threads", "1000000"),
+    ] {
+        let out = smoothpath(&[
+            "experiment",
+            flag,
+            value,
+            "--no-sim",
+            "--out",
+            "/nonexistent/x",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(flag) && err.contains(value), "{err}");
+        assert!(!std::path::Path::new("/nonexistent/x").exists());
+    }
+}
+
+#[test]
+fn an_rrt_step_far_below_the_cell_size_is_refused() {
+    // 1e-300 m used to make CONNECT loop without advancing (5.8 GB in 20 s).
+    for flag in ["--step", "--threshold"] {
+        let out = smoothpath(&["plan", "--start", "1,3", "--goal", "8,8", flag, "1e-300"]);
+        fails_naming(&out, &[flag, "1e-300", "cell size"]);
+    }
+    let world = World::paper_office();
+    let mut p = smoothpath::pipeline::PipelineParams::default();
+    p.rrt.step = 0.001; // a twentieth of the 0.02 m cell
+    let e = smoothpath::pipeline::Prepared::new(&world, p).unwrap_err();
+    assert_eq!(e.name, "step");
+}

@@ -26,8 +26,8 @@ pub struct ExperimentArgs {
     /// World: a built-in name or a ROS map_server YAML file.
     #[arg(long, default_value = "paper_office")]
     pub world: String,
-    /// Number of random trials (the paper runs 10).
-    #[arg(long, default_value_t = ExperimentConfig::default().trials)]
+    /// Number of random trials (the paper runs 10; 1 to 10 000 000).
+    #[arg(long, default_value_t = ExperimentConfig::default().trials, value_parser = parse_trials)]
     pub trials: usize,
     /// Experiment seed; trial k uses a seed mixed from (seed, k).
     #[arg(long, default_value_t = ExperimentConfig::default().seed)]
@@ -41,8 +41,8 @@ pub struct ExperimentArgs {
     /// Output folder.
     #[arg(long, default_value = "results/paper")]
     pub out: PathBuf,
-    /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    /// Worker threads (0 = all cores; at most 4 × the cores).
+    #[arg(long, default_value_t = 0, value_parser = parse_threads)]
     pub threads: usize,
     /// Run only shard I of N (0-based; trial k belongs to shard k mod N) and write its
     /// trials as JSON Lines; `smoothpath merge` builds the tables from the pieces.
@@ -75,6 +75,35 @@ pub struct MergeArgs {
     /// JSON Lines files written by `experiment --shard`.
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
+}
+
+/// Most trials one command runs: every trial's record is kept until the tables are
+/// written (about 120 KB each without physics).
+const MAX_TRIALS: usize = 10_000_000;
+
+fn parse_trials(s: &str) -> std::result::Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("expected a whole number of trials, got `{s}`"))?;
+    if !(1..=MAX_TRIALS).contains(&n) {
+        return Err(format!("must be 1 to {MAX_TRIALS}, got {n}"));
+    }
+    Ok(n)
+}
+
+/// Threads beyond a few per core only cost memory and switching.
+fn parse_threads(s: &str) -> std::result::Result<usize, String> {
+    let n: usize = s
+        .parse()
+        .map_err(|_| format!("expected a whole number of threads, got `{s}`"))?;
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if n > 4 * cores {
+        return Err(format!(
+            "at most 4 × the {cores} cores = {}, got {n}",
+            4 * cores
+        ));
+    }
+    Ok(n)
 }
 
 fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {

@@ -208,6 +208,23 @@ impl<'w> Prepared<'w> {
     /// Inflates the world's obstacles once (the paper's pipeline).
     pub fn new(world: &'w World, params: PipelineParams) -> Result<Self, ParamError> {
         params.validate()?;
+        // A step far below the cell size only multiplies CONNECT's collision checks (a
+        // 1e-300 m step never advances at all).
+        let min_step = world.resolution() / 10.0;
+        if params.rrt.step < min_step {
+            return Err(ParamError::new(
+                "step",
+                format!("{:?}", params.rrt.step),
+                "must be at least a tenth of the map's cell size",
+            ));
+        }
+        if params.rrt.threshold < min_step {
+            return Err(ParamError::new(
+                "threshold",
+                format!("{:?}", params.rrt.threshold),
+                "must be at least a tenth of the map's cell size",
+            ));
+        }
         let t = Instant::now();
         let (inflated, inflation) = inflate(&world.obstacles, &params.inflate);
         Ok(Prepared {
