@@ -34,7 +34,7 @@ pub struct Se2Params {
     pub turn_cost: f64,
     /// Expansions before the search gives up. Default 500 000 (about 2 s).
     pub max_expansions: usize,
-    /// Heuristic weight (1 = A*; above 1 trades length for speed). Default 1.5.
+    /// Heuristic weight (1 = A*; above 1 trades length for speed). Default 2.5.
     pub weight: f64,
     /// Clearance above the requirement the search prefers, metres: a drive step whose
     /// clearance falls short of requirement + this costs up to `1 + clearance_cost` times
