@@ -25,6 +25,20 @@ fn tmpfile(name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
+/// `plan` on the MovingAI map `text`, written as `name`.
+fn plan_on_map(name: &str, text: &str) -> std::process::Output {
+    let p = tmpfile(name, text);
+    smoothpath(&[
+        "plan",
+        "--world",
+        p.to_str().unwrap(),
+        "--start",
+        "0.01,0.01",
+        "--goal",
+        "0.1,0.01",
+    ])
+}
+
 fn fails_naming(out: &std::process::Output, what: &[&str]) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
@@ -36,52 +50,25 @@ fn fails_naming(out: &std::process::Output, what: &[&str]) {
 
 #[test]
 fn movingai_header_whose_cell_count_overflows_is_refused() {
-    let p = tmpfile(
+    let out = plan_on_map(
         "overflow.map",
         "type octile\nheight 9223372036854775808\nwidth 4\nmap\n....\n",
     );
-    let out = smoothpath(&[
-        "plan",
-        "--world",
-        p.to_str().unwrap(),
-        "--start",
-        "0.01,0.01",
-        "--goal",
-        "0.1,0.01",
-    ]);
     fails_naming(&out, &["overflow.map", "limit"]);
 }
 
 #[test]
 fn movingai_header_larger_than_its_file_is_refused_before_allocating() {
     // 60 bytes declaring 10¹⁰ cells (used to allocate about 10 GB before the row check).
-    let p = tmpfile(
+    let out = plan_on_map(
         "huge.map",
         "type octile\nheight 100000\nwidth 100000\nmap\n....\n....\n",
     );
-    let out = smoothpath(&[
-        "plan",
-        "--world",
-        p.to_str().unwrap(),
-        "--start",
-        "0.01,0.01",
-        "--goal",
-        "0.1,0.01",
-    ]);
     fails_naming(&out, &["huge.map", "100000"]);
-    let p = tmpfile(
+    let out = plan_on_map(
         "short.map",
         "type octile\nheight 1000\nwidth 1000\nmap\n....\n",
     );
-    let out = smoothpath(&[
-        "plan",
-        "--world",
-        p.to_str().unwrap(),
-        "--start",
-        "0.01,0.01",
-        "--goal",
-        "0.1,0.01",
-    ]);
     fails_naming(&out, &["short.map", "only"]);
 }
 

@@ -11,6 +11,20 @@ fn smoothpath(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Runs `experiment ARGS --out DIR`, asserts success and returns its `experiment.json`.
+fn experiment_json(args: &[&str], dir: &std::path::Path) -> Value {
+    let mut all = vec!["experiment"];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let out = smoothpath(&all);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&std::fs::read(dir.join("experiment.json")).unwrap()).unwrap()
+}
+
 fn tmpdir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("smoothpath-test-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -482,22 +496,7 @@ fn shards_merge_to_the_unsharded_result() {
 #[test]
 fn safety_experiment_compares_side_by_side() {
     let d = tmpdir("safety");
-    let out = smoothpath(&[
-        "experiment",
-        "--trials",
-        "6",
-        "--safety",
-        "0.05",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value =
-        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let v = experiment_json(&["--trials", "6", "--safety", "0.05"], &d);
     let cmp = v["comparison"].as_array().unwrap();
     assert_eq!(cmp[0]["pipeline"], "paper");
     assert_eq!(cmp[1]["pipeline"], "safety");
@@ -529,23 +528,7 @@ fn safety_experiment_compares_side_by_side() {
 #[test]
 fn no_baseline_drops_the_paper_side_and_needs_safety() {
     let d = tmpdir("no-baseline");
-    let out = smoothpath(&[
-        "experiment",
-        "--trials",
-        "3",
-        "--safety",
-        "0.05",
-        "--no-baseline",
-        "--out",
-        d.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: Value =
-        serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
+    let v = experiment_json(&["--trials", "3", "--safety", "0.05", "--no-baseline"], &d);
     let trials = v["trials"].as_array().unwrap();
     assert_eq!(trials.len(), 3);
     assert!(trials.iter().all(|t| t.get("paper").is_none()));

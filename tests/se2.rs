@@ -7,7 +7,6 @@ mod common;
 use common::parry_signed_distance;
 use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker};
 use smoothpath::geom::{wrap_angle, Point};
-use smoothpath::map::{Cell, OccupancyMap};
 use smoothpath::pipeline::{PipelineParams, Prepared, Source};
 use smoothpath::plan::{plan_se2, PlanError, Se2Params};
 use smoothpath::robot::Robot;
@@ -22,24 +21,8 @@ const REQUIRED: f64 = 0.07;
 /// 6 m × 3 m with a 0.2 m wall at x = 2.9..3.1 pierced by a door of `door` metres
 /// (a multiple of the 0.02 m cells) from y = 1.28.
 fn door_world(door: f64) -> World {
-    let res = 0.02;
-    let (w, h) = (300usize, 150usize);
-    let mut cells = vec![Cell::Free; w * h];
-    for j in 0..h {
-        for i in 0..w {
-            let (x, y) = ((i as f64 + 0.5) * res, (j as f64 + 0.5) * res);
-            if (2.9..3.1).contains(&x) && !(1.28..1.28 + door).contains(&y) {
-                cells[j * w + i] = Cell::Occupied;
-            }
-        }
-    }
-    World::from_map(OccupancyMap {
-        name: "door".into(),
-        width: w,
-        height: h,
-        resolution: res,
-        origin: Point::origin(),
-        cells,
+    common::world_where("door", 6.0, 3.0, |x, y| {
+        (2.9..3.1).contains(&x) && !(1.28..1.28 + door).contains(&y)
     })
 }
 

@@ -2,10 +2,12 @@
 //! brute-force sweep, a path that only the tangent tracker drives safely, and accepted
 //! plans confirmed in physics.
 
+mod common;
+
 use smoothpath::collision::{FootprintCheck, FootprintChecker};
 use smoothpath::experiment::{run_trial, Evaluator, ExperimentConfig};
 use smoothpath::geom::{wrap_angle, Point};
-use smoothpath::map::{Cell, Components, OccupancyMap};
+use smoothpath::map::Components;
 use smoothpath::pipeline::{PipelineParams, Prepared};
 use smoothpath::robot::Robot;
 use smoothpath::safety::SafetyParams;
@@ -105,25 +107,7 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
 
 /// 6 m × 4 m, free but for a block inside the corner of the path below.
 fn corner_world(gap: f64) -> World {
-    let res = 0.02;
-    let (w, h) = (300usize, 200usize);
-    let mut cells = vec![Cell::Free; w * h];
-    for j in 0..h {
-        for i in 0..w {
-            let (x, y) = ((i as f64 + 0.5) * res, (j as f64 + 0.5) * res);
-            if x < 3.0 - gap && y > 0.6 + gap {
-                cells[j * w + i] = Cell::Occupied;
-            }
-        }
-    }
-    World::from_map(OccupancyMap {
-        name: "corner".into(),
-        width: w,
-        height: h,
-        resolution: res,
-        origin: Point::origin(),
-        cells,
-    })
+    common::world_where("corner", 6.0, 4.0, |x, y| x < 3.0 - gap && y > 0.6 + gap)
 }
 
 #[test]

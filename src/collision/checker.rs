@@ -96,6 +96,16 @@ impl FootprintChecker {
         }
     }
 
+    /// The motion a → b's Lipschitz reach (length + R·|Δθ|, the shorter turn) and its
+    /// mid-pose.
+    fn reach_and_mid(&self, a: &[f64; 3], b: &[f64; 3]) -> (f64, [f64; 3]) {
+        let dth = wrap_angle(b[2] - a[2]);
+        let reach =
+            (b[0] - a[0]).hypot(b[1] - a[1]) + self.robot.circumscribed_radius() * dth.abs();
+        let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
+        (reach, mid)
+    }
+
     /// Proven lower bound of the clearance over the straight, uniformly rotating motion
     /// from pose `a` (clearance bound `ca`) to `b` (`cb`). The signed clearance is
     /// 1-Lipschitz in translation and R-Lipschitz in rotation (R the circumscribed radius),
@@ -103,14 +113,11 @@ impl FootprintChecker {
     /// whose bound falls short of `target` are bisected with exact queries until proven or
     /// below 0.1 mm of motion.
     pub fn prove_motion(&self, a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64, target: f64) -> f64 {
-        let r = self.robot.circumscribed_radius();
-        let dth = wrap_angle(b[2] - a[2]);
-        let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
+        let (reach, m) = self.reach_and_mid(a, b);
         let bound = ca.min(cb) - 0.5 * reach;
         if bound >= target || reach < 1e-4 {
             return bound;
         }
-        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
         let (cm, _) = self.pose_bound(&m, target + 0.05);
         self.prove_motion(a, &m, ca, cm, target)
             .min(self.prove_motion(&m, b, cm, cb, target))
@@ -122,16 +129,13 @@ impl FootprintChecker {
         if ca.min(cb) < target {
             return false;
         }
-        let r = self.robot.circumscribed_radius();
-        let dth = wrap_angle(b[2] - a[2]);
-        let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + r * dth.abs();
+        let (reach, m) = self.reach_and_mid(a, b);
         if ca.min(cb) - 0.5 * reach >= target {
             return true;
         }
         if reach < 1e-4 {
             return false;
         }
-        let m = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
         let (cm, _) = self.pose_bound(&m, target + 0.05);
         self.motion_ok(a, &m, ca, cm, target) && self.motion_ok(&m, b, cm, cb, target)
     }

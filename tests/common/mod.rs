@@ -2,8 +2,33 @@
 #![allow(dead_code)]
 
 use smoothpath::geom::Point;
+use smoothpath::map::{Cell, OccupancyMap};
 use smoothpath::map::{Grid, Rect};
 use smoothpath::robot::Robot;
+use smoothpath::world::World;
+
+/// A `w × h` metre world at 0.02 m/px whose cells are occupied where `blocked(x, y)` holds
+/// at the cell centre.
+pub fn world_where(name: &str, w: f64, h: f64, blocked: impl Fn(f64, f64) -> bool) -> World {
+    let res = 0.02;
+    let (nw, nh) = ((w / res).round() as usize, (h / res).round() as usize);
+    let mut cells = vec![Cell::Free; nw * nh];
+    for j in 0..nh {
+        for i in 0..nw {
+            if blocked((i as f64 + 0.5) * res, (j as f64 + 0.5) * res) {
+                cells[j * nw + i] = Cell::Occupied;
+            }
+        }
+    }
+    World::from_map(OccupancyMap {
+        name: name.into(),
+        width: nw,
+        height: nh,
+        resolution: res,
+        origin: Point::origin(),
+        cells,
+    })
+}
 
 /// Independent signed distance by parry2d (f32) between the footprint at (x, y, θ) and
 /// one obstacle rectangle: GJK distance when apart, contact depth when overlapping.
