@@ -141,13 +141,18 @@ impl Figure {
         }
     }
 
-    /// Writes the PNG through a temporary file.
-    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+    /// The figure encoded as PNG.
+    pub fn png_bytes(&self) -> std::io::Result<Vec<u8>> {
         let mut buf = Vec::new();
         self.img
             .write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png)
             .map_err(std::io::Error::other)?;
-        crate::output::write_atomic(path, &buf)
+        Ok(buf)
+    }
+
+    /// Writes the PNG through a temporary file.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        crate::output::write_atomic(path, &self.png_bytes()?)
     }
 }
 

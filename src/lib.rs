@@ -44,6 +44,7 @@ pub mod inflate;
 pub mod map;
 pub mod output;
 pub mod params;
+pub mod pathfile;
 pub mod pipeline;
 pub mod plan;
 pub mod prune;

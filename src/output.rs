@@ -1,7 +1,7 @@
 //! Writing files without leaving half-written output behind.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
@@ -26,4 +26,192 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Like [`write_atomic`], but the content is streamed by `fill` (a large JSON need not
+/// be held in memory as bytes).
+pub fn write_atomic_with(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(d) = dir {
+        std::fs::create_dir_all(d)?;
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir
+        .unwrap_or_else(|| Path::new("."))
+        .join(format!(".{name}.tmp{}", std::process::id()));
+    let result = (|| {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        fill(&mut w)?;
+        let f = w.into_inner().map_err(|e| e.into_error())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// A folder of outputs that appears all at once: files are written into a staging
+/// folder beside `out`, and [`ResultSet::commit`] swaps it with `out` in one atomic
+/// `renameat2(RENAME_EXCHANGE)` (Linux), so a reader — or a run killed at any moment —
+/// sees the old set or the new one, never a mix. Files in `out` that are not among
+/// `names` (shards, notes) are carried into the new set by hard links. Dropped without a
+/// commit, the staging folder is removed; staging folders of killed runs are removed by
+/// the next [`ResultSet::begin`] on the same `out`.
+#[derive(Debug)]
+pub struct ResultSet {
+    out: PathBuf,
+    stage: PathBuf,
+    names: &'static [&'static str],
+    committed: bool,
+}
+
+impl ResultSet {
+    /// Prepares a staging folder for `out`, whose result files are `names`. Refuses an
+    /// `out` that is a file or holds sub-folders (they could not be carried atomically).
+    pub fn begin(out: &Path, names: &'static [&'static str]) -> std::io::Result<Self> {
+        let parent = parent_of(out);
+        std::fs::create_dir_all(&parent)?;
+        let base = base_name(out);
+        remove_stale(&parent, &base);
+        if out.exists() {
+            for e in std::fs::read_dir(out)? {
+                let e = e?;
+                if e.file_type()?.is_dir() {
+                    return Err(std::io::Error::other(format!(
+                        "{} holds the folder {}; an output folder may hold only files",
+                        out.display(),
+                        e.file_name().to_string_lossy()
+                    )));
+                }
+            }
+        }
+        let stage = parent.join(format!(".{base}.staging-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&stage);
+        std::fs::create_dir(&stage)?;
+        Ok(Self {
+            out: out.to_path_buf(),
+            stage,
+            names,
+            committed: false,
+        })
+    }
+
+    /// The staging folder to write the new files into.
+    pub fn dir(&self) -> &Path {
+        &self.stage
+    }
+
+    /// Makes the staged files the result set in one step.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        self.carry_foreign()?;
+        sync_dir(&self.stage)?;
+        if self.out.exists() {
+            exchange(&self.stage, &self.out)?;
+            // The staging path now holds the previous set.
+            let _ = std::fs::remove_dir_all(&self.stage);
+        } else {
+            std::fs::rename(&self.stage, &self.out)?;
+        }
+        self.committed = true;
+        sync_dir(&parent_of(&self.out))
+    }
+
+    /// Hard-links every file of `out` that is not a result file into the staging folder.
+    fn carry_foreign(&self) -> std::io::Result<()> {
+        if !self.out.exists() {
+            return Ok(());
+        }
+        for e in std::fs::read_dir(&self.out)? {
+            let e = e?;
+            let name = e.file_name();
+            let n = name.to_string_lossy();
+            let stale_tmp = n.starts_with('.') && n.contains(".tmp");
+            if self.names.contains(&n.as_ref()) || stale_tmp || !e.file_type()?.is_file() {
+                continue;
+            }
+            let dst = self.stage.join(&name);
+            if !dst.exists() {
+                std::fs::hard_link(e.path(), dst)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for ResultSet {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.stage);
+        }
+    }
+}
+
+fn parent_of(p: &Path) -> PathBuf {
+    match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+fn base_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into())
+}
+
+/// Removes staging folders of `base` left by runs that no longer exist.
+fn remove_stale(parent: &Path, base: &str) {
+    let prefix = format!(".{base}.staging-");
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix(&prefix) else {
+            continue;
+        };
+        if !process_alive(pid) {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
+/// Whether the process `pid` is running (a live run's staging folder is left alone).
+fn process_alive(pid: &str) -> bool {
+    if pid == std::process::id().to_string() {
+        return false;
+    }
+    cfg!(target_os = "linux") && Path::new("/proc").join(pid).exists()
+}
+
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    use rustix::fs::{renameat_with, RenameFlags, CWD};
+    renameat_with(CWD, a, CWD, b, RenameFlags::EXCHANGE).map_err(std::io::Error::from)
+}
+
+/// Without an atomic exchange, two renames: a kill between them leaves `b` missing
+/// (its previous content beside it as `.old`), never a mix.
+#[cfg(not(target_os = "linux"))]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    let old = parent_of(b).join(format!(".{}.old-{}", base_name(b), std::process::id()));
+    std::fs::rename(b, &old)?;
+    std::fs::rename(a, b)?;
+    std::fs::rename(&old, a)
+}
+
+fn sync_dir(d: &Path) -> std::io::Result<()> {
+    #[cfg(unix)]
+    std::fs::File::open(d)?.sync_all()?;
+    #[cfg(not(unix))]
+    let _ = d;
+    Ok(())
 }

@@ -14,12 +14,20 @@ pub struct ParamError {
     pub reason: &'static str,
 }
 
+/// A number whose decimal form is long (1e300 prints 301 digits) in scientific form.
+fn short_number(v: String) -> String {
+    match v.parse::<f64>() {
+        Ok(x) if v.len() > 24 => format!("{x:e}"),
+        _ => v,
+    }
+}
+
 impl ParamError {
     /// An error for `name` with `value`.
     pub fn new(name: &'static str, value: impl std::fmt::Display, reason: &'static str) -> Self {
         ParamError {
             name,
-            value: value.to_string(),
+            value: short_number(value.to_string()),
             reason,
         }
     }

@@ -41,18 +41,18 @@ impl World {
                 "must be width × height (at least 1, at most MAX_CELLS)",
             ));
         }
-        if !(map.resolution.is_finite() && map.resolution > 0.0) {
+        if !map::resolution_ok(map.resolution) {
             return Err(ParamError::new(
                 "resolution",
                 map.resolution,
-                "must be finite and positive",
+                "must be within map::RESOLUTION_RANGE (0.1 mm to 1 km)",
             ));
         }
-        if !(map.origin.x.is_finite() && map.origin.y.is_finite()) {
+        if !map::origin_ok(&[map.origin.x, map.origin.y]) {
             return Err(ParamError::new(
                 "origin",
                 format!("[{}, {}]", map.origin.x, map.origin.y),
-                "must be finite",
+                "must be finite and within map::MAX_ORIGIN (10⁹ m)",
             ));
         }
         let obstacles = map.obstacles();

@@ -261,17 +261,126 @@ pub fn load_world(arg: &str) -> Result<World> {
     World::resolve(arg).with_context(|| format!("--world {arg}"))
 }
 
-/// Writes text or bytes to a file through a temporary file, or to stdout for `-`.
+/// Writes `bytes` to `target`, or to stdout when it is `-`.
 pub fn write_output(target: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    if target.as_os_str() == "-" {
-        use std::io::Write;
+    let mut outs = Outputs::default();
+    outs.add(target, bytes.to_vec());
+    outs.commit()
+}
+
+/// The outputs of one command, written all or none: files are staged as temporary
+/// files, stdout is written, then the files are renamed into place. A failure at any
+/// step removes the staged files, so no output of a failed command is left behind.
+#[derive(Default)]
+pub struct Outputs(Vec<(std::path::PathBuf, Vec<u8>)>);
+
+impl Outputs {
+    /// Adds one output (`-` is stdout).
+    pub fn add(&mut self, target: &std::path::Path, bytes: Vec<u8>) {
+        self.0.push((target.to_path_buf(), bytes));
+    }
+
+    /// Writes every output, or none.
+    pub fn commit(self) -> Result<()> {
+        let mut staged: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
+        let result = (|| {
+            for (target, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() != "-") {
+                let tmp = stage_file(target, bytes)
+                    .with_context(|| format!("writing {}", target.display()))?;
+                staged.push((tmp, target.clone()));
+            }
+            for (_, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() == "-") {
+                write_stdout(bytes).context("writing to stdout")?;
+            }
+            while let Some((tmp, target)) = staged.pop() {
+                if let Err(e) = std::fs::rename(&tmp, &target) {
+                    staged.push((tmp, target.clone()));
+                    return Err(e).with_context(|| format!("writing {}", target.display()));
+                }
+            }
+            Ok(())
+        })();
+        for (tmp, _) in &staged {
+            let _ = std::fs::remove_file(tmp);
+        }
+        result
+    }
+}
+
+/// Writes `bytes` into a synced temporary file beside `target` and returns its path.
+fn stage_file(target: &std::path::Path, bytes: &[u8]) -> std::io::Result<std::path::PathBuf> {
+    use std::io::Write;
+    let dir = target.parent().filter(|d| !d.as_os_str().is_empty());
+    if let Some(d) = dir {
+        std::fs::create_dir_all(d)?;
+    }
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir
+        .unwrap_or_else(|| std::path::Path::new("."))
+        .join(format!(".{name}.tmp{}", std::process::id()));
+    let written = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()
+    })();
+    match written {
+        Ok(()) => Ok(tmp),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+/// Whether the process started with stdout closed: Rust's runtime then reopens it as
+/// `/dev/null` read-write (a shell's `> /dev/null` opens it write-only), so output would
+/// vanish while the command reports success.
+#[cfg(unix)]
+fn stdout_was_closed(f: &std::fs::File) -> bool {
+    use std::os::unix::fs::{FileTypeExt, MetadataExt};
+    let (Ok(meta), Ok(null)) = (f.metadata(), std::fs::metadata("/dev/null")) else {
+        return false;
+    };
+    let is_null = meta.file_type().is_char_device() && meta.rdev() == null.rdev();
+    is_null && opened_read_write(f)
+}
+
+#[cfg(target_os = "linux")]
+fn opened_read_write(f: &std::fs::File) -> bool {
+    use rustix::fs::{fcntl_getfl, OFlags};
+    fcntl_getfl(f).is_ok_and(|fl| fl & OFlags::RWMODE == OFlags::RDWR)
+}
+
+#[cfg(all(unix, not(target_os = "linux")))]
+fn opened_read_write(_: &std::fs::File) -> bool {
+    false
+}
+
+/// Writes to stdout through a duplicate of its descriptor: Rust's `Stdout` silently
+/// drops writes to a closed descriptor (EBADF), which would make `--json -` with stdout
+/// closed a silent success.
+fn write_stdout(bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        let fd = std::io::stdout().as_fd().try_clone_to_owned()?;
+        let mut f = std::fs::File::from(fd);
+        if stdout_was_closed(&f) {
+            return Err(std::io::Error::other("stdout is closed"));
+        }
+        f.write_all(bytes)?;
+        f.flush()
+    }
+    #[cfg(not(unix))]
+    {
         let mut out = std::io::stdout().lock();
         out.write_all(bytes)?;
-        out.flush()?;
-        return Ok(());
+        out.flush()
     }
-    smoothpath::output::write_atomic(target, bytes)
-        .with_context(|| format!("writing {}", target.display()))
 }
 
 /// Robot and controller flags of the physics validation.

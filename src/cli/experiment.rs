@@ -9,15 +9,16 @@ use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, jsonl, read_pairs, read_records, robot_record, run_batch, shard_indices,
-    write_figures, write_results, Batch, Evaluator, ExperimentConfig,
+    controller_record, read_pairs, read_records, robot_record, run_batch, shard_indices,
+    write_figures, write_jsonl, write_results, Batch, Evaluator, ExperimentConfig, RESULT_FILES,
 };
 use smoothpath::map::Components;
+use smoothpath::output::ResultSet;
 use smoothpath::pipeline::Prepared;
 use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Limits, Simulation};
 
-use super::args::{flag_error, load_world, write_output, LimitArgs, PipelineArgs, SimArgs};
+use super::args::{flag_error, load_world, LimitArgs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
 
 /// Flags of `experiment`.
@@ -190,6 +191,10 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         eval: &eval,
     };
     let indices = shard_indices(cfg.count(), a.shard);
+    let set = match a.shard {
+        None => Some(begin_set(&a.out)?),
+        Some(_) => None,
+    };
     let bar = if std::io::stderr().is_terminal() {
         indicatif::ProgressBar::new(indices.len() as u64)
     } else {
@@ -199,7 +204,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some((i, n)) = a.shard {
         let path = a.out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
-        write_output(&path, &jsonl(&result.trials))?;
+        smoothpath::output::write_atomic_with(&path, |w| write_jsonl(w, &result.trials))
+            .with_context(|| format!("writing {}", path.display()))?;
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
             path.display(),
@@ -210,12 +216,15 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     let meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
         "robot": robot_record(&robot, &controller),
         "controller": controller_record(&controller, &harness), "safety": safety});
-    let md = write_results(&a.out, &meta, &result.trials)?;
+    let set = set.expect("a result set is staged unless sharded");
+    let md = write_results(set.dir(), &meta, &result.trials)?;
+    if let Some(shown) = &result.shown {
+        write_figures(set.dir(), main, &robot, shown)?;
+    }
+    set.commit()
+        .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
     print!("{md}");
     eprintln!("wrote {}", a.out.display());
-    if let Some(shown) = &result.shown {
-        write_figures(&a.out, main, &robot, shown)?;
-    }
     check_limits(&result.trials, &limits)
 }
 
@@ -250,6 +259,11 @@ fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Re
     }
 }
 
+/// Stages the result set of `out` (before the batch runs, so a bad `--out` fails fast).
+fn begin_set(out: &std::path::Path) -> Result<ResultSet> {
+    ResultSet::begin(out, RESULT_FILES).with_context(|| format!("--out {}", out.display()))
+}
+
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
     let trials = read_records(&a.files)?;
@@ -258,7 +272,10 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
         .unwrap_or_default();
     let meta = json!({"world": world, "command": command_line(), "merged_from": a.files});
-    let md = write_results(&a.out, &meta, &trials)?;
+    let set = begin_set(&a.out)?;
+    let md = write_results(set.dir(), &meta, &trials)?;
+    set.commit()
+        .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
     print!("{md}");
     eprintln!("wrote {}", a.out.display());
     Ok(())

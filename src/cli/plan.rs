@@ -9,7 +9,7 @@ use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 
-use super::args::{load_world, parse_point, write_output, PipelineArgs, SimArgs};
+use super::args::{load_world, parse_point, Outputs, PipelineArgs, SimArgs};
 
 /// Flags of `plan`.
 #[derive(Args, Debug)]
@@ -84,15 +84,15 @@ pub fn run(a: PlanArgs) -> Result<()> {
     } else {
         println!("{text}");
     }
+    let mut outs = Outputs::default();
     if let Some(png) = &a.png {
-        plan_figure(&world.map, &prepared.inflated, &plan)
-            .save(png)
-            .with_context(|| format!("writing {}", png.display()))?;
+        let fig = plan_figure(&world.map, &prepared.inflated, &plan);
+        outs.add(png, fig.png_bytes()?);
     }
     if let Some(json) = &a.json {
         let mut bytes = serde_json::to_vec_pretty(&report)?;
         bytes.push(b'\n');
-        write_output(json, &bytes)?;
+        outs.add(json, bytes);
     }
-    Ok(())
+    outs.commit()
 }

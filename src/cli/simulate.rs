@@ -12,7 +12,7 @@ use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 use smoothpath::sim::{SimReport, Simulation};
 
-use super::args::{load_world, parse_point, write_output, LimitArgs, PipelineArgs, SimArgs};
+use super::args::{load_world, parse_point, LimitArgs, Outputs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
 
 /// Flags of `simulate`.
@@ -51,24 +51,9 @@ pub struct SimulateArgs {
     pub limits: LimitArgs,
 }
 
-/// Reads a CSV path file: `x,y` per line, an optional header, `#` comments.
+/// Reads a CSV path file through the library's parser, naming the file in errors.
 fn read_csv(path: &Path, text: &str) -> Result<Vec<Point>> {
-    let mut pts = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        match parse_point(line) {
-            Ok(p) => pts.push(p),
-            Err(_) if pts.is_empty() && n == 0 => continue, // header
-            Err(e) => bail!("{}: line {}: {e}", path.display(), n + 1),
-        }
-    }
-    if pts.is_empty() {
-        bail!("{}: no points", path.display());
-    }
-    Ok(pts)
+    smoothpath::pathfile::parse_csv(text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// The paths of a plan JSON, read by their contract keys (`raw`, `pruned`, `smoothed`).
@@ -183,6 +168,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     } else {
         print!("{table}");
     }
+    let mut outs = Outputs::default();
     if let Some(png) = &a.png {
         let colours = [colour::RAW, colour::PRUNED, colour::SMOOTHED];
         let drawn: Vec<(&[Point], image::Rgb<u8>)> = paths
@@ -190,15 +176,14 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             .enumerate()
             .map(|(k, (_, p))| (p.as_slice(), colours[k % 3]))
             .collect();
-        sim_figure(
+        let fig = sim_figure(
             &world.map,
             &robot,
             &drawn,
             &runs.iter().collect::<Vec<_>>(),
             1.0,
-        )
-        .save(png)
-        .with_context(|| format!("writing {}", png.display()))?;
+        );
+        outs.add(png, fig.png_bytes()?);
     }
     if let Some(json_path) = &a.json {
         let mut v = json!({
@@ -212,8 +197,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         }
         let mut bytes = serde_json::to_vec(&v)?;
         bytes.push(b'\n');
-        write_output(json_path, &bytes)?;
+        outs.add(json_path, bytes);
     }
+    outs.commit()?;
     let broken: Vec<String> = runs
         .iter()
         .flat_map(|r| r.violations(&limits))

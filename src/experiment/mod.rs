@@ -12,7 +12,8 @@ mod write;
 
 pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown};
 pub use write::{
-    controller_record, jsonl, robot_record, sim_stats_md, write_figures, write_results,
+    controller_record, robot_record, sim_stats_md, write_figures, write_jsonl, write_results,
+    RESULT_FILES,
 };
 
 pub use record::{parse_record, read_records, trial_record, RecordError};

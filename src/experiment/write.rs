@@ -11,7 +11,7 @@ use super::{
     SimStats, Trial,
 };
 use crate::figure::{colour, plan_figure, sim_figure};
-use crate::output::write_atomic;
+use crate::output::{write_atomic, write_atomic_with};
 use crate::pipeline::Prepared;
 use crate::robot::Robot;
 use crate::track::{Controller, Harness};
@@ -91,14 +91,66 @@ fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
     Some((rows, d, tol))
 }
 
-/// The trials as JSON Lines, one record per line.
-pub fn jsonl(trials: &[Trial]) -> Vec<u8> {
-    let mut out = Vec::new();
-    for t in trials {
-        out.extend_from_slice(trial_record(t).to_string().as_bytes());
-        out.push(b'\n');
+/// Every file an experiment's result set may hold (what [`write_results`] and
+/// [`write_figures`] write); anything else in the output folder belongs to the user.
+pub const RESULT_FILES: &[&str] = &[
+    "tables.md",
+    "table2.md",
+    "table2.csv",
+    "table3.md",
+    "table3.csv",
+    "experiment.json",
+    "trials.jsonl",
+    "pairs.json",
+    "physics.md",
+    "physics.csv",
+    "comparison.md",
+    "figure3.png",
+    "physics.png",
+];
+
+/// Streams `meta` (an object) with `trials` as its `trials` array, keys in the order
+/// `serde_json` sorts them, one record serialized at a time: a batch of 20 000 trials
+/// writes a 440 MB JSON without holding it.
+fn write_experiment_json(
+    w: &mut dyn std::io::Write,
+    meta: &serde_json::Map<String, Value>,
+    trials: &[Trial],
+) -> std::io::Result<()> {
+    let mut keys: Vec<&String> = meta.keys().collect();
+    let trials_key = "trials".to_string();
+    keys.push(&trials_key);
+    keys.sort();
+    w.write_all(b"{")?;
+    for (k, key) in keys.iter().enumerate() {
+        if k > 0 {
+            w.write_all(b",")?;
+        }
+        serde_json::to_writer(&mut *w, key)?;
+        w.write_all(b":")?;
+        if **key == trials_key {
+            w.write_all(b"[")?;
+            for (n, t) in trials.iter().enumerate() {
+                if n > 0 {
+                    w.write_all(b",")?;
+                }
+                serde_json::to_writer(&mut *w, &trial_record(t))?;
+            }
+            w.write_all(b"]")?;
+        } else {
+            serde_json::to_writer(&mut *w, &meta[key.as_str()])?;
+        }
     }
-    out
+    w.write_all(b"}\n")
+}
+
+/// Streams the JSON Lines records of `trials` (one trial per line).
+pub fn write_jsonl(w: &mut dyn std::io::Write, trials: &[Trial]) -> std::io::Result<()> {
+    for t in trials {
+        serde_json::to_writer(&mut *w, &trial_record(t))?;
+        w.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 /// Writes every table, the JSON and the JSON Lines of `trials` into `out`.
@@ -146,7 +198,6 @@ pub fn write_results(
         ));
     }
     let mut json = meta.clone();
-    json["trials"] = Value::Array(trials.iter().map(trial_record).collect());
     json["summary"] = serde_json::to_value(&s).map_err(json_err)?;
     if has_runs {
         json["sim_summary"] = serde_json::to_value(&stats).map_err(json_err)?;
@@ -154,8 +205,9 @@ pub fn write_results(
     if let Some((rows, _, _)) = &cmp {
         json["comparison"] = serde_json::to_value(rows).map_err(json_err)?;
     }
-    let mut bytes = serde_json::to_vec(&json).map_err(json_err)?;
-    bytes.push(b'\n');
+    let Value::Object(json) = json else {
+        return Err(json_err(serde::ser::Error::custom("meta is not an object")));
+    };
     let pairs = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         ("tables.md", md.clone().into_bytes()),
@@ -163,8 +215,6 @@ pub fn write_results(
         ("table2.csv", table2_csv(trials).into_bytes()),
         ("table3.md", table3_md(trials).into_bytes()),
         ("table3.csv", table3_csv(trials).into_bytes()),
-        ("experiment.json", bytes),
-        ("trials.jsonl", jsonl(trials)),
         ("pairs.json", format!("{pairs}\n").into_bytes()),
     ];
     if has_runs {
@@ -178,6 +228,12 @@ pub fn write_results(
         let path = out.join(name);
         write_atomic(&path, bytes).map_err(|source| ExperimentError::Write { path, source })?;
     }
+    let path = out.join("experiment.json");
+    write_atomic_with(&path, |w| write_experiment_json(w, &json, trials))
+        .map_err(|source| ExperimentError::Write { path, source })?;
+    let path = out.join("trials.jsonl");
+    write_atomic_with(&path, |w| write_jsonl(w, trials))
+        .map_err(|source| ExperimentError::Write { path, source })?;
     Ok(md)
 }
 

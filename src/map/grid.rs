@@ -101,6 +101,14 @@ impl Grid {
         g
     }
 
+    /// The same cells with another origin (the map's own frame for the physics scene).
+    pub fn with_origin(&self, origin: Point) -> Grid {
+        Grid {
+            origin,
+            ..self.clone()
+        }
+    }
+
     /// An all-free grid of the given size.
     ///
     /// # Panics

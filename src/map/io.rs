@@ -120,10 +120,10 @@ fn check_meta(raw: RawMeta, path: &Path) -> Result<MapMeta, MapError> {
         field,
         value,
     };
-    if !(raw.resolution.is_finite() && raw.resolution > 0.0) {
-        return Err(field("resolution", raw.resolution.to_string()));
+    if !resolution_ok(raw.resolution) {
+        return Err(field("resolution", format!("{:?}", raw.resolution)));
     }
-    if raw.origin.len() != 3 || raw.origin.iter().any(|v| !v.is_finite()) {
+    if raw.origin.len() != 3 || !origin_ok(&raw.origin) {
         return Err(field("origin", format!("{:?}", raw.origin)));
     }
     if raw.origin[2] != 0.0 {
@@ -268,6 +268,26 @@ fn decode(
 /// anything is allocated.
 pub const MAX_CELLS: usize = 100_000_000;
 
+/// Cell sizes outside this range (metres) are refused: below 0.1 mm a robot footprint
+/// spans billions of cells, above 1 km a single cell swallows any robot.
+pub const RESOLUTION_RANGE: std::ops::RangeInclusive<f64> = 1e-4..=1e3;
+
+/// Map origins farther than this (metres, each axis) are refused; UTM-style origins
+/// (≈ 10⁷ m) stay well inside, while values whose f64 spacing reaches a cell are out.
+pub const MAX_ORIGIN: f64 = 1e9;
+
+/// Whether `resolution` is a usable cell size (finite and inside [`RESOLUTION_RANGE`]).
+pub fn resolution_ok(resolution: f64) -> bool {
+    RESOLUTION_RANGE.contains(&resolution)
+}
+
+/// Whether every origin coordinate is finite and within [`MAX_ORIGIN`].
+pub fn origin_ok(origin: &[f64]) -> bool {
+    origin
+        .iter()
+        .all(|v| v.is_finite() && v.abs() <= MAX_ORIGIN)
+}
+
 /// Loads a MovingAI `.map` grid: `.`, `G` and `S` are free; everything else is blocked.
 /// MovingAI maps carry no scale, so the resolution is given; the origin is (0, 0).
 pub fn load_movingai(path: &Path, resolution: f64) -> Result<OccupancyMap, MapError> {
@@ -275,6 +295,19 @@ pub fn load_movingai(path: &Path, resolution: f64) -> Result<OccupancyMap, MapEr
         path: path.to_path_buf(),
         source,
     })?;
+    parse_movingai(path, &text, resolution)
+}
+
+/// Parses the text of a MovingAI `.map` (`path` names it in errors and gives the map
+/// its name).
+pub fn parse_movingai(path: &Path, text: &str, resolution: f64) -> Result<OccupancyMap, MapError> {
+    if !resolution_ok(resolution) {
+        return Err(MapError::Field {
+            path: path.to_path_buf(),
+            field: "resolution",
+            value: format!("{resolution:?}"),
+        });
+    }
     let bad = |line: usize, message: String| MapError::MovingAi {
         path: path.to_path_buf(),
         line,

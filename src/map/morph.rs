@@ -17,6 +17,9 @@ pub fn dilate_square(grid: &Grid, r: usize) -> Grid {
     if r == 0 || w == 0 || h == 0 {
         return out;
     }
+    // A half-width past the map's size blocks every cell (the edge band covers it), so
+    // clamping changes nothing and keeps `2r + 1` and the doubling loops from overflowing.
+    let r = r.min(w.max(h));
     let len = 2 * r + 1;
     let stride = grid.stride();
     let mut a = vec![0u64; stride];

@@ -215,6 +215,21 @@ pub enum Violation {
 }
 
 impl SimReport {
+    /// Moves every position of the report by (dx, dy) (from the map frame the physics ran
+    /// in to the world frame).
+    pub fn translate(&mut self, dx: f64, dy: f64) {
+        for p in [&mut self.start, &mut self.goal] {
+            p[0] += dx;
+            p[1] += dy;
+        }
+        self.min_clearance_pose[0] += dx;
+        self.min_clearance_pose[1] += dy;
+        for t in self.trajectory.iter_mut().flatten() {
+            t[1] += dx;
+            t[2] += dy;
+        }
+    }
+
     /// Every limit this run breaks (empty when it respects them all). A NaN clearance
     /// breaks any clearance limit.
     pub fn violations(&self, limits: &Limits) -> Vec<Violation> {

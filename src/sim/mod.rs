@@ -84,7 +84,9 @@ impl Simulation {
     /// plus walls along the map edge); the harness takes its defaults.
     pub fn new(world: &World, robot: Robot, controller: Controller) -> Self {
         Simulation {
-            obstacles: obstacle_rects(&world.obstacles),
+            // In the map's own frame: cell corners are exact multiples of the resolution
+            // whatever the origin (see `follow_with`).
+            obstacles: obstacle_rects(&world.obstacles.with_origin(Point::origin())),
             bounds: (world.obstacles.origin(), world.obstacles.max_corner()),
             robot,
             controller,
@@ -146,6 +148,18 @@ impl Simulation {
                 hi: [hi.x, hi.y],
             });
         }
+        // Rapier works in f32: a map at a UTM-style origin (10⁷ m) would leave it 1 m of
+        // resolution. The scene, the tracker and the metrics run in the map's own frame
+        // (origin at its lower-left corner); the report is moved back to the world frame.
+        let frame = lo.coords;
+        let local: Vec<Point> = path.iter().map(|p| p - frame).collect();
+        let mut report = self.follow_local(&local, tracker);
+        report.translate(frame.x, frame.y);
+        Ok(report)
+    }
+
+    /// [`Simulation::follow_with`] on a path already in the map frame.
+    fn follow_local<T: Tracker + ?Sized>(&self, path: &[Point], tracker: &T) -> SimReport {
         let track = TrackPath::new(path);
         let start = track.points()[0];
         let goal = *track.points().last().unwrap_or(&start);
@@ -176,6 +190,6 @@ impl Simulation {
         let last = m.len() - 1;
         scene.refresh_contacts();
         m.set_contact(last, scene.in_contact());
-        Ok(m.finish(outcome, start, goal, scene.obstacle_count()))
+        m.finish(outcome, start, goal, scene.obstacle_count())
     }
 }
