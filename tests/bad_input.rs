@@ -172,3 +172,88 @@ fn an_rrt_step_far_below_the_cell_size_is_refused() {
     let e = smoothpath::pipeline::Prepared::new(&world, p).unwrap_err();
     assert_eq!(e.name, "step");
 }
+
+/// Runs `experiment … --shard I/N` into `dir` and returns the shard file.
+fn shard(dir: &std::path::Path, extra: &[&str], i: usize, n: usize) -> String {
+    let spec = format!("{i}/{n}");
+    let mut args = vec!["experiment", "--shard", &spec];
+    args.extend_from_slice(extra);
+    if !extra.contains(&"--seed") {
+        args.extend_from_slice(&["--seed", "4"]);
+    }
+    args.extend_from_slice(&["--out", dir.to_str().unwrap()]);
+    let out = smoothpath(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    dir.join(format!("trials-shard-{i}-of-{n}.jsonl"))
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn merge(files: &[&str]) -> std::process::Output {
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out_dir = tmpfile(&format!("merged-{k}"), "").with_extension("d");
+    let mut args = vec!["merge", "--out", out_dir.to_str().unwrap()];
+    args.extend_from_slice(files);
+    let out = smoothpath(&args);
+    if !out.status.success() {
+        assert!(
+            !out_dir.exists(),
+            "a failed merge left {}",
+            out_dir.display()
+        );
+    }
+    out
+}
+
+#[test]
+fn merge_refuses_shards_of_other_experiments_and_lost_trials() {
+    let root = tmpfile("shards", "").with_extension("d");
+    let _ = std::fs::remove_dir_all(&root);
+    let d = |name: &str| root.join(name);
+    let base = ["--trials", "4", "--no-sim"];
+    let first = shard(&d("base"), &base, 0, 2);
+    let second = shard(&d("base"), &base, 1, 2);
+    assert!(merge(&[&first, &second]).status.success());
+    for (extra, field) in [
+        (vec!["--trials", "4", "--no-sim", "--seed", "5"], "seed"),
+        (
+            vec!["--trials", "4", "--no-sim", "--world", "clutter"],
+            "world",
+        ),
+        (
+            vec!["--trials", "4", "--no-sim", "--safety", "0.05"],
+            "baseline",
+        ),
+        (vec!["--trials", "4"], "physics"),
+        (
+            vec!["--trials", "4", "--no-sim", "--step", "0.3"],
+            "params_hash",
+        ),
+        // A 6-trial run's second shard holds trials 1, 3, 5: trial 5 would be lost.
+        (vec!["--trials", "6", "--no-sim"], "trials"),
+    ] {
+        let other = shard(&d(field), &extra, 1, 2);
+        let out = merge(&[&first, &other]);
+        fails_naming(&out, &[&other, "another experiment", field]);
+    }
+    // Shards of another split, a truncated last line, a dropped last record.
+    let third = shard(&d("split3"), &base, 1, 3);
+    fails_naming(&merge(&[&first, &third]), &[&third, "shard"]);
+    let text = std::fs::read_to_string(&second).unwrap();
+    let cut = tmpfile("cut.jsonl", &text[..text.len() - 40]);
+    fails_naming(
+        &merge(&[&first, cut.to_str().unwrap()]),
+        &["cut.jsonl", "line 2"],
+    );
+    let lines: Vec<&str> = text.lines().collect();
+    let short = tmpfile("short.jsonl", &format!("{}\n", lines[0]));
+    fails_naming(
+        &merge(&[&first, short.to_str().unwrap()]),
+        &["trial 3 is missing"],
+    );
+}

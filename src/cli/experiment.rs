@@ -9,8 +9,9 @@ use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, read_pairs, read_records, robot_record, run_batch, shard_indices,
-    write_figures, write_jsonl, write_results, Batch, Evaluator, ExperimentConfig, RESULT_FILES,
+    controller_record, params_hash, read_pairs, read_records, robot_record, run_batch,
+    shard_indices, stamp, tool, world_hash, write_figures, write_jsonl, write_results, Batch,
+    Evaluator, ExperimentConfig, Identity, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::ResultSet;
@@ -190,6 +191,29 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         cfg: &cfg,
         eval: &eval,
     };
+    let identity = Identity {
+        tool: tool(),
+        world: a.world.clone(),
+        world_hash: world_hash(&world.map),
+        seed: a.seed,
+        trials: cfg.count(),
+        params_hash: params_hash(&[
+            &params,
+            &safety,
+            &robot,
+            &controller,
+            &harness,
+            &drive,
+            &cfg.min_distance,
+            &cfg.pair_retries,
+            &cfg.trajectories,
+            &cfg.pairs,
+        ]),
+        pipeline: if safety.is_some() { "safety" } else { "paper" }.into(),
+        baseline: batch.baseline.is_some(),
+        physics: !a.no_sim,
+    };
+    let id_value = serde_json::to_value(&identity)?;
     let indices = shard_indices(cfg.count(), a.shard);
     let set = match a.shard {
         None => Some(begin_set(&a.out)?),
@@ -204,7 +228,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some((i, n)) = a.shard {
         let path = a.out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
-        smoothpath::output::write_atomic_with(&path, |w| write_jsonl(w, &result.trials))
+        let stamp = stamp(Some(&id_value), (i, n));
+        smoothpath::output::write_atomic_with(&path, |w| write_jsonl(w, &result.trials, &stamp))
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
@@ -215,7 +240,8 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
     }
     let meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
         "robot": robot_record(&robot, &controller),
-        "controller": controller_record(&controller, &harness), "safety": safety});
+        "controller": controller_record(&controller, &harness), "safety": safety,
+        "experiment": id_value});
     let set = set.expect("a result set is staged unless sharded");
     let md = write_results(set.dir(), &meta, &result.trials)?;
     if let Some(shown) = &result.shown {
@@ -266,12 +292,13 @@ fn begin_set(out: &std::path::Path) -> Result<ResultSet> {
 
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
-    let trials = read_records(&a.files)?;
+    let (trials, identity) = read_records(&a.files)?;
     let world = trials
         .iter()
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
         .unwrap_or_default();
-    let meta = json!({"world": world, "command": command_line(), "merged_from": a.files});
+    let meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
+        "merged_from": a.files, "experiment": identity});
     let set = begin_set(&a.out)?;
     let md = write_results(set.dir(), &meta, &trials)?;
     set.commit()

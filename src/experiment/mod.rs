@@ -5,6 +5,7 @@
 //! trial can be repeated alone and results do not depend on the thread count.
 
 mod compare;
+mod identity;
 mod record;
 mod run;
 mod tables;
@@ -12,11 +13,12 @@ mod write;
 
 pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown};
 pub use write::{
-    controller_record, robot_record, sim_stats_md, write_figures, write_jsonl, write_results,
-    RESULT_FILES,
+    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_jsonl,
+    write_results, RESULT_FILES,
 };
 
-pub use record::{parse_record, read_records, trial_record, RecordError};
+pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
+pub use record::{parse_record, parse_records, read_records, trial_record, RecordError, Stamped};
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};
 

@@ -1,11 +1,11 @@
 //! Trials as JSON records (one per line in `trials.jsonl`), and reading them back so that
 //! shards run anywhere can be merged into one set of tables.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 
-use super::Trial;
+use super::{Identity, Trial};
 use crate::geom::Point;
 use crate::pipeline::PlanReport;
 use crate::plan::PlanError;
@@ -38,9 +38,48 @@ pub enum RecordError {
     /// A trial index is missing.
     #[error("trial {0} is missing (trials must run from 0 without gaps)")]
     Gap(usize),
+    /// More trials than the experiment has.
+    #[error("more trials than the experiment's {0}")]
+    Extra(usize),
     /// Nothing to merge.
     #[error("no trial records found")]
     Empty,
+    /// A record carries no experiment identity (not written by `experiment`, or by a
+    /// version before identities).
+    #[error("{path}: line {line}: no `experiment` identity; re-run the shard with this version")]
+    NoIdentity {
+        /// File.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+    },
+    /// A record belongs to another experiment than the first record read.
+    #[error("{path}: line {line}: another experiment: `{field}` is {found}, the first record's is {expected}")]
+    Mismatch {
+        /// File.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The identity field that differs (`seed`, `world_hash`, `shard`, …).
+        field: String,
+        /// The first record's value.
+        expected: String,
+        /// This record's value.
+        found: String,
+    },
+}
+
+/// One record read back with what places it: its experiment and its shard `[i, n]`.
+#[derive(Debug)]
+pub struct Stamped {
+    /// The trial.
+    pub trial: Trial,
+    /// Its experiment's identity.
+    pub identity: Identity,
+    /// The shard that ran it, `[i, n]` (`[0, 1]` for a whole run).
+    pub shard: [usize; 2],
+    /// Its 1-based line in the file.
+    pub line: usize,
 }
 
 /// A trial as one JSON object: its plan in the `plan --json` contract (or `error`), plus
@@ -111,33 +150,93 @@ pub fn parse_record(v: &Value) -> Result<Trial, String> {
     })
 }
 
-/// Reads JSON Lines trial records from several files, sorted by trial index; rejects
-/// duplicates and gaps so that a merged table never silently misses a shard.
-pub fn read_records(paths: &[PathBuf]) -> Result<Vec<Trial>, RecordError> {
+/// Parses the JSON Lines records of one file (`path` names it in errors).
+pub fn parse_records(path: &Path, text: &str) -> Result<Vec<Stamped>, RecordError> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let bad = |message: String| RecordError::Parse {
+            path: path.to_path_buf(),
+            line: n + 1,
+            message,
+        };
+        let v: Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
+        let identity = match v.get("experiment") {
+            Some(e) => serde_json::from_value::<Identity>(e.clone())
+                .map_err(|e| bad(format!("experiment: {e}")))?,
+            None => {
+                return Err(RecordError::NoIdentity {
+                    path: path.to_path_buf(),
+                    line: n + 1,
+                })
+            }
+        };
+        let shard: [usize; 2] =
+            serde_json::from_value(v["shard"].clone()).map_err(|e| bad(format!("shard: {e}")))?;
+        if shard[1] == 0 || shard[0] >= shard[1] {
+            return Err(bad(format!("shard {:?} is not I/N with I < N", shard)));
+        }
+        let trial = parse_record(&v).map_err(bad)?;
+        if trial.index % shard[1] != shard[0] {
+            return Err(bad(format!(
+                "trial {} does not belong to shard {}/{}",
+                trial.index, shard[0], shard[1]
+            )));
+        }
+        out.push(Stamped {
+            trial,
+            identity,
+            shard,
+            line: n + 1,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads JSON Lines trial records from several files, sorted by trial index. Every
+/// record must carry the first record's experiment identity and shard count, and the
+/// trials must be exactly 0 .. the experiment's count: a merged table never mixes
+/// experiments or silently misses a shard, a line or the last trials.
+pub fn read_records(paths: &[PathBuf]) -> Result<(Vec<Trial>, Identity), RecordError> {
+    let mut first: Option<(Identity, usize)> = None;
     let mut trials = Vec::new();
     for path in paths {
         let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
             path: path.clone(),
             source,
         })?;
-        for (n, line) in text.lines().enumerate() {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let bad = |message: String| RecordError::Parse {
+        for st in parse_records(path, &text)? {
+            let line = st.line;
+            let (id, n) = first.get_or_insert_with(|| (st.identity.clone(), st.shard[1]));
+            let mismatch = |field: String, expected: String, found: String| RecordError::Mismatch {
                 path: path.clone(),
-                line: n + 1,
-                message,
+                line,
+                field,
+                expected,
+                found,
             };
-            let v: Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
-            trials.push(parse_record(&v).map_err(bad)?);
+            if let Some((field, expected, found)) = id.differences(&st.identity).into_iter().next()
+            {
+                return Err(mismatch(field, expected, found));
+            }
+            if st.shard[1] != *n {
+                return Err(mismatch(
+                    "shard".into(),
+                    format!("of {n}"),
+                    format!("{}/{}", st.shard[0], st.shard[1]),
+                ));
+            }
+            trials.push(st.trial);
         }
     }
-    check_complete(&mut trials)?;
-    Ok(trials)
+    let (identity, _) = first.ok_or(RecordError::Empty)?;
+    check_complete(&mut trials, identity.trials)?;
+    Ok((trials, identity))
 }
 
-fn check_complete(trials: &mut [Trial]) -> Result<(), RecordError> {
+fn check_complete(trials: &mut [Trial], count: usize) -> Result<(), RecordError> {
     if trials.is_empty() {
         return Err(RecordError::Empty);
     }
@@ -152,6 +251,13 @@ fn check_complete(trials: &mut [Trial]) -> Result<(), RecordError> {
     }
     if trials[0].index != 0 {
         return Err(RecordError::Gap(0));
+    }
+    if trials.len() > count {
+        return Err(RecordError::Extra(count));
+    }
+    if trials.len() < count {
+        // Indices run from 0 without gaps, so the missing ones are at the end.
+        return Err(RecordError::Gap(trials.len()));
     }
     Ok(())
 }

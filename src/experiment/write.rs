@@ -116,6 +116,7 @@ fn write_experiment_json(
     w: &mut dyn std::io::Write,
     meta: &serde_json::Map<String, Value>,
     trials: &[Trial],
+    stamp: &serde_json::Map<String, Value>,
 ) -> std::io::Result<()> {
     let mut keys: Vec<&String> = meta.keys().collect();
     let trials_key = "trials".to_string();
@@ -134,7 +135,7 @@ fn write_experiment_json(
                 if n > 0 {
                     w.write_all(b",")?;
                 }
-                serde_json::to_writer(&mut *w, &trial_record(t))?;
+                serde_json::to_writer(&mut *w, &stamped(t, stamp))?;
             }
             w.write_all(b"]")?;
         } else {
@@ -144,10 +145,33 @@ fn write_experiment_json(
     w.write_all(b"}\n")
 }
 
+/// The experiment identity and shard that every record carries, for `merge`.
+pub fn stamp(identity: Option<&Value>, shard: (usize, usize)) -> serde_json::Map<String, Value> {
+    let mut m = serde_json::Map::new();
+    if let Some(id) = identity {
+        m.insert("experiment".into(), id.clone());
+    }
+    m.insert("shard".into(), json!([shard.0, shard.1]));
+    m
+}
+
+/// A trial's record with the `stamp` keys added.
+fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Value {
+    let mut v = trial_record(t);
+    if let Value::Object(m) = &mut v {
+        m.extend(stamp.clone());
+    }
+    v
+}
+
 /// Streams the JSON Lines records of `trials` (one trial per line).
-pub fn write_jsonl(w: &mut dyn std::io::Write, trials: &[Trial]) -> std::io::Result<()> {
+pub fn write_jsonl(
+    w: &mut dyn std::io::Write,
+    trials: &[Trial],
+    stamp: &serde_json::Map<String, Value>,
+) -> std::io::Result<()> {
     for t in trials {
-        serde_json::to_writer(&mut *w, &trial_record(t))?;
+        serde_json::to_writer(&mut *w, &stamped(t, stamp))?;
         w.write_all(b"\n")?;
     }
     Ok(())
@@ -229,10 +253,11 @@ pub fn write_results(
         write_atomic(&path, bytes).map_err(|source| ExperimentError::Write { path, source })?;
     }
     let path = out.join("experiment.json");
-    write_atomic_with(&path, |w| write_experiment_json(w, &json, trials))
+    let stamp = stamp(json.get("experiment"), (0, 1));
+    write_atomic_with(&path, |w| write_experiment_json(w, &json, trials, &stamp))
         .map_err(|source| ExperimentError::Write { path, source })?;
     let path = out.join("trials.jsonl");
-    write_atomic_with(&path, |w| write_jsonl(w, trials))
+    write_atomic_with(&path, |w| write_jsonl(w, trials, &stamp))
         .map_err(|source| ExperimentError::Write { path, source })?;
     Ok(md)
 }

@@ -10,14 +10,16 @@ mod generate;
 mod grid;
 mod io;
 mod morph;
+mod movingai;
 
 pub use components::Components;
 pub use distance::DistanceField;
 pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use io::{
-    load_movingai, load_world, parse_world, write_world, MapError, MapMeta, MAX_CELLS, MAX_ORIGIN,
+    load_world, parse_world, write_world, MapError, MapMeta, MAX_CELLS, MAX_ORIGIN,
     RESOLUTION_RANGE,
 };
-pub use io::{origin_ok, parse_movingai, resolution_ok};
+pub use io::{origin_ok, resolution_ok};
 pub use morph::{dilate_disc, dilate_square, squared_distance_cells};
+pub use movingai::{load_movingai, load_scen, parse_movingai, parse_scen, ScenProblem};
