@@ -94,13 +94,45 @@ mod tests {
 
     #[test]
     fn stream_is_pinned() {
-        // Guards value stability: these bits must never change.
-        let mut r = Rng::new(1, 0);
-        let a = r.next_u64();
-        let mut again = Rng::new(1, 0);
-        assert_eq!(a, again.next_u64());
-        assert_ne!(a, Rng::new(1, 1).next_u64());
+        // Value stability: a seed's plans are reproducible across releases only while
+        // these bits stay. A change to the seed expansion, the ChaCha rounds or stream
+        // selection, the float conversion or the rejection sampling fails here.
+        // SplitMix64 against Vigna's reference implementation (splitmix64.c, x = 0).
         assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+        let mut r = Rng::new(1, 0);
+        let raw: Vec<u64> = (0..3).map(|_| r.next_u64()).collect();
+        assert_eq!(
+            raw,
+            [
+                0xad5b_90ac_1bdf_06a3,
+                0x9359_fe7d_f30c_88ed,
+                0xd014_552d_85a9_7e88
+            ]
+        );
+        // Floats: the top 53 bits over 2⁵³, checked on the raw words they come from.
+        let mut probe = r.clone();
+        let floats: Vec<u64> = (0..3).map(|_| r.next_f64().to_bits()).collect();
+        assert_eq!(
+            floats,
+            [
+                0x3fee_a6f9_0129_dd14,
+                0x3fd7_8ab7_a869_7984,
+                0x3fe0_bb0b_cc62_e070
+            ]
+        );
+        for bits in floats {
+            let w = probe.next_u64();
+            assert_eq!(
+                f64::from_bits(bits),
+                (w >> 11) as f64 / 9_007_199_254_740_992.0
+            );
+        }
+        let below: Vec<u64> = (0..3).map(|_| r.below(1000)).collect();
+        assert_eq!(below, [657, 502, 905]);
+        // Streams and trial seeds.
+        assert_eq!(Rng::new(42, 7).next_u64(), 0x203d_8654_e339_1cd0);
+        assert_eq!(trial_seed(1, 2), 0xa38b_d799_b6a0_aae5);
+        assert_ne!(Rng::new(1, 1).next_u64(), raw[0]);
     }
 
     #[test]

@@ -85,27 +85,75 @@ fn plan_json_contract() {
     }
 }
 
+/// Cox–de Boor basis N_{i,k}(t) on `knots` (half-open spans), written from the
+/// definition as the independent oracle of the crate's B-spline.
+fn cox_de_boor(knots: &[f64], i: usize, k: usize, t: f64) -> f64 {
+    if k == 0 {
+        return if knots[i] <= t && t < knots[i + 1] {
+            1.0
+        } else {
+            0.0
+        };
+    }
+    let term = |num: f64, den: f64, n: f64| if den == 0.0 { 0.0 } else { num / den * n };
+    term(
+        t - knots[i],
+        knots[i + k] - knots[i],
+        cox_de_boor(knots, i, k - 1, t),
+    ) + term(
+        knots[i + k + 1] - t,
+        knots[i + k + 1] - knots[i + 1],
+        cox_de_boor(knots, i + 1, k - 1, t),
+    )
+}
+
+/// The clamped uniform cubic B-spline of `ctrl` over [0, 5] at `t` (MATLAB
+/// `bsplinepolytraj`'s knots: four-fold ends, n − 3 equal spans).
+fn de_boor_reference(ctrl: &[[f64; 2]], t: f64) -> [f64; 2] {
+    let n = ctrl.len();
+    let spans = (n - 3) as f64;
+    let mut knots = vec![0.0; 4];
+    knots.extend((1..n - 3).map(|k| 5.0 * k as f64 / spans));
+    knots.extend([5.0; 4]);
+    if t >= 5.0 {
+        return ctrl[n - 1];
+    }
+    let mut p = [0.0, 0.0];
+    for (i, c) in ctrl.iter().enumerate() {
+        let b = cox_de_boor(&knots, i, 3, t);
+        p[0] += b * c[0];
+        p[1] += b * c[1];
+    }
+    p
+}
+
 #[test]
-fn control_points_reproduce_the_samples() {
+fn smoothed_samples_are_the_b_spline_of_the_control_points() {
+    // By hand first: four control points make one Bézier span, whose mid-point is
+    // (P0 + 3 P1 + 3 P2 + P3) / 8.
+    let quad = [[0.0, 0.0], [1.0, 2.0], [3.0, 2.0], [4.0, 0.0]];
+    let mid = de_boor_reference(&quad, 2.5);
+    assert!(
+        (mid[0] - 2.0).abs() < 1e-12 && (mid[1] - 1.5).abs() < 1e-12,
+        "{mid:?}"
+    );
     let out = smoothpath(&[
         "plan", "--start", "0.5,0.5", "--goal", "9,5.8", "--json", "-",
     ]);
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-    let ctrl: Vec<smoothpath::geom::Point> = v["control"]["points"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| smoothpath::geom::Point::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap()))
-        .collect();
-    let spline = smoothpath::smooth::BSpline::new(&ctrl, 0.0, 5.0);
-    let samples = spline.sample(&smoothpath::smooth::SmoothParams::default().times());
-    for (s, p) in samples
-        .iter()
-        .zip(v["smoothed"]["points"].as_array().unwrap())
-    {
-        assert_eq!(s.x, p[0].as_f64().unwrap());
-        assert_eq!(s.y, p[1].as_f64().unwrap());
+    let ctrl: Vec<[f64; 2]> = serde_json::from_value(v["control"]["points"].clone()).unwrap();
+    let samples: Vec<[f64; 2]> = serde_json::from_value(v["smoothed"]["points"].clone()).unwrap();
+    assert!(ctrl.len() > 4, "a multi-span spline");
+    assert_eq!(samples.len(), 501, "t = 0, 0.01, …, 5");
+    let mut worst: f64 = 0.0;
+    for (k, s) in samples.iter().enumerate() {
+        let r = de_boor_reference(&ctrl, 5.0 * k as f64 / 500.0);
+        worst = worst.max((s[0] - r[0]).abs()).max((s[1] - r[1]).abs());
     }
+    assert!(
+        worst < 1e-12,
+        "samples differ from the Cox–de Boor curve by {worst} m"
+    );
 }
 
 #[test]

@@ -56,8 +56,9 @@ fn wall_stops_the_robot_without_tunnelling() {
         .iter()
         .map(|s| s[1])
         .fold(f64::MIN, f64::max);
-    assert!(max_x <= 3.0 - 0.25 + 0.01, "centre reached x = {max_x}");
-    assert!(run.max_penetration < 0.01);
+    // Observed: centre at 2.750006, penetration 6 µm (0.5 m/s, 0.01 s steps).
+    assert!(max_x <= 3.0 - 0.25 + 1e-4, "centre reached x = {max_x}");
+    assert!(run.max_penetration < 1e-4, "{}", run.max_penetration);
     assert_eq!(
         run.contact_flags.last(),
         Some(&true),
@@ -272,4 +273,34 @@ fn corner_of_infinite_curvature_is_passed() {
     path.push(Point::new(3.0, 4.0));
     let run = sim(&world, HeadingMode::Tangent).follow(&path).unwrap();
     assert!(run.reached_goal && !run.stalled);
+}
+
+/// A wall far thinner than one step's travel: 1 cm against 25 cm per step (5 m/s at the
+/// 0.05 s step). Pushed into it for 100 steps, the robot never passes it and ends
+/// resting on the near side (observed: front at most 0.45 mm into the wall).
+/// Rapier's speculative contacts stop it here even with CCD off (measured); the test pins
+/// what users rely on, whichever mechanism provides it.
+#[test]
+fn a_wall_thinner_than_one_step_is_not_tunnelled() {
+    use smoothpath::map::Rect;
+    let wall = Rect {
+        min: Point::new(3.0, -1.0),
+        max: Point::new(3.01, 4.0),
+    };
+    let robot = Robot::default();
+    let half = robot.length / 2.0;
+    let mut scene = PhysicsScene::new(vec![wall], &robot, Point::new(2.0, 1.5), 0.0, 0.05);
+    let (mut front, mut touched) = (f64::MIN, 0);
+    for _ in 0..100 {
+        scene.step(5.0, 0.0, 0.0);
+        front = front.max(scene.state().position.x + half);
+        touched += scene.in_contact() as usize;
+    }
+    assert!(front <= 3.0 + 1e-3, "the front reached x = {front}");
+    let end = scene.state().position.x + half;
+    assert!(
+        (end - 3.0).abs() < 1e-3,
+        "ends at {end}, not against the wall"
+    );
+    assert!(touched > 90, "in contact for {touched} of 100 steps");
 }

@@ -52,15 +52,21 @@ fn warehouse_frame_has_negative_origin() {
     assert_eq!(p.inflation.width_cells, 11); // 0.3 m / 0.03 m = 10 → next odd
     let comps = smoothpath::map::Components::new(&p.inflated);
     let cfg = smoothpath::experiment::ExperimentConfig::default();
-    let (s, g) = smoothpath::experiment::trial_pair(&p, &comps, &cfg, 0).unwrap();
-    let mut ok = 0;
-    for seed in 0..5 {
-        if let Ok(plan) = p.plan(s, g, seed) {
-            assert!(plan.collision_free);
-            ok += 1;
+    // Every seed of the first five pairs plans, collision-free, inside the map's
+    // negative-coordinate frame (observed: 25 of 25).
+    let (lo, hi) = (w.obstacles.origin(), w.obstacles.max_corner());
+    for k in 0..5 {
+        let (s, g) = smoothpath::experiment::trial_pair(&p, &comps, &cfg, k).unwrap();
+        for seed in 0..5 {
+            let plan = p
+                .plan(s, g, seed)
+                .unwrap_or_else(|e| panic!("pair {k} seed {seed}: {e}"));
+            assert!(plan.collision_free, "pair {k} seed {seed}");
+            for q in &plan.smoothed.samples {
+                assert!(q.x >= lo.x && q.y >= lo.y && q.x <= hi.x && q.y <= hi.y);
+            }
         }
     }
-    assert!(ok > 0);
 }
 
 #[test]

@@ -48,8 +48,32 @@ fn midpoints_repair_a_cut_corner() {
         );
         assert!(r.collision_free, "{rule:?}");
         assert!(common::polyline_free_bruteforce(&g, &r.samples));
-        assert!(r.rounds >= 1 && r.rounds <= params.max_rounds + 10);
-        assert!(r.spline.control().len() <= params.max_control_points * 2);
+        // Observed: Neighbours 1 round → 7 control points, Eq4 10 rounds → 9.
+        assert!(
+            (1..=params.max_rounds).contains(&r.rounds),
+            "{} rounds",
+            r.rounds
+        );
+        let ctrl = r.spline.control();
+        assert!(ctrl.len() <= params.max_control_points, "{}", ctrl.len());
+        assert!(ctrl.len() > 4, "the repair inserted no point");
+        // Insertion only adds: the path's own points stay, in order.
+        let mut next = raw.iter().peekable();
+        for c in ctrl {
+            if next.peek().is_some_and(|p| (**p - *c).norm() < 1e-12) {
+                next.next();
+            }
+        }
+        assert!(next.peek().is_none(), "{rule:?} lost a path point");
+        if rule == MidpointRule::Neighbours {
+            // Mid-points of neighbours on the legs stay on the legs: x = 0.5 going up,
+            // then y = 4.5 going right.
+            for c in ctrl {
+                let on_up = c.x == 0.5 && (0.5..=4.5).contains(&c.y);
+                let on_right = c.y == 4.5 && (0.5..=4.5).contains(&c.x);
+                assert!(on_up || on_right, "control point {c:?} is off the path");
+            }
+        }
     }
 }
 

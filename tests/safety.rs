@@ -111,7 +111,8 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         );
         assert!(run.reached_goal, "trial {k}");
     }
-    assert!(successes >= 20, "only {successes} of 40 succeeded");
+    // Observed 28 of 40 (74.6 % over 1000 trials of this world).
+    assert!(successes >= 25, "only {successes} of 40 succeeded");
 }
 
 #[test]

@@ -221,10 +221,24 @@ fn decode(
     bytes: &[u8],
     image_path: &Path,
 ) -> Result<OccupancyMap, MapError> {
-    let img = image::load_from_memory(bytes).map_err(|e| MapError::Image {
+    let bad = |e: image::ImageError| MapError::Image {
         path: image_path.to_path_buf(),
         message: e.to_string(),
-    })?;
+    };
+    let reader = || {
+        image::ImageReader::new(std::io::Cursor::new(bytes))
+            .with_guessed_format()
+            .map_err(|e| bad(e.into()))
+    };
+    // The header's size is checked against the cell cap before any pixel is decoded.
+    let (w, h) = reader()?.into_dimensions().map_err(bad)?;
+    if (w as usize).saturating_mul(h as usize) > MAX_CELLS {
+        return Err(MapError::Image {
+            path: image_path.to_path_buf(),
+            message: format!("{w} × {h} pixels is more than the limit of {MAX_CELLS}"),
+        });
+    }
+    let img = reader()?.decode().map_err(bad)?;
     let (width, height) = (img.width() as usize, img.height() as usize);
     if width == 0 || height == 0 {
         return Err(MapError::Image {

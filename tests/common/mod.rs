@@ -124,14 +124,25 @@ pub fn polyline_free_bruteforce(g: &Grid, pts: &[Point]) -> bool {
 }
 
 /// Path to the shared third-party maps, if present.
+///
+/// `SMOOTHPATH_SHARED_MAPS` names another folder; with `SMOOTHPATH_REQUIRE_SHARED=1`
+/// (set by `.ci/run` when it finds the maps) an absent folder fails instead of skipping.
 pub fn shared_maps() -> Option<std::path::PathBuf> {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps");
+    let p = match std::env::var_os("SMOOTHPATH_SHARED_MAPS") {
+        Some(d) => std::path::PathBuf::from(d),
+        None => std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/maps"),
+    };
     if p.is_dir() {
-        Some(p)
-    } else {
-        eprintln!("SKIP: ../shared/maps is absent; third-party map checks not run");
-        None
+        return Some(p);
     }
+    if std::env::var_os("SMOOTHPATH_REQUIRE_SHARED").is_some_and(|v| v == "1") {
+        panic!("{} is absent but SMOOTHPATH_REQUIRE_SHARED=1", p.display());
+    }
+    eprintln!(
+        "SKIP: {} is absent; third-party map checks not run",
+        p.display()
+    );
+    None
 }
 
 /// `[x, y]` pairs of a JSON report as points (tests read reports back; stages never do).
