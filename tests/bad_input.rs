@@ -257,3 +257,28 @@ fn merge_refuses_shards_of_other_experiments_and_lost_trials() {
         &["trial 3 is missing"],
     );
 }
+
+#[test]
+fn a_physics_run_that_cannot_run_is_counted_not_dropped() {
+    use smoothpath::experiment::{run_trial, summary, Evaluator, ExperimentConfig};
+    use smoothpath::map::Components;
+    use smoothpath::pipeline::{PipelineParams, Prepared};
+    let world = World::paper_office();
+    let p = Prepared::new(&world, PipelineParams::default()).unwrap();
+    let comps = Components::new(&p.inflated);
+    let bad = Controller {
+        lookahead: -1.0,
+        ..Controller::default()
+    };
+    let eval = Evaluator {
+        sim: Some(Simulation::new(&world, Robot::default(), bad)),
+        checker: None,
+    };
+    let cfg = ExperimentConfig::default();
+    let t = run_trial(&p, &comps, &cfg, 0, &eval).unwrap().0;
+    assert!(t.plan.is_ok());
+    assert!(t.runs.is_empty());
+    assert_eq!(t.sim_errors.len(), 2, "{:?}", t.sim_errors);
+    assert!(t.sim_errors[0].starts_with("raw: ") && t.sim_errors[0].contains("lookahead"));
+    assert_eq!(summary(&[t]).sim_errors, 2);
+}

@@ -60,6 +60,10 @@ pub struct ExperimentArgs {
     /// half the time; the tables then show the safety pipeline alone).
     #[arg(long, requires = "safety")]
     pub no_baseline: bool,
+    /// Exit 0 even when some physics runs could not run (they are counted in the
+    /// tables and each trial's `sim_errors`); without it such a batch fails.
+    #[arg(long)]
+    pub keep_going: bool,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
     #[command(flatten)]
@@ -99,10 +103,10 @@ fn parse_threads(s: &str) -> std::result::Result<usize, String> {
         .parse()
         .map_err(|_| format!("expected a whole number of threads, got `{s}`"))?;
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if n > 4 * cores {
+    if n > smoothpath::experiment::MAX_THREADS_PER_CORE * cores {
         return Err(format!(
             "at most 4 × the {cores} cores = {}, got {n}",
-            4 * cores
+            smoothpath::experiment::MAX_THREADS_PER_CORE * cores
         ));
     }
     Ok(n)
@@ -251,6 +255,7 @@ pub fn run(a: ExperimentArgs) -> Result<()> {
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
     print!("{md}");
     eprintln!("wrote {}", a.out.display());
+    check_sim_errors(&result.trials, a.keep_going)?;
     check_limits(&result.trials, &limits)
 }
 
@@ -283,6 +288,27 @@ fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Re
     } else {
         Err(LimitsBroken(broken).into())
     }
+}
+
+/// A physics run that could not run fails the command (after the results are written)
+/// unless `--keep-going` was given.
+fn check_sim_errors(trials: &[smoothpath::experiment::Trial], keep_going: bool) -> Result<()> {
+    let failed: Vec<String> = trials
+        .iter()
+        .flat_map(|t| {
+            t.sim_errors
+                .iter()
+                .map(move |e| format!("trial {}: {e}", t.index + 1))
+        })
+        .collect();
+    if failed.is_empty() || keep_going {
+        return Ok(());
+    }
+    bail!(
+        "{} physics runs could not run (first: {}); the results were written; pass --keep-going to accept them",
+        failed.len(),
+        failed[0]
+    )
 }
 
 /// Stages the result set of `out` (before the batch runs, so a bad `--out` fails fast).

@@ -11,7 +11,7 @@ mod run;
 mod tables;
 mod write;
 
-pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown};
+pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown, MAX_THREADS_PER_CORE};
 pub use write::{
     controller_record, robot_record, sim_stats_md, stamp, write_figures, write_jsonl,
     write_results, RESULT_FILES,
@@ -146,6 +146,9 @@ pub struct Trial {
     pub footprint_clearance: Option<f64>,
     /// The same trial through the paper's pipeline, when another pipeline is compared.
     pub baseline: Option<Box<Trial>>,
+    /// Physics runs that could not run, as `path: error` (counted, reported, and a
+    /// failure of the command unless the user keeps going).
+    pub sim_errors: Vec<String>,
 }
 
 /// What is measured on each trial besides planning.
@@ -161,18 +164,22 @@ pub struct Evaluator {
 pub type Kept = (Plan, Vec<SimReport>);
 
 /// Drives the raw and smoothed paths of a plan (trajectories kept).
-pub fn simulate_plan(sim: &Simulation, plan: &Plan) -> Vec<SimReport> {
-    [
+pub fn simulate_plan(sim: &Simulation, plan: &Plan) -> (Vec<SimReport>, Vec<String>) {
+    let mut runs = Vec::new();
+    let mut errors = Vec::new();
+    for (name, pts) in [
         ("raw", &plan.raw.points),
         ("smoothed", &plan.smoothed.samples),
-    ]
-    .into_iter()
-    .filter_map(|(name, pts)| {
-        let mut run = sim.follow(pts).ok()?;
-        run.path = name.to_string();
-        Some(run)
-    })
-    .collect()
+    ] {
+        match sim.follow(pts) {
+            Ok(mut run) => {
+                run.path = name.to_string();
+                runs.push(run);
+            }
+            Err(e) => errors.push(format!("{name}: {e}")),
+        }
+    }
+    (runs, errors)
 }
 
 /// A run without its per-step data, as trial records keep it by default.
@@ -256,9 +263,9 @@ pub fn run_trial(
     let (start, goal) = trial_pair(prepared, components, cfg, k)?;
     let seed = trial_seed(cfg.seed, k as u64);
     let planned = prepared.plan(start, goal, seed);
-    let full_runs = match (&planned, &eval.sim) {
+    let (full_runs, sim_errors) = match (&planned, &eval.sim) {
         (Ok(p), Some(sim)) => simulate_plan(sim, p),
-        _ => Vec::new(),
+        _ => (Vec::new(), Vec::new()),
     };
     let footprint_clearance = match (&planned, &eval.checker) {
         (Ok(p), _) if p.safety.is_some() => p.safety.as_ref().map(|s| s.min_planned_clearance),
@@ -290,6 +297,7 @@ pub fn run_trial(
             runs,
             footprint_clearance,
             baseline: None,
+            sim_errors,
         },
         kept,
     ))

@@ -108,6 +108,9 @@ pub fn trial_record(t: &Trial) -> Value {
         if let Some(b) = &t.baseline {
             m.insert("paper".into(), trial_record(b));
         }
+        if !t.sim_errors.is_empty() {
+            m.insert("sim_errors".into(), json!(t.sim_errors));
+        }
     }
     v
 }
@@ -147,6 +150,10 @@ pub fn parse_record(v: &Value) -> Result<Trial, String> {
         runs,
         footprint_clearance: v["footprint_clearance"].as_f64(),
         baseline,
+        sim_errors: match v.get("sim_errors") {
+            Some(e) => serde_json::from_value(e.clone()).map_err(|e| format!("sim_errors: {e}"))?,
+            None => Vec::new(),
+        },
     })
 }
 

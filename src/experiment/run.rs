@@ -81,15 +81,27 @@ impl Batch<'_> {
     }
 }
 
+/// Worker threads allowed per core: more only adds scheduling and memory.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
 /// Runs the trials `indices` on `threads` workers (0 = all cores; sequential without the
-/// `parallel` feature), calling `progress` after each. Results do not depend on the
-/// thread count.
+/// `parallel` feature; at most [`MAX_THREADS_PER_CORE`] × the cores), calling `progress`
+/// after each. Results do not depend on the thread count.
 pub fn run_batch(
     batch: &Batch,
     indices: &[usize],
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<BatchResult, ExperimentError> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if threads > MAX_THREADS_PER_CORE * cores {
+        return Err(ExperimentError::Config {
+            name: "threads",
+            reason: format!(
+                "{threads} is more than {MAX_THREADS_PER_CORE} × the {cores} cores (0 = all cores)"
+            ),
+        });
+    }
     let shown = Mutex::new(None);
     let each = |k: &usize| {
         let t = batch.one(*k, &shown);

@@ -24,6 +24,8 @@ pub struct Summary {
     pub min_ratio: f64,
     /// Largest ratio.
     pub max_ratio: f64,
+    /// Physics runs that could not run (see `Trial::sim_errors`).
+    pub sim_errors: usize,
 }
 
 /// Summary of a set of trials.
@@ -36,12 +38,18 @@ pub fn summary(trials: &[Trial]) -> Summary {
     let n = ratios.len().max(1) as f64;
     Summary {
         trials: trials.len(),
+        sim_errors: trials.iter().map(|t| t.sim_errors.len()).sum(),
         planned: ok.len(),
         collision_free: ok.iter().filter(|p| p.smoothed.collision_free).count(),
         repaired: ok.iter().filter(|p| p.smoothed.initial_collision).count(),
-        mean_ratio: ratios.iter().sum::<f64>() / n,
-        min_ratio: ratios.iter().copied().fold(f64::INFINITY, f64::min),
-        max_ratio: ratios.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        mean_ratio: if ratios.is_empty() {
+            f64::NAN
+        } else {
+            ratios.iter().sum::<f64>() / n
+        },
+        // NaN (JSON null) when nothing was planned, never ±inf.
+        min_ratio: ratios.iter().copied().fold(f64::NAN, f64::min),
+        max_ratio: ratios.iter().copied().fold(f64::NAN, f64::max),
     }
 }
 

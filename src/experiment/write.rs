@@ -214,6 +214,12 @@ pub fn write_results(
         "## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
         table2_md(trials), table3_md(trials), s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
     ));
+    if s.sim_errors > 0 {
+        md.push_str(&format!(
+            "\n**{} physics runs could not run** (each trial's `sim_errors` in the JSON records says why).\n",
+            s.sim_errors
+        ));
+    }
     if has_runs {
         md.push_str(&format!(
             "\n## Physics: raw and smoothed paths driven by the robot in rapier2d\n\n{}\n{}",
