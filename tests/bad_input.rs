@@ -282,3 +282,178 @@ fn a_physics_run_that_cannot_run_is_counted_not_dropped() {
     assert!(t.sim_errors[0].starts_with("raw: ") && t.sim_errors[0].contains("lookahead"));
     assert_eq!(summary(&[t]).sim_errors, 2);
 }
+
+#[test]
+fn library_entry_points_refuse_instead_of_panicking() {
+    use smoothpath::experiment::{run_trial, Evaluator, ExperimentConfig, ExperimentError};
+    use smoothpath::map::Components;
+    use smoothpath::pipeline::{PipelineParams, Prepared};
+    use smoothpath::smooth::BSpline;
+    let pts = [Point::new(0.0, 0.0), Point::new(1.0, 1.0)];
+    for (ctrl, t0, t1) in [
+        (&pts[..], 5.0, 0.0),
+        (&pts[..], 0.0, 0.0),
+        (&pts[..], 0.0, f64::NAN),
+        (&[][..], 0.0, 5.0),
+        (&[Point::new(f64::NAN, 0.0)][..], 0.0, 5.0),
+    ] {
+        assert!(
+            BSpline::try_new(ctrl, t0, t1).is_err(),
+            "{ctrl:?} {t0} {t1}"
+        );
+    }
+    assert!(BSpline::try_new(&pts, 0.0, 5.0).is_ok());
+    // A batch with an empty list of given pairs.
+    let world = World::paper_office();
+    let p = Prepared::new(&world, PipelineParams::default()).unwrap();
+    let comps = Components::new(&p.inflated);
+    let cfg = ExperimentConfig {
+        pairs: Some(Vec::new()),
+        ..ExperimentConfig::default()
+    };
+    let r = run_trial(&p, &comps, &cfg, 0, &Evaluator::default());
+    assert!(matches!(
+        r,
+        Err(ExperimentError::Config { name: "pairs", .. })
+    ));
+    // NaN path points are refused, not driven to "0 contacts, clearance inf".
+    let sim = Simulation::new(&world, Robot::default(), Controller::default());
+    let r = sim.follow(&[Point::new(f64::NAN, 1.0), Point::new(2.0, 2.0)]);
+    assert!(
+        matches!(r, Err(SimError::NonFinite { index: 0, .. })),
+        "{r:?}"
+    );
+    assert!(matches!(sim.follow(&[]), Err(SimError::EmptyPath)));
+}
+
+/// A world YAML beside a copy of the built-in image, with `resolution` replaced.
+fn yaml_with_resolution(res: &str) -> std::path::PathBuf {
+    let png = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_office.png");
+    let yaml = tmpfile(
+        &format!("res-{res}.yaml"),
+        &format!(
+            "image: {}\nresolution: {res}\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+            png.display()
+        ),
+    );
+    yaml
+}
+
+#[test]
+fn absurd_sizes_are_refused_not_looped_on() {
+    // resolution 1e-300 used to spin forever in the inflation's doubling loop, 1e30 to
+    // make CONNECT crawl; --robot-width 1e300 the same loop.
+    for res in ["1e-300", "1e30", "0", "-0.05"] {
+        let yaml = yaml_with_resolution(res);
+        let out = smoothpath(&[
+            "plan",
+            "--world",
+            yaml.to_str().unwrap(),
+            "--start",
+            "1,1",
+            "--goal",
+            "2,2",
+        ]);
+        fails_naming(&out, &[&format!("res-{res}.yaml"), "resolution"]);
+    }
+    for (flag, value) in [("--robot-width", "1e300"), ("--robot-length", "-1")] {
+        let out = smoothpath(&["plan", "--start", "2,2", "--goal", "8,8", flag, value]);
+        fails_naming(&out, &[flag]);
+        let out = smoothpath(&[
+            "experiment",
+            "--trials",
+            "2",
+            flag,
+            value,
+            "--out",
+            "/nonexistent/y",
+        ]);
+        fails_naming(&out, &[flag]);
+    }
+    // A huge square element in the library is clamped to the map, not looped on.
+    let g = smoothpath::map::Grid::empty(10, 10, 0.05, Point::origin());
+    let d = smoothpath::map::dilate_square(&g, usize::MAX / 2);
+    assert_eq!(d.blocked_count(), 100);
+}
+
+#[test]
+fn csv_exports_with_a_bom_or_semicolons_keep_their_first_point() {
+    // Both used to drop (1, 1) silently as a "header".
+    for (name, text) in [
+        ("bom.csv", "\u{feff}1,1\n2,2\n3,3\n"),
+        ("semi.csv", "x;y\n1;1\n2;2\n3;3\n"),
+    ] {
+        let p = tmpfile(name, text);
+        let out = smoothpath(&[
+            "simulate",
+            "--world",
+            "paper_office",
+            "--path-file",
+            p.to_str().unwrap(),
+            "--json",
+            "-",
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout)
+            .unwrap_or_else(|e| panic!("{name}: {e}: {}", String::from_utf8_lossy(&out.stderr)));
+        assert_eq!(
+            v["runs"][0]["start"],
+            serde_json::json!([1.0, 1.0]),
+            "{name}"
+        );
+    }
+    let p = tmpfile("ab.csv", "a,b\n1,1\n2,2\n");
+    let out = smoothpath(&[
+        "simulate",
+        "--world",
+        "paper_office",
+        "--path-file",
+        p.to_str().unwrap(),
+    ]);
+    fails_naming(&out, &["ab.csv", "line 1", "header"]);
+}
+
+#[test]
+fn a_failed_command_leaves_no_output_behind() {
+    let png = tmpfile("left.png", "");
+    std::fs::remove_file(&png).unwrap();
+    let out = smoothpath(&[
+        "plan",
+        "--start",
+        "2,2",
+        "--goal",
+        "8,8",
+        "--png",
+        png.to_str().unwrap(),
+        "--json",
+        "/proc/nonexistent/o.json",
+    ]);
+    fails_naming(&out, &["/proc/nonexistent/o.json"]);
+    assert!(!png.exists(), "the PNG of a failed command was left");
+    let dir = png.parent().unwrap();
+    let stray: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
+        .collect();
+    assert!(stray.is_empty(), "{stray:?}");
+}
+
+#[test]
+fn json_to_a_closed_stdout_is_an_error() {
+    let bin = env!("CARGO_BIN_EXE_smoothpath");
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!("'{bin}' plan --start 2,2 --goal 8,8 --json - >&-"))
+        .output()
+        .unwrap();
+    fails_naming(&out, &["stdout is closed"]);
+    // Discarding the output on purpose still works.
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "'{bin}' plan --start 2,2 --goal 8,8 --json - >/dev/null"
+        ))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+}

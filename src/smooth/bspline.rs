@@ -109,6 +109,31 @@ impl BSpline {
         }
     }
 
+    /// [`BSpline::new`] for user data: a typed error instead of a panic for no control
+    /// points, a non-finite one, or an interval that is empty, reversed or not finite.
+    pub fn try_new(control: &[Point], t0: f64, t1: f64) -> Result<Self, ParamError> {
+        if control.is_empty() {
+            return Err(ParamError::new("control", 0, "needs at least one point"));
+        }
+        if let Some(p) = control
+            .iter()
+            .find(|p| !(p.x.is_finite() && p.y.is_finite()))
+        {
+            return Err(ParamError::new(
+                "control",
+                format!("({}, {})", p.x, p.y),
+                "must be finite",
+            ));
+        }
+        if !(t0.is_finite() && t1.is_finite()) {
+            return Err(ParamError::new("t_end", t1, "the interval must be finite"));
+        }
+        if t1 <= t0 {
+            return Err(ParamError::new("t_end", t1, "must be larger than t_start"));
+        }
+        Ok(Self::new(control, t0, t1))
+    }
+
     /// The control points (after padding).
     pub fn control(&self) -> &[Point] {
         &self.control
