@@ -28,17 +28,17 @@ impl World {
     }
 
     /// Wraps a hand-made map after checking it: a cell per column × row (at most
-    /// [`map::MAX_CELLS`]), a finite positive resolution and a finite origin.
+    /// [`map::max_cells`]), a finite positive resolution and a finite origin.
     pub fn try_from_map(map: OccupancyMap) -> Result<Self, ParamError> {
         let n = map
             .width
             .checked_mul(map.height)
-            .filter(|&n| n > 0 && n <= map::MAX_CELLS);
+            .filter(|&n| n > 0 && n <= map::max_cells());
         if n != Some(map.cells.len()) {
             return Err(ParamError::new(
                 "cells",
                 map.cells.len(),
-                "must be width × height (at least 1, at most MAX_CELLS)",
+                "must be width × height (at least 1, at most map::max_cells())",
             ));
         }
         if !map::resolution_ok(map.resolution) {

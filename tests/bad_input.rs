@@ -457,3 +457,56 @@ fn json_to_a_closed_stdout_is_an_error() {
         .unwrap();
     assert!(out.status.success());
 }
+
+#[test]
+fn tree_growth_is_capped() {
+    use smoothpath::pipeline::{PipelineParams, Prepared};
+    use smoothpath::plan::PlanError;
+    // A step of a tenth of the cell, and trees capped at 500 nodes: a CONNECT across the
+    // 10 m map alone would add 5000.
+    let world = World::paper_office();
+    let mut p = PipelineParams::default();
+    p.rrt.step = 0.002;
+    p.rrt.threshold = 0.002;
+    p.rrt.max_nodes = 500;
+    let prepared = Prepared::new(&world, p).unwrap();
+    let e = prepared
+        .plan(Point::new(2.0, 2.0), Point::new(8.0, 8.0), 1)
+        .unwrap_err();
+    assert_eq!(e, PlanError::NodeBudget(500), "{e}");
+    let out = smoothpath(&[
+        "plan",
+        "--start",
+        "2,2",
+        "--goal",
+        "8,8",
+        "--step",
+        "0.002",
+        "--threshold",
+        "0.002",
+        "--max-nodes",
+        "500",
+    ]);
+    fails_naming(&out, &["500 nodes", "--max-nodes"]);
+}
+
+#[test]
+fn the_cell_cap_is_a_flag() {
+    let png = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("worlds/paper_office.yaml");
+    let args = |cap: &str| {
+        smoothpath(&[
+            "plan",
+            "--world",
+            png.to_str().unwrap(),
+            "--start",
+            "2,2",
+            "--goal",
+            "8,8",
+            "--max-cells",
+            cap,
+        ])
+    };
+    // paper_office is 500 × 500 = 250 000 cells.
+    fails_naming(&args("249999"), &["500 × 500", "249999", "--max-cells"]);
+    assert!(args("250000").status.success());
+}

@@ -87,6 +87,14 @@ pub struct PipelineArgs {
         help_heading = "RRT-Connect (Table 1)"
     )]
     pub max_iterations: usize,
+    /// Most nodes one RRT tree may hold (bounds memory and time on huge maps with tiny
+    /// steps; not in the paper).
+    #[arg(
+        long,
+        default_value_t = RrtParams::default().max_nodes,
+        help_heading = "RRT-Connect (Table 1)"
+    )]
+    pub max_nodes: usize,
     /// reducepoly tolerance in [0, 1], fraction of the path's bounding-box diagonal
     /// (0.03, Section 3).
     #[arg(
@@ -194,6 +202,7 @@ impl PipelineArgs {
                 step: self.step,
                 threshold: self.threshold,
                 max_iterations: self.max_iterations,
+                max_nodes: self.max_nodes,
             },
             prune: PruneParams {
                 tolerance: self.rdp_tolerance,

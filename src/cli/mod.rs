@@ -15,6 +15,9 @@ use clap::{Parser, Subcommand};
 pub struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Largest map accepted, in cells (checked before anything is allocated).
+    #[arg(long, global = true, default_value_t = smoothpath::map::MAX_CELLS, value_parser = clap::value_parser!(usize))]
+    max_cells: usize,
 }
 
 #[derive(Subcommand, Debug)]
@@ -56,6 +59,7 @@ impl std::error::Error for LimitsBroken {}
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
+    smoothpath::map::set_max_cells(cli.max_cells);
     match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),

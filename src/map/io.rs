@@ -232,10 +232,13 @@ fn decode(
     };
     // The header's size is checked against the cell cap before any pixel is decoded.
     let (w, h) = reader()?.into_dimensions().map_err(bad)?;
-    if (w as usize).saturating_mul(h as usize) > MAX_CELLS {
+    if (w as usize).saturating_mul(h as usize) > max_cells() {
         return Err(MapError::Image {
             path: image_path.to_path_buf(),
-            message: format!("{w} × {h} pixels is more than the limit of {MAX_CELLS}"),
+            message: format!(
+                "{w} × {h} pixels is more than the limit of {} cells (--max-cells)",
+                max_cells()
+            ),
         });
     }
     let img = reader()?.decode().map_err(bad)?;
@@ -246,10 +249,13 @@ fn decode(
             message: "empty image".into(),
         });
     }
-    if width.saturating_mul(height) > MAX_CELLS {
+    if width.saturating_mul(height) > max_cells() {
         return Err(MapError::Image {
             path: image_path.to_path_buf(),
-            message: format!("{width} × {height} pixels is more than the limit of {MAX_CELLS}"),
+            message: format!(
+                "{width} × {height} pixels is more than the limit of {} cells (--max-cells)",
+                max_cells()
+            ),
         });
     }
     // map_server averages the colour channels; grey images pass through unchanged.
@@ -281,6 +287,19 @@ fn decode(
 /// The most cells a map may have (10⁸: a 500 m × 500 m map at 5 cm), checked before
 /// anything is allocated.
 pub const MAX_CELLS: usize = 100_000_000;
+
+static CELL_CAP: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(MAX_CELLS);
+
+/// The cell cap in force: [`MAX_CELLS`] unless raised (or lowered) by [`set_max_cells`].
+pub fn max_cells() -> usize {
+    CELL_CAP.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// Sets the cell cap for every map read or built from now on (the CLI's `--max-cells`),
+/// for a user who has the memory for a larger map.
+pub fn set_max_cells(n: usize) {
+    CELL_CAP.store(n.max(1), std::sync::atomic::Ordering::Relaxed);
+}
 
 /// Cell sizes outside this range (metres) are refused: below 0.1 mm a robot footprint
 /// spans billions of cells, above 1 km a single cell swallows any robot.

@@ -20,6 +20,6 @@ pub use io::{
     load_world, parse_world, write_world, MapError, MapMeta, MAX_CELLS, MAX_ORIGIN,
     RESOLUTION_RANGE,
 };
-pub use io::{origin_ok, resolution_ok};
+pub use io::{max_cells, origin_ok, resolution_ok, set_max_cells};
 pub use morph::{dilate_disc, dilate_square, squared_distance_cells};
 pub use movingai::{load_movingai, load_scen, parse_movingai, parse_scen, ScenProblem};

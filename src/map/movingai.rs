@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use super::grid::{Cell, OccupancyMap};
-use super::io::{resolution_ok, MapError, MAX_CELLS};
+use super::io::{max_cells, resolution_ok, MapError};
 use crate::geom::Point;
 
 /// Loads a MovingAI `.map` grid: `.`, `G` and `S` are free; everything else is blocked.
@@ -51,11 +51,14 @@ pub fn parse_movingai(path: &Path, text: &str, resolution: f64) -> Result<Occupa
     // Checked before allocating: the rows must be in the file, one byte per cell at least.
     let cells_n = width
         .checked_mul(height)
-        .filter(|&n| n <= MAX_CELLS)
+        .filter(|&n| n <= max_cells())
         .ok_or_else(|| {
             bad(
                 1,
-                format!("{width} × {height} cells is more than the limit of {MAX_CELLS}"),
+                format!(
+                    "{width} × {height} cells is more than the limit of {} (--max-cells)",
+                    max_cells()
+                ),
             )
         })?;
     if cells_n > text.len() {

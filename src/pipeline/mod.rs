@@ -331,6 +331,7 @@ impl<'w> Prepared<'w> {
             || !matches!(
                 primary_err,
                 PlanError::NoPath(_)
+                    | PlanError::NodeBudget(_)
                     | PlanError::Unsafe { .. }
                     | PlanError::StartBlocked(_)
                     | PlanError::GoalBlocked(_)

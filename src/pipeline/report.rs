@@ -20,6 +20,9 @@ pub struct ParamsReport {
     pub threshold: f64,
     /// Iteration budget.
     pub max_iterations: usize,
+    /// Node cap of each tree (absent in records written before it existed).
+    #[serde(default = "default_max_nodes")]
+    pub max_nodes: usize,
     /// reducepoly tolerance.
     pub rdp_tolerance: f64,
     /// Whether pruning splits chords that cross obstacles.
@@ -173,6 +176,7 @@ impl PlanReport {
                 step: p.rrt.step,
                 threshold: p.rrt.threshold,
                 max_iterations: p.rrt.max_iterations,
+                max_nodes: p.rrt.max_nodes,
                 rdp_tolerance: p.prune.tolerance,
                 collision_aware_prune: p.prune.collision_aware,
                 t_interval: [p.smooth.t_start, p.smooth.t_end],
@@ -207,4 +211,8 @@ impl PlanReport {
             timing_us: plan.timing.clone(),
         }
     }
+}
+
+fn default_max_nodes() -> usize {
+    crate::plan::RrtParams::default().max_nodes
 }

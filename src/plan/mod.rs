@@ -110,6 +110,12 @@ pub enum PlanError {
     /// No path was found within the iteration budget.
     #[error("no path found within {0} iterations")]
     NoPath(usize),
+    /// A tree reached the node cap (`RrtParams::max_nodes`, `--max-nodes`) before the
+    /// trees joined.
+    #[error(
+        "no path found before a tree reached {0} nodes (raise --max-nodes, or use a larger --step)"
+    )]
+    NodeBudget(usize),
     /// The SE(2) search (the safety fallback) ran out of expansions.
     #[error("no path found: the SE(2) search (the safety fallback) gave up after {0} expansions")]
     Se2Budget(usize),

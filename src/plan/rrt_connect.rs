@@ -16,6 +16,10 @@ pub struct RrtParams {
     pub threshold: f64,
     /// Maximum iterations k. Default 10000 (Table 1).
     pub max_iterations: usize,
+    /// Most nodes one tree may hold; a CONNECT stops growing there. Bounds the memory and
+    /// time of a run whose step is tiny against the map (one CONNECT across a 700 m map at
+    /// a 5 mm step adds 140 000 nodes). Default 2 000 000 (about 50 MB a tree).
+    pub max_nodes: usize,
 }
 
 impl Default for RrtParams {
@@ -24,6 +28,7 @@ impl Default for RrtParams {
             step: 0.4,
             threshold: 0.4,
             max_iterations: 10_000,
+            max_nodes: 2_000_000,
         }
     }
 }
@@ -35,6 +40,13 @@ impl RrtParams {
         positive("threshold", self.threshold)?;
         if self.max_iterations == 0 {
             return Err(ParamError::new("max_iterations", 0, "must be at least 1"));
+        }
+        if self.max_nodes < 2 {
+            return Err(ParamError::new(
+                "max_nodes",
+                self.max_nodes,
+                "must be at least 2",
+            ));
         }
         Ok(())
     }
@@ -80,7 +92,7 @@ impl RrtConnect {
                 return v.segment_free(&from, q).then_some(near);
             }
             let next = from + (q - from) * (self.params.step / d);
-            if !v.segment_free(&from, &next) {
+            if tree.nodes.len() >= self.params.max_nodes || !v.segment_free(&from, &next) {
                 return None;
             }
             // The new node is nearer to q than any other node, so it is the next nearest.
@@ -121,6 +133,9 @@ impl Planner for RrtConnect {
                     path.dedup();
                     return Ok(finish(trees, path, it));
                 }
+            }
+            if trees.iter().any(|t| t.nodes.len() >= self.params.max_nodes) {
+                return Err(PlanError::NodeBudget(self.params.max_nodes));
             }
             a = 1 - a; // SWAP
         }
