@@ -39,6 +39,19 @@ fn plan_on_map(name: &str, text: &str) -> std::process::Output {
     ])
 }
 
+/// `simulate` on paper_office along the path file `p`, plus `extra` flags.
+fn simulate_file(p: &std::path::Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "simulate",
+        "--world",
+        "paper_office",
+        "--path-file",
+        p.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    smoothpath(&args)
+}
+
 fn fails_naming(out: &std::process::Output, what: &[&str]) {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
@@ -76,13 +89,7 @@ fn movingai_header_larger_than_its_file_is_refused_before_allocating() {
 fn a_path_off_the_map_is_an_error_not_a_success() {
     // paper_office is 10 m × 10 m; this path lies entirely to its right.
     let p = tmpfile("off.csv", "x,y\n20,5\n25,5\n");
-    let out = smoothpath(&[
-        "simulate",
-        "--world",
-        "paper_office",
-        "--path-file",
-        p.to_str().unwrap(),
-    ]);
+    let out = simulate_file(&p, &[]);
     fails_naming(&out, &["outside the map"]);
 }
 
@@ -384,15 +391,7 @@ fn csv_exports_with_a_bom_or_semicolons_keep_their_first_point() {
         ("semi.csv", "x;y\n1;1\n2;2\n3;3\n"),
     ] {
         let p = tmpfile(name, text);
-        let out = smoothpath(&[
-            "simulate",
-            "--world",
-            "paper_office",
-            "--path-file",
-            p.to_str().unwrap(),
-            "--json",
-            "-",
-        ]);
+        let out = simulate_file(&p, &["--json", "-"]);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout)
             .unwrap_or_else(|e| panic!("{name}: {e}: {}", String::from_utf8_lossy(&out.stderr)));
         assert_eq!(
@@ -402,13 +401,7 @@ fn csv_exports_with_a_bom_or_semicolons_keep_their_first_point() {
         );
     }
     let p = tmpfile("ab.csv", "a,b\n1,1\n2,2\n");
-    let out = smoothpath(&[
-        "simulate",
-        "--world",
-        "paper_office",
-        "--path-file",
-        p.to_str().unwrap(),
-    ]);
+    let out = simulate_file(&p, &[]);
     fails_naming(&out, &["ab.csv", "line 1", "header"]);
 }
 

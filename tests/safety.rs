@@ -102,10 +102,11 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         assert!(plan.smoothed.collision_free);
         let run = t.runs.iter().find(|r| r.path == "smoothed").unwrap();
         assert_eq!(run.contacts, 0, "trial {k}");
-        // The default controller's predicted run was proven to keep D_s + 5 mm; physics
-        // must keep at least D_s (the measured gap is below 1 mm).
+        // The default controller's predicted run was proven to keep D_s + 5 mm and
+        // physics stays within 1 mm of the prediction (measured), so physics keeps
+        // D_s + 4 mm (observed here: 0.0617 m at worst).
         assert!(
-            run.min_clearance >= sp.clearance,
+            run.min_clearance >= sp.clearance + 0.004,
             "trial {k}: {}",
             run.min_clearance
         );

@@ -294,7 +294,7 @@ impl Outputs {
         let mut staged: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
         let result = (|| {
             for (target, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() != "-") {
-                let tmp = stage_file(target, bytes)
+                let tmp = smoothpath::output::stage_with(target, |w| w.write_all(bytes))
                     .with_context(|| format!("writing {}", target.display()))?;
                 staged.push((tmp, target.clone()));
             }
@@ -313,34 +313,6 @@ impl Outputs {
             let _ = std::fs::remove_file(tmp);
         }
         result
-    }
-}
-
-/// Writes `bytes` into a synced temporary file beside `target` and returns its path.
-fn stage_file(target: &std::path::Path, bytes: &[u8]) -> std::io::Result<std::path::PathBuf> {
-    use std::io::Write;
-    let dir = target.parent().filter(|d| !d.as_os_str().is_empty());
-    if let Some(d) = dir {
-        std::fs::create_dir_all(d)?;
-    }
-    let name = target
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".into());
-    let tmp = dir
-        .unwrap_or_else(|| std::path::Path::new("."))
-        .join(format!(".{name}.tmp{}", std::process::id()));
-    let written = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()
-    })();
-    match written {
-        Ok(()) => Ok(tmp),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
     }
 }
 
