@@ -89,7 +89,11 @@ impl Grid {
         origin: Point,
         blocked: Vec<bool>,
     ) -> Self {
-        assert_eq!(blocked.len(), width * height, "grid size mismatch");
+        assert_eq!(
+            Some(blocked.len()),
+            width.checked_mul(height),
+            "grid size mismatch"
+        );
         let mut g = Self::empty(width, height, resolution, origin);
         for j in 0..height {
             let row = &blocked[j * width..(j + 1) * width];
@@ -112,17 +116,21 @@ impl Grid {
     /// An all-free grid of the given size.
     ///
     /// # Panics
-    /// When the resolution is not positive.
+    /// When the resolution is not positive or `width / 64 × height` overflows (maps come
+    /// from checked loaders, capped at [`crate::map::max_cells`]).
     pub fn empty(width: usize, height: usize, resolution: f64, origin: Point) -> Self {
         assert!(resolution > 0.0, "resolution must be positive");
         let stride = width.div_ceil(64);
+        let words = stride
+            .checked_mul(height)
+            .expect("grid size overflows usize");
         Grid {
             width,
             height,
             resolution,
             origin,
             stride,
-            bits: vec![0; stride * height],
+            bits: vec![0; words],
         }
     }
 
