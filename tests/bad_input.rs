@@ -503,3 +503,19 @@ fn the_cell_cap_is_a_flag() {
     fails_naming(&args("249999"), &["500 × 500", "249999", "--max-cells"]);
     assert!(args("250000").status.success());
 }
+
+#[test]
+fn an_error_prints_its_cause_once() {
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        "nosuch.yaml",
+        "--start",
+        "1,1",
+        "--goal",
+        "2,2",
+    ]);
+    fails_naming(&out, &["nosuch.yaml"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+}
