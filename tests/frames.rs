@@ -27,6 +27,16 @@ fn office_at(origin: Point) -> World {
     World::try_from_map(OccupancyMap { origin, ..map }).unwrap()
 }
 
+/// The smoothed path of the paper_office plan from (2, 2) to (8, 8) with `seed`.
+fn office_path(seed: u64) -> Vec<Point> {
+    let world = office_at(Point::origin());
+    let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
+    let plan = prepared
+        .plan(Point::new(2.0, 2.0), Point::new(8.0, 8.0), seed)
+        .unwrap();
+    plan.smoothed.samples
+}
+
 /// Drives the smoothed path of one paper_office plan, moved by `shift`, on the map at
 /// origin `shift`.
 fn run_at(shift: Vector, path: &[Point]) -> SimReport {
@@ -40,12 +50,7 @@ fn run_at(shift: Vector, path: &[Point]) -> SimReport {
 /// runs agree to a stated tolerance (contacts and steps exactly).
 #[test]
 fn far_origins_drive_the_same_run() {
-    let world = office_at(Point::origin());
-    let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
-    let plan = prepared
-        .plan(Point::new(2.0, 2.0), Point::new(8.0, 8.0), 7)
-        .unwrap();
-    let path = plan.smoothed.samples.clone();
+    let path = office_path(7);
     let base = run_at(Vector::zeros(), &path);
     assert!(base.reached_goal, "{base:?}");
     for shift in [Vector::new(1e5, 1e5), Vector::new(1e7, -1e7)] {
@@ -91,15 +96,8 @@ fn far_origins_drive_the_same_run() {
 /// the map frame is exact, so the run is the same bit for bit.
 #[test]
 fn exactly_representable_origins_are_bit_identical() {
-    let world = office_at(Point::origin());
-    let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
-    let plan = prepared
-        .plan(Point::new(2.0, 2.0), Point::new(8.0, 8.0), 3)
-        .unwrap();
     let q = (2.0f64).powi(20);
-    let path: Vec<Point> = plan
-        .smoothed
-        .samples
+    let path: Vec<Point> = office_path(3)
         .iter()
         .map(|p| Point::new((p.x * q).round() / q, (p.y * q).round() / q))
         .collect();

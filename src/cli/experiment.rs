@@ -102,11 +102,12 @@ fn parse_threads(s: &str) -> std::result::Result<usize, String> {
     let n: usize = s
         .parse()
         .map_err(|_| format!("expected a whole number of threads, got `{s}`"))?;
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if n > smoothpath::experiment::MAX_THREADS_PER_CORE * cores {
+    let max = smoothpath::experiment::max_threads();
+    if n > max {
+        let per = smoothpath::experiment::MAX_THREADS_PER_CORE;
         return Err(format!(
-            "at most 4 × the {cores} cores = {}, got {n}",
-            smoothpath::experiment::MAX_THREADS_PER_CORE * cores
+            "at most {per} × the {} cores = {max}, got {n}",
+            max / per
         ));
     }
     Ok(n)

@@ -11,7 +11,9 @@ mod run;
 mod tables;
 mod write;
 
-pub use run::{run_batch, shard_indices, Batch, BatchResult, Shown, MAX_THREADS_PER_CORE};
+pub use run::{
+    max_threads, run_batch, shard_indices, Batch, BatchResult, Shown, MAX_THREADS_PER_CORE,
+};
 pub use write::{
     controller_record, robot_record, sim_stats_md, stamp, write_figures, write_jsonl,
     write_results, RESULT_FILES,

@@ -224,9 +224,13 @@ pub fn read_records(paths: &[PathBuf]) -> Result<(Vec<Trial>, Identity), RecordE
                 expected,
                 found,
             };
-            if let Some((field, expected, found)) = id.differences(&st.identity).into_iter().next()
-            {
-                return Err(mismatch(field, expected, found));
+            // Field by field (through JSON) only once a record is known to differ.
+            if *id != st.identity {
+                if let Some((field, expected, found)) =
+                    id.differences(&st.identity).into_iter().next()
+                {
+                    return Err(mismatch(field, expected, found));
+                }
             }
             if st.shard[1] != *n {
                 return Err(mismatch(

@@ -84,6 +84,11 @@ impl Batch<'_> {
 /// Worker threads allowed per core: more only adds scheduling and memory.
 pub const MAX_THREADS_PER_CORE: usize = 4;
 
+/// The most worker threads a batch may use on this machine.
+pub fn max_threads() -> usize {
+    MAX_THREADS_PER_CORE * std::thread::available_parallelism().map_or(1, |c| c.get())
+}
+
 /// Runs the trials `indices` on `threads` workers (0 = all cores; sequential without the
 /// `parallel` feature; at most [`MAX_THREADS_PER_CORE`] × the cores), calling `progress`
 /// after each. Results do not depend on the thread count.
@@ -93,12 +98,12 @@ pub fn run_batch(
     threads: usize,
     progress: &(dyn Fn() + Sync),
 ) -> Result<BatchResult, ExperimentError> {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if threads > MAX_THREADS_PER_CORE * cores {
+    if threads > max_threads() {
         return Err(ExperimentError::Config {
             name: "threads",
             reason: format!(
-                "{threads} is more than {MAX_THREADS_PER_CORE} × the {cores} cores (0 = all cores)"
+                "{threads} is more than {MAX_THREADS_PER_CORE} × the {} cores (0 = all cores)",
+                max_threads() / MAX_THREADS_PER_CORE
             ),
         });
     }
