@@ -5,8 +5,9 @@
 //! holonomic base may move sideways — or turn in place by one heading step), each pose
 //! checked exactly and each move proven by Lipschitz bisection, the exact goal joined by
 //! one short translation from its lattice cell. It shares nothing with the pipeline's RRT,
-//! disc inflation, spline, repair or SE(2) fallback (a continuous-position hybrid A* that
-//! only drives along its heading) but the exact footprint distance.
+//! disc inflation, spline, repair or SE(2) fallback (a continuous-position hybrid A* with
+//! merge bins, a weighted heuristic and a clearance cost; under the default planned
+//! heading it also translates sideways) but the exact footprint distance.
 //!
 //! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]` reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),

@@ -227,7 +227,7 @@ pub fn stages(
         trial_us.push(us);
         if let Some((p, _)) = &kept {
             let t1 = Instant::now();
-            let run = sim.follow(&p.smoothed.samples)?;
+            let run = sim.follow_route(&p.route())?;
             let el = t1.elapsed().as_secs_f64();
             step_us.push(el * 1e6 / run.steps.max(1) as f64);
             sim_seconds += run.duration;

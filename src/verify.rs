@@ -22,8 +22,8 @@ use crate::collision::FootprintChecker;
 use crate::geom::Point;
 use crate::params::{non_negative, ParamError};
 use crate::robot::Robot;
-use crate::track::kinematic::{predict, PredictError};
-use crate::track::{Controller, Harness};
+use crate::track::kinematic::{predict_route, PredictError};
+use crate::track::{Controller, Harness, Route};
 
 /// The controller whose run a safety plan must survive, and the margin left for the gap
 /// between its kinematic prediction and physics.
@@ -91,7 +91,17 @@ pub fn verify_path(
     path: &[Point],
     target: f64,
 ) -> Result<Verdict, PredictError> {
-    let run = predict(path, &model.robot, &model.controller, &model.harness)?;
+    verify_route(checker, model, &Route::new(path), target)
+}
+
+/// [`verify_path`] along a route that may carry planned headings.
+pub fn verify_route(
+    checker: &FootprintChecker,
+    model: &DriveModel,
+    route: &Route,
+    target: f64,
+) -> Result<Verdict, PredictError> {
+    let run = predict_route(route, &model.robot, &model.controller, &model.harness)?;
     let mut min = (f64::INFINITY, [0.0; 3]);
     let mut proven = f64::INFINITY;
     let mut prev: Option<([f64; 3], f64)> = None;

@@ -657,5 +657,5 @@ fn pure_pursuit_is_the_default_controller_and_is_recorded() {
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["controller"]["steering"], "pure-pursuit");
     assert_eq!(v["controller"]["use_velocity_scaled_lookahead_dist"], true);
-    assert_eq!(v["robot"]["heading"], "tangent");
+    assert_eq!(v["robot"]["heading"], "planned");
 }

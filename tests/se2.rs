@@ -12,7 +12,7 @@ use smoothpath::plan::{plan_se2, PlanError, Se2Params};
 use smoothpath::robot::Robot;
 use smoothpath::safety::SafetyParams;
 use smoothpath::sim::Simulation;
-use smoothpath::track::Controller;
+use smoothpath::track::{Controller, HeadingMode};
 use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
@@ -155,7 +155,7 @@ fn the_safety_pipeline_passes_a_tight_door_and_physics_confirms_it() {
     // Geometry caps any passage of the door at (0.46 − 0.30) / 2 = 0.08 m.
     assert!(p.verdict.proven_clearance <= 0.08 + 1e-9);
     let run = Simulation::new(&world, robot, Controller::default())
-        .follow(plan.smoothed_points())
+        .follow_route(&plan.route())
         .unwrap();
     assert!(run.reached_goal);
     assert_eq!(run.contacts, 0);
@@ -165,4 +165,114 @@ fn the_safety_pipeline_passes_a_tight_door_and_physics_confirms_it() {
         "physics min {}",
         run.min_clearance
     );
+}
+
+/// 4 m × 4 m: a corridor 0.48 m high (y 1.00–1.48, x 0.5–3.0) that the footprint fits
+/// only lengthwise (0.3 + 2 × 0.07 ≤ 0.48 < 0.5 + 2 × 0.07), joined at its end to a shaft
+/// 0.66 m wide (x 2.34–3.00, up to y 3.5) where it cannot turn either (a turn needs
+/// 2 × (0.2915 + 0.07) = 0.72 m): the shaft is reached only by translating sideways.
+fn sideways_world() -> World {
+    common::world_where("sideways", 4.0, 4.0, |x, y| {
+        let corridor = (0.5..3.0).contains(&x) && (1.0..1.48).contains(&y);
+        let shaft = (2.34..3.0).contains(&x) && (1.0..3.5).contains(&y);
+        !(corridor || shaft)
+    })
+}
+
+/// The route as planned — each leg at its planned heading, the shorter turn in place at
+/// each vertex — swept at 5 mm and 0.01 rad with parry2d.
+fn swept_planned(world: &World, points: &[Point], headings: &[f64]) -> f64 {
+    let robot = Robot::default();
+    let mut min = f64::INFINITY;
+    for (k, w) in points.windows(2).enumerate() {
+        let th = headings[k];
+        let n = ((w[1] - w[0]).norm() / 5e-3).ceil().max(1.0) as usize;
+        for s in 0..=n {
+            let p = w[0] + (w[1] - w[0]) * (s as f64 / n as f64);
+            min = min.min(parry_clearance(world, &robot, p.x, p.y, th));
+        }
+        let dth = wrap_angle(headings[k + 1] - th);
+        let m = (dth.abs() / 0.01).ceil().max(1.0) as usize;
+        for s in 0..=m {
+            let t = th + dth * s as f64 / m as f64;
+            min = min.min(parry_clearance(world, &robot, w[1].x, w[1].y, t));
+        }
+    }
+    min
+}
+
+#[test]
+fn a_shaft_reached_only_sideways_is_solved_by_the_planned_heading_tracker() {
+    let world = sideways_world();
+    let robot = Robot::default();
+    let sp = SafetyParams::default();
+    let (start, goal) = (Point::new(1.0, 1.24), Point::new(2.67, 3.0));
+    let c = checker(&world);
+    let bounds = (world.obstacles.origin(), world.obstacles.max_corner());
+    // Driving along the heading, the shaft is proven unreachable (the goal itself is
+    // valid: an exhausted search, not a refused goal).
+    let r = plan_se2(&c, &Se2Params::default(), REQUIRED, start, goal, bounds);
+    assert!(
+        matches!(r, Err(PlanError::Se2Exhausted(n)) if n > 0),
+        "{r:?}"
+    );
+    // Translating sideways, it is reached, and the route keeps the requirement under an
+    // independent sweep (f32 parry against the f64 proof: 0.1 mm allowance).
+    let sideways = Se2Params {
+        sideways: true,
+        ..Se2Params::default()
+    };
+    let raw = plan_se2(&c, &sideways, REQUIRED, start, goal, bounds).unwrap();
+    let headings = raw.headings.as_deref().unwrap();
+    let swept = swept_planned(&world, &raw.points, headings);
+    eprintln!("{} vertices, swept min {swept:.4}", raw.points.len());
+    assert!(swept >= REQUIRED - 1e-4, "swept {swept}");
+    // End to end under each heading mode of the safety pipeline.
+    for heading in [HeadingMode::Planned, HeadingMode::Tangent] {
+        let model = DriveModel {
+            controller: Controller {
+                heading,
+                ..Controller::default()
+            },
+            ..DriveModel::new(robot)
+        };
+        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+            .unwrap()
+            .verify_with(model)
+            .unwrap();
+        let plan = safe.plan(start, goal, 3);
+        if heading == HeadingMode::Tangent {
+            assert!(plan.is_err(), "tangent heading cannot enter the shaft");
+            continue;
+        }
+        let plan = plan.unwrap();
+        assert_eq!(plan.source, Source::Se2Search);
+        let p = plan.safety.as_ref().unwrap().prediction.as_ref().unwrap();
+        assert!(p.verdict.proven_clearance >= sp.clearance + model.margin);
+        let run = Simulation::new(&world, robot, model.controller)
+            .follow_route(&plan.route())
+            .unwrap();
+        eprintln!(
+            "proven {:.4}, physics min {:.4}",
+            p.verdict.proven_clearance, run.min_clearance
+        );
+        assert!(run.reached_goal);
+        assert_eq!(run.contacts, 0);
+        // Geometry caps the shaft at (0.66 − 0.5) / 2 = 0.08 m at heading 0.
+        assert!(
+            (sp.clearance..=0.08 + 1e-3).contains(&run.min_clearance),
+            "physics min {}",
+            run.min_clearance
+        );
+        // Up the shaft the long axis stays across it: the body moved sideways.
+        let traj = run.trajectory.as_ref().unwrap();
+        let up: Vec<_> = traj.iter().filter(|q| q[2] > 2.0).collect();
+        assert!(!up.is_empty());
+        assert!(up.iter().all(|q| wrap_angle(q[3]).abs() < 0.05));
+        // Without its headings the same path cannot be driven safely.
+        let blind = Simulation::new(&world, robot, model.controller)
+            .follow(plan.smoothed_points())
+            .unwrap();
+        assert!(blind.contacts > 0 || !blind.reached_goal || blind.min_clearance < sp.clearance);
+    }
 }

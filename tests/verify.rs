@@ -77,8 +77,8 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
             let s = t.plan.as_ref().unwrap().safety.as_ref().unwrap();
             let p = s.prediction.as_ref().unwrap();
             assert!(s.met);
-            let run = kinematic::predict(
-                &plan.smoothed.samples,
+            let run = kinematic::predict_route(
+                &plan.route(),
                 &model.robot,
                 &model.controller,
                 &model.harness,

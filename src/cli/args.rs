@@ -391,8 +391,10 @@ pub struct SimArgs {
         help_heading = "Physics robot"
     )]
     pub max_turn_rate: f64,
-    /// Heading mode: `tangent` (long axis turns toward the direction of travel) or `fixed`
-    /// (keeps the direction of the first leg).
+    /// Heading mode: `planned` (the headings an SE(2) plan carries, turning in place at its
+    /// vertices, so the base may translate sideways; on any other path as `tangent`),
+    /// `tangent` (long axis turns toward the direction of travel) or `fixed` (keeps the
+    /// direction of the first leg).
     #[arg(
         long,
         default_value_t = Controller::default().heading,

@@ -10,7 +10,7 @@ use smoothpath::experiment::{controller_record, robot_record};
 use smoothpath::figure::{colour, sim_figure};
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
-use smoothpath::sim::{SimReport, Simulation};
+use smoothpath::sim::{Route, SimReport, Simulation};
 
 use super::args::{load_world, parse_point, LimitArgs, Outputs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
@@ -67,9 +67,14 @@ struct PlanPaths {
 #[derive(serde::Deserialize)]
 struct PathPoints {
     points: Vec<[f64; 2]>,
+    #[serde(default)]
+    headings: Option<Vec<f64>>,
 }
 
-fn plan_paths(text: &str, kinds: &[String], path: &Path) -> Result<Vec<(String, Vec<Point>)>> {
+/// A path to simulate: its name, points and planned headings (if any).
+type NamedPath = (String, Vec<Point>, Option<Vec<f64>>);
+
+fn plan_paths(text: &str, kinds: &[String], path: &Path) -> Result<Vec<NamedPath>> {
     let plan: PlanPaths = serde_json::from_str(text)
         .with_context(|| format!("--path-file {}: not a plan JSON", path.display()))?;
     kinds
@@ -80,14 +85,15 @@ fn plan_paths(text: &str, kinds: &[String], path: &Path) -> Result<Vec<(String, 
                 "pruned" => &plan.pruned,
                 _ => &plan.smoothed,
             };
-            let pts = stage
+            let stage = stage
                 .as_ref()
-                .with_context(|| format!("{}: no `{k}.points` in the plan JSON", path.display()))?
+                .with_context(|| format!("{}: no `{k}.points` in the plan JSON", path.display()))?;
+            let pts = stage
                 .points
                 .iter()
                 .map(|p| Point::new(p[0], p[1]))
                 .collect();
-            Ok((k.clone(), pts))
+            Ok((k.clone(), pts, stage.headings.clone()))
         })
         .collect()
 }
@@ -109,54 +115,73 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
     let world = load_world(&a.world)?;
-    let (plan_json, paths): (Option<Value>, Vec<(String, Vec<Point>)>) =
-        match (&a.path_file, a.start, a.goal) {
-            (Some(f), _, _) => {
-                let text = std::fs::read_to_string(f)
-                    .with_context(|| format!("--path-file {}", f.display()))?;
-                if text.trim_start().starts_with('{') {
-                    let v: Value = serde_json::from_str(&text)
-                        .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                    let paths = plan_paths(&text, &a.paths, f)?;
-                    (Some(v), paths)
-                } else {
-                    (None, vec![("file".to_string(), read_csv(f, &text)?)])
-                }
+    let (plan_json, paths): (Option<Value>, Vec<NamedPath>) = match (&a.path_file, a.start, a.goal)
+    {
+        (Some(f), _, _) => {
+            let text = std::fs::read_to_string(f)
+                .with_context(|| format!("--path-file {}", f.display()))?;
+            if text.trim_start().starts_with('{') {
+                let v: Value = serde_json::from_str(&text)
+                    .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
+                let paths = plan_paths(&text, &a.paths, f)?;
+                (Some(v), paths)
+            } else {
+                (None, vec![("file".to_string(), read_csv(f, &text)?, None)])
             }
-            (None, Some(start), Some(goal)) => {
-                let prepared = a
-                    .pipeline
-                    .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
-                let plan = prepared.plan(start, goal, a.seed).with_context(|| {
-                    format!(
-                        "planning on {} from {:?} to {:?}",
-                        world.name(),
-                        start,
-                        goal
-                    )
-                })?;
-                let paths = a
-                    .paths
-                    .iter()
-                    .map(|k| {
-                        let pts = match k.as_str() {
-                            "raw" => plan.raw.points.clone(),
-                            "pruned" => plan.pruned.points.clone(),
-                            _ => plan.smoothed.samples.clone(),
-                        };
-                        (k.clone(), pts)
-                    })
-                    .collect();
-                let report = PlanReport::new(&plan, &prepared);
-                (Some(serde_json::to_value(&report)?), paths)
-            }
-            _ => bail!("give --start and --goal, or --path-file"),
-        };
+        }
+        (None, Some(start), Some(goal)) => {
+            let prepared = a
+                .pipeline
+                .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+            let plan = prepared.plan(start, goal, a.seed).with_context(|| {
+                format!(
+                    "planning on {} from {:?} to {:?}",
+                    world.name(),
+                    start,
+                    goal
+                )
+            })?;
+            let paths = a
+                .paths
+                .iter()
+                .map(|k| {
+                    match k.as_str() {
+                        "raw" => (
+                            k.clone(),
+                            plan.raw.points.clone(),
+                            plan.raw.headings.clone(),
+                        ),
+                        // The pruned path of an SE(2) plan is its raw polyline.
+                        "pruned" => (
+                            k.clone(),
+                            plan.pruned.points.clone(),
+                            plan.raw
+                                .headings
+                                .clone()
+                                .filter(|h| h.len() == plan.pruned.points.len()),
+                        ),
+                        _ => (
+                            k.clone(),
+                            plan.smoothed.samples.clone(),
+                            plan.smoothed.headings.clone(),
+                        ),
+                    }
+                })
+                .collect();
+            let report = PlanReport::new(&plan, &prepared);
+            (Some(serde_json::to_value(&report)?), paths)
+        }
+        _ => bail!("give --start and --goal, or --path-file"),
+    };
     let sim = Simulation::new(&world, robot, controller).with_harness(harness);
     let mut runs: Vec<SimReport> = Vec::new();
-    for (name, pts) in &paths {
+    for (name, pts, headings) in &paths {
+        let route = Route {
+            points: pts,
+            headings: headings.as_deref(),
+        };
         let mut r = sim
-            .follow(pts)
+            .follow_route(&route)
             .with_context(|| format!("simulating the {name} path"))?;
         r.path = name.clone();
         runs.push(r);
@@ -174,7 +199,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         let drawn: Vec<(&[Point], image::Rgb<u8>)> = paths
             .iter()
             .enumerate()
-            .map(|(k, (_, p))| (p.as_slice(), colours[k % 3]))
+            .map(|(k, (_, p, _))| (p.as_slice(), colours[k % 3]))
             .collect();
         let fig = sim_figure(
             &world.map,

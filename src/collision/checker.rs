@@ -264,6 +264,22 @@ impl FootprintChecker {
             .collect()
     }
 
+    /// Minimum exact clearance of a path planned with headings (`headings[k]` that of the
+    /// leg leaving sample `k`): every sample at the heading it is reached with and the one
+    /// it leaves with, and `check_step` apart along each leg, metres.
+    pub fn min_clearance_planned(&self, samples: &[Point], headings: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        for k in 1..samples.len().min(headings.len()) {
+            let (a, d) = (samples[k - 1], samples[k] - samples[k - 1]);
+            let n = ((d.norm() / self.params.check_step).ceil() as usize).max(1);
+            for i in 0..=n {
+                best = best.min(self.clearance(&(a + d * (i as f64 / n as f64)), headings[k - 1]));
+            }
+            best = best.min(self.clearance(&samples[k], headings[k]));
+        }
+        best
+    }
+
     /// Minimum exact clearance over the poses of every leg at the headings the tracker may
     /// hold, on the `check_step` × `heading_step` grid, metres.
     pub fn min_clearance(&self, samples: &[Point]) -> f64 {

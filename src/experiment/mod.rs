@@ -39,7 +39,7 @@ use crate::map::Components;
 use crate::pipeline::{Plan, PlanReport, Prepared};
 use crate::plan::PlanError;
 use crate::rng::{trial_seed, Rng};
-use crate::sim::{SimReport, Simulation};
+use crate::sim::{Route, SimReport, Simulation};
 
 /// Why an experiment could not run.
 #[derive(Debug, thiserror::Error)]
@@ -169,11 +169,12 @@ pub type Kept = (Plan, Vec<SimReport>);
 pub fn simulate_plan(sim: &Simulation, plan: &Plan) -> (Vec<SimReport>, Vec<String>) {
     let mut runs = Vec::new();
     let mut errors = Vec::new();
-    for (name, pts) in [
-        ("raw", &plan.raw.points),
-        ("smoothed", &plan.smoothed.samples),
-    ] {
-        match sim.follow(pts) {
+    let raw = Route {
+        points: &plan.raw.points,
+        headings: plan.raw.headings.as_deref(),
+    };
+    for (name, route) in [("raw", raw), ("smoothed", plan.route())] {
+        match sim.follow_route(&route) {
             Ok(mut run) => {
                 run.path = name.to_string();
                 runs.push(run);

@@ -23,8 +23,9 @@ use crate::robot::Robot;
 use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyParams, SafetyReport};
 use crate::shortcut::shortcut;
 use crate::smooth::{follow_polyline, repair, RepairParams, Repaired, SmoothParams};
+use crate::track::{HeadingMode, Route};
 use crate::validity::{collisions, Checker};
-use crate::verify::{verify_path, DriveModel};
+use crate::verify::{verify_route, DriveModel};
 use crate::world::World;
 
 /// Every parameter of the pipeline; `Default` is the paper's.
@@ -152,6 +153,14 @@ impl Plan {
     /// The smoothed path's samples, metres.
     pub fn smoothed_points(&self) -> &[Point] {
         &self.smoothed.samples
+    }
+
+    /// The smoothed path as the tracker follows it: with its planned headings, if any.
+    pub fn route(&self) -> Route<'_> {
+        Route {
+            points: &self.smoothed.samples,
+            headings: self.smoothed.headings.as_deref(),
+        }
     }
 }
 
@@ -322,12 +331,12 @@ impl<'w> Prepared<'w> {
             },
             Err(e) => e,
         };
-        // The SE(2) search models a robot that drives along its heading; a fixed-heading
-        // tracker cannot follow its turns in place.
-        let drives_along_heading = safety
+        // The SE(2) search's paths turn in place: a fixed-heading tracker cannot follow
+        // them. For the planned-heading tracker it may also translate sideways.
+        let turns = safety
             .drive
-            .is_some_and(|m| m.controller.heading == crate::track::HeadingMode::Tangent);
-        if !drives_along_heading
+            .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
+        if !turns
             || !matches!(
                 primary_err,
                 PlanError::NoPath(_)
@@ -400,15 +409,19 @@ impl<'w> Prepared<'w> {
         best.timing = timing.unwrap_or_default();
         let t_check = Instant::now();
         let samples = &best.smoothed.samples;
-        let min = safety.checker.min_clearance(samples);
+        let min = match &best.smoothed.headings {
+            Some(h) => safety.checker.min_clearance_planned(samples, h),
+            None => safety.checker.min_clearance(samples),
+        };
         // The SE(2) search proved its own path driven with turns in place; the heading
         // window (a tracker that turns early or late) is left to the predicted run.
         let planned_ok = (source == Source::Se2Search && safety.drive.is_some())
             || (safety.checker.failing_samples(samples).is_empty()
                 && min >= safety.params.required() - 1e-9);
         let check_us = micros(t_check);
-        best.timing.smooth += check_us;
-        best.timing.total += check_us;
+        let mut timing = best.timing.clone();
+        timing.smooth += check_us;
+        timing.total += check_us;
         let mut report = SafetyReport {
             clearance: safety.params.clearance,
             tracking_tolerance: safety.params.tracking_tolerance,
@@ -422,13 +435,14 @@ impl<'w> Prepared<'w> {
         if let (true, Some(model)) = (planned_ok, &safety.drive) {
             let required = safety.params.clearance + model.margin;
             let t_verify = Instant::now();
-            let verdict = verify_path(&safety.checker, model, samples, required).map_err(|e| {
-                PlanError::Unsafe {
-                    reason: e.to_string(),
-                }
-            })?;
-            best.timing.verify = micros(t_verify);
-            best.timing.total += best.timing.verify;
+            let verdict =
+                verify_route(&safety.checker, model, &best.route(), required).map_err(|e| {
+                    PlanError::Unsafe {
+                        reason: e.to_string(),
+                    }
+                })?;
+            timing.verify = micros(t_verify);
+            timing.total += timing.verify;
             report.met = verdict.holds(required);
             report.prediction = Some(PredictionReport {
                 controller: model.controller.steering,
@@ -440,6 +454,7 @@ impl<'w> Prepared<'w> {
             });
         }
         best.safety = Some(report);
+        best.timing = timing;
         Ok(best)
     }
 
@@ -459,7 +474,12 @@ impl<'w> Prepared<'w> {
         let raw = match (source, &self.safety) {
             (Source::Se2Search, Some(s)) => plan_se2(
                 &s.checker,
-                &Se2Params::default(),
+                &Se2Params {
+                    sideways: s
+                        .drive
+                        .is_some_and(|m| m.controller.heading == HeadingMode::Planned),
+                    ..Se2Params::default()
+                },
                 s.params.required(),
                 start,
                 goal,
@@ -472,7 +492,8 @@ impl<'w> Prepared<'w> {
         };
         let plan_us = micros(t0);
         let ts = Instant::now();
-        let shortcut = p.shortcut.map(|rounds| {
+        // A shortcut would drop the planned headings' vertices.
+        let shortcut = p.shortcut.filter(|_| raw.headings.is_none()).map(|rounds| {
             let mut rng = Rng::new(seed, 2 + 1000 * attempt);
             shortcut(c, &raw.points, rounds, &mut rng)
         });
@@ -491,17 +512,26 @@ impl<'w> Prepared<'w> {
         };
         let prune_us = micros(t1);
         let t2 = Instant::now();
-        let mut smoothed = repair(
-            c,
-            base,
-            &pruned.points,
-            &pruned.indices,
-            &p.smooth,
-            &p.repair,
-        );
-        if source == Source::Se2Search && !smoothed.collision_free {
-            smoothed = follow_polyline(c, &pruned.points, &p.smooth, 0.01, smoothed);
-        }
+        // A path planned with headings is followed as planned (its legs and turns are
+        // proven); a spline would lose the headings.
+        let smoothed = match &raw.headings {
+            Some(h) => follow_polyline(c, &pruned.points, Some(h), &p.smooth, 0.01, None),
+            None => {
+                let first = repair(
+                    c,
+                    base,
+                    &pruned.points,
+                    &pruned.indices,
+                    &p.smooth,
+                    &p.repair,
+                );
+                if source == Source::Se2Search && !first.collision_free {
+                    follow_polyline(c, &pruned.points, None, &p.smooth, 0.01, Some(first))
+                } else {
+                    first
+                }
+            }
+        };
         let smooth_us = micros(t2);
         let max_curvature = p
             .smooth

@@ -50,6 +50,10 @@ pub struct PathReport {
     pub length_px: f64,
     /// Number of points.
     pub waypoints: usize,
+    /// Planned heading of the leg leaving each point, radians (SE(2) plans for the
+    /// planned-heading tracker only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub headings: Option<Vec<f64>>,
 }
 
 impl PathReport {
@@ -61,7 +65,14 @@ impl PathReport {
             length,
             length_px: length / resolution,
             waypoints: points.len(),
+            headings: None,
         }
+    }
+
+    /// The same with planned headings.
+    pub fn with_headings(mut self, headings: Option<&[f64]>) -> Self {
+        self.headings = headings.map(<[f64]>::to_vec);
+        self
     }
 }
 
@@ -93,6 +104,10 @@ pub struct SmoothedReport {
     pub fallback: Fallback,
     /// Largest |curvature| over the samples, 1/m.
     pub max_curvature: f64,
+    /// Planned heading of the leg leaving each sample, radians (an SE(2) plan followed
+    /// as planned, for the planned-heading tracker).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub headings: Option<Vec<f64>>,
 }
 
 /// Time per stage, µs.
@@ -187,7 +202,7 @@ impl PlanReport {
             },
             iterations: plan.raw.iterations,
             tree_nodes: plan.raw.tree_nodes(),
-            raw: PathReport::new(&plan.raw.points, res),
+            raw: PathReport::new(&plan.raw.points, res).with_headings(plan.raw.headings.as_deref()),
             shortcut: plan
                 .shortcut
                 .as_deref()
@@ -206,6 +221,7 @@ impl PlanReport {
                 repair_rounds: rep.rounds,
                 fallback: rep.fallback,
                 max_curvature: plan.max_curvature,
+                headings: rep.headings.clone(),
             },
             safety: plan.safety.clone(),
             timing_us: plan.timing.clone(),

@@ -82,6 +82,10 @@ pub struct RawPath {
     pub trees: [Tree; 2],
     /// Iterations used (each samples one random configuration).
     pub iterations: usize,
+    /// The planned heading of the leg leaving each point, radians, when the planner chose
+    /// headings (the SE(2) search for a base that may translate sideways); `None` when the
+    /// heading is left to the tracker.
+    pub headings: Option<Vec<f64>>,
 }
 
 impl RawPath {

@@ -145,6 +145,7 @@ impl Planner for RrtConnect {
 
 fn finish(trees: [Tree; 2], points: Vec<Point>, iterations: usize) -> RawPath {
     RawPath {
+        headings: None,
         points,
         trees,
         iterations,

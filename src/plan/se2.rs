@@ -1,7 +1,7 @@
 //! Beyond the paper: a search over position *and heading* for the safety pipeline's
 //! fallback, when the disc search cannot find a way that the real footprint fits.
 //!
-//! Hybrid A* (Dolgov et al. 2008) for a holonomic base that drives along its heading, as
+//! Hybrid A* (Dolgov et al. 2008). By default for a base that drives along its heading, as
 //! the tangent-heading tracker does: from a pose the robot either drives `step` metres
 //! straight ahead or turns in place by one heading step (2π / `headings`). Positions stay
 //! continuous (the start is exact); poses are merged by bins of `bin` metres × one heading
@@ -9,6 +9,11 @@
 //! *proven* by Lipschitz bisection ([`FootprintChecker::motion_ok`]), so the returned
 //! polyline, driven leg by leg with turns in place at its vertices, keeps the requirement.
 //! The goal is joined by one straight move of at most `step` from a pose near it.
+//!
+//! With [`Se2Params::sideways`] the base may also translate in seven more directions of
+//! its own frame (sideways, diagonally, backwards) without turning, as a holonomic base
+//! can; the path then carries its planned headings ([`RawPath::headings`]) for the
+//! planned-heading tracker, which stops at every vertex and turns in place there.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -43,6 +48,9 @@ pub struct Se2Params {
     pub preferred_margin: f64,
     /// Weight of the clearance term. Default 4.
     pub clearance_cost: f64,
+    /// Translate in any of eight directions of the body frame, not only straight ahead,
+    /// and return the planned headings. Default false (drive along the heading).
+    pub sideways: bool,
 }
 
 impl Default for Se2Params {
@@ -56,6 +64,7 @@ impl Default for Se2Params {
             weight: 2.5,
             preferred_margin: 0.15,
             clearance_cost: 4.0,
+            sideways: false,
         }
     }
 }
@@ -100,14 +109,19 @@ impl Se2Params {
     }
 }
 
-/// A reached pose: continuous position, heading index, cost, clearance bound, parent.
+/// A reached pose: continuous position, heading index, cost, clearance bound, parent,
+/// and the move that reached it (body-frame direction index, or [`TURN`]).
 struct Node {
     q: [f64; 3],
     k: u16,
     g: f64,
     clr: f64,
     parent: u32,
+    mv: u8,
 }
+
+/// The move of a turn in place (and of the start poses).
+const TURN: u8 = u8::MAX;
 
 type Bin = (i32, i32, u16);
 
@@ -194,6 +208,7 @@ pub fn plan_se2(
                 g: 0.0,
                 clr,
                 parent: u32::MAX,
+                mv: TURN,
             });
         }
     }
@@ -212,8 +227,16 @@ pub fn plan_se2(
         // Analytic expansion (as hybrid A* shoots Reeds–Shepp curves): turn in place
         // toward the goal and drive straight to it; always tried next to the goal.
         let near = (q[0] - goal.x).hypot(q[1] - goal.y) <= params.step;
-        if (near || expansions % SHOT_EVERY == 0) && shot(&s, &q, c0, goal) {
-            if let Some(raw) = finish(&s, &nodes, id, start, goal, expansions) {
+        if near || expansions % SHOT_EVERY == 0 {
+            let found = if params.sideways {
+                shot_sideways(&s, &q, c0, goal)
+                    .and_then(|h| finish_sideways(&s, &nodes, id, goal, h, expansions))
+            } else if shot(&s, &q, c0, goal) {
+                finish(&s, &nodes, id, start, goal, expansions)
+            } else {
+                None
+            };
+            if let Some(raw) = found {
                 return Ok(raw);
             }
         }
@@ -221,18 +244,13 @@ pub fn plan_se2(
         if expansions > params.max_expansions {
             return Err(PlanError::Se2Budget(params.max_expansions));
         }
-        let fwd = [
-            q[0] + params.step * q[2].cos(),
-            q[1] + params.step * q[2].sin(),
-            q[2],
-        ];
         let dth = TAU / params.headings as f64;
-        let succ = [
-            (fwd, k, params.step),
+        let mut succ = vec![
             (
                 [q[0], q[1], s.theta((k + 1) % params.headings)],
                 (k + 1) % params.headings,
                 params.turn_cost * dth,
+                TURN,
             ),
             (
                 [
@@ -242,9 +260,20 @@ pub fn plan_se2(
                 ],
                 (k + params.headings - 1) % params.headings,
                 params.turn_cost * dth,
+                TURN,
             ),
         ];
-        for (qn, kn, step) in succ {
+        let directions = if params.sideways { 8 } else { 1 };
+        for d in 0..directions {
+            let phi = q[2] + d as f64 * TAU / 8.0;
+            let to = [
+                q[0] + params.step * phi.cos(),
+                q[1] + params.step * phi.sin(),
+                q[2],
+            ];
+            succ.push((to, k, params.step, d));
+        }
+        for (qn, kn, step, mv) in succ {
             let b = s.bin(&qn, kn);
             if closed.contains_key(&b) {
                 continue;
@@ -265,6 +294,7 @@ pub fn plan_se2(
                 g: gn,
                 clr: cn,
                 parent: id,
+                mv,
             });
         }
     }
@@ -422,20 +452,124 @@ fn finish(
     let q = nodes[last as usize].q;
     push(Point::new(q[0], q[1]));
     push(goal);
-    polyline_ok(s, &points).then(|| RawPath {
-        points,
-        trees: [Tree::new(start), Tree::new(goal)],
-        iterations: expansions,
-    })
-}
-
-/// Proves the polyline driven leg by leg with the shorter turn in place at each vertex.
-fn polyline_ok(s: &Search, points: &[Point]) -> bool {
-    let r = s.required;
     let legs: Vec<f64> = points
         .windows(2)
         .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
         .collect();
+    legs_ok(s, &points, &legs).then(|| RawPath {
+        points,
+        trees: [Tree::new(start), Tree::new(goal)],
+        iterations: expansions,
+        headings: None,
+    })
+}
+
+/// Whether the robot at `q` can translate straight to `goal` at its heading, or else
+/// turn in place to face it and drive there: the heading of that last leg.
+fn shot_sideways(s: &Search, q: &[f64; 3], cq: f64, goal: Point) -> Option<f64> {
+    let end = [goal.x, goal.y, q[2]];
+    let ce = s.clr(&end);
+    if s.c.motion_ok(q, &end, cq, ce, s.required) {
+        return Some(q[2]);
+    }
+    let phi = (goal.y - q[1]).atan2(goal.x - q[0]);
+    shot(s, q, cq, goal).then(|| q[2] + crate::geom::wrap_angle(phi - q[2]))
+}
+
+/// The legs (straight translations at one heading) from the start to node `last`, then
+/// the last leg to the exact goal at heading `h_goal`, as points with the planned heading
+/// of the leg leaving each; `None` unless the legs, driven one by one with the shorter
+/// turn in place at each vertex, provably keep the requirement.
+fn finish_sideways(
+    s: &Search,
+    nodes: &[Node],
+    last: u32,
+    goal: Point,
+    h_goal: f64,
+    expansions: usize,
+) -> Option<RawPath> {
+    let mut chain = vec![last];
+    let mut k = last;
+    while nodes[k as usize].parent != u32::MAX {
+        k = nodes[k as usize].parent;
+        chain.push(k);
+    }
+    chain.reverse();
+    let first = &nodes[chain[0] as usize];
+    let start = Point::new(first.q[0], first.q[1]);
+    // Legs as (from, to, heading, move); a move repeated at the same heading extends a leg.
+    let mut legs: Vec<(Point, Point, f64, u8)> = Vec::new();
+    for w in chain.windows(2) {
+        let (a, b) = (&nodes[w[0] as usize], &nodes[w[1] as usize]);
+        if b.mv == TURN {
+            continue;
+        }
+        let (pa, pb) = (Point::new(a.q[0], a.q[1]), Point::new(b.q[0], b.q[1]));
+        match legs.last_mut() {
+            Some(l) if l.3 == b.mv && l.2 == b.q[2] && l.1 == pa => l.1 = pb,
+            _ => legs.push((pa, pb, b.q[2], b.mv)),
+        }
+    }
+    let end = nodes[last as usize].q;
+    let end = Point::new(end[0], end[1]);
+    if (goal - end).norm() > 1e-12 {
+        legs.push((end, goal, h_goal, TURN));
+    }
+    let mut points = vec![start];
+    points.extend(legs.iter().map(|l| l.1));
+    let mut headings: Vec<f64> = legs.iter().map(|l| l.2).collect();
+    let last_heading = headings.last().copied().unwrap_or(first.q[2]);
+    headings.push(last_heading);
+    if points.len() == 1 {
+        points.push(goal);
+        headings.push(last_heading);
+    }
+    if !legs_ok(s, &points, &headings[..points.len() - 1]) {
+        return None;
+    }
+    let (points, headings) = straighten(s, &points, &headings);
+    Some(RawPath {
+        points,
+        trees: [Tree::new(start), Tree::new(goal)],
+        iterations: expansions,
+        headings: Some(headings),
+    })
+}
+
+/// Replaces each run of legs at one heading by the fewest straight legs that are still
+/// proven (greedy: from a vertex, the farthest vertex of the run reachable in one
+/// translation). The lattice's zig-zags become straight lines, and the tracker, which
+/// stops at every vertex, stops far less often.
+fn straighten(s: &Search, points: &[Point], headings: &[f64]) -> (Vec<Point>, Vec<f64>) {
+    let n = points.len();
+    let pose = |k: usize, h: f64| [points[k].x, points[k].y, h];
+    let (mut out, mut out_h) = (vec![points[0]], Vec::new());
+    let mut i = 0;
+    while i + 1 < n {
+        let h = headings[i];
+        let mut j = i + 1;
+        let a = pose(i, h);
+        let ca = s.clr(&a);
+        let mut k = i + 2;
+        while k < n && headings[k - 1] == h {
+            let b = pose(k, h);
+            if s.c.motion_ok(&a, &b, ca, s.clr(&b), s.required) {
+                j = k;
+            }
+            k += 1;
+        }
+        out.push(points[j]);
+        out_h.push(h);
+        i = j;
+    }
+    out_h.push(headings[n - 1]);
+    (out, out_h)
+}
+
+/// Proves the polyline driven leg by leg, leg `k` at heading `legs[k]`, with the shorter
+/// turn in place at each vertex.
+fn legs_ok(s: &Search, points: &[Point], legs: &[f64]) -> bool {
+    let r = s.required;
     for (k, w) in points.windows(2).enumerate() {
         let th = legs[k];
         let a = [w[0].x, w[0].y, th];

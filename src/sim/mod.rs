@@ -21,12 +21,12 @@ pub use world::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
 
 pub use crate::collision::obstacle_rects;
 pub use crate::robot::Robot;
-pub use crate::track::{Controller, Harness, HeadingMode, Steering};
+pub use crate::track::{Controller, Harness, HeadingMode, Route, Steering};
 
 use crate::geom::Point;
 use crate::map::Rect;
 use crate::params::ParamError;
-use crate::track::{drive, start_heading, TrackPath, Tracker};
+use crate::track::{drive, start_heading, Tracker};
 use crate::world::World;
 
 /// Why a simulation could not run.
@@ -59,6 +59,16 @@ pub enum SimError {
         lo: [f64; 2],
         /// Upper-right map corner, metres.
         hi: [f64; 2],
+    },
+    /// The planned headings do not match the points one for one, or one is not finite.
+    #[error("planned heading {index} is missing or not finite ({headings} headings for {points} points)")]
+    BadHeading {
+        /// Index of the first bad heading.
+        index: usize,
+        /// Points of the path.
+        points: usize,
+        /// Headings given.
+        headings: usize,
     },
     /// A robot, tracker or harness parameter is out of range.
     #[error(transparent)]
@@ -107,8 +117,13 @@ impl Simulation {
 
     /// Drives the robot along `path` with the configured controller.
     pub fn follow(&self, path: &[Point]) -> Result<SimReport, SimError> {
+        self.follow_route(&Route::new(path))
+    }
+
+    /// [`Simulation::follow`] along a route that may carry planned headings.
+    pub fn follow_route(&self, route: &Route) -> Result<SimReport, SimError> {
         self.controller.validate()?;
-        self.follow_with(path, &self.controller)
+        self.follow_route_with(route, &self.controller)
     }
 
     /// Drives the robot along `path` from its first point until it reaches the last, stalls
@@ -118,10 +133,27 @@ impl Simulation {
         path: &[Point],
         tracker: &T,
     ) -> Result<SimReport, SimError> {
+        self.follow_route_with(&Route::new(path), tracker)
+    }
+
+    /// [`Simulation::follow_with`] along a route that may carry planned headings.
+    pub fn follow_route_with<T: Tracker + ?Sized>(
+        &self,
+        route: &Route,
+        tracker: &T,
+    ) -> Result<SimReport, SimError> {
         self.robot.validate()?;
         self.harness.validate()?;
+        let path = route.points;
         if path.is_empty() {
             return Err(SimError::EmptyPath);
+        }
+        if let Some(index) = route.bad_heading() {
+            return Err(SimError::BadHeading {
+                index,
+                points: path.len(),
+                headings: route.headings.map_or(0, |h| h.len()),
+            });
         }
         if let Some((index, p)) = path
             .iter()
@@ -153,14 +185,18 @@ impl Simulation {
         // (origin at its lower-left corner); the report is moved back to the world frame.
         let frame = lo.coords;
         let local: Vec<Point> = path.iter().map(|p| p - frame).collect();
+        let local = Route {
+            points: &local,
+            headings: route.headings,
+        };
         let mut report = self.follow_local(&local, tracker);
         report.translate(frame.x, frame.y);
         Ok(report)
     }
 
     /// [`Simulation::follow_with`] on a path already in the map frame.
-    fn follow_local<T: Tracker + ?Sized>(&self, path: &[Point], tracker: &T) -> SimReport {
-        let track = TrackPath::new(path);
+    fn follow_local<T: Tracker + ?Sized>(&self, route: &Route, tracker: &T) -> SimReport {
+        let track = route.track();
         let start = track.points()[0];
         let goal = *track.points().last().unwrap_or(&start);
         let dt = self.harness.dt;

@@ -93,6 +93,9 @@ pub struct Repaired {
     pub rounds: usize,
     /// Fallback used.
     pub fallback: Fallback,
+    /// Planned heading of the leg leaving each sample, radians, for a polyline planned
+    /// with headings ([`follow_polyline`]); `None` for a spline.
+    pub headings: Option<Vec<f64>>,
 }
 
 struct Attempt {
@@ -126,6 +129,7 @@ fn done(a: Attempt, first: &[Point], initial: bool, rounds: usize, fallback: Fal
         initial_collision: initial,
         rounds,
         fallback,
+        headings: None,
     }
 }
 
@@ -193,29 +197,41 @@ pub fn repair<C: Checker + ?Sized>(
 /// The polyline itself as the path, for a polyline whose legs and vertices are already
 /// proven (the SE(2) search's): the spline of its tripled points (which runs on it), but
 /// sampled at every vertex and at most `spacing` metres apart along each leg, so that no
-/// chord between samples cuts a corner. `before` is the repair that did not pass.
+/// chord between samples cuts a corner. `headings` (one per point, that of the leg
+/// leaving it) are carried to the samples. `before` is the repair that did not pass, if
+/// one was tried (a path with planned headings is never splined).
 pub fn follow_polyline<C: Checker + ?Sized>(
     check: &C,
     points: &[Point],
+    headings: Option<&[f64]>,
     sp: &SmoothParams,
     spacing: f64,
-    before: Repaired,
+    before: Option<Repaired>,
 ) -> Repaired {
     let tripled: Vec<Point> = points.iter().flat_map(|p| [*p, *p, *p]).collect();
     let mut samples = vec![points[0]];
-    for w in points.windows(2) {
+    let mut sample_headings = headings.map(|h| vec![h[0]]);
+    for (i, w) in points.windows(2).enumerate() {
         let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
         samples.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+        if let (Some(sh), Some(h)) = (&mut sample_headings, headings) {
+            // Inside leg i its heading; its end vertex starts leg i + 1.
+            sh.extend((1..n).map(|_| h[i]));
+            sh.push(h[(i + 1).min(h.len() - 1)]);
+        }
     }
     let bad = check.failing_samples(&samples);
     Repaired {
         spline: BSpline::new(&tripled, sp.t_start, sp.t_end),
         collision_free: bad.is_empty(),
+        first_samples: before
+            .as_ref()
+            .map_or_else(|| samples.clone(), |b| b.first_samples.clone()),
+        initial_collision: before.as_ref().is_some_and(|b| b.initial_collision),
+        rounds: before.as_ref().map_or(0, |b| b.rounds + 1),
         samples,
-        first_samples: before.first_samples,
-        initial_collision: before.initial_collision,
-        rounds: before.rounds + 1,
         fallback: Fallback::TripledPolyline,
+        headings: sample_headings,
     }
 }
 

@@ -38,16 +38,26 @@ crate::params::named_enum!(Steering {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum HeadingMode {
-    /// The long axis turns toward the path tangent, rate-limited (default).
+    /// The headings the path was planned with, where it carries them (an SE(2) plan that
+    /// may translate sideways): the robot stops at each vertex where the heading or the
+    /// direction changes and turns in place there. On a path without headings, exactly
+    /// `Tangent`. The default.
+    Planned,
+    /// The long axis turns toward the path tangent, rate-limited.
     Tangent,
     /// The heading stays at its start value (the direction of the first leg).
     Fixed,
 }
 
 crate::params::named_enum!(HeadingMode {
+    "planned" => HeadingMode::Planned,
     "tangent" => HeadingMode::Tangent,
     "fixed" => HeadingMode::Fixed,
 });
+
+/// How far before a stop of a planned-heading path the robot turns to the next leg's
+/// heading, metres: progress only comes within a hair of a vertex.
+const PLANNED_LEAD: f64 = 0.003;
 
 /// Tracker parameters; `Default` holds the documented defaults. Pure-pursuit names follow
 /// Nav2's Regulated Pure Pursuit; the values suit a 0.5 m/s base (Nav2's are for 0.5 m/s
@@ -108,7 +118,7 @@ impl Default for Controller {
     fn default() -> Self {
         Controller {
             steering: Steering::PurePursuit,
-            heading: HeadingMode::Tangent,
+            heading: HeadingMode::Planned,
             lookahead: 0.5,
             lookahead_time: 0.0,
             use_velocity_scaled_lookahead_dist: true,
@@ -192,18 +202,41 @@ impl Controller {
         base + self.lookahead_time * v
     }
 
-    /// Speed limit at progress `s`: the robot's limit, the goal, and every curvature
-    /// within braking reach ahead.
+    /// Whether the heading follows the tangent of `track` (tangent mode, or planned mode
+    /// on a path without planned headings).
+    fn follows_tangent(&self, track: &TrackPath) -> bool {
+        match self.heading {
+            HeadingMode::Tangent => true,
+            HeadingMode::Planned => !track.has_headings(),
+            HeadingMode::Fixed => false,
+        }
+    }
+
+    /// The next stop of a planned-heading path ahead of progress `s`, in planned mode.
+    fn planned_stop(&self, track: &TrackPath, s: f64) -> Option<f64> {
+        if self.heading == HeadingMode::Planned {
+            track.next_stop(s + PLANNED_LEAD)
+        } else {
+            None
+        }
+    }
+
+    /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
+    /// planned-heading path, and every curvature within braking reach ahead.
     fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
         let r = ctx.robot;
         let goal = *track.points().last().unwrap_or(&st.position);
         let remaining = (track.length() - s).max((goal - st.position).norm());
-        let turn_limit = (self.heading == HeadingMode::Tangent).then_some(r.max_turn_rate);
+        let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
         let mut v_lim = r.max_speed.min(braking_speed_limit(
             0.0,
             remaining - self.goal_tolerance * 0.5,
             r.max_accel,
         ));
+        if let Some(stop) = self.planned_stop(track, s) {
+            let to_turn = stop - PLANNED_LEAD - s;
+            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, r.max_accel));
+        }
         let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel)
             + self.lookahead_distance(st.velocity.norm());
         for (sk, kappa) in track.curvatures(s, s + reach) {
@@ -217,9 +250,14 @@ impl Controller {
 
     /// The heading the long axis turns toward.
     fn target_heading(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
+        if self.heading == HeadingMode::Planned {
+            if let Some(h) = track.heading_at(s + PLANNED_LEAD) {
+                return h;
+            }
+        }
         match self.heading {
             HeadingMode::Fixed => ctx.theta0,
-            HeadingMode::Tangent => {
+            HeadingMode::Tangent | HeadingMode::Planned => {
                 // Preview by v / k: on a constant curvature this makes the proportional
                 // law k·(θ(s + v/k) − θ) equal κ·v plus the correction, i.e. feed-forward
                 // of the turn rate, so the heading does not lag behind the tangent. The
@@ -263,8 +301,12 @@ impl Controller {
                 }
             }
             Steering::PurePursuit => {
-                let (carrot, _) =
+                let (mut carrot, at) =
                     track.carrot(&st.position, s, self.lookahead_distance(st.velocity.norm()));
+                // Nav2 cuts the lookahead at a cusp; a planned path's stops are cusps.
+                if let Some(stop) = self.planned_stop(track, s).filter(|&x| at > x) {
+                    carrot = track.point_at(stop);
+                }
                 let d = carrot - st.position;
                 if d.norm() <= 1e-9 {
                     return Vector::zeros();
@@ -326,13 +368,13 @@ impl Tracker for Controller {
         let mut v_lim = self.speed_limit(track, st, s, ctx);
         let target_heading = self.target_heading(track, st, s, ctx);
         // Turn (nearly) in place when the heading is far off, so the body never travels
-        // rotated much away from the tangent (e.g. leaving a cusp).
-        if self.heading == HeadingMode::Tangent {
-            v_lim *= heading_speed_scale(
-                wrap_angle(target_heading - st.theta).abs(),
-                self.align_start,
-                self.align_stop,
-            );
+        // rotated much away from the tangent (e.g. leaving a cusp); on a planned-heading
+        // path, translate only once the planned heading is (almost) reached.
+        let error = wrap_angle(target_heading - st.theta).abs();
+        if self.follows_tangent(track) {
+            v_lim *= heading_speed_scale(error, self.align_start, self.align_stop);
+        } else if self.heading == HeadingMode::Planned {
+            v_lim *= heading_speed_scale(error, 0.2 * self.align_start, self.align_start);
         }
         let desired = self.steer(track, st, s, v_lim, ctx);
         Command {

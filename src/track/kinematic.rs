@@ -2,7 +2,7 @@
 //! integrated exactly for one period (what rapier does to an unobstructed body whose
 //! velocities are set each step), in f64. The tracker runs on it without physics.
 
-use super::{drive, start_heading, Command, Controller, Harness, Outcome, Plant, State, TrackPath};
+use super::{drive, start_heading, Command, Controller, Harness, Outcome, Plant, Route, State};
 use crate::geom::{Point, Vector};
 use crate::robot::Robot;
 
@@ -64,7 +64,7 @@ impl Prediction {
 pub enum PredictError {
     /// The path has no points, a non-finite one, or is longer than
     /// [`MAX_PATH_LENGTH`] (the run's step budget grows with the length).
-    #[error("the path to follow is empty, has a non-finite point or is longer than 10⁶ m")]
+    #[error("the path to follow is empty, has a non-finite point or heading, headings that do not match its points, or is longer than 10⁶ m")]
     BadPath,
     /// A parameter is out of range.
     #[error(transparent)]
@@ -82,13 +82,27 @@ pub fn predict(
     controller: &Controller,
     harness: &Harness,
 ) -> Result<Prediction, PredictError> {
+    predict_route(&Route::new(path), robot, controller, harness)
+}
+
+/// [`predict`] along a route that may carry planned headings.
+pub fn predict_route(
+    route: &Route,
+    robot: &Robot,
+    controller: &Controller,
+    harness: &Harness,
+) -> Result<Prediction, PredictError> {
     robot.validate()?;
     controller.validate()?;
     harness.validate()?;
-    if path.is_empty() || path.iter().any(|p| !(p.x.is_finite() && p.y.is_finite())) {
+    let path = route.points;
+    if path.is_empty()
+        || path.iter().any(|p| !(p.x.is_finite() && p.y.is_finite()))
+        || route.bad_heading().is_some()
+    {
         return Err(PredictError::BadPath);
     }
-    let track = TrackPath::new(path);
+    let track = route.track();
     if !track.length().is_finite() || track.length() > MAX_PATH_LENGTH {
         return Err(PredictError::BadPath);
     }
@@ -241,5 +255,76 @@ mod tests {
             assert!(q[1] <= 1.5 + 1e-9, "overshoot to {}", q[1]);
         }
         assert!((1.5 - r.poses.last().unwrap()[1]) <= c.goal_tolerance);
+    }
+
+    fn run_planned(path: &[Point], headings: &[f64], steering: Steering) -> Prediction {
+        let route = Route::with_headings(path, headings);
+        predict_route(
+            &route,
+            &Robot::default(),
+            &law(steering),
+            &Harness::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn planned_headings_translate_sideways_without_turning() {
+        // Along x with the long axis along y: a holonomic base moving sideways.
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let path = [Point::new(0.0, 0.0), Point::new(2.0, 0.0)];
+        for s in [Steering::PurePursuit, Steering::Tangent] {
+            let r = run_planned(&path, &[half_pi, half_pi], s);
+            assert!(r.reached_goal(), "{s:?}");
+            assert!(r.max_tracking_error < 1e-9, "{s:?}");
+            assert!(r.poses.iter().all(|q| (q[3] - half_pi).abs() < 1e-12));
+        }
+    }
+
+    #[test]
+    fn planned_headings_stop_at_each_vertex_and_turn_there_in_place() {
+        // A right angle driven sideways (heading 0 throughout), then a turn in place by
+        // 90° on a straight line: the robot passes within 5 mm of both vertices (it
+        // turns 3 mm before a vertex, then brakes from creep speed)
+        // — pure pursuit without planned headings cuts the corner by centimetres — and
+        // while the body turns it stays there.
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let path = [
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+            Point::new(1.0, 1.0),
+            Point::new(1.0, 2.0),
+        ];
+        let headings = [0.0, 0.0, half_pi, half_pi];
+        let near = |r: &Prediction, v: Point| {
+            r.poses
+                .iter()
+                .map(|q| (q[1] - v.x).hypot(q[2] - v.y))
+                .fold(f64::INFINITY, f64::min)
+        };
+        for s in [Steering::PurePursuit, Steering::Tangent] {
+            let r = run_planned(&path, &headings, s);
+            assert!(r.reached_goal(), "{s:?}");
+            assert!(near(&r, path[1]) < 5e-3, "{s:?}: {}", near(&r, path[1]));
+            assert!(near(&r, path[2]) < 5e-3, "{s:?}: {}", near(&r, path[2]));
+            for q in &r.poses {
+                // Mid-turn: within 5 mm of the turning vertex; off it, the planned heading.
+                if q[3] > 0.05 && q[3] < half_pi - 0.05 {
+                    let d = (q[1] - 1.0).hypot(q[2] - 1.0);
+                    assert!(d < 5e-3, "{s:?}: turning {d} m from the vertex");
+                }
+                if q[2] < 0.99 {
+                    assert!(
+                        q[3].abs() < 1e-12,
+                        "{s:?}: heading {} before the turn",
+                        q[3]
+                    );
+                }
+            }
+            let end = r.poses.last().unwrap();
+            assert!((end[3] - half_pi).abs() < 0.05);
+        }
+        let cut = near(&run(&path, &law(Steering::PurePursuit)), path[1]);
+        assert!(cut > 0.02, "pure pursuit without headings cuts by {cut}");
     }
 }

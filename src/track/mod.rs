@@ -33,6 +33,58 @@ use crate::geom::{Point, Vector};
 use crate::params::{positive, ParamError};
 use crate::robot::Robot;
 
+/// A path to follow: its points and, optionally, the planned heading of the leg leaving
+/// each point (an SE(2) plan; see [`HeadingMode::Planned`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Route<'a> {
+    /// Points, metres.
+    pub points: &'a [Point],
+    /// One heading per point, radians, or `None` (the heading follows the tangent).
+    pub headings: Option<&'a [f64]>,
+}
+
+impl<'a> Route<'a> {
+    /// A route without planned headings.
+    pub fn new(points: &'a [Point]) -> Self {
+        Route {
+            points,
+            headings: None,
+        }
+    }
+
+    /// A route with planned headings.
+    pub fn with_headings(points: &'a [Point], headings: &'a [f64]) -> Self {
+        Route {
+            points,
+            headings: Some(headings),
+        }
+    }
+
+    /// Index of the first heading that is missing or not finite, if any: a route's
+    /// headings must match its points one for one.
+    pub fn bad_heading(&self) -> Option<usize> {
+        let h = self.headings?;
+        if h.len() != self.points.len() {
+            return Some(h.len().min(self.points.len()));
+        }
+        h.iter().position(|x| !x.is_finite())
+    }
+
+    /// The route as the tracker sees it.
+    pub fn track(&self) -> TrackPath {
+        match self.headings {
+            Some(h) => TrackPath::with_headings(self.points, h),
+            None => TrackPath::new(self.points),
+        }
+    }
+}
+
+impl<'a> From<&'a [Point]> for Route<'a> {
+    fn from(points: &'a [Point]) -> Self {
+        Route::new(points)
+    }
+}
+
 /// The robot's pose and velocity as observed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
@@ -93,7 +145,8 @@ pub struct Harness {
     pub dt: f64,
     /// A run making less than 1 cm of progress for this long ends as stalled, s. Default 2.
     pub stall_time: f64,
-    /// Time limit = this × path length / max speed + `time_margin`. Default 2.
+    /// Time limit = this × (path length / max speed + the time for the stops of a
+    /// planned-heading path) + `time_margin`. Default 2.
     pub time_factor: f64,
     /// See `time_factor`, seconds. Default 10.
     pub time_margin: f64,
@@ -134,9 +187,11 @@ pub enum Outcome {
     TimeLimit,
 }
 
-/// Start heading: the direction of the path's first leg.
+/// Start heading: the planned heading at the start, else the direction of the first leg.
 pub fn start_heading(track: &TrackPath) -> f64 {
-    if track.points().len() > 1 {
+    if let Some(h) = track.heading_at(0.0) {
+        h
+    } else if track.points().len() > 1 {
         let t = track.tangent_at(0.0);
         t.y.atan2(t.x)
     } else {
@@ -162,7 +217,12 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         dt,
         theta0: start_heading(track),
     };
-    let time_limit = harness.time_factor * track.length() / robot.max_speed + harness.time_margin;
+    // Each stop of a planned-heading path costs up to a brake, half a turn and a start.
+    let per_stop =
+        2.0 * robot.max_speed / robot.max_accel + std::f64::consts::PI / robot.max_turn_rate + 1.0;
+    let time_limit = harness.time_factor * track.length() / robot.max_speed
+        + harness.time_margin
+        + harness.time_factor * per_stop * track.stop_count() as f64;
     let max_steps = (time_limit / dt).ceil() as usize;
     record(plant, 0, &plant.state(), 0.0);
     let (mut s, mut best_s, mut best_t) = (0.0f64, 0.0f64, 0.0f64);

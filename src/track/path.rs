@@ -1,6 +1,8 @@
 //! The path as the tracker sees it: a polyline with arc length and discrete curvature,
 //! projection in a window of arc length (progress never jumps back to an earlier stretch
-//! passing nearby), lookahead points and tangents.
+//! passing nearby), lookahead points and tangents. A path may carry *planned headings*
+//! (an SE(2) plan for a holonomic base that translates sideways): then its vertices where
+//! the heading or the direction changes are stops, where the robot turns in place.
 
 use super::regulation::turn_curvature;
 use crate::geom::{Point, Vector};
@@ -11,15 +13,40 @@ pub struct TrackPath {
     pts: Vec<Point>,
     s: Vec<f64>,
     kappa: Vec<f64>,
+    /// Planned heading of the leg leaving each point (the last point's: the arrival's).
+    headings: Option<Vec<f64>>,
+    /// Arc lengths of the vertices where a planned path stops: the heading changes or the
+    /// direction turns (empty without planned headings).
+    stops: Vec<f64>,
 }
+
+/// Direction change (rad) above which a vertex of a planned-heading path is a stop.
+const STOP_TURN: f64 = 1e-3;
 
 impl TrackPath {
     /// Builds the tracking path; consecutive duplicate points are dropped.
     pub fn new(points: &[Point]) -> Self {
+        Self::build(points, None)
+    }
+
+    /// Builds a tracking path whose point `k` carries the planned heading of the leg
+    /// leaving it (`headings.len() == points.len()`; extra or missing entries are cut or
+    /// repeat the last). Of consecutive duplicate points the last heading is kept: it is
+    /// the heading after a turn in place there.
+    pub fn with_headings(points: &[Point], headings: &[f64]) -> Self {
+        Self::build(points, Some(headings))
+    }
+
+    fn build(points: &[Point], headings: Option<&[f64]>) -> Self {
         let mut pts: Vec<Point> = Vec::with_capacity(points.len());
-        for p in points {
+        let mut hs: Vec<f64> = Vec::new();
+        for (k, p) in points.iter().enumerate() {
+            let h = headings.map(|h| h.get(k).or(h.last()).copied().unwrap_or(0.0));
             if pts.last().is_none_or(|q| (p - q).norm() > 1e-9) {
                 pts.push(*p);
+                hs.extend(h);
+            } else if let (Some(h), Some(last)) = (h, hs.last_mut()) {
+                *last = h;
             }
         }
         let mut s = vec![0.0; pts.len()];
@@ -30,7 +57,51 @@ impl TrackPath {
         for k in 1..pts.len().saturating_sub(1) {
             kappa[k] = turn_curvature(&pts[k - 1], &pts[k], &pts[k + 1]);
         }
-        TrackPath { pts, s, kappa }
+        let headings = headings.map(|_| hs);
+        let stops = match &headings {
+            None => Vec::new(),
+            Some(h) => (1..pts.len().saturating_sub(1))
+                .filter(|&k| {
+                    let (u, v) = (pts[k] - pts[k - 1], pts[k + 1] - pts[k]);
+                    let turn = (u.x * v.y - u.y * v.x).atan2(u.dot(&v)).abs();
+                    turn > STOP_TURN || crate::geom::wrap_angle(h[k] - h[k - 1]).abs() > 1e-9
+                })
+                .map(|k| s[k])
+                .collect(),
+        };
+        TrackPath {
+            pts,
+            s,
+            kappa,
+            headings,
+            stops,
+        }
+    }
+
+    /// Whether the path carries planned headings.
+    pub fn has_headings(&self) -> bool {
+        self.headings.is_some()
+    }
+
+    /// The planned heading at arc length `s` (that of the leg holding `s`; at a vertex,
+    /// the leg leaving it), or `None` without planned headings.
+    pub fn heading_at(&self, s: f64) -> Option<f64> {
+        let h = self.headings.as_ref()?;
+        if self.pts.len() < 2 || s >= self.length() {
+            return h.last().copied();
+        }
+        Some(h[self.segment_at(s.max(0.0))])
+    }
+
+    /// Number of stops (vertices where a planned-heading path turns in place).
+    pub fn stop_count(&self) -> usize {
+        self.stops.len()
+    }
+
+    /// The first stop with arc length above `s`, if any.
+    pub fn next_stop(&self, s: f64) -> Option<f64> {
+        let k = self.stops.partition_point(|&x| x <= s);
+        self.stops.get(k).copied()
     }
 
     /// Total length, metres.
