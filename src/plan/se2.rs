@@ -245,33 +245,23 @@ pub fn plan_se2(
             return Err(PlanError::Se2Budget(params.max_expansions));
         }
         let dth = TAU / params.headings as f64;
-        let mut succ = vec![
-            (
-                [q[0], q[1], s.theta((k + 1) % params.headings)],
-                (k + 1) % params.headings,
-                params.turn_cost * dth,
-                TURN,
-            ),
-            (
-                [
-                    q[0],
-                    q[1],
-                    s.theta((k + params.headings - 1) % params.headings),
-                ],
-                (k + params.headings - 1) % params.headings,
-                params.turn_cost * dth,
-                TURN,
-            ),
-        ];
         let directions = if params.sideways { 8 } else { 1 };
-        for d in 0..directions {
-            let phi = q[2] + d as f64 * TAU / 8.0;
-            let to = [
-                q[0] + params.step * phi.cos(),
-                q[1] + params.step * phi.sin(),
-                q[2],
-            ];
-            succ.push((to, k, params.step, d));
+        let mut succ: Vec<([f64; 3], u16, f64, u8)> = (0..directions)
+            .map(|d| {
+                let phi = q[2] + d as f64 * TAU / 8.0;
+                let to = [
+                    q[0] + params.step * phi.cos(),
+                    q[1] + params.step * phi.sin(),
+                    q[2],
+                ];
+                (to, k, params.step, d)
+            })
+            .collect();
+        for kn in [
+            (k + 1) % params.headings,
+            (k + params.headings - 1) % params.headings,
+        ] {
+            succ.push(([q[0], q[1], s.theta(kn)], kn, params.turn_cost * dth, TURN));
         }
         for (qn, kn, step, mv) in succ {
             let b = s.bin(&qn, kn);
