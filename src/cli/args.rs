@@ -265,9 +265,19 @@ impl PipelineArgs {
     }
 }
 
-/// Loads `--world` (a built-in name or a YAML / MovingAI path).
+/// The global `--unknown` / `--lethal-threshold` of this invocation.
+static LOAD_OPTIONS: std::sync::OnceLock<smoothpath::map::LoadOptions> = std::sync::OnceLock::new();
+
+/// Records the global map-reading flags (once, before any map is read).
+pub fn set_load_options(opts: smoothpath::map::LoadOptions) {
+    let _ = LOAD_OPTIONS.set(opts);
+}
+
+/// Loads `--world` (a built-in name or a YAML / MovingAI path) with the global
+/// map-reading flags.
 pub fn load_world(arg: &str) -> Result<World> {
-    World::resolve(arg).with_context(|| format!("--world {arg}"))
+    let opts = LOAD_OPTIONS.get().copied().unwrap_or_default();
+    World::resolve_with(arg, &opts).with_context(|| format!("--world {arg}"))
 }
 
 /// Writes `bytes` to `target`, or to stdout when it is `-`.

@@ -18,6 +18,14 @@ pub struct Cli {
     /// Largest map accepted, in cells (checked before anything is allocated).
     #[arg(long, global = true, default_value_t = smoothpath::map::MAX_CELLS, value_parser = clap::value_parser!(usize))]
     max_cells: usize,
+    /// Unknown map cells (occupancy −1): `blocked` (obstacles) or `free` (Nav2 planners'
+    /// `allow_unknown`).
+    #[arg(long, global = true, default_value_t = smoothpath::map::Unknown::Blocked)]
+    unknown: smoothpath::map::Unknown,
+    /// Lowest occupancy value (1–100) that blocks; lower values (`scale` / `raw` maps) are
+    /// free to the planner, which has no cost term (Nav2's `lethal_cost_threshold`).
+    #[arg(long, global = true, default_value_t = 100, value_parser = clap::value_parser!(u8).range(1..=100))]
+    lethal_threshold: u8,
 }
 
 #[derive(Subcommand, Debug)]
@@ -60,6 +68,10 @@ impl std::error::Error for LimitsBroken {}
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
     smoothpath::map::set_max_cells(cli.max_cells);
+    args::set_load_options(smoothpath::map::LoadOptions {
+        unknown: cli.unknown,
+        lethal_threshold: cli.lethal_threshold,
+    });
     match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::grid::{Cell, OccupancyMap};
 use crate::geom::Point;
@@ -153,35 +153,108 @@ fn check_meta(raw: RawMeta, path: &Path) -> Result<MapMeta, MapError> {
     })
 }
 
-/// Classifies one pixel value exactly as map_server does.
-pub(crate) fn classify(v: u8, meta: &MapMeta) -> Cell {
+/// What unknown cells (occupancy −1) are to the planner and the physics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Unknown {
+    /// Obstacles (the default: nothing is known to be free there).
+    #[default]
+    Blocked,
+    /// Free space (Nav2's planners' `allow_unknown: true`; for SLAM maps whose unexplored
+    /// space the user knows to be free).
+    Free,
+}
+
+crate::params::named_enum!(Unknown {
+    "blocked" => Unknown::Blocked,
+    "free" => Unknown::Free,
+});
+
+/// How occupancy values become the two states the planner sees: a value of at least
+/// `lethal_threshold` (0–100) is an obstacle, a lower one is free (the planner has no
+/// cost term: Nav2's static layer with `trinary_costmap: true` does the same), an unknown
+/// one is what `unknown` says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct LoadOptions {
+    /// Unknown cells. Default blocked.
+    pub unknown: Unknown,
+    /// Lowest occupancy value (1–100) that blocks. Default 100 (Nav2's
+    /// `lethal_cost_threshold`): in `scale` and `raw` maps the values between are free.
+    pub lethal_threshold: u8,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            unknown: Unknown::Blocked,
+            lethal_threshold: 100,
+        }
+    }
+}
+
+/// The occupancy value (0–100, or `None` for unknown, map_server's −1) of a pixel of
+/// grey value `v` and opacity `alpha`, as ROS 2's nav2_map_server computes it:
+/// p = (255 − v) / 255 (v / 255 with `negate`); `trinary`: p > occupied_thresh → 100,
+/// p < free_thresh → 0, else unknown; `scale`: a pixel that is not opaque is unknown,
+/// otherwise as trinary with the band between mapped linearly to
+/// round(100 · (p − free_thresh) / (occupied_thresh − free_thresh)); `raw`: v itself when
+/// it is 0–100, else unknown (no thresholds, no negation).
+pub fn occupancy(v: u8, alpha: u8, meta: &MapMeta) -> Option<u8> {
     if meta.mode == "raw" {
-        // Raw mode stores occupancy percentages directly; > 100 is unknown.
-        return match v {
-            0..=100 => threshold(v as f64 / 100.0, meta),
-            _ => Cell::Unknown,
-        };
+        return (v <= 100).then_some(v);
+    }
+    if meta.mode == "scale" && alpha < 255 {
+        return None;
     }
     let p = if meta.negate {
         v as f64 / 255.0
     } else {
         (255.0 - v as f64) / 255.0
     };
-    threshold(p, meta)
+    if p > meta.occupied_thresh {
+        Some(100)
+    } else if p < meta.free_thresh {
+        Some(0)
+    } else if meta.mode == "scale" {
+        let band = meta.occupied_thresh - meta.free_thresh;
+        // A band of zero width holds only p = the threshold: counted occupied.
+        let f = if band > 0.0 {
+            (p - meta.free_thresh) / band
+        } else {
+            1.0
+        };
+        Some((100.0 * f).round().clamp(0.0, 100.0) as u8)
+    } else {
+        None
+    }
 }
 
-fn threshold(p: f64, meta: &MapMeta) -> Cell {
-    if p > meta.occupied_thresh {
-        Cell::Occupied
-    } else if p < meta.free_thresh {
-        Cell::Free
-    } else {
-        Cell::Unknown
+/// The cell of occupancy value `o` under `opts`.
+pub fn cell_of(o: Option<u8>, opts: &LoadOptions) -> Cell {
+    match (o, opts.unknown) {
+        (None, Unknown::Blocked) => Cell::Unknown,
+        (None, Unknown::Free) => Cell::Free,
+        (Some(v), _) if v >= opts.lethal_threshold => Cell::Occupied,
+        (Some(_), _) => Cell::Free,
     }
+}
+
+/// Classifies one opaque pixel value with the default options.
+#[cfg(test)]
+fn classify(v: u8, meta: &MapMeta) -> Cell {
+    cell_of(occupancy(v, 255, meta), &LoadOptions::default())
 }
 
 /// Loads a map_server world from its YAML file; the image is read beside it.
 pub fn load_world(yaml_path: &Path) -> Result<OccupancyMap, MapError> {
+    load_world_with(yaml_path, &LoadOptions::default()).map(|(m, _)| m)
+}
+
+/// [`load_world`] with `opts`; also returns the YAML's checked metadata.
+pub fn load_world_with(
+    yaml_path: &Path,
+    opts: &LoadOptions,
+) -> Result<(OccupancyMap, MapMeta), MapError> {
     let yaml = std::fs::read_to_string(yaml_path).map_err(|source| MapError::Io {
         path: yaml_path.to_path_buf(),
         source,
@@ -197,14 +270,21 @@ pub fn load_world(yaml_path: &Path) -> Result<OccupancyMap, MapError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "world".into());
-    decode(&name, &meta, &bytes, &image_path)
+    let map = decode(&name, &meta, opts, &bytes, &image_path)?;
+    Ok((map, meta))
 }
 
 /// Parses a world from in-memory YAML text and image bytes (used for the built-in world).
 pub fn parse_world(name: &str, yaml: &str, image: &[u8]) -> Result<OccupancyMap, MapError> {
     let path = PathBuf::from(format!("{name}.yaml"));
     let meta = parse_meta(yaml, &path)?;
-    decode(name, &meta, image, Path::new(&meta.image))
+    decode(
+        name,
+        &meta,
+        &LoadOptions::default(),
+        image,
+        Path::new(&meta.image),
+    )
 }
 
 fn parse_meta(yaml: &str, path: &Path) -> Result<MapMeta, MapError> {
@@ -218,6 +298,7 @@ fn parse_meta(yaml: &str, path: &Path) -> Result<MapMeta, MapError> {
 fn decode(
     name: &str,
     meta: &MapMeta,
+    opts: &LoadOptions,
     bytes: &[u8],
     image_path: &Path,
 ) -> Result<OccupancyMap, MapError> {
@@ -258,20 +339,41 @@ fn decode(
             ),
         });
     }
-    // map_server averages the colour channels; grey images pass through unchanged.
-    let values: Vec<u8> = if img.color().has_color() {
-        img.to_rgb8()
-            .pixels()
-            .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
-            .collect()
-    } else {
-        img.to_luma8().into_raw()
-    };
+    // map_server averages the colour channels (grey images pass through unchanged) and
+    // reads the alpha channel where there is one (scale mode).
+    let (values, alpha): (Vec<u8>, Option<Vec<u8>>) =
+        match (img.color().has_color(), img.color().has_alpha()) {
+            (true, true) => {
+                let rgba = img.to_rgba8();
+                let v = rgba
+                    .pixels()
+                    .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
+                    .collect();
+                (v, Some(rgba.pixels().map(|p| p[3]).collect()))
+            }
+            (true, false) => (
+                img.to_rgb8()
+                    .pixels()
+                    .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
+                    .collect(),
+                None,
+            ),
+            (false, true) => {
+                let la = img.to_luma_alpha8();
+                (
+                    la.pixels().map(|p| p[0]).collect(),
+                    Some(la.pixels().map(|p| p[1]).collect()),
+                )
+            }
+            (false, false) => (img.to_luma8().into_raw(), None),
+        };
     let mut cells = vec![Cell::Unknown; width * height];
     for r in 0..height {
         let j = height - 1 - r; // image row 0 is the top
         for i in 0..width {
-            cells[j * width + i] = classify(values[r * width + i], meta);
+            let k = r * width + i;
+            let a = alpha.as_ref().map_or(255, |a| a[k]);
+            cells[j * width + i] = cell_of(occupancy(values[k], a, meta), opts);
         }
     }
     Ok(OccupancyMap {

@@ -17,8 +17,8 @@ pub use distance::DistanceField;
 pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use io::{
-    load_world, parse_world, write_world, MapError, MapMeta, MAX_CELLS, MAX_ORIGIN,
-    RESOLUTION_RANGE,
+    cell_of, load_world, load_world_with, occupancy, parse_world, write_world, LoadOptions,
+    MapError, MapMeta, Unknown, MAX_CELLS, MAX_ORIGIN, RESOLUTION_RANGE,
 };
 pub use io::{max_cells, origin_ok, resolution_ok, set_max_cells};
 pub use morph::{dilate_disc, dilate_square, squared_distance_cells};

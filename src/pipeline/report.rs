@@ -135,6 +135,9 @@ pub struct Timing {
 pub struct PlanReport {
     /// World name.
     pub world: String,
+    /// How the map's values became cells (`mode`, `unknown`, `lethal_threshold`).
+    #[serde(default)]
+    pub map: crate::world::MapSemantics,
     /// Metres per cell.
     pub resolution: f64,
     /// Seed of the planner.
@@ -181,6 +184,7 @@ impl PlanReport {
         let rep = &plan.smoothed;
         PlanReport {
             world: prepared.world.name().to_string(),
+            map: prepared.world.semantics.clone(),
             resolution: res,
             seed: plan.seed,
             start: [plan.start.x, plan.start.y],
