@@ -419,13 +419,7 @@ fn finish(
     goal: Point,
     expansions: usize,
 ) -> Option<RawPath> {
-    let mut chain = vec![last];
-    let mut k = last;
-    while nodes[k as usize].parent != u32::MAX {
-        k = nodes[k as usize].parent;
-        chain.push(k);
-    }
-    chain.reverse();
+    let chain = chain_to(nodes, last);
     let mut points = vec![start];
     let mut push = |p: Point| {
         if (p - *points.last().expect("start")).norm() > 1e-12 {
@@ -454,6 +448,18 @@ fn finish(
     })
 }
 
+/// Node ids from a start pose to `last`.
+fn chain_to(nodes: &[Node], last: u32) -> Vec<u32> {
+    let mut chain = vec![last];
+    let mut k = last;
+    while nodes[k as usize].parent != u32::MAX {
+        k = nodes[k as usize].parent;
+        chain.push(k);
+    }
+    chain.reverse();
+    chain
+}
+
 /// Whether the robot at `q` can translate straight to `goal` at its heading, or else
 /// turn in place to face it and drive there: the heading of that last leg.
 fn shot_sideways(s: &Search, q: &[f64; 3], cq: f64, goal: Point) -> Option<f64> {
@@ -478,13 +484,7 @@ fn finish_sideways(
     h_goal: f64,
     expansions: usize,
 ) -> Option<RawPath> {
-    let mut chain = vec![last];
-    let mut k = last;
-    while nodes[k as usize].parent != u32::MAX {
-        k = nodes[k as usize].parent;
-        chain.push(k);
-    }
-    chain.reverse();
+    let chain = chain_to(nodes, last);
     let first = &nodes[chain[0] as usize];
     let start = Point::new(first.q[0], first.q[1]);
     // Legs as (from, to, heading, move); a move repeated at the same heading extends a leg.
