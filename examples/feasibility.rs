@@ -9,7 +9,8 @@
 //! merge bins, a weighted heuristic and a clearance cost; under the default planned
 //! heading it also translates sideways) but the exact footprint distance.
 //!
-//! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]` reads
+//! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]
+//! [--steering tangent]` reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
 //! runs the pipeline on each and the oracle on the first ORACLE_TRIALS, and prints the
 //! completeness table (Markdown) to stdout, the misses to stderr.
@@ -175,7 +176,14 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let mut args = std::env::args().skip(1);
+    // `--steering tangent` (anywhere) judges the tangent steering law instead of pure pursuit.
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    let tangent = all.windows(2).any(|w| w[0] == "--steering" && w[1] == "tangent");
+    let mut args = all
+        .iter()
+        .enumerate()
+        .filter(|(k, a)| *a != "--steering" && !(*k > 0 && all[k - 1] == "--steering"))
+        .map(|(_, a)| a.clone());
     let trials: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(100);
     // The oracle is slow (about 1 s a query): it judges the first ORACLE_TRIALS only.
     let oracle_trials: usize = args
@@ -190,6 +198,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .to_vec();
     }
     let sp = SafetyParams::default();
+    let mut model = DriveModel::new(Robot::default());
+    if tangent {
+        model.controller.steering = smoothpath::track::Steering::Tangent;
+    }
     println!("| World | Trials (oracle on) | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
@@ -197,7 +209,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let robot = Robot::default();
         let paper = Prepared::new(&world, PipelineParams::default())?;
         let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)?
-            .verify_with(DriveModel::new(robot))?;
+            .verify_with(model)?;
         let comps = Components::new(&paper.inflated);
         // Pairs that need no cleverness: a disc of the circumscribed radius + requirement
         // joins them, so the robot may turn freely all the way.
