@@ -178,7 +178,9 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     // `--steering tangent` (anywhere) judges the tangent steering law instead of pure pursuit.
     let all: Vec<String> = std::env::args().skip(1).collect();
-    let tangent = all.windows(2).any(|w| w[0] == "--steering" && w[1] == "tangent");
+    let tangent = all
+        .windows(2)
+        .any(|w| w[0] == "--steering" && w[1] == "tangent");
     let mut args = all
         .iter()
         .enumerate()
