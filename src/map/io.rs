@@ -340,40 +340,21 @@ fn decode(
         });
     }
     // map_server averages the colour channels (grey images pass through unchanged) and
-    // reads the alpha channel where there is one (scale mode).
-    let (values, alpha): (Vec<u8>, Option<Vec<u8>>) =
-        match (img.color().has_color(), img.color().has_alpha()) {
-            (true, true) => {
-                let rgba = img.to_rgba8();
-                let v = rgba
-                    .pixels()
-                    .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
-                    .collect();
-                (v, Some(rgba.pixels().map(|p| p[3]).collect()))
-            }
-            (true, false) => (
-                img.to_rgb8()
-                    .pixels()
-                    .map(|p| ((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8)
-                    .collect(),
-                None,
-            ),
-            (false, true) => {
-                let la = img.to_luma_alpha8();
-                (
-                    la.pixels().map(|p| p[0]).collect(),
-                    Some(la.pixels().map(|p| p[1]).collect()),
-                )
-            }
-            (false, false) => (img.to_luma8().into_raw(), None),
-        };
+    // reads the alpha channel (opaque where the image has none; scale mode uses it).
+    let (values, alpha): (Vec<u8>, Vec<u8>) = if img.color().has_color() {
+        img.to_rgba8()
+            .pixels()
+            .map(|p| (((p[0] as u16 + p[1] as u16 + p[2] as u16) / 3) as u8, p[3]))
+            .unzip()
+    } else {
+        img.to_luma_alpha8().pixels().map(|p| (p[0], p[1])).unzip()
+    };
     let mut cells = vec![Cell::Unknown; width * height];
     for r in 0..height {
         let j = height - 1 - r; // image row 0 is the top
         for i in 0..width {
             let k = r * width + i;
-            let a = alpha.as_ref().map_or(255, |a| a[k]);
-            cells[j * width + i] = cell_of(occupancy(values[k], a, meta), opts);
+            cells[j * width + i] = cell_of(occupancy(values[k], alpha[k], meta), opts);
         }
     }
     Ok(OccupancyMap {
