@@ -419,9 +419,8 @@ impl<'w> Prepared<'w> {
             || (safety.checker.failing_samples(samples).is_empty()
                 && min >= safety.params.required() - 1e-9);
         let check_us = micros(t_check);
-        let mut timing = best.timing.clone();
-        timing.smooth += check_us;
-        timing.total += check_us;
+        best.timing.smooth += check_us;
+        best.timing.total += check_us;
         let mut report = SafetyReport {
             clearance: safety.params.clearance,
             tracking_tolerance: safety.params.tracking_tolerance,
@@ -441,8 +440,8 @@ impl<'w> Prepared<'w> {
                         reason: e.to_string(),
                     }
                 })?;
-            timing.verify = micros(t_verify);
-            timing.total += timing.verify;
+            best.timing.verify = micros(t_verify);
+            best.timing.total += best.timing.verify;
             report.met = verdict.holds(required);
             report.prediction = Some(PredictionReport {
                 controller: model.controller.steering,
@@ -454,7 +453,6 @@ impl<'w> Prepared<'w> {
             });
         }
         best.safety = Some(report);
-        best.timing = timing;
         Ok(best)
     }
 
