@@ -52,7 +52,12 @@ fn plan_json_contract() {
     assert_eq!(p["inflation"]["width_cells"], 15);
     assert_eq!(p["step"], 0.4);
     assert_eq!(p["threshold"], 0.4);
-    assert_eq!(p["max_iterations"], 10000);
+    // `plan`'s budget: the field's iteration cap and a time limit (the experiment keeps
+    // the paper's k = 10000, see `experiment_keeps_the_papers_budget`).
+    assert_eq!(p["max_iterations"], 1_000_000);
+    assert_eq!(p["time_limit"], 30.0);
+    assert_eq!(v["termination"], "solved");
+    assert_eq!(v["solved"], true);
     assert_eq!(p["rdp_tolerance"], 0.03);
     assert_eq!(p["t_interval"], serde_json::json!([0.0, 5.0]));
     assert_eq!(p["samples"], 501);

@@ -79,14 +79,29 @@ pub struct PipelineArgs {
         help_heading = "RRT-Connect (Table 1)"
     )]
     pub threshold: f64,
-    /// Maximum iterations k (Table 1).
+    /// Maximum iterations k of one RRT-Connect call. Default: 10000 (Table 1) for
+    /// `experiment` and `bench` on the built-in worlds, which reproduce the paper;
+    /// 1000000 for `plan`, `simulate` and every run on a map file (the paper's k was sized
+    /// for its 10 m map; a 50 m SLAM map needs up to ~10⁵).
     #[arg(
         long,
-        default_value_t = RrtParams::default().max_iterations,
         allow_negative_numbers = true,
         help_heading = "RRT-Connect (Table 1)"
     )]
-    pub max_iterations: usize,
+    pub max_iterations: Option<usize>,
+    /// Wall-clock budget of one RRT-Connect call in seconds (OMPL's `solve(time)`);
+    /// planning stops at whichever of this and --max-iterations ends first, and `0` means
+    /// no time limit. Default: 30 for `plan` and `simulate`; none for `experiment` and
+    /// `bench`, whose results then depend on the seed alone.
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        help_heading = "RRT-Connect (Table 1)"
+    )]
+    pub time_limit: Option<f64>,
+    /// The budget defaults of the subcommand (set by it, not a flag).
+    #[arg(skip)]
+    pub budget: BudgetDefaults,
     /// Most nodes one RRT tree may hold (bounds memory and time on huge maps with tiny
     /// steps; not in the paper).
     #[arg(
@@ -179,6 +194,49 @@ pub struct PipelineArgs {
     pub shortcut_rounds: usize,
 }
 
+/// The planning budgets a subcommand applies when --max-iterations / --time-limit are
+/// not given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BudgetDefaults {
+    /// Iterations of one RRT-Connect call.
+    pub max_iterations: usize,
+    /// Seconds of one RRT-Connect call.
+    pub time_limit: Option<f64>,
+}
+
+/// Iterations that solve every feasible query of the shared ROS maps (the largest
+/// measured need is ~10⁵ on Willow), with a tenfold reserve.
+pub const FIELD_MAX_ITERATIONS: usize = 1_000_000;
+
+/// `plan` and `simulate`'s time limit, seconds.
+pub const INTERACTIVE_TIME_LIMIT: f64 = 30.0;
+
+impl Default for BudgetDefaults {
+    /// `plan` and `simulate`: the field's budget with a time limit.
+    fn default() -> Self {
+        BudgetDefaults {
+            max_iterations: FIELD_MAX_ITERATIONS,
+            time_limit: Some(INTERACTIVE_TIME_LIMIT),
+        }
+    }
+}
+
+impl BudgetDefaults {
+    /// `experiment` and `bench` on `--world world`: the paper's k on the built-in worlds,
+    /// the field's budget on map files; never a time limit, so the result depends on the
+    /// seed alone.
+    pub fn reproducible(world: &str) -> Self {
+        BudgetDefaults {
+            max_iterations: if smoothpath::map::BUILTIN.contains(&world) {
+                RrtParams::default().max_iterations
+            } else {
+                FIELD_MAX_ITERATIONS
+            },
+            time_limit: None,
+        }
+    }
+}
+
 /// The default spline sampling step: (t_end − t_start) / (samples − 1).
 fn default_t_step() -> f64 {
     let sp = SmoothParams::default();
@@ -201,7 +259,12 @@ impl PipelineArgs {
             rrt: RrtParams {
                 step: self.step,
                 threshold: self.threshold,
-                max_iterations: self.max_iterations,
+                max_iterations: self.max_iterations.unwrap_or(self.budget.max_iterations),
+                time_limit: match self.time_limit {
+                    Some(t) if t == 0.0 => None,
+                    Some(t) => Some(t),
+                    None => self.budget.time_limit,
+                },
                 max_nodes: self.max_nodes,
             },
             prune: PruneParams {

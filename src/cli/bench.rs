@@ -11,7 +11,7 @@ use smoothpath::sim::Simulation;
 use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
-use super::args::{load_world, write_output, PipelineArgs, SimArgs};
+use super::args::{load_world, write_output, BudgetDefaults, PipelineArgs, SimArgs};
 
 /// Benchmarks.
 #[derive(Args, Debug)]
@@ -93,7 +93,8 @@ fn prototype(sim: &SimArgs, pipeline: &PipelineArgs) -> Result<Simulation> {
 /// Runs `bench`.
 pub fn run(a: BenchArgs) -> Result<()> {
     match a.what {
-        BenchCommand::Plan(a) => {
+        BenchCommand::Plan(mut a) => {
+            a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
             let world = load_world(&a.world)?;
             let pairs =
                 read_pairs(&a.pairs).with_context(|| format!("--pairs {}", a.pairs.display()))?;
@@ -107,7 +108,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 write_output(path, format!("{v:#}\n").as_bytes())?;
             }
         }
-        BenchCommand::Stages(a) => {
+        BenchCommand::Stages(mut a) => {
+            a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
             let params = a.pipeline.to_params()?;
             let sim = prototype(&a.sim, &a.pipeline)?;
             let (text, v) = bench::stages(params, &sim, a.repeat)?;
@@ -116,7 +118,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 write_output(path, format!("{v:#}\n").as_bytes())?;
             }
         }
-        BenchCommand::Scaling(a) => {
+        BenchCommand::Scaling(mut a) => {
+            a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
             let params = a.pipeline.to_params()?;
             let sim = prototype(&a.sim, &a.pipeline)?;
             let md = bench::scaling(params, &sim, a.trials, a.max_size)?;

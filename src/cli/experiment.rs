@@ -19,7 +19,7 @@ use smoothpath::pipeline::Prepared;
 use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Limits, Simulation};
 
-use super::args::{flag_error, load_world, LimitArgs, PipelineArgs, SimArgs};
+use super::args::{flag_error, load_world, BudgetDefaults, LimitArgs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
 
 /// Flags of `experiment`.
@@ -138,7 +138,8 @@ fn command_line() -> String {
 }
 
 /// Runs `experiment`.
-pub fn run(a: ExperimentArgs) -> Result<()> {
+pub fn run(mut a: ExperimentArgs) -> Result<()> {
+    a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
     let params = a.pipeline.to_params()?;
     let safety = a.pipeline.safety_params()?;
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;

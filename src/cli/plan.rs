@@ -9,7 +9,7 @@ use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 
-use super::args::{load_world, parse_point, Outputs, PipelineArgs, SimArgs};
+use super::args::{load_world, parse_point, write_output, Outputs, PipelineArgs, SimArgs};
 
 /// Flags of `plan`.
 #[derive(Args, Debug)]
@@ -68,14 +68,33 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let prepared = a
         .pipeline
         .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
-    let plan = prepared.plan(a.start, a.goal, a.seed).with_context(|| {
-        format!(
-            "planning on {} from {:?} to {:?}",
-            world.name(),
-            a.start,
-            a.goal
-        )
-    })?;
+    let plan = match prepared.plan(a.start, a.goal, a.seed) {
+        Ok(plan) => plan,
+        Err(e) => {
+            // A failed query still gets its record, saying which budget ran out.
+            if let Some(json) = &a.json {
+                let v = serde_json::json!({
+                    "world": world.name(),
+                    "seed": a.seed,
+                    "start": [a.start.x, a.start.y],
+                    "goal": [a.goal.x, a.goal.y],
+                    "solved": false,
+                    "termination": e.termination(),
+                    "error": e.to_string(),
+                    "failure": e,
+                });
+                write_output(json, format!("{v:#}\n").as_bytes())?;
+            }
+            return Err(e).with_context(|| {
+                format!(
+                    "planning on {} from {:?} to {:?}",
+                    world.name(),
+                    a.start,
+                    a.goal
+                )
+            });
+        }
+    };
     let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let report = PlanReport::new(&plan, &prepared);
     let text = summary_text(&report);

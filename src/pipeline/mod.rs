@@ -340,6 +340,7 @@ impl<'w> Prepared<'w> {
             || !matches!(
                 primary_err,
                 PlanError::NoPath(_)
+                    | PlanError::TimeLimit { .. }
                     | PlanError::NodeBudget(_)
                     | PlanError::Unsafe { .. }
                     | PlanError::StartBlocked(_)
@@ -366,7 +367,10 @@ impl<'w> Prepared<'w> {
                 })
             }
             Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
-                if matches!(primary_err, PlanError::NoPath(_)) =>
+                if matches!(
+                    primary_err,
+                    PlanError::NoPath(_) | PlanError::TimeLimit { .. }
+                ) =>
             {
                 Err(e)
             }

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::{Plan, Prepared, Source};
 use crate::geom::{path_length, to_pairs, Point};
 use crate::inflate::InflateReport;
+use crate::plan::Termination;
 use crate::safety::SafetyReport;
 use crate::smooth::{Fallback, MidpointRule};
 
@@ -20,6 +21,9 @@ pub struct ParamsReport {
     pub threshold: f64,
     /// Iteration budget.
     pub max_iterations: usize,
+    /// Time budget of one RRT-Connect call, seconds (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit: Option<f64>,
     /// Node cap of each tree (absent in records written before it existed).
     #[serde(default = "default_max_nodes")]
     pub max_nodes: usize,
@@ -153,6 +157,13 @@ pub struct PlanReport {
     /// expansions).
     #[serde(default)]
     pub planner: Source,
+    /// How planning ended: always `solved` in a plan (a failed query's JSON, written by
+    /// `plan --json`, says which budget ran out: `iterations`, `time`, `nodes`, …).
+    #[serde(default = "solved")]
+    pub termination: Termination,
+    /// Always true in a plan; `false` in a failed query's record.
+    #[serde(default = "yes")]
+    pub solved: bool,
     /// RRT-Connect iterations used.
     pub iterations: usize,
     /// Nodes in the two trees.
@@ -190,11 +201,14 @@ impl PlanReport {
             start: [plan.start.x, plan.start.y],
             goal: [plan.goal.x, plan.goal.y],
             planner: plan.source,
+            termination: Termination::Solved,
+            solved: true,
             params: ParamsReport {
                 inflation: prepared.inflation.clone(),
                 step: p.rrt.step,
                 threshold: p.rrt.threshold,
                 max_iterations: p.rrt.max_iterations,
+                time_limit: p.rrt.time_limit,
                 max_nodes: p.rrt.max_nodes,
                 rdp_tolerance: p.prune.tolerance,
                 collision_aware_prune: p.prune.collision_aware,
@@ -235,4 +249,12 @@ impl PlanReport {
 
 fn default_max_nodes() -> usize {
     crate::plan::RrtParams::default().max_nodes
+}
+
+fn solved() -> Termination {
+    Termination::Solved
+}
+
+fn yes() -> bool {
+    true
 }

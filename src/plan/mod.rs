@@ -1,6 +1,7 @@
 //! Path planners: they see only a [`Validity`](crate::validity::Validity) checker,
 //! a start, a goal and an explicit random generator.
 
+pub mod nearest;
 mod rrt_connect;
 mod se2;
 
@@ -50,16 +51,10 @@ impl Tree {
         self.nodes.len() - 1
     }
 
-    /// Index of the node nearest to `q` and its squared distance.
+    /// Index of the node nearest to `q` (the lowest among ties) and its squared
+    /// distance, by a linear scan; the planner keeps a [`nearest::Index`] beside its trees.
     pub fn nearest(&self, q: &Point) -> (usize, f64) {
-        let mut best = (0, f64::INFINITY);
-        for (k, n) in self.nodes.iter().enumerate() {
-            let d = (n.x - q.x) * (n.x - q.x) + (n.y - q.y) * (n.y - q.y);
-            if d < best.1 {
-                best = (k, d);
-            }
-        }
-        best
+        nearest::linear(&self.nodes, q)
     }
 
     /// Points from node `k` up to the root.
@@ -112,8 +107,16 @@ pub enum PlanError {
     #[error("goal ({}, {}) is inside an inflated obstacle", .0.x, .0.y)]
     GoalBlocked(Point),
     /// No path was found within the iteration budget.
-    #[error("no path found within {0} iterations")]
+    #[error("no path found within {0} iterations (raise --max-iterations)")]
     NoPath(usize),
+    /// No path was found within the time budget (`RrtParams::time_limit`).
+    #[error("no path found within the time limit of {seconds} s ({iterations} iterations; raise --time-limit)")]
+    TimeLimit {
+        /// The budget, seconds.
+        seconds: f64,
+        /// Iterations run before it ran out.
+        iterations: usize,
+    },
     /// A tree reached the node cap (`RrtParams::max_nodes`, `--max-nodes`) before the
     /// trees joined.
     #[error(
@@ -144,6 +147,38 @@ pub enum PlanError {
         /// Which requirement failed, and by how much.
         reason: String,
     },
+}
+
+/// How a planning call ended, in the words of OMPL's planner termination: the JSON's
+/// `termination`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// A path was found.
+    Solved,
+    /// The iteration budget (`--max-iterations`) ran out.
+    Iterations,
+    /// The time budget (`--time-limit`) ran out.
+    Time,
+    /// A tree reached the node cap (`--max-nodes`).
+    Nodes,
+    /// The SE(2) fallback ran out of expansions.
+    Expansions,
+    /// The query was rejected or proven unsolvable before or without a budget running out.
+    Failed,
+}
+
+impl PlanError {
+    /// Which budget, if any, ended the search.
+    pub fn termination(&self) -> Termination {
+        match self {
+            PlanError::NoPath(_) => Termination::Iterations,
+            PlanError::TimeLimit { .. } => Termination::Time,
+            PlanError::NodeBudget(_) => Termination::Nodes,
+            PlanError::Se2Budget(_) => Termination::Expansions,
+            _ => Termination::Failed,
+        }
+    }
 }
 
 impl From<ParamError> for PlanError {

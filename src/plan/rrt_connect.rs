@@ -1,5 +1,8 @@
 //! RRT-Connect (Algorithm 1; Kuffner & LaValle 2000) with the paper's parameters.
 
+use std::time::Instant;
+
+use super::nearest::Index;
 use super::{check_endpoints, Growth, PlanError, Planner, RawPath, Tree};
 use crate::geom::Point;
 use crate::params::{positive, ParamError};
@@ -16,6 +19,10 @@ pub struct RrtParams {
     pub threshold: f64,
     /// Maximum iterations k. Default 10000 (Table 1).
     pub max_iterations: usize,
+    /// Wall-clock budget of one plan, seconds (OMPL's `solve(time)`): planning stops at
+    /// whichever of this and `max_iterations` ends first. `None`: no time limit, so the
+    /// result depends on the seed alone.
+    pub time_limit: Option<f64>,
     /// Most nodes one tree may hold; a CONNECT stops growing there. Bounds the memory and
     /// time of a run whose step is tiny against the map (one CONNECT across a 700 m map at
     /// a 5 mm step adds 140 000 nodes). Default 2 000 000 (about 50 MB a tree).
@@ -28,6 +35,7 @@ impl Default for RrtParams {
             step: 0.4,
             threshold: 0.4,
             max_iterations: 10_000,
+            time_limit: None,
             max_nodes: 2_000_000,
         }
     }
@@ -40,6 +48,9 @@ impl RrtParams {
         positive("threshold", self.threshold)?;
         if self.max_iterations == 0 {
             return Err(ParamError::new("max_iterations", 0, "must be at least 1"));
+        }
+        if let Some(t) = self.time_limit {
+            positive("time_limit", t)?;
         }
         if self.max_nodes < 2 {
             return Err(ParamError::new(
@@ -66,8 +77,13 @@ impl RrtConnect {
     }
 
     /// EXTEND: one step of at most ε from the nearest node towards `q`.
-    fn extend<V: Validity + ?Sized>(&self, v: &V, tree: &mut Tree, q: &Point) -> (Growth, usize) {
-        let (near, d2) = tree.nearest(q);
+    fn extend<V: Validity + ?Sized>(
+        &self,
+        v: &V,
+        (tree, index): (&mut Tree, &mut Index),
+        q: &Point,
+    ) -> (Growth, usize) {
+        let (near, d2) = index.nearest(&tree.nodes, q);
         let from = tree.nodes[near];
         let d = d2.sqrt();
         let (target, status) = if d <= self.params.step {
@@ -78,13 +94,20 @@ impl RrtConnect {
         if !v.segment_free(&from, &target) {
             return (Growth::Trapped, near);
         }
-        (status, tree.add(target, near))
+        let k = tree.add(target, near);
+        index.added(&tree.nodes);
+        (status, k)
     }
 
     /// CONNECT: extend `tree` greedily towards `q` until it joins (within the threshold
     /// and with a free joining segment) or is trapped. Returns the joining node.
-    fn connect<V: Validity + ?Sized>(&self, v: &V, tree: &mut Tree, q: &Point) -> Option<usize> {
-        let (mut near, d2) = tree.nearest(q);
+    fn connect<V: Validity + ?Sized>(
+        &self,
+        v: &V,
+        (tree, index): (&mut Tree, &mut Index),
+        q: &Point,
+    ) -> Option<usize> {
+        let (mut near, d2) = index.nearest(&tree.nodes, q);
         let mut d = d2.sqrt();
         loop {
             let from = tree.nodes[near];
@@ -97,6 +120,7 @@ impl RrtConnect {
             }
             // The new node is nearer to q than any other node, so it is the next nearest.
             near = tree.add(next, near);
+            index.added(&tree.nodes);
             d -= self.params.step;
         }
     }
@@ -117,13 +141,31 @@ impl Planner for RrtConnect {
             return Ok(finish(trees, vec![start, goal], 0));
         }
         let (lo, hi) = v.bounds();
+        let t0 = Instant::now();
+        let mut index = [0, 1].map(|_| Index::new(lo, hi, self.params.step));
         let mut a = 0; // index of T_a
         for it in 1..=self.params.max_iterations {
+            if let Some(limit) = self.params.time_limit {
+                // The clock is read every 16 iterations (~20 µs apart on a 500² map).
+                if it % 16 == 1 && it > 1 && t0.elapsed().as_secs_f64() >= limit {
+                    return Err(PlanError::TimeLimit {
+                        seconds: limit,
+                        iterations: it - 1,
+                    });
+                }
+            }
             let q_rand = Point::new(rng.uniform(lo.x, hi.x), rng.uniform(lo.y, hi.y));
-            let (status, new) = self.extend(v, &mut trees[a], &q_rand);
+            let [ta, tb] = &mut trees;
+            let [ia, ib] = &mut index;
+            let (grown, other) = if a == 0 {
+                ((ta, ia), (tb, ib))
+            } else {
+                ((tb, ib), (ta, ia))
+            };
+            let (status, new) = self.extend(v, (grown.0, grown.1), &q_rand);
             if status != Growth::Trapped {
-                let q_new = trees[a].nodes[new];
-                if let Some(join) = self.connect(v, &mut trees[1 - a], &q_new) {
+                let q_new = grown.0.nodes[new];
+                if let Some(join) = self.connect(v, other, &q_new) {
                     let mut path = trees[a].branch(new);
                     path.reverse();
                     path.extend(trees[1 - a].branch(join));
