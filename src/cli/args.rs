@@ -261,7 +261,7 @@ impl PipelineArgs {
                 threshold: self.threshold,
                 max_iterations: self.max_iterations.unwrap_or(self.budget.max_iterations),
                 time_limit: match self.time_limit {
-                    Some(t) if t == 0.0 => None,
+                    Some(0.0) => None,
                     Some(t) => Some(t),
                     None => self.budget.time_limit,
                 },
