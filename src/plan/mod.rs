@@ -1,6 +1,7 @@
 //! Path planners: they see only a [`Validity`](crate::validity::Validity) checker,
 //! a start, a goal and an explicit random generator.
 
+pub mod anyangle;
 pub mod nearest;
 mod rrt_connect;
 mod se2;

@@ -1,0 +1,292 @@
+//! Any-angle shortest paths on a grid: Theta* (Nash, Daniel, Koenig & Felner 2007) over
+//! the lattice of cell corners, where a shortest path among square obstacles bends.
+//!
+//! Free space is the closed union of free cells: a segment may run along an obstacle's
+//! edge or touch its corner, but may not enter a blocked cell's interior or squeeze
+//! through the point where two blocked cells meet diagonally (no open path does). That
+//! is the infimum every valid path of the planners approaches, so the any-angle length
+//! is what a smoothed path is measured against. Theta* is not exact: its length is an
+//! upper bound of the true any-angle optimum (`tests/anyangle.rs` measures the gap
+//! against a brute-force visibility graph). Coordinates are integers in 1/[`SCALE`]
+//! cell, so every line-of-sight test is exact.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use crate::geom::Point;
+use crate::map::Grid;
+
+/// Sub-cell units of the exact arithmetic: lattice points and cell centres are exact,
+/// other endpoints are rounded to 1/1024 cell.
+pub const SCALE: i64 = 1024;
+
+/// An any-angle path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnyAngle {
+    /// Vertices, metres: the start, the obstacle corners it bends at, the goal (as
+    /// given, unrounded).
+    pub points: Vec<Point>,
+    /// Its length, metres.
+    pub length: f64,
+    /// Vertices expanded by the search.
+    pub expansions: usize,
+}
+
+/// Exact line of sight on one grid.
+pub struct Sight<'g> {
+    grid: &'g Grid,
+}
+
+impl<'g> Sight<'g> {
+    /// Line of sight on `grid`'s blocked cells (outside the map is blocked).
+    pub fn new(grid: &'g Grid) -> Self {
+        Sight { grid }
+    }
+
+    fn blocked(&self, i: i64, j: i64) -> bool {
+        self.grid.blocked_at(i, j)
+    }
+
+    /// The point in sub-cell units, rounded.
+    pub fn units(&self, p: &Point) -> (i64, i64) {
+        let (u, v) = self.grid.to_cell_coords(p);
+        (
+            (u * SCALE as f64).round() as i64,
+            (v * SCALE as f64).round() as i64,
+        )
+    }
+
+    /// Whether a lattice point is a corner a path may bend at: not inside a blocked
+    /// block of four and not a diagonal pinch.
+    pub fn vertex_ok(&self, i: i64, j: i64) -> bool {
+        let [a, b, c, d] = [
+            self.blocked(i - 1, j - 1),
+            self.blocked(i, j - 1),
+            self.blocked(i - 1, j),
+            self.blocked(i, j),
+        ];
+        !(a && b && c && d) && !(a && d && !b && !c) && !(b && c && !a && !d)
+    }
+
+    /// Whether the closed segment between two points (sub-cell units) stays in free
+    /// space: each cell whose interior it crosses is free, where it runs along a grid
+    /// line one side is free, and it squeezes through no diagonal pinch on the way.
+    pub fn visible(&self, a: (i64, i64), b: (i64, i64)) -> bool {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        if dx == 0 && dy == 0 {
+            return true;
+        }
+        if dx == 0 {
+            return self.along(a.0, a.1, b.1, |u, v| (u, v));
+        }
+        if dy == 0 {
+            return self.along(a.1, a.0, b.0, |u, v| (v, u));
+        }
+        let (sx, sy) = (dx.signum(), dy.signum());
+        // The cell just after `a` in the direction of travel.
+        let first = |p: i64, s: i64| {
+            if p.rem_euclid(SCALE) == 0 && s < 0 {
+                p / SCALE - 1
+            } else {
+                p.div_euclid(SCALE)
+            }
+        };
+        let (mut col, mut row) = (first(a.0, sx), first(a.1, sy));
+        let next = |c: i64, s: i64| if s > 0 { (c + 1) * SCALE } else { c * SCALE };
+        let (adx, ady) = (dx.abs(), dy.abs());
+        loop {
+            if self.blocked(col, row) {
+                return false;
+            }
+            // Distances to the next vertical and horizontal lines, compared as the
+            // parameters (X − ax)/dx and (Y − ay)/dy by cross-multiplication.
+            let ex = (next(col, sx) - a.0).abs();
+            let ey = (next(row, sy) - a.1).abs();
+            let x_done = ex >= adx;
+            let y_done = ey >= ady;
+            if x_done && y_done {
+                return true;
+            }
+            let lhs = ex as i128 * ady as i128;
+            let rhs = ey as i128 * adx as i128;
+            if !x_done && (y_done || lhs < rhs) {
+                col += sx;
+            } else if !y_done && (x_done || rhs < lhs) {
+                row += sy;
+            } else {
+                // Through a lattice point: the two cells beside the diagonal only touch
+                // the segment there; both blocked is a pinch.
+                if self.blocked(col + sx, row) && self.blocked(col, row + sy) {
+                    return false;
+                }
+                col += sx;
+                row += sy;
+            }
+        }
+    }
+
+    /// A segment parallel to an axis: `u` is its fixed coordinate, it runs from `v0` to
+    /// `v1` in the other; `cell(u, v)` maps back to (column, row).
+    fn along(&self, u: i64, v0: i64, v1: i64, cell: impl Fn(i64, i64) -> (i64, i64)) -> bool {
+        let (lo, hi) = (v0.min(v1), v0.max(v1));
+        let blocked = |u: i64, v: i64| {
+            let (i, j) = cell(u, v);
+            self.blocked(i, j)
+        };
+        let (r0, r1) = (lo.div_euclid(SCALE), (hi - 1).div_euclid(SCALE));
+        let on_line = u.rem_euclid(SCALE) == 0;
+        let (left, right) = if on_line {
+            (u / SCALE - 1, u / SCALE)
+        } else {
+            (u.div_euclid(SCALE), u.div_euclid(SCALE))
+        };
+        for r in r0..=r1 {
+            if blocked(left, r) && blocked(right, r) {
+                return false;
+            }
+            // A lattice point strictly inside the segment, on a grid line: the free side
+            // may not switch across it.
+            let y = r * SCALE;
+            if on_line && y > lo && y < hi {
+                let (lb, rb, la, ra) = (
+                    blocked(left, r - 1),
+                    blocked(right, r - 1),
+                    blocked(left, r),
+                    blocked(right, r),
+                );
+                if (rb && la) || (lb && ra) {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+}
+
+/// Heap key of a non-negative f64 (its bits order like the value).
+fn key(f: f64) -> u64 {
+    f.to_bits()
+}
+
+/// Theta* from `start` to `goal` on `grid` (both in free cells). `None` when the goal
+/// is unreachable. Deterministic: ties expand the lower vertex id first.
+pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
+    let sight = Sight::new(grid);
+    let (w, h) = (grid.width() as i64, grid.height() as i64);
+    let n_lattice = ((w + 1) * (h + 1)) as usize;
+    let (s_id, g_id) = (n_lattice, n_lattice + 1);
+    let su = sight.units(&start);
+    let gu = sight.units(&goal);
+    let pos = |id: usize| -> (i64, i64) {
+        match id {
+            _ if id == s_id => su,
+            _ if id == g_id => gu,
+            _ => ((id as i64 % (w + 1)) * SCALE, (id as i64 / (w + 1)) * SCALE),
+        }
+    };
+    let dist = |a: (i64, i64), b: (i64, i64)| {
+        (((a.0 - b.0) as f64).powi(2) + ((a.1 - b.1) as f64).powi(2)).sqrt() / SCALE as f64
+    };
+    let cell_of = |p: (i64, i64)| (p.0.div_euclid(SCALE), p.1.div_euclid(SCALE));
+    let corners = |c: (i64, i64)| {
+        [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(di, dj)| ((c.1 + dj) * (w + 1) + c.0 + di) as usize)
+    };
+    let goal_corners = corners(cell_of(gu));
+    let mut g = vec![f64::INFINITY; n_lattice + 2];
+    let mut parent = vec![u32::MAX; n_lattice + 2];
+    let mut closed = vec![false; n_lattice + 2];
+    let mut heap = BinaryHeap::new();
+    g[s_id] = 0.0;
+    parent[s_id] = s_id as u32;
+    heap.push(Reverse((key(dist(su, gu)), s_id)));
+    let mut expansions = 0;
+    let mut nbrs: Vec<usize> = Vec::with_capacity(9);
+    while let Some(Reverse((_, s))) = heap.pop() {
+        if closed[s] {
+            continue;
+        }
+        closed[s] = true;
+        expansions += 1;
+        if s == g_id {
+            break;
+        }
+        nbrs.clear();
+        if s == s_id {
+            nbrs.push(g_id);
+            nbrs.extend(corners(cell_of(su)));
+        } else {
+            let (i, j) = (s as i64 % (w + 1), s as i64 / (w + 1));
+            for (di, dj) in [
+                (-1, -1),
+                (0, -1),
+                (1, -1),
+                (-1, 0),
+                (1, 0),
+                (-1, 1),
+                (0, 1),
+                (1, 1),
+            ] {
+                let (a, b) = (i + di, j + dj);
+                if a >= 0 && b >= 0 && a <= w && b <= h {
+                    nbrs.push((b * (w + 1) + a) as usize);
+                }
+            }
+            if goal_corners.contains(&s) {
+                nbrs.push(g_id);
+            }
+        }
+        let ps = parent[s] as usize;
+        for &t in &nbrs {
+            if closed[t] {
+                continue;
+            }
+            let tp = pos(t);
+            if t < n_lattice && !sight.vertex_ok(tp.0 / SCALE, tp.1 / SCALE) {
+                continue;
+            }
+            // Path 2 of Theta*: straight from the parent when it sees t.
+            let (via, cost) = if sight.visible(pos(ps), tp) {
+                (ps, g[ps] + dist(pos(ps), tp))
+            } else if sight.visible(pos(s), tp) {
+                (s, g[s] + dist(pos(s), tp))
+            } else {
+                continue;
+            };
+            if cost < g[t] {
+                g[t] = cost;
+                parent[t] = via as u32;
+                heap.push(Reverse((key(cost + dist(tp, gu)), t)));
+            }
+        }
+    }
+    if !closed[g_id] {
+        return None;
+    }
+    let mut ids = vec![g_id];
+    while *ids.last().unwrap() != s_id {
+        ids.push(parent[*ids.last().unwrap()] as usize);
+    }
+    ids.reverse();
+    let res = grid.resolution();
+    let o = grid.origin();
+    let mut points: Vec<Point> = ids
+        .iter()
+        .map(|&id| match id {
+            _ if id == s_id => start,
+            _ if id == g_id => goal,
+            _ => {
+                let (x, y) = pos(id);
+                Point::new(
+                    o.x + (x / SCALE) as f64 * res,
+                    o.y + (y / SCALE) as f64 * res,
+                )
+            }
+        })
+        .collect();
+    points.dedup();
+    Some(AnyAngle {
+        length: crate::geom::path_length(&points),
+        points,
+        expansions,
+    })
+}
