@@ -51,6 +51,7 @@ pub mod prune;
 pub mod rng;
 pub mod robot;
 pub mod safety;
+pub mod scenario;
 pub mod shortcut;
 pub mod sim;
 pub mod smooth;

@@ -85,7 +85,7 @@ impl World {
         })
     }
 
-    /// Loads a ROS map_server YAML world, or a MovingAI `.map` at 0.05 m/px, with the
+    /// Loads a ROS map_server YAML world, or a MovingAI `.map` at 0.05 m/cell, with the
     /// default [`LoadOptions`].
     pub fn load(path: impl AsRef<Path>) -> Result<Self, MapError> {
         Self::load_with(path, &LoadOptions::default())
@@ -96,7 +96,10 @@ impl World {
     pub fn load_with(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Self, MapError> {
         let path = path.as_ref();
         let (map, mode) = if path.extension().is_some_and(|e| e == "map") {
-            (map::load_movingai(path, 0.05)?, "movingai".to_string())
+            (
+                map::load_movingai(path, opts.movingai_resolution)?,
+                "movingai".to_string(),
+            )
         } else {
             let (map, meta) = map::load_world_with(path, opts)?;
             (map, meta.mode)

@@ -73,11 +73,8 @@ fn sampled_sight(blocked: &dyn Fn(i64, i64) -> bool, a: (f64, f64), b: (f64, f64
                 blocked(i - 1, j),
                 blocked(i, j),
             ];
-            let pinch = if dx == 0 {
-                (rb && la) || (lb && ra)
-            } else {
-                (la && rb) || (lb && ra)
-            };
+            // Along either axis the free side may not switch across the point.
+            let pinch = (rb && la) || (lb && ra);
             if pinch {
                 return false;
             }
@@ -119,12 +116,9 @@ fn brute_force(
     let mut done = vec![false; v.len()];
     dist[0] = 0.0;
     loop {
-        let Some(u) = (0..v.len())
+        let u = (0..v.len())
             .filter(|&k| !done[k] && dist[k].is_finite())
-            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
-        else {
-            return None;
-        };
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))?;
         if u == 1 {
             return Some(dist[1]);
         }

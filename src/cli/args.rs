@@ -336,11 +336,30 @@ pub fn set_load_options(opts: smoothpath::map::LoadOptions) {
     let _ = LOAD_OPTIONS.set(opts);
 }
 
+/// The global `--resolution`, when given.
+static RESOLUTION_FLAG: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
+
+/// Records the global `--resolution` (once, before any map is read).
+pub fn set_resolution_flag(r: Option<f64>) {
+    let _ = RESOLUTION_FLAG.set(r);
+}
+
 /// Loads `--world` (a built-in name or a YAML / MovingAI path) with the global
 /// map-reading flags.
 pub fn load_world(arg: &str) -> Result<World> {
+    load_world_as(arg, "--world")
+}
+
+/// [`load_world`] for a map named by `flag`. `--resolution` is refused unless the map is
+/// a MovingAI `.map` (the others state their own scale).
+pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
     let opts = LOAD_OPTIONS.get().copied().unwrap_or_default();
-    World::resolve_with(arg, &opts).with_context(|| format!("--world {arg}"))
+    if let Some(Some(r)) = RESOLUTION_FLAG.get() {
+        if !arg.ends_with(".map") {
+            bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
+        }
+    }
+    World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))
 }
 
 /// Writes `bytes` to `target`, or to stdout when it is `-`.

@@ -4,6 +4,7 @@ mod args;
 mod bench;
 mod experiment;
 mod plan;
+mod scenario;
 mod simulate;
 
 use anyhow::Result;
@@ -26,6 +27,10 @@ pub struct Cli {
     /// free to the planner, which has no cost term (Nav2's `lethal_cost_threshold`).
     #[arg(long, global = true, default_value_t = 100, value_parser = clap::value_parser!(u8).range(1..=100))]
     lethal_threshold: u8,
+    /// Metres per cell of MovingAI `.map` files, which state no scale (default 0.05;
+    /// a YAML map states its own, and the flag is refused with one).
+    #[arg(long, global = true, allow_negative_numbers = true)]
+    resolution: Option<f64>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -41,6 +46,9 @@ enum Command {
     Merge(experiment::MergeArgs),
     /// Benchmarks per stage (medians, p90, minima).
     Bench(bench::BenchArgs),
+    /// Run a MovingAI `.scen` benchmark: each problem planned (and driven), lengths
+    /// against the octile optimum and the any-angle length.
+    Scenario(scenario::ScenarioArgs),
     /// Regenerate the built-in worlds (YAML + PNG) into a folder.
     Worlds(WorldsArgs),
 }
@@ -71,12 +79,17 @@ pub fn run(cli: Cli) -> Result<()> {
     args::set_load_options(smoothpath::map::LoadOptions {
         unknown: cli.unknown,
         lethal_threshold: cli.lethal_threshold,
+        movingai_resolution: cli
+            .resolution
+            .unwrap_or(smoothpath::map::MOVINGAI_RESOLUTION),
     });
+    args::set_resolution_flag(cli.resolution);
     match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Scenario(a) => scenario::run(a),
         Command::Merge(a) => experiment::merge(a),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {

@@ -174,13 +174,25 @@ crate::params::named_enum!(Unknown {
 /// `lethal_threshold` (0–100) is an obstacle, a lower one is free (the planner has no
 /// cost term: Nav2's static layer with `trinary_costmap: true` does the same), an unknown
 /// one is what `unknown` says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LoadOptions {
     /// Unknown cells. Default blocked.
     pub unknown: Unknown,
     /// Lowest occupancy value (1–100) that blocks. Default 100 (Nav2's
     /// `lethal_cost_threshold`): in `scale` and `raw` maps the values between are free.
     pub lethal_threshold: u8,
+    /// Metres per cell of a MovingAI `.map`, which states no scale (YAML maps state
+    /// their own). Default [`MOVINGAI_RESOLUTION`]; the plan JSON's `resolution` records it.
+    #[serde(skip, default = "movingai_resolution")]
+    pub movingai_resolution: f64,
+}
+
+/// The default scale of a MovingAI `.map`: 0.05 m per cell, the resolution of the
+/// usual ROS SLAM map.
+pub const MOVINGAI_RESOLUTION: f64 = 0.05;
+
+fn movingai_resolution() -> f64 {
+    MOVINGAI_RESOLUTION
 }
 
 impl Default for LoadOptions {
@@ -188,6 +200,7 @@ impl Default for LoadOptions {
         LoadOptions {
             unknown: Unknown::Blocked,
             lethal_threshold: 100,
+            movingai_resolution: MOVINGAI_RESOLUTION,
         }
     }
 }

@@ -65,7 +65,9 @@ impl<'g> Sight<'g> {
             self.blocked(i - 1, j),
             self.blocked(i, j),
         ];
-        !(a && b && c && d) && !(a && d && !b && !c) && !(b && c && !a && !d)
+        let blocked = [a, b, c, d].iter().filter(|&&x| x).count();
+        let pinch = blocked == 2 && a == d;
+        blocked < 4 && !pinch
     }
 
     /// Whether the closed segment between two points (sub-cell units) stays in free

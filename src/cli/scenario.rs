@@ -1,0 +1,153 @@
+//! `smoothpath scenario`: a MovingAI `.scen` file through the pipeline.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, ValueEnum};
+use rayon::prelude::*;
+
+use smoothpath::map::load_scen;
+use smoothpath::scenario::{check_sizes, map_beside, run_problem, summary, ScenarioError};
+use smoothpath::sim::Simulation;
+
+use super::args::{load_world_as, Outputs, PipelineArgs, SimArgs};
+
+/// The robot a scenario plans for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum RobotKind {
+    /// The benchmark's own agent: one cell wide, no inflation (and a one-cell square in
+    /// physics).
+    Point,
+    /// The robot of the pipeline flags (0.5 m × 0.3 m by default), at `--resolution`.
+    Flags,
+}
+
+/// Flags of `scenario`.
+#[derive(Args, Debug)]
+pub struct ScenarioArgs {
+    /// The MovingAI `.scen` problem file.
+    #[arg(long)]
+    pub scen: PathBuf,
+    /// The `.map` file (default: the map the problems name, found beside the `.scen`).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Buckets to run, `A..B` inclusive (default: all).
+    #[arg(long, value_parser = parse_buckets)]
+    pub buckets: Option<(u32, u32)>,
+    /// At most this many problems per bucket (the first ones of the file).
+    #[arg(long)]
+    pub per_bucket: Option<usize>,
+    /// Output folder for scenario.jsonl and scenario.md.
+    #[arg(long, default_value = "scenario")]
+    pub out: PathBuf,
+    /// The robot: `point` (the benchmark's agent) or `flags` (--robot-length ×
+    /// --robot-width, inflated as the pipeline flags say).
+    #[arg(long, value_enum, default_value_t = RobotKind::Point)]
+    pub robot: RobotKind,
+    /// Seed; problem k plans with a seed mixed from (seed, k).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Plan only: no physics runs.
+    #[arg(long)]
+    pub no_sim: bool,
+    #[command(flatten)]
+    pub pipeline: PipelineArgs,
+    #[command(flatten)]
+    pub sim: SimArgs,
+}
+
+fn parse_buckets(s: &str) -> std::result::Result<(u32, u32), String> {
+    let bad = || format!("expected A..B (two bucket numbers, A ≤ B), got `{s}`");
+    let (a, b) = s.split_once("..").ok_or_else(bad)?;
+    let (a, b): (u32, u32) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if a > b {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
+/// Runs `scenario`.
+pub fn run(mut a: ScenarioArgs) -> Result<()> {
+    let scen_arg = format!("--scen {}", a.scen.display());
+    let problems = load_scen(&a.scen)
+        .map_err(ScenarioError::from)
+        .context(scen_arg.clone())?;
+    let map_path = match &a.map {
+        Some(m) => m.clone(),
+        None => map_beside(&a.scen, &problems)?,
+    };
+    let flag = if a.map.is_some() {
+        "--map"
+    } else {
+        "--scen's map"
+    };
+    let map_str = map_path.to_string_lossy().into_owned();
+    if !map_str.ends_with(".map") {
+        bail!("{flag} {map_str}: expected a MovingAI .map file");
+    }
+    let world = load_world_as(&map_str, flag)?;
+    check_sizes(
+        &a.scen,
+        &map_path,
+        &problems,
+        [world.map.width, world.map.height],
+    )?;
+    let res = world.resolution();
+    if a.robot == RobotKind::Point {
+        // One cell: the square element of one cell inflates nothing.
+        a.pipeline.robot_width = res;
+        a.pipeline.robot_length = res;
+    }
+    let (lo, hi) = a.buckets.unwrap_or((0, u32::MAX));
+    let mut picked: Vec<(usize, &smoothpath::map::ScenProblem)> = Vec::new();
+    let mut per: std::collections::HashMap<u32, usize> = Default::default();
+    for (k, p) in problems.iter().enumerate() {
+        let n = per.entry(p.bucket).or_default();
+        if (lo..=hi).contains(&p.bucket) && a.per_bucket.is_none_or(|m| *n < m) {
+            *n += 1;
+            picked.push((k, p));
+        }
+    }
+    if picked.is_empty() {
+        return Err(ScenarioError::Empty {
+            scen: a.scen.clone(),
+            lo,
+            hi,
+        }
+        .into());
+    }
+    let prepared = a
+        .pipeline
+        .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+    let sim = if a.no_sim {
+        None
+    } else {
+        let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
+        Some(Simulation::new(&world, robot, controller).with_harness(harness))
+    };
+    let records: Vec<serde_json::Value> = picked
+        .par_iter()
+        .map(|&(k, p)| run_problem(&prepared, sim.as_ref(), p, k, a.seed))
+        .collect();
+    let mut jsonl = Vec::new();
+    for r in &records {
+        serde_json::to_writer(&mut jsonl, r)?;
+        jsonl.push(b'\n');
+    }
+    let title = format!(
+        "{} at {res} m/cell, {} problems, robot {:?}",
+        world.name(),
+        records.len(),
+        a.robot
+    );
+    let md = summary(&records, &title);
+    print!("{md}");
+    std::fs::create_dir_all(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
+    let mut outs = Outputs::default();
+    outs.add(&a.out.join("scenario.jsonl"), jsonl);
+    outs.add(&a.out.join("scenario.md"), md.into_bytes());
+    outs.commit()
+}
