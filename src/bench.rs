@@ -355,3 +355,56 @@ pub fn scaling(
     md.push_str(&shares);
     Ok(md)
 }
+
+/// One pipeline variant of [`optimum`]: a name and its prepared world.
+pub type Variant<'w> = (&'static str, Prepared<'w>);
+
+/// Path quality against the any-angle length: every variant plans the same `pairs`
+/// (pair k with seed k); a variant's smoothed length is divided by Theta* on its own
+/// planning grid. Markdown (one row per variant: solved, smoothed ÷ any-angle median /
+/// p90 / max, how many fell below 1, plan time median / p90 / max) and JSON.
+pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value) {
+    let mut md = String::from(
+        "| variant | solved | any-angle seed | smoothed ÷ any-angle (median / p90 / max) | below 1 | plan ms (median / p90 / max) |\n|---|---|---|---|---|---|\n",
+    );
+    let mut rows = Vec::new();
+    for (name, prepared) in variants {
+        let any: Vec<Option<f64>> = pairs
+            .iter()
+            .map(|(s, g)| {
+                crate::plan::anyangle::theta_star(&prepared.inflated, *s, *g).map(|a| a.length)
+            })
+            .collect();
+        let (mut ratios, mut times) = (Vec::new(), Vec::new());
+        let (mut solved, mut seeded) = (0, 0);
+        for (k, (s, g)) in pairs.iter().enumerate() {
+            if let Ok(p) = prepared.plan(*s, *g, k as u64) {
+                solved += 1;
+                seeded += (p.source == crate::pipeline::Source::AnyAngle) as usize;
+                times.push(p.timing.total / 1000.0);
+                if let Some(a) = any[k].filter(|&a| a > 0.0) {
+                    ratios.push(crate::geom::path_length(&p.smoothed.samples) / a);
+                }
+            }
+        }
+        let below = ratios.iter().filter(|&&r| r < 1.0).count();
+        let q = |v: &mut Vec<f64>, x| crate::stats::quantile(v, x);
+        let (rm, rp, rx) = (
+            q(&mut ratios, 0.5),
+            q(&mut ratios, 0.9),
+            q(&mut ratios, 1.0),
+        );
+        let (tm, tp, tx) = (q(&mut times, 0.5), q(&mut times, 0.9), q(&mut times, 1.0));
+        let _ = writeln!(
+            md,
+            "| {name} | {solved}/{} | {seeded} | {rm:.4} / {rp:.4} / {rx:.4} | {below} | {tm:.2} / {tp:.2} / {tx:.1} |",
+            pairs.len()
+        );
+        rows.push(
+            json!({"variant": name, "pairs": pairs.len(), "solved": solved, "seeded": seeded,
+            "ratio_median": rm, "ratio_p90": rp, "ratio_max": rx, "below_one": below,
+            "plan_ms_median": tm, "plan_ms_p90": tp, "plan_ms_max": tx}),
+        );
+    }
+    (md, json!({ "variants": rows }))
+}

@@ -189,6 +189,12 @@ pub struct PipelineArgs {
     /// trial's seed); the result goes under `shortcut` and pruning starts from it.
     #[arg(long, help_heading = "Beyond the paper")]
     pub shortcut: bool,
+    /// Near-optimal paths (beyond the paper): seed the spline with a Theta* any-angle path
+    /// on the planning grid grown by 2 cells (with --safety: on a disc of the circumscribed
+    /// radius + D_s + tolerance, so every heading keeps the clearance); RRT-Connect when
+    /// that path does not pass. Off by default, so `experiment` reproduces the paper.
+    #[arg(long, help_heading = "Beyond the paper")]
+    pub optimise: bool,
     /// Random shortcut attempts of --shortcut.
     #[arg(long, default_value_t = DEFAULT_SHORTCUT_ROUNDS, help_heading = "Beyond the paper")]
     pub shortcut_rounds: usize,
@@ -286,6 +292,7 @@ impl PipelineArgs {
                 max_control_points: self.max_control_points,
             },
             shortcut: self.shortcut.then_some(self.shortcut_rounds),
+            optimise: self.optimise,
         };
         params.validate().map_err(flag_error)?;
         self.robot().validate().map_err(flag_error)?;

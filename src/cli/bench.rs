@@ -27,6 +27,10 @@ enum BenchCommand {
     /// Every other stage: inflation, distance transform, collider build, simulation step,
     /// whole trial.
     Stages(BenchStagesArgs),
+    /// Path quality: smoothed length ÷ the any-angle length (Theta*) for the paper's
+    /// pipeline, --shortcut and --optimise on the same random pairs (with --safety, all
+    /// three in the safety pipeline). Prints Markdown.
+    Optimum(BenchOptimumArgs),
     /// Scaling: time against map size (the same 10 m office at 500² to 4000² px), plan time
     /// against start–goal distance, and per-stage shares. Prints Markdown.
     Scaling(BenchScalingArgs),
@@ -41,6 +45,27 @@ pub struct BenchScalingArgs {
     /// Largest map side in pixels (500, 1000, 2000, 4000 up to this).
     #[arg(long, default_value_t = 4000)]
     max_size: usize,
+    /// Also write the Markdown here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    pipeline: PipelineArgs,
+    #[command(flatten)]
+    sim: SimArgs,
+}
+
+/// Flags of `bench optimum`.
+#[derive(Args, Debug)]
+pub struct BenchOptimumArgs {
+    /// World: a built-in name or a map file.
+    #[arg(long, default_value = "paper_office")]
+    world: String,
+    /// Random pairs (the experiment's sampler: one free component, ≥ 3 m apart).
+    #[arg(long, default_value_t = 200)]
+    trials: usize,
+    /// Seed of the pairs; pair k plans with seed k.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Also write the Markdown here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -117,6 +142,48 @@ pub fn run(a: BenchArgs) -> Result<()> {
             if let Some(path) = &a.json {
                 write_output(path, format!("{v:#}\n").as_bytes())?;
             }
+        }
+        BenchCommand::Optimum(mut a) => {
+            a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
+            let world = load_world(&a.world)?;
+            let drive = a.sim.drive_model(&a.pipeline)?;
+            let mut variants = Vec::new();
+            for (name, shortcut, optimise) in [
+                ("paper", false, false),
+                ("shortcut", true, false),
+                ("optimise", false, true),
+            ] {
+                let mut p = a.pipeline.clone();
+                p.shortcut = shortcut;
+                p.optimise = optimise;
+                variants.push((name, p.prepare(&world, drive)?));
+            }
+            let components = smoothpath::map::Components::new(&variants[0].1.inflated);
+            let cfg = smoothpath::experiment::ExperimentConfig {
+                trials: a.trials,
+                seed: a.seed,
+                ..Default::default()
+            };
+            let pairs = (0..a.trials)
+                .map(|k| smoothpath::experiment::trial_pair(&variants[0].1, &components, &cfg, k))
+                .collect::<Result<Vec<_>, _>>()?;
+            let (md, v) = bench::optimum(&variants, &pairs);
+            let head = format!(
+                "`smoothpath bench optimum --world {} --trials {} --seed {}{}` on {}\n\n",
+                a.world,
+                a.trials,
+                a.seed,
+                a.pipeline
+                    .safety
+                    .map(|d| format!(" --safety {d}"))
+                    .unwrap_or_default(),
+                world.name()
+            );
+            print!("{head}{md}");
+            if let Some(out) = &a.out {
+                write_output(out, format!("{head}{md}").as_bytes())?;
+            }
+            let _ = v;
         }
         BenchCommand::Scaling(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible("paper_office");

@@ -16,7 +16,8 @@ use crate::geom::Point;
 use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::params::ParamError;
-use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, RrtParams, Se2Params};
+use crate::plan::anyangle::theta_star;
+use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, RrtParams, Se2Params, Tree};
 use crate::prune::{prune, PruneParams, Pruned};
 use crate::rng::Rng;
 use crate::robot::Robot;
@@ -44,7 +45,15 @@ pub struct PipelineParams {
     /// Random shortcut rounds of the optional shortcut stage before pruning (None = off,
     /// the paper's pipeline; [`DEFAULT_SHORTCUT_ROUNDS`] when switched on).
     pub shortcut: Option<usize>,
+    /// Near-optimal mode (beyond the paper): seed the spline with an any-angle path
+    /// (Theta* on the planning grid grown by [`OPTIMISE_MARGIN_CELLS`], so the spline has
+    /// room to round its corners) and fall back to RRT-Connect when it does not pass.
+    pub optimise: bool,
 }
+
+/// Extra cells around the planning grid's obstacles for the optimisation mode's seed
+/// path: the B-spline cuts inside the seed's corners by up to about this much.
+pub const OPTIMISE_MARGIN_CELLS: usize = 2;
 
 /// Random shortcut attempts of the shortcut stage when it is switched on.
 pub const DEFAULT_SHORTCUT_ROUNDS: usize = 200;
@@ -82,6 +91,10 @@ pub struct Prepared<'w> {
     pub inflate_us: f64,
     /// The safety pipeline's footprint checker, when it is on.
     pub safety: Option<Safety>,
+    /// The optimisation mode's seed grid: the planning grid grown by the margin, or in the
+    /// safety mode a disc of the circumscribed radius + D_s + tolerance (every heading
+    /// keeps the clearance) grown the same.
+    pub seed_grid: Option<Grid>,
 }
 
 /// Safety settings of a prepared world.
@@ -107,11 +120,14 @@ pub enum Source {
     RrtConnect,
     /// The safety pipeline's fallback: the SE(2) hybrid A* search with exact footprints.
     Se2Search,
+    /// The optimisation mode's seed: Theta* on the margin-grown planning grid.
+    AnyAngle,
 }
 
 crate::params::named_enum!(Source {
     "rrt-connect" => Source::RrtConnect,
     "se2-search" => Source::Se2Search,
+    "any-angle" => Source::AnyAngle,
 });
 
 /// Whole-pipeline re-plans (each with the safety stage's own re-plans) when the predicted
@@ -236,6 +252,9 @@ impl<'w> Prepared<'w> {
         }
         let t = Instant::now();
         let (inflated, inflation) = inflate(&world.obstacles, &params.inflate);
+        let seed_grid = params
+            .optimise
+            .then(|| crate::map::dilate_square(&inflated, OPTIMISE_MARGIN_CELLS));
         Ok(Prepared {
             world,
             params,
@@ -243,6 +262,7 @@ impl<'w> Prepared<'w> {
             inflation,
             inflate_us: micros(t),
             safety: None,
+            seed_grid,
         })
     }
 
@@ -272,6 +292,11 @@ impl<'w> Prepared<'w> {
             ..params.inflate
         };
         let mut prepared = Self::new(world, params)?;
+        if params.optimise {
+            let r = robot.circumscribed_radius() + safety.required();
+            let cells = r / world.resolution() + OPTIMISE_MARGIN_CELLS as f64;
+            prepared.seed_grid = Some(crate::map::dilate_disc(&world.obstacles, cells));
+        }
         prepared.safety = Some(Safety {
             params: safety,
             robot,
@@ -301,6 +326,34 @@ impl<'w> Prepared<'w> {
     /// Runs the pipeline for one query with planner seed `seed`. In the safety mode a
     /// plan is returned only when its verdict holds; otherwise `PlanError::Unsafe`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
+        if self.seed_grid.is_some() {
+            let t = Instant::now();
+            let seeded = match &self.safety {
+                None => self
+                    .plan_once(&self.inflated, start, goal, seed, 0, Source::AnyAngle)
+                    .ok()
+                    .filter(|p| p.collision_free),
+                Some(safety) => self
+                    .safety_round(safety, start, goal, seed, 0, Source::AnyAngle)
+                    .ok()
+                    .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
+            };
+            if let Some(p) = seeded {
+                return Ok(p);
+            }
+            // The seed did not pass: RRT-Connect as without the mode, its time included.
+            let spent = micros(t);
+            return self.plan_standard(start, goal, seed).map(|mut p| {
+                p.timing.plan += spent;
+                p.timing.total += spent;
+                p
+            });
+        }
+        self.plan_standard(start, goal, seed)
+    }
+
+    /// [`Self::plan`] without the optimisation mode's seed.
+    fn plan_standard(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         let Some(safety) = &self.safety else {
             return self.plan_once(&self.inflated, start, goal, seed, 0, Source::RrtConnect);
         };
@@ -402,7 +455,7 @@ impl<'w> Prepared<'w> {
         // The SE(2) search is deterministic: re-running it would give the same path.
         let replans = match source {
             Source::RrtConnect => safety.params.replans,
-            Source::Se2Search => 0,
+            Source::Se2Search | Source::AnyAngle => 0,
         };
         let (mut best, replans) = retry(
             replans,
@@ -460,6 +513,39 @@ impl<'w> Prepared<'w> {
         Ok(best)
     }
 
+    /// The optimisation mode's raw path: Theta* on the seed grid, both ends free there.
+    fn any_angle_seed(&self, start: Point, goal: Point) -> Result<RawPath, PlanError> {
+        let grown = self.seed_grid.as_ref().ok_or(PlanError::NoPath(0))?;
+        check_free(&self.inflated, start, goal)?;
+        // An end within the margin of an obstacle: the margin is lifted around it (within
+        // the margin + 1 cells, where the planning grid is free) so the seed can leave.
+        let mut carved;
+        let grid = if grown.point_blocked(&start) || grown.point_blocked(&goal) {
+            carved = grown.clone();
+            let r = OPTIMISE_MARGIN_CELLS as i64 + 1;
+            for p in [start, goal] {
+                let (ci, cj) = self.inflated.cell_of(&p);
+                for j in cj - r..=cj + r {
+                    for i in ci - r..=ci + r {
+                        if !self.inflated.blocked_at(i, j) {
+                            carved.set(i, j, false);
+                        }
+                    }
+                }
+            }
+            &carved
+        } else {
+            grown
+        };
+        let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
+        Ok(RawPath {
+            points: a.points,
+            trees: [Tree::new(start), Tree::new(goal)],
+            iterations: a.expansions,
+            headings: None,
+        })
+    }
+
     /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
     /// stream (0 for the first attempt).
     fn plan_once<C: Checker + ?Sized>(
@@ -487,6 +573,7 @@ impl<'w> Prepared<'w> {
                 goal,
                 c.bounds(),
             )?,
+            (Source::AnyAngle, _) => self.any_angle_seed(start, goal)?,
             _ => {
                 let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
                 RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
@@ -495,10 +582,13 @@ impl<'w> Prepared<'w> {
         let plan_us = micros(t0);
         let ts = Instant::now();
         // A shortcut would drop the planned headings' vertices.
-        let shortcut = p.shortcut.filter(|_| raw.headings.is_none()).map(|rounds| {
-            let mut rng = Rng::new(seed, 2 + 1000 * attempt);
-            shortcut(c, &raw.points, rounds, &mut rng)
-        });
+        let shortcut = p
+            .shortcut
+            .filter(|_| raw.headings.is_none() && source != Source::AnyAngle)
+            .map(|rounds| {
+                let mut rng = Rng::new(seed, 2 + 1000 * attempt);
+                shortcut(c, &raw.points, rounds, &mut rng)
+            });
         let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
         let base = shortcut.as_deref().unwrap_or(&raw.points);
         let t1 = Instant::now();
@@ -510,7 +600,7 @@ impl<'w> Prepared<'w> {
                 threshold: 0.0,
                 collision_splits: 0,
             },
-            Source::RrtConnect => prune(base, &p.prune, Some(c)),
+            Source::RrtConnect | Source::AnyAngle => prune(base, &p.prune, Some(c)),
         };
         let prune_us = micros(t1);
         let t2 = Instant::now();
@@ -565,4 +655,15 @@ impl<'w> Prepared<'w> {
             },
         })
     }
+}
+
+/// Both ends in free cells of `grid` (the seed grid is stricter than the planning grid).
+fn check_free(grid: &Grid, start: Point, goal: Point) -> Result<(), PlanError> {
+    if grid.point_blocked(&start) {
+        return Err(PlanError::StartBlocked(start));
+    }
+    if grid.point_blocked(&goal) {
+        return Err(PlanError::GoalBlocked(goal));
+    }
+    Ok(())
 }

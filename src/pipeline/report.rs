@@ -21,6 +21,9 @@ pub struct ParamsReport {
     pub threshold: f64,
     /// Iteration budget.
     pub max_iterations: usize,
+    /// The optimisation mode (`--optimise`; absent when off).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub optimise: bool,
     /// Time budget of one RRT-Connect call, seconds (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_limit: Option<f64>,
@@ -209,6 +212,7 @@ impl PlanReport {
                 threshold: p.rrt.threshold,
                 max_iterations: p.rrt.max_iterations,
                 time_limit: p.rrt.time_limit,
+                optimise: p.optimise,
                 max_nodes: p.rrt.max_nodes,
                 rdp_tolerance: p.prune.tolerance,
                 collision_aware_prune: p.prune.collision_aware,

@@ -170,8 +170,11 @@ fn key(f: f64) -> u64 {
     f.to_bits()
 }
 
-/// Theta* from `start` to `goal` on `grid` (both in free cells). `None` when the goal
-/// is unreachable. Deterministic: ties expand the lower vertex id first.
+/// Lazy Theta* (Nash, Koenig & Tovey 2010) from `start` to `goal` on `grid` (both in
+/// free cells): a vertex takes its predecessor's parent on trust and checks that line of
+/// sight once, when it is expanded — one check per expansion instead of one per
+/// neighbour. `None` when the goal is unreachable. Deterministic: ties expand the lower
+/// vertex id first.
 pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
     let sight = Sight::new(grid);
     let (w, h) = (grid.width() as i64, grid.height() as i64);
@@ -193,7 +196,47 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
     let corners = |c: (i64, i64)| {
         [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(di, dj)| ((c.1 + dj) * (w + 1) + c.0 + di) as usize)
     };
-    let goal_corners = corners(cell_of(gu));
+    let (start_corners, goal_corners) = (corners(cell_of(su)), corners(cell_of(gu)));
+    let neighbours = |v: usize, out: &mut Vec<usize>| {
+        out.clear();
+        if v == s_id || v == g_id {
+            out.extend(if v == s_id {
+                start_corners
+            } else {
+                goal_corners
+            });
+            out.push(if v == s_id { g_id } else { s_id });
+            return;
+        }
+        let (i, j) = (v as i64 % (w + 1), v as i64 / (w + 1));
+        for (di, dj) in [
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+            (-1, 0),
+            (1, 0),
+            (-1, 1),
+            (0, 1),
+            (1, 1),
+        ] {
+            let (a, b) = (i + di, j + dj);
+            if a >= 0 && b >= 0 && a <= w && b <= h {
+                out.push((b * (w + 1) + a) as usize);
+            }
+        }
+        if start_corners.contains(&v) {
+            out.push(s_id);
+        }
+        if goal_corners.contains(&v) {
+            out.push(g_id);
+        }
+    };
+    let usable = |id: usize| {
+        id >= n_lattice || {
+            let p = pos(id);
+            sight.vertex_ok(p.0 / SCALE, p.1 / SCALE)
+        }
+    };
     let mut g = vec![f64::INFINITY; n_lattice + 2];
     let mut parent = vec![u32::MAX; n_lattice + 2];
     let mut closed = vec![false; n_lattice + 2];
@@ -202,61 +245,49 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
     parent[s_id] = s_id as u32;
     heap.push(Reverse((key(dist(su, gu)), s_id)));
     let mut expansions = 0;
-    let mut nbrs: Vec<usize> = Vec::with_capacity(9);
-    while let Some(Reverse((_, s))) = heap.pop() {
-        if closed[s] {
+    let mut nbrs: Vec<usize> = Vec::with_capacity(10);
+    while let Some(Reverse((f, s))) = heap.pop() {
+        if closed[s] || f != key(g[s] + dist(pos(s), gu)) {
             continue;
+        }
+        let ps = parent[s] as usize;
+        // The trusted parent: check it now; otherwise the best closed neighbour that sees s.
+        if ps != s && !sight.visible(pos(ps), pos(s)) {
+            neighbours(s, &mut nbrs);
+            let best = nbrs
+                .iter()
+                .filter(|&&n| closed[n] && sight.visible(pos(n), pos(s)))
+                .map(|&n| (g[n] + dist(pos(n), pos(s)), n))
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            match best {
+                Some((cost, n)) => {
+                    g[s] = cost;
+                    parent[s] = n as u32;
+                }
+                None => {
+                    // Not reachable from what is closed yet; a later push may reach it.
+                    g[s] = f64::INFINITY;
+                    parent[s] = u32::MAX;
+                    continue;
+                }
+            }
         }
         closed[s] = true;
         expansions += 1;
         if s == g_id {
             break;
         }
-        nbrs.clear();
-        if s == s_id {
-            nbrs.push(g_id);
-            nbrs.extend(corners(cell_of(su)));
-        } else {
-            let (i, j) = (s as i64 % (w + 1), s as i64 / (w + 1));
-            for (di, dj) in [
-                (-1, -1),
-                (0, -1),
-                (1, -1),
-                (-1, 0),
-                (1, 0),
-                (-1, 1),
-                (0, 1),
-                (1, 1),
-            ] {
-                let (a, b) = (i + di, j + dj);
-                if a >= 0 && b >= 0 && a <= w && b <= h {
-                    nbrs.push((b * (w + 1) + a) as usize);
-                }
-            }
-            if goal_corners.contains(&s) {
-                nbrs.push(g_id);
-            }
-        }
         let ps = parent[s] as usize;
+        neighbours(s, &mut nbrs);
         for &t in &nbrs {
-            if closed[t] {
+            if closed[t] || !usable(t) {
                 continue;
             }
             let tp = pos(t);
-            if t < n_lattice && !sight.vertex_ok(tp.0 / SCALE, tp.1 / SCALE) {
-                continue;
-            }
-            // Path 2 of Theta*: straight from the parent when it sees t.
-            let (via, cost) = if sight.visible(pos(ps), tp) {
-                (ps, g[ps] + dist(pos(ps), tp))
-            } else if sight.visible(pos(s), tp) {
-                (s, g[s] + dist(pos(s), tp))
-            } else {
-                continue;
-            };
+            let cost = g[ps] + dist(pos(ps), tp);
             if cost < g[t] {
                 g[t] = cost;
-                parent[t] = via as u32;
+                parent[t] = ps as u32;
                 heap.push(Reverse((key(cost + dist(tp, gu)), t)));
             }
         }
