@@ -91,10 +91,11 @@ pub struct Prepared<'w> {
     pub inflate_us: f64,
     /// The safety pipeline's footprint checker, when it is on.
     pub safety: Option<Safety>,
-    /// The optimisation mode's seed grid: the planning grid grown by the margin, or in the
-    /// safety mode a disc of the circumscribed radius + D_s + tolerance (every heading
-    /// keeps the clearance) grown the same.
-    pub seed_grid: Option<Grid>,
+    /// The optimisation mode's seed grids, tried in order: the planning grid grown by the
+    /// margin, then in the safety mode grown by half and by all of the difference between
+    /// the robot's circumscribed and inscribed radii (measured on paper_office: 38 of 48
+    /// plans seeded instead of 32). Empty when off.
+    pub seed_grids: Vec<Grid>,
 }
 
 /// Safety settings of a prepared world.
@@ -252,9 +253,10 @@ impl<'w> Prepared<'w> {
         }
         let t = Instant::now();
         let (inflated, inflation) = inflate(&world.obstacles, &params.inflate);
-        let seed_grid = params
-            .optimise
-            .then(|| crate::map::dilate_square(&inflated, OPTIMISE_MARGIN_CELLS));
+        let seed_grids = match params.optimise {
+            true => vec![crate::map::dilate_square(&inflated, OPTIMISE_MARGIN_CELLS)],
+            false => Vec::new(),
+        };
         Ok(Prepared {
             world,
             params,
@@ -262,7 +264,7 @@ impl<'w> Prepared<'w> {
             inflation,
             inflate_us: micros(t),
             safety: None,
-            seed_grid,
+            seed_grids,
         })
     }
 
@@ -293,9 +295,15 @@ impl<'w> Prepared<'w> {
         };
         let mut prepared = Self::new(world, params)?;
         if params.optimise {
-            let r = robot.circumscribed_radius() + safety.required();
-            let cells = r / world.resolution() + OPTIMISE_MARGIN_CELLS as f64;
-            prepared.seed_grid = Some(crate::map::dilate_disc(&world.obstacles, cells));
+            // Wider margins next: the rectangle turning at a corner of the seed reaches out
+            // to its circumscribed radius, beyond the inscribed disc of the planning grid.
+            let extra =
+                (robot.circumscribed_radius() - robot.inscribed_radius()) / world.resolution();
+            for cells in [extra / 2.0, extra] {
+                let m = (cells.ceil() as usize).max(OPTIMISE_MARGIN_CELLS + 1);
+                let grown = crate::map::dilate_square(&prepared.inflated, m);
+                prepared.seed_grids.push(grown);
+            }
         }
         prepared.safety = Some(Safety {
             params: safety,
@@ -326,20 +334,26 @@ impl<'w> Prepared<'w> {
     /// Runs the pipeline for one query with planner seed `seed`. In the safety mode a
     /// plan is returned only when its verdict holds; otherwise `PlanError::Unsafe`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
-        if self.seed_grid.is_some() {
+        if !self.seed_grids.is_empty() {
             let t = Instant::now();
-            let seeded = match &self.safety {
-                None => self
-                    .plan_once(&self.inflated, start, goal, seed, 0, Source::AnyAngle)
-                    .ok()
-                    .filter(|p| p.collision_free),
-                Some(safety) => self
-                    .safety_round(safety, start, goal, seed, 0, Source::AnyAngle)
-                    .ok()
-                    .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
-            };
-            if let Some(p) = seeded {
-                return Ok(p);
+            // `attempt` k selects seed grid k.
+            for k in 0..self.seed_grids.len() as u64 {
+                let seeded = match &self.safety {
+                    None => self
+                        .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle)
+                        .ok()
+                        .filter(|p| p.collision_free),
+                    Some(safety) => self
+                        .safety_round(safety, start, goal, seed, k, Source::AnyAngle)
+                        .ok()
+                        .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
+                };
+                if let Some(mut p) = seeded {
+                    let spent = micros(t) - p.timing.total;
+                    p.timing.plan += spent.max(0.0);
+                    p.timing.total += spent.max(0.0);
+                    return Ok(p);
+                }
             }
             // The seed did not pass: RRT-Connect as without the mode, its time included.
             let spent = micros(t);
@@ -450,7 +464,12 @@ impl<'w> Prepared<'w> {
             footprint: &safety.checker,
         };
         let mut timing: Option<Timing> = None;
-        let base = 10 * round;
+        // The any-angle seed has no re-plans: its attempt number names the seed grid.
+        let base = if source == Source::AnyAngle {
+            round
+        } else {
+            10 * round
+        };
         // Re-plan the whole path on fresh seed streams while the requirement fails.
         // The SE(2) search is deterministic: re-running it would give the same path.
         let replans = match source {
@@ -514,8 +533,8 @@ impl<'w> Prepared<'w> {
     }
 
     /// The optimisation mode's raw path: Theta* on the seed grid, both ends free there.
-    fn any_angle_seed(&self, start: Point, goal: Point) -> Result<RawPath, PlanError> {
-        let grown = self.seed_grid.as_ref().ok_or(PlanError::NoPath(0))?;
+    fn any_angle_seed(&self, start: Point, goal: Point, k: usize) -> Result<RawPath, PlanError> {
+        let grown = self.seed_grids.get(k).ok_or(PlanError::NoPath(0))?;
         check_free(&self.inflated, start, goal)?;
         // An end within the margin of an obstacle: the margin is lifted around it (within
         // the margin + 1 cells, where the planning grid is free) so the seed can leave.
@@ -539,7 +558,7 @@ impl<'w> Prepared<'w> {
         };
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
         Ok(RawPath {
-            points: a.points,
+            points: densify(&a.points, SEED_SPACING_CELLS * grid.resolution()),
             trees: [Tree::new(start), Tree::new(goal)],
             iterations: a.expansions,
             headings: None,
@@ -573,7 +592,7 @@ impl<'w> Prepared<'w> {
                 goal,
                 c.bounds(),
             )?,
-            (Source::AnyAngle, _) => self.any_angle_seed(start, goal)?,
+            (Source::AnyAngle, _) => self.any_angle_seed(start, goal, attempt as usize)?,
             _ => {
                 let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
                 RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
@@ -655,6 +674,20 @@ impl<'w> Prepared<'w> {
             },
         })
     }
+}
+
+/// Spacing of the optimisation mode's seed points, cells: RDP prunes them back to the
+/// corners, while the repair's raw-waypoint fallback gets a dense polyline to hug.
+const SEED_SPACING_CELLS: f64 = 5.0;
+
+/// `points` with extra points on every leg, at most `spacing` apart.
+fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
+    let mut out = vec![points[0]];
+    for w in points.windows(2) {
+        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
+        out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+    }
+    out
 }
 
 /// Both ends in free cells of `grid` (the seed grid is stricter than the planning grid).
