@@ -16,7 +16,7 @@ use crate::geom::Point;
 use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::params::ParamError;
-use crate::plan::anyangle::theta_star;
+use crate::plan::anyangle::{nudged, theta_star};
 use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, RrtParams, Se2Params, Tree};
 use crate::prune::{prune, PruneParams, Pruned};
 use crate::rng::Rng;
@@ -92,9 +92,9 @@ pub struct Prepared<'w> {
     /// The safety pipeline's footprint checker, when it is on.
     pub safety: Option<Safety>,
     /// The optimisation mode's seed grids, tried in order: the planning grid grown by the
-    /// margin, then in the safety mode grown by half and by all of the difference between
+    /// margin, in the safety mode then grown by half and by all of the difference between
     /// the robot's circumscribed and inscribed radii (measured on paper_office: 38 of 48
-    /// plans seeded instead of 32). Empty when off.
+    /// plans seeded instead of 32), and last the planning grid itself. Empty when off.
     pub seed_grids: Vec<Grid>,
 }
 
@@ -254,7 +254,13 @@ impl<'w> Prepared<'w> {
         let t = Instant::now();
         let (inflated, inflation) = inflate(&world.obstacles, &params.inflate);
         let seed_grids = match params.optimise {
-            true => vec![crate::map::dilate_square(&inflated, OPTIMISE_MARGIN_CELLS)],
+            // Last the planning grid itself: it always has a seed when the goal is
+            // reachable (through passages the margin closes), which the repair's
+            // polyline fallback can follow.
+            true => vec![
+                crate::map::dilate_square(&inflated, OPTIMISE_MARGIN_CELLS),
+                inflated.clone(),
+            ],
             false => Vec::new(),
         };
         Ok(Prepared {
@@ -302,7 +308,8 @@ impl<'w> Prepared<'w> {
             for cells in [extra / 2.0, extra] {
                 let m = (cells.ceil() as usize).max(OPTIMISE_MARGIN_CELLS + 1);
                 let grown = crate::map::dilate_square(&prepared.inflated, m);
-                prepared.seed_grids.push(grown);
+                let last = prepared.seed_grids.len() - 1;
+                prepared.seed_grids.insert(last, grown);
             }
         }
         prepared.safety = Some(Safety {
@@ -557,8 +564,9 @@ impl<'w> Prepared<'w> {
             grown
         };
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
+        let points = nudged(grid, &a.points);
         Ok(RawPath {
-            points: densify(&a.points, SEED_SPACING_CELLS * grid.resolution()),
+            points: densify(&points, SEED_SPACING_CELLS * grid.resolution()),
             trees: [Tree::new(start), Tree::new(goal)],
             iterations: a.expansions,
             headings: None,
@@ -636,7 +644,9 @@ impl<'w> Prepared<'w> {
                     &p.smooth,
                     &p.repair,
                 );
-                if source == Source::Se2Search && !first.collision_free {
+                // Proven polylines (the SE(2) search's, the any-angle seed's) are followed as
+                // they are when no spline of them passes.
+                if source != Source::RrtConnect && !first.collision_free {
                     follow_polyline(c, &pruned.points, None, &p.smooth, 0.01, Some(first))
                 } else {
                     first

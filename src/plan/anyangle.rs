@@ -323,3 +323,68 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
         expansions,
     })
 }
+
+/// `points` made valid for the planners' half-open cells: each interior vertex, and each
+/// lattice point a leg passes through beside a blocked cell (inserted as a vertex), moved
+/// 10⁻³ cell away from the blocked cells that touch it. The search's free space is closed
+/// (a path may touch an obstacle's corner or run along its edge), while a point on a
+/// cell's lower or left edge belongs to that cell; off the corner, the path is valid for
+/// both, and its length changes by less than 10⁻³ cell per vertex.
+pub fn nudged(grid: &Grid, points: &[Point]) -> Vec<Point> {
+    let sight = Sight::new(grid);
+    let eps = 1e-3;
+    let res = grid.resolution();
+    let o = grid.origin();
+    // The lattice point at units `p`, moved off its blocked cells; `None` if none touch it.
+    let off = |p: (i64, i64)| -> Option<Point> {
+        let (i, j) = (p.0 / SCALE, p.1 / SCALE);
+        let (mut dx, mut dy) = (0i32, 0i32);
+        for (ci, cj, sx, sy) in [
+            (i - 1, j - 1, 1, 1),
+            (i, j - 1, -1, 1),
+            (i - 1, j, 1, -1),
+            (i, j, -1, -1),
+        ] {
+            if grid.blocked_at(ci, cj) {
+                dx += sx;
+                dy += sy;
+            }
+        }
+        (dx != 0 || dy != 0).then(|| {
+            Point::new(
+                o.x + (i as f64 + eps * dx.signum() as f64) * res,
+                o.y + (j as f64 + eps * dy.signum() as f64) * res,
+            )
+        })
+    };
+    let lattice = |p: (i64, i64)| p.0.rem_euclid(SCALE) == 0 && p.1.rem_euclid(SCALE) == 0;
+    let mut out = vec![points[0]];
+    for (k, w) in points.windows(2).enumerate() {
+        let (a, b) = (sight.units(&w[0]), sight.units(&w[1]));
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let g = gcd(dx.abs(), dy.abs());
+        if g <= 1 << 20 {
+            for m in 1..g {
+                let p = (a.0 + dx / g * m, a.1 + dy / g * m);
+                if lattice(p) {
+                    out.extend(off(p));
+                }
+            }
+        }
+        let last = k + 2 == points.len();
+        out.push(match (last, lattice(b)) {
+            (false, true) => off(b).unwrap_or(w[1]),
+            _ => w[1],
+        });
+    }
+    out.dedup();
+    out
+}
+
+fn gcd(a: i64, b: i64) -> i64 {
+    if b == 0 {
+        a
+    } else {
+        gcd(b, a % b)
+    }
+}
