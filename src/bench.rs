@@ -33,12 +33,13 @@ pub enum BenchError {
     Map(#[from] crate::map::MapError),
 }
 
-/// Median, p90 and minimum of a sample, µs.
+/// Median, p90, minimum and maximum of a sample, µs.
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 struct Stats {
     median_us: f64,
     p90_us: f64,
     min_us: f64,
+    max_us: f64,
     n: usize,
 }
 
@@ -47,6 +48,7 @@ fn stats(mut v: Vec<f64>) -> Stats {
         median_us: quantile(&mut v, 0.5),
         p90_us: quantile(&mut v, 0.9),
         min_us: quantile(&mut v, 0.0),
+        max_us: quantile(&mut v, 1.0),
         n: v.len(),
     }
 }
@@ -104,14 +106,14 @@ pub fn plan(
     );
     let _ = writeln!(
         text,
-        "{:<20} {:>12} {:>12} {:>12}",
-        "stage", "median_us", "p90_us", "min_us"
+        "{:<20} {:>12} {:>12} {:>12} {:>12}",
+        "stage", "median_us", "p90_us", "min_us", "max_us"
     );
     for (name, s) in &st {
         let _ = writeln!(
             text,
-            "{:<20} {:>12.1} {:>12.1} {:>12.1}",
-            name, s.median_us, s.p90_us, s.min_us
+            "{:<20} {:>12.1} {:>12.1} {:>12.1} {:>12.1}",
+            name, s.median_us, s.p90_us, s.min_us, s.max_us
         );
     }
     let stages: serde_json::Map<String, Value> = st

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Issue 10's evidence on real maps (release build; ≈ 25 min on 2 cores):
+#  - results/ros_plan/: default `plan` budgets on 60 random feasible pairs per shared ROS
+#    map (one free component of the inflated grid, ≥ 3 m apart): the experiment's success
+#    table and the plan-time benchmark (median / p90 / max) per map;
+#  - results/movingai/: `scenario` on the six shared MovingAI maps, default pipeline and
+#    --optimise (point agent, 0.05 m/cell);
+#  - results/optimum/: `bench optimum` (paper / --shortcut / --optimise against the
+#    any-angle length) on the built-in worlds and the ROS maps.
+# Skips the shared-map parts with a message when ../shared/maps is absent.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release
+sp=target/release/smoothpath
+maps=../shared/maps
+mkdir -p results/ros_plan results/movingai results/optimum
+for w in paper_office clutter maze large_office; do
+  $sp bench optimum --world "$w" --trials 200 --out "results/optimum/$w.md" > /dev/null
+  $sp bench optimum --world "$w" --trials 100 --safety 0.05 --out "results/optimum/${w}_safety.md" > /dev/null
+done
+if [ ! -d "$maps" ]; then
+  echo "SKIP: $maps absent; ROS and MovingAI parts not regenerated" >&2
+  exit 0
+fi
+for y in "$maps"/ros/*.yaml; do
+  m=$(basename "$y" .yaml)
+  $sp experiment --world "$y" --trials 60 --no-sim --out "results/ros_plan/$m" > /dev/null
+  rm -f "results/ros_plan/$m/trials.jsonl" "results/ros_plan/$m/experiment.json" "results/ros_plan/$m/figure3.png"
+  $sp bench plan --world "$y" --pairs "results/ros_plan/$m/pairs.json" --repeat 1 \
+    --json "results/ros_plan/$m/bench_plan.json" > "results/ros_plan/$m/bench_plan.txt"
+  $sp bench optimum --world "$y" --trials 60 --out "results/optimum/$m.md" > /dev/null
+done
+for s in "$maps"/movingai/*.scen; do
+  m=$(basename "$s" .map.scen)
+  case "$m" in
+    arena) sel=(--per-bucket 10) ;;
+    maze512-1-0) sel=(--buckets 0..299 --per-bucket 1) ;;
+    *) sel=(--per-bucket 2) ;;
+  esac
+  $sp scenario --scen "$s" "${sel[@]}" --out "results/movingai/$m" > /dev/null
+  $sp scenario --scen "$s" "${sel[@]}" --optimise --out "results/movingai/${m}_optimise" > /dev/null
+done
