@@ -410,3 +410,38 @@ pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value
     }
     (md, json!({ "variants": rows }))
 }
+
+/// Nearest-neighbour search: the linear scan against the tree's index (scan below
+/// [`crate::plan::nearest::LINEAR_MAX`] nodes, bucket grid above) at growing tree sizes,
+/// uniform nodes and queries on a 50 m × 50 m map with the RRT's 0.4 m step. Markdown.
+pub fn nearest(sizes: &[usize], queries: usize) -> String {
+    use crate::plan::nearest::{linear, Index};
+    let (lo, hi) = (Point::new(0.0, 0.0), Point::new(50.0, 50.0));
+    let mut rng = crate::rng::Rng::new(5, 0);
+    let mut md = String::from(
+        "| nodes | linear scan µs/query | index µs/query | scan ÷ index | same answers |\n|---:|---:|---:|---:|---|\n",
+    );
+    for &n in sizes {
+        let mut index = Index::new(lo, hi, 0.4);
+        let mut nodes = Vec::with_capacity(n);
+        for _ in 0..n {
+            nodes.push(Point::new(rng.uniform(0.0, 50.0), rng.uniform(0.0, 50.0)));
+            index.added(&nodes);
+        }
+        let qs: Vec<Point> = (0..queries)
+            .map(|_| Point::new(rng.uniform(0.0, 50.0), rng.uniform(0.0, 50.0)))
+            .collect();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        let t_lin = time_us(|| a = qs.iter().map(|q| linear(&nodes, q)).collect());
+        let t_idx = time_us(|| b = qs.iter().map(|q| index.nearest(&nodes, q)).collect());
+        let _ = writeln!(
+            md,
+            "| {n} | {:.3} | {:.3} | {:.1} | {} |",
+            t_lin / queries as f64,
+            t_idx / queries as f64,
+            t_lin / t_idx,
+            a == b
+        );
+    }
+    md
+}

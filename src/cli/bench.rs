@@ -31,6 +31,9 @@ enum BenchCommand {
     /// pipeline, --shortcut and --optimise on the same random pairs (with --safety, all
     /// three in the safety pipeline). Prints Markdown.
     Optimum(BenchOptimumArgs),
+    /// Nearest-neighbour search of the RRT trees: linear scan against the index at 10 to
+    /// 10⁵ nodes. Prints Markdown.
+    Nearest(BenchNearestArgs),
     /// Scaling: time against map size (the same 10 m office at 500² to 4000² px), plan time
     /// against start–goal distance, and per-stage shares. Prints Markdown.
     Scaling(BenchScalingArgs),
@@ -52,6 +55,17 @@ pub struct BenchScalingArgs {
     pipeline: PipelineArgs,
     #[command(flatten)]
     sim: SimArgs,
+}
+
+/// Flags of `bench nearest`.
+#[derive(Args, Debug)]
+pub struct BenchNearestArgs {
+    /// Queries per tree size.
+    #[arg(long, default_value_t = 2000)]
+    queries: usize,
+    /// Also write the Markdown here.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// Flags of `bench optimum`.
@@ -141,6 +155,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             print!("{text}");
             if let Some(path) = &a.json {
                 write_output(path, format!("{v:#}\n").as_bytes())?;
+            }
+        }
+        BenchCommand::Nearest(a) => {
+            let md = bench::nearest(&[10, 50, 96, 200, 1000, 10_000, 100_000], a.queries.max(1));
+            print!("{md}");
+            if let Some(out) = &a.out {
+                write_output(out, md.as_bytes())?;
             }
         }
         BenchCommand::Optimum(mut a) => {

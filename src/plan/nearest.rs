@@ -5,7 +5,7 @@
 use crate::geom::Point;
 
 /// Below this many nodes the linear scan is faster than the grid (measured by
-/// `smoothpath bench --nearest`; the crossover is near 100 nodes on this machine).
+/// `smoothpath bench nearest`: about even at 96 nodes, the grid 2.6× faster at 200 and 635× at 10⁵).
 pub const LINEAR_MAX: usize = 96;
 
 /// Most buckets of one grid: bounds memory on huge maps (≈ 1.5 MB of empty buckets).
