@@ -207,11 +207,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| World | Trials (oracle on) | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
-        let world = World::builtin(name).ok_or("unknown world")?;
+        let world = World::resolve(name)?;
         let robot = Robot::default();
-        let paper = Prepared::new(&world, PipelineParams::default())?;
-        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)?
-            .verify_with(model)?;
+        // The CLI's budgets: the paper's k on the built-in worlds, 10⁶ on map files.
+        let mut params = PipelineParams::default();
+        if World::builtin(name).is_none() {
+            params.rrt.max_iterations = 1_000_000;
+        }
+        let paper = Prepared::new(&world, params)?;
+        let safe = Prepared::with_safety(&world, params, robot, sp)?.verify_with(model)?;
         let comps = Components::new(&paper.inflated);
         // Pairs that need no cleverness: a disc of the circumscribed radius + requirement
         // joins them, so the robot may turn freely all the way.
