@@ -172,3 +172,35 @@ fn experiment_keeps_the_papers_budget() {
     assert_eq!(first["params"]["max_iterations"], 10_000);
     assert!(first["params"].get("time_limit").is_none());
 }
+
+/// A handful of random pairs per shared ROS map, each in one free component of the
+/// inflated grid (flood fill): all solved within `plan`'s default budget of 10⁶
+/// iterations (the 60-pair benchmark per map is `results/real_maps_budget.sh`).
+#[test]
+fn ros_maps_plan_feasible_pairs_with_the_default_budget() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let mut params = smoothpath::pipeline::PipelineParams::default();
+    params.rrt.max_iterations = 1_000_000;
+    for name in [
+        "aws_small_house",
+        "aws_small_warehouse",
+        "hospital",
+        "turtlebot3_world",
+        "warehouse",
+        "willow-2010-02-18-0.10",
+    ] {
+        let world = smoothpath::world::World::load(dir.join(format!("ros/{name}.yaml"))).unwrap();
+        let prepared = smoothpath::pipeline::Prepared::new(&world, params).unwrap();
+        let comp = smoothpath::map::Components::new(&prepared.inflated);
+        let mut rng = smoothpath::rng::Rng::new(17, 0);
+        for k in 0..4 {
+            let (s, g) = comp
+                .sample_pair(&prepared.inflated, &mut rng, 3.0, 10_000)
+                .unwrap();
+            let p = prepared.plan(s, g, k);
+            assert!(p.is_ok(), "{name} pair {k} {s:?} → {g:?}: {:?}", p.err());
+        }
+    }
+}
