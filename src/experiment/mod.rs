@@ -151,6 +151,9 @@ pub struct Trial {
     /// Physics runs that could not run, as `path: error` (counted, reported, and a
     /// failure of the command unless the user keeps going).
     pub sim_errors: Vec<String>,
+    /// The any-angle length on the planning grid (Theta*), metres: measured with
+    /// `--optimise`, whose tables report smoothed ÷ any-angle.
+    pub any_angle: Option<f64>,
 }
 
 /// What is measured on each trial besides planning.
@@ -301,6 +304,12 @@ pub fn run_trial(
             footprint_clearance,
             baseline: None,
             sim_errors,
+            any_angle: prepared
+                .params
+                .optimise
+                .then(|| crate::plan::anyangle::theta_star(&prepared.inflated, start, goal))
+                .flatten()
+                .map(|a| a.length),
         },
         kept,
     ))

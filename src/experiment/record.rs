@@ -111,6 +111,9 @@ pub fn trial_record(t: &Trial) -> Value {
         if !t.sim_errors.is_empty() {
             m.insert("sim_errors".into(), json!(t.sim_errors));
         }
+        if let Some(a) = t.any_angle {
+            m.insert("any_angle".into(), json!(a));
+        }
     }
     v
 }
@@ -154,6 +157,7 @@ pub fn parse_record(v: &Value) -> Result<Trial, String> {
             Some(e) => serde_json::from_value(e.clone()).map_err(|e| format!("sim_errors: {e}"))?,
             None => Vec::new(),
         },
+        any_angle: v["any_angle"].as_f64(),
     })
 }
 

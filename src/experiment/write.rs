@@ -214,6 +214,18 @@ pub fn write_results(
         "## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
         table2_md(trials), table3_md(trials), s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
     ));
+    let optimum: Vec<f64> = trials
+        .iter()
+        .filter_map(|t| Some(t.plan.as_ref().ok()?.smoothed.length / t.any_angle?))
+        .collect();
+    if !optimum.is_empty() {
+        let mut v = optimum;
+        let q = |v: &mut Vec<f64>, x| crate::stats::quantile(v, x);
+        md.push_str(&format!(
+            "\nSmoothed length ÷ any-angle length (Theta* on the planning grid, `--optimise`): median {:.4}, p90 {:.4}, max {:.4} over {} trials.\n",
+            q(&mut v, 0.5), q(&mut v, 0.9), q(&mut v, 1.0), v.len()
+        ));
+    }
     if s.sim_errors > 0 {
         md.push_str(&format!(
             "\n**{} physics runs could not run** (each trial's `sim_errors` in the JSON records says why).\n",
