@@ -15,7 +15,7 @@ sp=target/release/smoothpath
 maps=../shared/maps
 mkdir -p results/ros_plan results/movingai results/optimum
 for w in paper_office clutter maze large_office; do
-  $sp bench optimum --world "$w" --trials 200 --out "results/optimum/$w.md" > /dev/null
+  $sp bench optimum --world "$w" --trials 100 --out "results/optimum/$w.md" > /dev/null
   # The safety pipeline's --shortcut costs seconds a plan: fewer pairs beyond paper_office.
   n=40; [ "$w" = paper_office ] && n=100
   $sp bench optimum --world "$w" --trials "$n" --safety 0.05 --out "results/optimum/${w}_safety.md" > /dev/null

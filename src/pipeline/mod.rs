@@ -343,7 +343,10 @@ impl<'w> Prepared<'w> {
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         if !self.seed_grids.is_empty() {
             let t = Instant::now();
-            // `attempt` k selects seed grid k.
+            // `attempt` k selects seed grid k. The first passing seed within 2 % of the
+            // shortest passing one wins: a margin can close a gap and force a detour, while
+            // the last seed (the planning grid itself) is often followed as a polyline.
+            let mut passing: Vec<Plan> = Vec::new();
             for k in 0..self.seed_grids.len() as u64 {
                 let seeded = match &self.safety {
                     None => self
@@ -355,12 +358,16 @@ impl<'w> Prepared<'w> {
                         .ok()
                         .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
                 };
-                if let Some(mut p) = seeded {
-                    let spent = micros(t) - p.timing.total;
-                    p.timing.plan += spent.max(0.0);
-                    p.timing.total += spent.max(0.0);
-                    return Ok(p);
-                }
+                passing.extend(seeded);
+            }
+            let len = |p: &Plan| crate::geom::path_length(&p.smoothed.samples);
+            let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
+            let best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
+            if let Some(mut p) = best {
+                let spent = micros(t) - p.timing.total;
+                p.timing.plan += spent.max(0.0);
+                p.timing.total += spent.max(0.0);
+                return Ok(p);
             }
             // The seed did not pass: RRT-Connect as without the mode, its time included.
             let spent = micros(t);
