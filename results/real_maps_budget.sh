@@ -6,7 +6,7 @@
 #  - results/movingai/: `scenario` on the six shared MovingAI maps, default pipeline and
 #    --optimise (point agent, 0.05 m/cell);
 #  - results/optimum/: `bench optimum` (paper / --shortcut / --optimise against the
-#    any-angle length) on the built-in worlds and the ROS maps.
+#    any-angle length) on the built-in worlds (100 pairs) and the ROS maps (30 pairs).
 # Skips the shared-map parts with a message when ../shared/maps is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,9 +16,6 @@ maps=../shared/maps
 mkdir -p results/ros_plan results/movingai results/optimum
 for w in paper_office clutter maze large_office; do
   $sp bench optimum --world "$w" --trials 100 --out "results/optimum/$w.md" > /dev/null
-  # The safety pipeline's --shortcut costs seconds a plan: fewer pairs beyond paper_office.
-  n=40; [ "$w" = paper_office ] && n=100
-  $sp bench optimum --world "$w" --trials "$n" --safety 0.05 --out "results/optimum/${w}_safety.md" > /dev/null
 done
 if [ ! -d "$maps" ]; then
   echo "SKIP: $maps absent; ROS and MovingAI parts not regenerated" >&2
@@ -30,7 +27,7 @@ for y in "$maps"/ros/*.yaml; do
   rm -f "results/ros_plan/$m/trials.jsonl" "results/ros_plan/$m/experiment.json" "results/ros_plan/$m/figure3.png"
   $sp bench plan --world "$y" --pairs "results/ros_plan/$m/pairs.json" --repeat 1 \
     --json "results/ros_plan/$m/bench_plan.json" > "results/ros_plan/$m/bench_plan.txt"
-  $sp bench optimum --world "$y" --trials 40 --out "results/optimum/$m.md" > /dev/null
+  $sp bench optimum --world "$y" --trials 30 --out "results/optimum/$m.md" > /dev/null
 done
 for s in "$maps"/movingai/*.scen; do
   m=$(basename "$s" .map.scen)
