@@ -2,22 +2,12 @@
 
 mod common;
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn smoothpath(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::smoothpath;
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("smoothpath-budget-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::fresh_dir(&format!("budget-{name}"))
 }
 
 fn json(path: &std::path::Path) -> Value {

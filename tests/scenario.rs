@@ -3,21 +3,12 @@
 
 mod common;
 
-use std::process::Command;
-
 use serde_json::Value;
 
-fn smoothpath(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use common::smoothpath;
 
 fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("smoothpath-scen-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::fresh_dir(&format!("scen-{name}"))
 }
 
 fn records(dir: &std::path::Path) -> Vec<Value> {

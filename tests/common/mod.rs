@@ -149,3 +149,19 @@ pub fn shared_maps() -> Option<std::path::PathBuf> {
 pub fn from_pairs(pairs: &[[f64; 2]]) -> Vec<Point> {
     pairs.iter().map(|p| Point::new(p[0], p[1])).collect()
 }
+
+/// Runs the `smoothpath` binary with `args`.
+pub fn smoothpath(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// An empty folder of this test process, named by `name`.
+pub fn fresh_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("smoothpath-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
