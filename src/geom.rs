@@ -51,6 +51,74 @@ pub fn wrap_angle(a: f64) -> f64 {
     a
 }
 
+/// Where a rotated map's own frame sits in the world: map_server's origin yaw turns the
+/// image about its lower-left corner `pivot`. The grid, planner and physics work in the map
+/// frame, where cells are axis-aligned; this converts at the edges (flags in, records out).
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
+pub struct Frame {
+    /// The point the image turns about (the YAML origin), metres.
+    pub pivot: Point,
+    /// The turn, radians, counter-clockwise.
+    pub yaw: f64,
+}
+
+impl Frame {
+    /// Whether the frames coincide (then both conversions return their input unchanged,
+    /// bit for bit).
+    pub fn is_identity(&self) -> bool {
+        self.yaw == 0.0
+    }
+
+    fn turn(&self, p: Point, yaw: f64) -> Point {
+        let (s, c) = yaw.sin_cos();
+        let d = p - self.pivot;
+        Point::new(
+            self.pivot.x + c * d.x - s * d.y,
+            self.pivot.y + s * d.x + c * d.y,
+        )
+    }
+
+    /// World position of a map-frame point.
+    pub fn to_world(&self, q: Point) -> Point {
+        if self.is_identity() {
+            return q;
+        }
+        self.turn(q, self.yaw)
+    }
+
+    /// Map-frame position of a world point.
+    pub fn to_map(&self, p: Point) -> Point {
+        if self.is_identity() {
+            return p;
+        }
+        self.turn(p, -self.yaw)
+    }
+
+    /// World heading of a map-frame heading, wrapped to (−π, π].
+    pub fn heading_to_world(&self, h: f64) -> f64 {
+        if self.is_identity() {
+            return h;
+        }
+        wrap_angle(h + self.yaw)
+    }
+
+    /// Map-frame heading of a world heading, wrapped to (−π, π].
+    pub fn heading_to_map(&self, h: f64) -> f64 {
+        if self.is_identity() {
+            return h;
+        }
+        wrap_angle(h - self.yaw)
+    }
+
+    /// [`Frame::to_world`] on `[x, y]` pairs.
+    pub fn pairs_to_world(&self, pts: &mut [[f64; 2]]) {
+        for p in pts {
+            let w = self.to_world(Point::new(p[0], p[1]));
+            *p = [w.x, w.y];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,5 +151,24 @@ mod tests {
             &Point::new(1.0, 0.0),
         );
         assert_eq!((d, s), (5.0, 0.0));
+    }
+
+    #[test]
+    fn frame_turns_about_the_pivot() {
+        let f = Frame {
+            pivot: Point::new(1.0, 2.0),
+            yaw: std::f64::consts::FRAC_PI_2,
+        };
+        // A quarter turn maps the map's +x axis onto the world's +y axis.
+        let w = f.to_world(Point::new(3.0, 2.0));
+        assert!((w - Point::new(1.0, 4.0)).norm() < 1e-12, "{w}");
+        let back = f.to_map(w);
+        assert!((back - Point::new(3.0, 2.0)).norm() < 1e-12);
+        assert!(
+            (f.heading_to_world(std::f64::consts::FRAC_PI_2) - std::f64::consts::PI).abs() < 1e-12
+        );
+        let id = Frame::default();
+        let p = Point::new(0.1, 0.7);
+        assert_eq!(id.to_world(p), p);
     }
 }

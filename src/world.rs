@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use crate::geom::Frame;
 use crate::map::{self, Grid, LoadOptions, MapError, OccupancyMap};
 use crate::params::ParamError;
 
@@ -14,6 +15,9 @@ pub struct World {
     pub obstacles: Grid,
     /// How the map's values became cells: the map_server mode and the load options.
     pub semantics: MapSemantics,
+    /// The map frame in the world (identity unless the YAML's origin yaw is not 0). The
+    /// map, grids, plans and simulations of this world are in the map frame.
+    pub frame: Frame,
 }
 
 /// How a world's cells were read, as records state it.
@@ -25,6 +29,13 @@ pub struct MapSemantics {
     /// Unknown cells and the lethal threshold.
     #[serde(flatten)]
     pub options: LoadOptions,
+    /// The YAML's origin yaw, radians (written when not 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub origin_yaw: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl Default for MapSemantics {
@@ -32,6 +43,7 @@ impl Default for MapSemantics {
         MapSemantics {
             mode: "cells".into(),
             options: LoadOptions::default(),
+            origin_yaw: 0.0,
         }
     }
 }
@@ -78,10 +90,12 @@ impl World {
             ));
         }
         let obstacles = map.obstacles();
+        let pivot = map.origin;
         Ok(World {
             map,
             obstacles,
             semantics: MapSemantics::default(),
+            frame: Frame { pivot, yaw: 0.0 },
         })
     }
 
@@ -95,19 +109,22 @@ impl World {
     /// map has no unknown cells and no values between free and blocked).
     pub fn load_with(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Self, MapError> {
         let path = path.as_ref();
-        let (map, mode) = if path.extension().is_some_and(|e| e == "map") {
+        let (map, mode, yaw) = if path.extension().is_some_and(|e| e == "map") {
             (
                 map::load_movingai(path, opts.movingai_resolution)?,
                 "movingai".to_string(),
+                0.0,
             )
         } else {
             let (map, meta) = map::load_world_with(path, opts)?;
-            (map, meta.mode)
+            (map, meta.mode, meta.yaw)
         };
         let mut w = Self::from_map(map);
+        w.frame.yaw = yaw;
         w.semantics = MapSemantics {
             mode,
             options: *opts,
+            origin_yaw: yaw,
         };
         Ok(w)
     }

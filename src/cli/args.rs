@@ -366,7 +366,16 @@ pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
             bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
         }
     }
-    World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))
+    let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
+    if !world.frame.is_identity() {
+        eprintln!(
+            "warning: {flag} {arg}: origin yaw {} rad: planned and simulated in the map's own \
+frame (the image turned about its origin); plan and simulate read and write world-frame \
+coordinates, experiment and bench write map-frame ones (records carry map.origin_yaw)",
+            world.frame.yaw
+        );
+    }
+    Ok(world)
 }
 
 /// Writes `bytes` to `target`, or to stdout when it is `-`.

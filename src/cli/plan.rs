@@ -68,7 +68,8 @@ pub fn run(a: PlanArgs) -> Result<()> {
     let prepared = a
         .pipeline
         .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
-    let plan = match prepared.plan(a.start, a.goal, a.seed) {
+    let frame = world.frame;
+    let plan = match prepared.plan(frame.to_map(a.start), frame.to_map(a.goal), a.seed) {
         Ok(plan) => plan,
         Err(e) => {
             // A failed query still gets its record, saying which budget ran out.
@@ -96,7 +97,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
         }
     };
     let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
-    let report = PlanReport::new(&plan, &prepared);
+    let report = PlanReport::new(&plan, &prepared).into_world(&frame);
     let text = summary_text(&report);
     if to_stdout {
         eprintln!("{text}");

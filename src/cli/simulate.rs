@@ -115,64 +115,77 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
     let world = load_world(&a.world)?;
-    let (plan_json, paths): (Option<Value>, Vec<NamedPath>) = match (&a.path_file, a.start, a.goal)
-    {
-        (Some(f), _, _) => {
-            let text = std::fs::read_to_string(f)
-                .with_context(|| format!("--path-file {}", f.display()))?;
-            if text.trim_start().starts_with('{') {
-                let v: Value = serde_json::from_str(&text)
-                    .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                let paths = plan_paths(&text, &a.paths, f)?;
-                (Some(v), paths)
-            } else {
-                (None, vec![("file".to_string(), read_csv(f, &text)?, None)])
+    let (plan_json, mut paths): (Option<Value>, Vec<NamedPath>) =
+        match (&a.path_file, a.start, a.goal) {
+            (Some(f), _, _) => {
+                let text = std::fs::read_to_string(f)
+                    .with_context(|| format!("--path-file {}", f.display()))?;
+                if text.trim_start().starts_with('{') {
+                    let v: Value = serde_json::from_str(&text)
+                        .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
+                    let paths = plan_paths(&text, &a.paths, f)?;
+                    (Some(v), paths)
+                } else {
+                    (None, vec![("file".to_string(), read_csv(f, &text)?, None)])
+                }
+            }
+            (None, Some(start), Some(goal)) => {
+                let prepared = a
+                    .pipeline
+                    .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+                let f = world.frame;
+                let plan = prepared
+                    .plan(f.to_map(start), f.to_map(goal), a.seed)
+                    .with_context(|| {
+                        format!(
+                            "planning on {} from {:?} to {:?}",
+                            world.name(),
+                            start,
+                            goal
+                        )
+                    })?;
+                let paths = a
+                    .paths
+                    .iter()
+                    .map(|k| {
+                        match k.as_str() {
+                            "raw" => (
+                                k.clone(),
+                                plan.raw.points.clone(),
+                                plan.raw.headings.clone(),
+                            ),
+                            // The pruned path of an SE(2) plan is its raw polyline.
+                            "pruned" => (
+                                k.clone(),
+                                plan.pruned.points.clone(),
+                                plan.raw
+                                    .headings
+                                    .clone()
+                                    .filter(|h| h.len() == plan.pruned.points.len()),
+                            ),
+                            _ => (
+                                k.clone(),
+                                plan.smoothed.samples.clone(),
+                                plan.smoothed.headings.clone(),
+                            ),
+                        }
+                    })
+                    .collect();
+                let report = PlanReport::new(&plan, &prepared).into_world(&world.frame);
+                (Some(serde_json::to_value(&report)?), paths)
+            }
+            _ => bail!("give --start and --goal, or --path-file"),
+        };
+    if a.path_file.is_some() {
+        // Path files are in the world frame; the physics runs in the map's.
+        let f = world.frame;
+        for (_, pts, headings) in paths.iter_mut() {
+            pts.iter_mut().for_each(|p| *p = f.to_map(*p));
+            for h in headings.iter_mut().flatten() {
+                *h = f.heading_to_map(*h);
             }
         }
-        (None, Some(start), Some(goal)) => {
-            let prepared = a
-                .pipeline
-                .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
-            let plan = prepared.plan(start, goal, a.seed).with_context(|| {
-                format!(
-                    "planning on {} from {:?} to {:?}",
-                    world.name(),
-                    start,
-                    goal
-                )
-            })?;
-            let paths = a
-                .paths
-                .iter()
-                .map(|k| {
-                    match k.as_str() {
-                        "raw" => (
-                            k.clone(),
-                            plan.raw.points.clone(),
-                            plan.raw.headings.clone(),
-                        ),
-                        // The pruned path of an SE(2) plan is its raw polyline.
-                        "pruned" => (
-                            k.clone(),
-                            plan.pruned.points.clone(),
-                            plan.raw
-                                .headings
-                                .clone()
-                                .filter(|h| h.len() == plan.pruned.points.len()),
-                        ),
-                        _ => (
-                            k.clone(),
-                            plan.smoothed.samples.clone(),
-                            plan.smoothed.headings.clone(),
-                        ),
-                    }
-                })
-                .collect();
-            let report = PlanReport::new(&plan, &prepared);
-            (Some(serde_json::to_value(&report)?), paths)
-        }
-        _ => bail!("give --start and --goal, or --path-file"),
-    };
+    }
     let sim = Simulation::new(&world, robot, controller).with_harness(harness);
     let mut runs: Vec<SimReport> = Vec::new();
     for (name, pts, headings) in &paths {
@@ -210,6 +223,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         );
         outs.add(png, fig.png_bytes()?);
     }
+    // The figure is drawn in the image's (map) frame; the records are in the world's.
+    runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
     if let Some(json_path) = &a.json {
         let mut v = json!({
             "world": world.name(),

@@ -36,14 +36,6 @@ pub enum MapError {
         /// What was found.
         value: String,
     },
-    /// The origin yaw is not zero (rotated maps are not supported yet).
-    #[error("{path}: origin yaw {yaw} rad is not supported (only 0)")]
-    RotatedOrigin {
-        /// YAML file.
-        path: PathBuf,
-        /// Yaw found.
-        yaw: f64,
-    },
     /// The image could not be decoded.
     #[error("{path}: cannot decode image: {message}")]
     Image {
@@ -104,6 +96,9 @@ pub struct MapMeta {
     pub resolution: f64,
     /// Lower-left corner of the lower-left pixel, metres.
     pub origin: Point,
+    /// Rotation of the image about `origin`, radians (map_server's origin yaw): the world
+    /// position of map-frame point q is origin + R(yaw)·(q − origin).
+    pub yaw: f64,
     /// Whether dark means free.
     pub negate: bool,
     /// p above this is occupied.
@@ -126,12 +121,6 @@ fn check_meta(raw: RawMeta, path: &Path) -> Result<MapMeta, MapError> {
     if raw.origin.len() != 3 || !origin_ok(&raw.origin) {
         return Err(field("origin", format!("{:?}", raw.origin)));
     }
-    if raw.origin[2] != 0.0 {
-        return Err(MapError::RotatedOrigin {
-            path: path.to_path_buf(),
-            yaw: raw.origin[2],
-        });
-    }
     if !(0.0..=1.0).contains(&raw.occupied_thresh) {
         return Err(field("occupied_thresh", raw.occupied_thresh.to_string()));
     }
@@ -146,6 +135,7 @@ fn check_meta(raw: RawMeta, path: &Path) -> Result<MapMeta, MapError> {
         image: raw.image,
         resolution: raw.resolution,
         origin: Point::new(raw.origin[0], raw.origin[1]),
+        yaw: raw.origin[2],
         negate: raw.negate.is_some_and(Flag::is_set),
         occupied_thresh: raw.occupied_thresh,
         free_thresh: raw.free_thresh,
@@ -459,6 +449,7 @@ mod tests {
             image: "x.png".into(),
             resolution: 0.05,
             origin: Point::origin(),
+            yaw: 0.0,
             negate,
             occupied_thresh: 0.65,
             free_thresh: 0.196,
@@ -479,10 +470,10 @@ mod tests {
     }
 
     #[test]
-    fn rotated_origin_is_rejected() {
-        let yaml = "image: a.png\nresolution: 0.05\norigin: [0, 0, 0.5]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
-        let err = parse_world("w", yaml, &[]).unwrap_err();
-        assert!(matches!(err, MapError::RotatedOrigin { .. }), "{err}");
+    fn origin_yaw_is_kept() {
+        let yaml = "image: a.png\nresolution: 0.05\norigin: [1, 2, 0.5]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+        let meta = parse_meta(yaml, Path::new("w.yaml")).unwrap();
+        assert_eq!((meta.origin, meta.yaw), (Point::new(1.0, 2.0), 0.5));
     }
 
     #[test]

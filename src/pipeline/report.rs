@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Plan, Prepared, Source};
-use crate::geom::{path_length, to_pairs, Point};
+use crate::geom::{path_length, to_pairs, Frame, Point};
 use crate::inflate::InflateReport;
 use crate::plan::Termination;
 use crate::safety::SafetyReport;
@@ -248,6 +248,39 @@ impl PlanReport {
             safety: plan.safety.clone(),
             timing_us: plan.timing.clone(),
         }
+    }
+}
+
+impl PathReport {
+    fn turn_to_world(&mut self, f: &Frame) {
+        f.pairs_to_world(&mut self.points);
+        if let Some(h) = &mut self.headings {
+            h.iter_mut().for_each(|a| *a = f.heading_to_world(*a));
+        }
+    }
+}
+
+impl PlanReport {
+    /// The report with every point and heading turned from the map frame into the world
+    /// frame `f` (lengths and clearances do not change). Identity frames change nothing.
+    pub fn into_world(mut self, f: &Frame) -> Self {
+        if f.is_identity() {
+            return self;
+        }
+        let mut ends = [self.start, self.goal];
+        f.pairs_to_world(&mut ends);
+        [self.start, self.goal] = ends;
+        self.raw.turn_to_world(f);
+        if let Some(s) = &mut self.shortcut {
+            s.turn_to_world(f);
+        }
+        self.pruned.turn_to_world(f);
+        f.pairs_to_world(&mut self.control.points);
+        f.pairs_to_world(&mut self.smoothed.points);
+        if let Some(h) = &mut self.smoothed.headings {
+            h.iter_mut().for_each(|a| *a = f.heading_to_world(*a));
+        }
+        self
     }
 }
 

@@ -230,6 +230,30 @@ impl SimReport {
         }
     }
 
+    /// Turns every position and heading of the report from the map frame into the world
+    /// frame `f` (a rotated map; identity frames change nothing).
+    pub fn turn_to_world(&mut self, f: &crate::geom::Frame) {
+        if f.is_identity() {
+            return;
+        }
+        let turn = |x: &mut f64, y: &mut f64| {
+            let w = f.to_world(Point::new(*x, *y));
+            (*x, *y) = (w.x, w.y);
+        };
+        for p in [&mut self.start, &mut self.goal] {
+            let [x, y] = p;
+            turn(x, y);
+        }
+        let [x, y, th] = &mut self.min_clearance_pose;
+        turn(x, y);
+        *th = f.heading_to_world(*th);
+        for t in self.trajectory.iter_mut().flatten() {
+            let [_, x, y, th] = t;
+            turn(x, y);
+            *th = f.heading_to_world(*th);
+        }
+    }
+
     /// Every limit this run breaks (empty when it respects them all). A NaN clearance
     /// breaks any clearance limit.
     pub fn violations(&self, limits: &Limits) -> Vec<Violation> {
