@@ -101,6 +101,43 @@ impl World {
 
     /// Loads a ROS map_server YAML world, or a MovingAI `.map` at 0.05 m/cell, with the
     /// default [`LoadOptions`].
+    ///
+    /// A map file end to end: load, plan with a 5 cm safety distance for the default
+    /// 0.5 m × 0.3 m robot, drive the plan with the default pure-pursuit controller in
+    /// physics, and check what the run measured.
+    ///
+    /// ```
+    /// use smoothpath::prelude::*;
+    ///
+    /// // A 6 m × 3 m room at 5 cm/px with a wall across it, a door at its bottom end.
+    /// let dir = std::env::temp_dir().join(format!("smoothpath-doc-{}", std::process::id()));
+    /// std::fs::create_dir_all(&dir).unwrap();
+    /// let img = image::GrayImage::from_fn(120, 60, |c, r| {
+    ///     let wall = (58..62).contains(&c) && r < 36;
+    ///     image::Luma([if wall { 0 } else { 254 }])
+    /// });
+    /// img.save(dir.join("room.pgm")).unwrap();
+    /// std::fs::write(
+    ///     dir.join("room.yaml"),
+    ///     "image: room.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n\
+    ///      occupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    /// )
+    /// .unwrap();
+    ///
+    /// let world = World::load(dir.join("room.yaml")).unwrap();
+    /// let safety = SafetyParams { clearance: 0.05, ..SafetyParams::default() };
+    /// let prepared =
+    ///     Prepared::with_safety(&world, PipelineParams::default(), Robot::default(), safety)
+    ///         .unwrap();
+    /// let plan = prepared.plan(Point::new(1.0, 2.0), Point::new(5.0, 2.0), 7).unwrap();
+    /// assert!(plan.safety.as_ref().unwrap().met);
+    ///
+    /// let sim = Simulation::new(&world, Robot::default(), Controller::default());
+    /// let run = sim.follow_route(&plan.route()).unwrap();
+    /// assert!(run.reached_goal);
+    /// assert_eq!(run.contacts, 0);
+    /// assert!(run.min_clearance >= 0.05);
+    /// ```
     pub fn load(path: impl AsRef<Path>) -> Result<Self, MapError> {
         Self::load_with(path, &LoadOptions::default())
     }
