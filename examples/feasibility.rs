@@ -12,7 +12,8 @@
 //! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]
 //! [--steering tangent]` reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
-//! runs the pipeline on each and the oracle on the first ORACLE_TRIALS, and prints the
+//! runs the pipeline on each (and drives every solved plan's route in physics, as
+//! `simulate --safety` does) and the oracle on the first ORACLE_TRIALS, and prints the
 //! completeness table (Markdown) to stdout, the misses to stderr.
 
 use std::cmp::Reverse;
@@ -25,6 +26,7 @@ use smoothpath::geom::{wrap_angle, Point};
 use smoothpath::inflate::{inflate, InflateParams, Shape};
 use smoothpath::map::Components;
 use smoothpath::prelude::*;
+use smoothpath::sim::Simulation;
 use smoothpath::verify::DriveModel;
 
 const CELL: f64 = 0.05;
@@ -204,8 +206,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if tangent {
         model.controller.steering = smoothpath::track::Steering::Tangent;
     }
-    println!("| World | Trials (oracle on) | Pipeline solved | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.required());
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---|");
+    println!("| World | Trials (oracle on) | Pipeline solved | Solved and driven clean (physics: reached, 0 contacts, clearance ≥ {:.2} m) | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.clearance, sp.required());
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
         let world = World::resolve(name)?;
         let robot = Robot::default();
@@ -248,18 +250,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             clearance: HashMap::new(),
         };
         let (mut solved, mut feasible, mut both, mut extra, mut gave_up) = (0, 0, 0, 0, 0);
-        let (mut n_wide, mut wide_solved) = (0, 0);
+        let (mut n_wide, mut wide_solved, mut clean) = (0, 0, 0);
+        let sim = Simulation::new(&world, robot, model.controller).with_harness(model.harness);
         let mut times = Vec::new();
         let mut missed: Vec<String> = Vec::new();
         for k in 0..trials {
             let (start, goal) = trial_pair(&paper, &comps, &cfg, k)?;
             let t0 = Instant::now();
-            let (t, _) = run_trial(&safe, &comps, &cfg, k, &Evaluator::default())?;
+            let (t, kept) = run_trial(&safe, &comps, &cfg, k, &Evaluator::default())?;
             let ms = t0.elapsed().as_secs_f64() * 1e3;
             let ok = t.plan.is_ok();
             solved += ok as usize;
             if ok {
                 times.push(ms);
+            }
+            // What `simulate --safety` then does: drive the smoothed route in physics.
+            if let Some((plan, _)) = &kept {
+                let r = sim.follow_route(&plan.route())?;
+                if r.reached_goal && r.contacts == 0 && r.min_clearance >= sp.clearance {
+                    clean += 1;
+                } else {
+                    missed.push(format!(
+                        "trial {}: driven: reached {} contacts {} clearance {:.4}",
+                        k + 1,
+                        r.reached_goal,
+                        r.contacts,
+                        r.min_clearance
+                    ));
+                }
             }
             if wide.connected(&wide_grid, &start, &goal) {
                 n_wide += 1;
@@ -285,7 +303,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
         println!(
-            "| {name} | {trials} ({oracle_trials}) | {solved} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
+            "| {name} | {trials} ({oracle_trials}) | {solved} | {clean} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
             pct(both, feasible),
             pct(wide_solved, n_wide),
             quantile(&mut times, 0.5),

@@ -3,8 +3,9 @@
 #  - results/ros_plan/: default `plan` budgets on 60 random feasible pairs per shared ROS
 #    map (one free component of the inflated grid, ≥ 3 m apart): the experiment's success
 #    table and the plan-time benchmark (median / p90 / max) per map;
-#  - results/movingai/: `scenario` on the six shared MovingAI maps, default pipeline and
-#    --optimise (point agent, 0.05 m/cell);
+#  - results/movingai/: `scenario` on the six shared MovingAI maps (one problem per bucket;
+#    arena five; maze512-1-0 buckets 0–199), default pipeline with physics and
+#    --optimise --no-sim (point agent, 0.05 m/cell);
 #  - results/optimum/: `bench optimum` (paper / --shortcut / --optimise against the
 #    any-angle length) on the built-in worlds (100 pairs) and the ROS maps (30 pairs).
 # Skips the shared-map parts with a message when ../shared/maps is absent.
@@ -32,10 +33,11 @@ done
 for s in "$maps"/movingai/*.scen; do
   m=$(basename "$s" .map.scen)
   case "$m" in
-    arena) sel=(--per-bucket 10) ;;
-    maze512-1-0) sel=(--buckets 0..299 --per-bucket 1) ;;
-    *) sel=(--per-bucket 2) ;;
+    arena) sel=(--per-bucket 5) ;;
+    maze512-1-0) sel=(--buckets 0..199 --per-bucket 1) ;;
+    *) sel=(--per-bucket 1) ;;
   esac
   $sp scenario --scen "$s" "${sel[@]}" --out "results/movingai/$m" > /dev/null
-  $sp scenario --scen "$s" "${sel[@]}" --optimise --out "results/movingai/${m}_optimise" > /dev/null
+  # Path quality only: the physics of these maps is in the default run.
+  $sp scenario --scen "$s" "${sel[@]}" --optimise --no-sim --out "results/movingai/${m}_optimise" > /dev/null
 done
