@@ -1,5 +1,8 @@
 //! The optimisation mode: near the any-angle length, collision-free, and off by default.
 
+mod common;
+
+use common::parry_signed_distance;
 use smoothpath::geom::path_length;
 use smoothpath::map::Components;
 use smoothpath::pipeline::{PipelineParams, Prepared, Source};
@@ -79,4 +82,67 @@ fn optimise_is_off_by_default() {
         )
         .unwrap();
     assert_eq!(plan.source, Source::RrtConnect);
+}
+
+/// With `--safety 0.05` the mode keeps the safety pipeline's guarantee: on 12 random
+/// pairs of paper_office every plan meets the requirement, and its route driven by the
+/// default pure-pursuit controller in physics reaches the goal with no contact and a
+/// footprint clearance of at least D_s, measured every tenth step by parry2d against the
+/// obstacle rectangles (independent of the pipeline's checker). Most plans keep the
+/// any-angle seed (failing spans re-planned locally) and their median length is within
+/// 1.03 of the Theta* length on the safety pipeline's planning grid (observed 1.010 on
+/// 40 pairs with `bench optimum --safety 0.05`).
+#[test]
+fn optimise_with_safety_drives_clear() {
+    use smoothpath::prelude::*;
+    let pairs = 12;
+    let world = World::paper_office();
+    let robot = Robot::default();
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    let params = PipelineParams {
+        optimise: true,
+        ..PipelineParams::default()
+    };
+    let opt = Prepared::with_safety(&world, params, robot, safety)
+        .unwrap()
+        .verify_with(smoothpath::verify::DriveModel::new(robot))
+        .unwrap();
+    let comp = Components::new(&opt.inflated);
+    let rects = world.obstacles.rectangles();
+    let sim = Simulation::new(&world, robot, Controller::default());
+    let mut rng = Rng::new(5, 0);
+    let (mut ratios, mut seeded) = (Vec::new(), 0);
+    for k in 0..pairs {
+        let (s, g) = comp
+            .sample_pair(&opt.inflated, &mut rng, 3.0, 1000)
+            .unwrap();
+        let p = opt.plan(s, g, k as u64).unwrap();
+        assert!(p.safety.as_ref().unwrap().met, "pair {k}");
+        seeded += (p.source == Source::AnyAngle) as usize;
+        let any = theta_star(&opt.inflated, s, g).unwrap().length;
+        ratios.push(path_length(&p.smoothed.samples) / any);
+        let run = sim.follow_route(&p.route()).unwrap();
+        assert!(
+            run.reached_goal && run.contacts == 0 && run.min_clearance >= 0.05,
+            "pair {k}: reached {} contacts {} clearance {}",
+            run.reached_goal,
+            run.contacts,
+            run.min_clearance
+        );
+        for t in run.trajectory.unwrap().iter().step_by(10) {
+            let d = rects
+                .iter()
+                .map(|r| parry_signed_distance(&robot, t[1], t[2], t[3], r))
+                .fold(f64::INFINITY, f64::min);
+            assert!(d >= 0.05 - 2e-4, "pair {k} at t = {}: {d}", t[0]);
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[pairs / 2];
+    assert!(seeded * 6 >= pairs * 5, "{seeded} of {pairs} seeded");
+    assert!(median <= 1.03, "median {median}: {ratios:?}");
+    eprintln!("seeded {seeded}/{pairs}, ratios {ratios:?}");
 }

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 
 use smoothpath::bench;
@@ -83,6 +83,9 @@ pub struct BenchOptimumArgs {
     /// Also write the Markdown here.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Which variants to run, comma-separated: paper, shortcut, optimise.
+    #[arg(long, value_delimiter = ',', default_value = "paper,shortcut,optimise")]
+    variants: Vec<String>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     #[command(flatten)]
@@ -169,11 +172,19 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let world = load_world(&a.world)?;
             let drive = a.sim.drive_model(&a.pipeline)?;
             let mut variants = Vec::new();
+            for v in &a.variants {
+                if !matches!(v.as_str(), "paper" | "shortcut" | "optimise") {
+                    bail!("--variants: unknown variant `{v}` (expected paper, shortcut, optimise)");
+                }
+            }
             for (name, shortcut, optimise) in [
                 ("paper", false, false),
                 ("shortcut", true, false),
                 ("optimise", false, true),
             ] {
+                if !a.variants.iter().any(|v| v == name) {
+                    continue;
+                }
                 let mut p = a.pipeline.clone();
                 p.shortcut = shortcut;
                 p.optimise = optimise;
@@ -190,10 +201,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 .collect::<Result<Vec<_>, _>>()?;
             let (md, v) = bench::optimum(&variants, &pairs);
             let head = format!(
-                "`smoothpath bench optimum --world {} --trials {} --seed {}{}` on {}\n\n",
+                "`smoothpath bench optimum --world {} --trials {} --seed {}{}{}` on {}\n\n",
                 a.world,
                 a.trials,
                 a.seed,
+                if a.variants.len() == 3 {
+                    String::new()
+                } else {
+                    format!(" --variants {}", a.variants.join(","))
+                },
                 a.pipeline
                     .safety
                     .map(|d| format!(" --safety {d}"))

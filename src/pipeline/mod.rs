@@ -92,9 +92,11 @@ pub struct Prepared<'w> {
     /// The safety pipeline's footprint checker, when it is on.
     pub safety: Option<Safety>,
     /// The optimisation mode's seed grids, tried in order: the planning grid grown by the
-    /// margin, in the safety mode then grown by half and by all of the difference between
-    /// the robot's circumscribed and inscribed radii (measured on paper_office: 38 of 48
-    /// plans seeded instead of 32), and last the planning grid itself. Empty when off.
+    /// margin, in the safety mode then grown by half, all and twice the difference between
+    /// the robot's circumscribed and inscribed radii (distinct growths, at least one cell
+    /// apart), and last the planning grid itself. In the safety mode each seed's failing
+    /// spans are re-planned locally (37 of 38 paper_office plans seeded, 31 without).
+    /// Empty when off.
     pub seed_grids: Vec<Grid>,
 }
 
@@ -305,8 +307,10 @@ impl<'w> Prepared<'w> {
             // to its circumscribed radius, beyond the inscribed disc of the planning grid.
             let extra =
                 (robot.circumscribed_radius() - robot.inscribed_radius()) / world.resolution();
-            for cells in [extra / 2.0, extra] {
-                let m = (cells.ceil() as usize).max(OPTIMISE_MARGIN_CELLS + 1);
+            let mut m = OPTIMISE_MARGIN_CELLS;
+            for cells in [extra / 2.0, extra, 2.0 * extra] {
+                // Distinct growths only: on a fine grid the halves round to the same cell.
+                m = (cells.ceil() as usize).max(m + 1);
                 let grown = crate::map::dilate_square(&prepared.inflated, m);
                 let last = prepared.seed_grids.len() - 1;
                 prepared.seed_grids.insert(last, grown);
@@ -547,7 +551,14 @@ impl<'w> Prepared<'w> {
     }
 
     /// The optimisation mode's raw path: Theta* on the seed grid, both ends free there.
-    fn any_angle_seed(&self, start: Point, goal: Point, k: usize) -> Result<RawPath, PlanError> {
+    fn any_angle_seed<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        start: Point,
+        goal: Point,
+        k: usize,
+        seed: u64,
+    ) -> Result<RawPath, PlanError> {
         let grown = self.seed_grids.get(k).ok_or(PlanError::NoPath(0))?;
         check_free(&self.inflated, start, goal)?;
         // An end within the margin of an obstacle: the margin is lifted around it (within
@@ -572,8 +583,10 @@ impl<'w> Prepared<'w> {
         };
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
         let points = nudged(grid, &a.points);
+        let points = densify(&points, SEED_SPACING_CELLS * grid.resolution());
+        let mut rng = Rng::new(seed, 500 + k as u64);
         Ok(RawPath {
-            points: densify(&points, SEED_SPACING_CELLS * grid.resolution()),
+            points: splice_failing(c, points, &self.params.rrt, &mut rng)?,
             trees: [Tree::new(start), Tree::new(goal)],
             iterations: a.expansions,
             headings: None,
@@ -607,7 +620,7 @@ impl<'w> Prepared<'w> {
                 goal,
                 c.bounds(),
             )?,
-            (Source::AnyAngle, _) => self.any_angle_seed(start, goal, attempt as usize)?,
+            (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
             _ => {
                 let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
                 RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
@@ -696,6 +709,60 @@ impl<'w> Prepared<'w> {
 /// Spacing of the optimisation mode's seed points, cells: RDP prunes them back to the
 /// corners, while the repair's raw-waypoint fallback gets a dense polyline to hug.
 const SEED_SPACING_CELLS: f64 = 5.0;
+
+/// Seed vertices kept clear of a failing span on each side before it is re-planned.
+const SPLICE_PAD: usize = 2;
+
+/// Iterations of one local re-plan of a seed span (bounded: a span is short).
+const SPLICE_ITERATIONS: usize = 20_000;
+
+/// The seed with every run of failing legs (the footprint of the safety mode, which the
+/// grid search cannot see: a rectangle leaving a wall at the wrong heading, a corner
+/// taken too tight) re-planned by RRT-Connect under `c` between free vertices a little
+/// before and after it. Local, so the seed's homotopy class and length are kept.
+fn splice_failing<C: Checker + ?Sized>(
+    c: &C,
+    points: Vec<Point>,
+    rrt: &RrtParams,
+    rng: &mut Rng,
+) -> Result<Vec<Point>, PlanError> {
+    let bad = collisions(c, &points);
+    if bad.is_empty() || bad[0] == 0 {
+        // A start that fails its own check cannot be fixed here; the checks after say so.
+        return Ok(points);
+    }
+    let last = points.len() - 1;
+    // Spans [a, b] of vertices to replace, padded and merged.
+    let mut spans: Vec<(usize, usize)> = Vec::new();
+    for &k in &bad {
+        let mut a = (k - 1).saturating_sub(SPLICE_PAD);
+        while a > 0 && !c.point_free(&points[a]) {
+            a -= 1;
+        }
+        let mut b = (k + SPLICE_PAD).min(last);
+        while b < last && !c.point_free(&points[b]) {
+            b += 1;
+        }
+        match spans.last_mut() {
+            Some(s) if a <= s.1 => s.1 = s.1.max(b),
+            _ => spans.push((a, b)),
+        }
+    }
+    let local = RrtConnect::new(RrtParams {
+        max_iterations: rrt.max_iterations.min(SPLICE_ITERATIONS),
+        ..*rrt
+    });
+    let mut out = Vec::with_capacity(points.len());
+    let mut next = 0;
+    for (a, b) in spans {
+        out.extend_from_slice(&points[next..a]);
+        let part = local.plan(c, points[a], points[b], rng)?;
+        out.extend_from_slice(&part.points[..part.points.len() - 1]);
+        next = b;
+    }
+    out.extend_from_slice(&points[next..]);
+    Ok(out)
+}
 
 /// `points` with extra points on every leg, at most `spacing` apart.
 fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
