@@ -37,7 +37,9 @@ for s in "$maps"/movingai/*.scen; do
     maze512-1-0) sel=(--buckets 0..199 --per-bucket 1) ;;
     *) sel=(--per-bucket 1) ;;
   esac
-  $sp scenario --scen "$s" "${sel[@]}" --out "results/movingai/$m" > /dev/null
+  # 10⁵ iterations: RRT-Connect rarely threads the one-cell doors of 8room and the
+  # one-cell corridors of maze512 at all; at 10⁶ each failing problem costs ~12 s.
+  $sp scenario --scen "$s" "${sel[@]}" --max-iterations 100000 --out "results/movingai/$m" > /dev/null
   # Path quality only: the physics of these maps is in the default run.
-  $sp scenario --scen "$s" "${sel[@]}" --optimise --no-sim --out "results/movingai/${m}_optimise" > /dev/null
+  $sp scenario --scen "$s" "${sel[@]}" --max-iterations 100000 --optimise --no-sim --out "results/movingai/${m}_optimise" > /dev/null
 done

@@ -194,3 +194,64 @@ fn ros_maps_plan_feasible_pairs_with_the_default_budget() {
         }
     }
 }
+
+/// `simulate --safety 0.05`'s pipeline on two surely feasible pairs per shared ROS map:
+/// both ends keep the circumscribed radius + D_s + tolerance from every obstacle and lie
+/// in one region of the disc inflation by that radius (flood fill), so the robot can
+/// turn freely all the way (the 50-pair oracle benchmark is `examples/feasibility.rs`,
+/// `results/feasibility_ros.md`). Every plan meets the requirement within the default
+/// budget, and its route driven in physics reaches the goal with no contact and at
+/// least D_s of clearance.
+#[test]
+fn ros_maps_safety_plans_drive_clear_on_wide_pairs() {
+    use smoothpath::inflate::{inflate, InflateParams, Shape};
+    use smoothpath::prelude::*;
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let mut params = PipelineParams::default();
+    params.rrt.max_iterations = 1_000_000;
+    let robot = Robot::default();
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    let model = smoothpath::verify::DriveModel::new(robot);
+    for name in [
+        "aws_small_house",
+        "aws_small_warehouse",
+        "hospital",
+        "turtlebot3_world",
+        "warehouse",
+        "willow-2010-02-18-0.10",
+    ] {
+        let world = World::load(dir.join(format!("ros/{name}.yaml"))).unwrap();
+        let prepared = Prepared::with_safety(&world, params, robot, safety)
+            .unwrap()
+            .verify_with(model)
+            .unwrap();
+        let wide = InflateParams {
+            shape: Shape::Disc,
+            radius: robot.circumscribed_radius() + safety.required(),
+            ..InflateParams::default()
+        };
+        let (wide_grid, _) = inflate(&world.obstacles, &wide);
+        let comp = smoothpath::map::Components::new(&wide_grid);
+        let sim = Simulation::new(&world, robot, model.controller).with_harness(model.harness);
+        let mut rng = smoothpath::rng::Rng::new(23, 0);
+        for k in 0..2 {
+            let (s, g) = comp.sample_pair(&wide_grid, &mut rng, 3.0, 10_000).unwrap();
+            let p = prepared.plan(s, g, k);
+            let p = p.unwrap_or_else(|e| panic!("{name} pair {k} {s:?} → {g:?}: {e}"));
+            assert!(p.safety.as_ref().unwrap().met, "{name} pair {k}");
+            let run = sim.follow_route(&p.route()).unwrap();
+            assert!(
+                run.reached_goal && run.contacts == 0 && run.min_clearance >= 0.05,
+                "{name} pair {k}: reached {} contacts {} clearance {}",
+                run.reached_goal,
+                run.contacts,
+                run.min_clearance
+            );
+        }
+    }
+}
