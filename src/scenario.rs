@@ -174,56 +174,63 @@ smoothed ÷ any-angle (med / p90 / min) | plan ms (med / p90) | physics: reached
         .collect();
     buckets.sort_unstable();
     buckets.dedup();
+    // All problems first, then bucket by bucket.
+    out += &row("all", &records.iter().collect::<Vec<_>>());
     for b in buckets {
         let rs: Vec<&Value> = records
             .iter()
             .filter(|r| r["bucket"].as_u64() == Some(b))
             .collect();
-        let solved: Vec<&&Value> = rs.iter().filter(|r| r["solved"] == true).collect();
-        let ratio = |num: &[&str], den: &str| -> Vec<f64> {
-            solved
-                .iter()
-                .filter_map(|r| Some(f(r, num)? / f(r, &[den])?))
-                .collect()
-        };
-        let aa: Vec<f64> = rs
-            .iter()
-            .filter_map(|r| Some(f(r, &["any_angle"])? / f(r, &["optimal"])?))
-            .collect();
-        let (aa_m, _) = med_p90(aa);
-        let (raw_m, raw_p) = med_p90(ratio(&["raw", "length"], "optimal"));
-        let (sm_m, sm_p) = med_p90(ratio(&["smoothed", "length"], "optimal"));
-        let sa = ratio(&["smoothed", "length"], "any_angle");
-        let sa_min = sa.iter().copied().fold(f64::INFINITY, f64::min);
-        let (sa_m, sa_p) = med_p90(sa);
-        let times: Vec<f64> = solved
-            .iter()
-            .filter_map(|r| Some(f(r, &["timing_us", "total"])? / 1000.0))
-            .collect();
-        let (t_m, t_p) = med_p90(times);
-        let runs: Vec<&Value> = solved
-            .iter()
-            .filter_map(|r| r["runs"].as_array())
-            .flatten()
-            .filter(|run| run["path"] == "smoothed")
-            .collect();
-        let physics = if runs.is_empty() {
-            "not run".to_string()
-        } else {
-            let reached = runs.iter().filter(|r| r["reached_goal"] == true).count();
-            let contacts: u64 = runs.iter().filter_map(|r| r["contacts"].as_u64()).sum();
-            let min = runs
-                .iter()
-                .filter_map(|r| r["min_clearance"].as_f64())
-                .fold(f64::INFINITY, f64::min);
-            format!("{reached}/{} / {contacts} / {min:.4}", runs.len())
-        };
-        out += &format!(
-            "| {b} | {} | {} | {aa_m} | {raw_m} / {raw_p} | {sm_m} / {sm_p} | {sa_m} / {sa_p} / {} | {t_m} / {t_p} | {physics} |\n",
-            rs.len(),
-            solved.len(),
-            if sa_min.is_finite() { format!("{sa_min:.3}") } else { "–".into() },
-        );
+        out += &row(&b.to_string(), &rs);
     }
     out
+}
+
+/// One table row over `rs`: success, length ratios, plan time and physics.
+fn row(label: &str, rs: &[&Value]) -> String {
+    let solved: Vec<&&Value> = rs.iter().filter(|r| r["solved"] == true).collect();
+    let ratio = |num: &[&str], den: &str| -> Vec<f64> {
+        solved
+            .iter()
+            .filter_map(|r| Some(f(r, num)? / f(r, &[den])?))
+            .collect()
+    };
+    let aa: Vec<f64> = rs
+        .iter()
+        .filter_map(|r| Some(f(r, &["any_angle"])? / f(r, &["optimal"])?))
+        .collect();
+    let (aa_m, _) = med_p90(aa);
+    let (raw_m, raw_p) = med_p90(ratio(&["raw", "length"], "optimal"));
+    let (sm_m, sm_p) = med_p90(ratio(&["smoothed", "length"], "optimal"));
+    let sa = ratio(&["smoothed", "length"], "any_angle");
+    let sa_min = sa.iter().copied().fold(f64::INFINITY, f64::min);
+    let (sa_m, sa_p) = med_p90(sa);
+    let times: Vec<f64> = solved
+        .iter()
+        .filter_map(|r| Some(f(r, &["timing_us", "total"])? / 1000.0))
+        .collect();
+    let (t_m, t_p) = med_p90(times);
+    let runs: Vec<&Value> = solved
+        .iter()
+        .filter_map(|r| r["runs"].as_array())
+        .flatten()
+        .filter(|run| run["path"] == "smoothed")
+        .collect();
+    let physics = if runs.is_empty() {
+        "not run".to_string()
+    } else {
+        let reached = runs.iter().filter(|r| r["reached_goal"] == true).count();
+        let contacts: u64 = runs.iter().filter_map(|r| r["contacts"].as_u64()).sum();
+        let min = runs
+            .iter()
+            .filter_map(|r| r["min_clearance"].as_f64())
+            .fold(f64::INFINITY, f64::min);
+        format!("{reached}/{} / {contacts} / {min:.4}", runs.len())
+    };
+    format!(
+        "| {label} | {} | {} | {aa_m} | {raw_m} / {raw_p} | {sm_m} / {sm_p} | {sa_m} / {sa_p} / {} | {t_m} / {t_p} | {physics} |\n",
+        rs.len(),
+        solved.len(),
+        if sa_min.is_finite() { format!("{sa_min:.3}") } else { "–".into() },
+    )
 }
