@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 10's evidence on real maps (release build; ≈ 25 min on 2 cores):
+# Issue 10's evidence on real maps (release build; ≈ 2 h on 2 cores, most of it the oracle):
 #  - results/ros_plan/: default `plan` budgets on 60 random feasible pairs per shared ROS
 #    map (one free component of the inflated grid, ≥ 3 m apart): the experiment's success
 #    table and the plan-time benchmark (median / p90 / max) per map;
@@ -7,7 +7,10 @@
 #    arena five; maze512-1-0 buckets 0–199), default pipeline with physics and
 #    --optimise --no-sim (point agent, 0.05 m/cell);
 #  - results/optimum/: `bench optimum` (paper / --shortcut / --optimise against the
-#    any-angle length) on the built-in worlds (100 pairs) and the ROS maps (30 pairs).
+#    any-angle length) on the built-in worlds (100 pairs) and the ROS maps (30 pairs), and
+#    with --safety 0.05 (paper / --optimise; 40 pairs, 20 on two ROS maps);
+#  - results/feasibility_ros.md: the safety pipeline and its physics run on 50 pairs
+#    per ROS map against examples/feasibility.rs's SE(2) oracle.
 # Skips the shared-map parts with a message when ../shared/maps is absent.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,6 +20,8 @@ maps=../shared/maps
 mkdir -p results/ros_plan results/movingai results/optimum
 for w in paper_office clutter maze large_office; do
   $sp bench optimum --world "$w" --trials 100 --out "results/optimum/$w.md" > /dev/null
+  $sp bench optimum --world "$w" --trials 40 --safety 0.05 --variants paper,optimise \
+    --out "results/optimum/${w}_safety.md" > /dev/null
 done
 if [ ! -d "$maps" ]; then
   echo "SKIP: $maps absent; ROS and MovingAI parts not regenerated" >&2
@@ -29,7 +34,26 @@ for y in "$maps"/ros/*.yaml; do
   $sp bench plan --world "$y" --pairs "results/ros_plan/$m/pairs.json" --repeat 1 \
     --json "results/ros_plan/$m/bench_plan.json" > "results/ros_plan/$m/bench_plan.txt"
   $sp bench optimum --world "$y" --trials 30 --out "results/optimum/$m.md" > /dev/null
+  case "$m" in
+    aws_small_house|turtlebot3_world)
+      $sp bench optimum --world "$y" --trials 20 --safety 0.05 --variants paper,optimise \
+        --out "results/optimum/${m}_safety.md" > /dev/null ;;
+  esac
 done
+# `simulate --safety 0.05` on 50 pairs per map against the independent SE(2) oracle
+# (≈ 1 h on one core: the oracle's A* on 50 m maps is slow).
+cargo build --release --example feasibility
+{
+  first=1
+  for y in "$maps"/ros/*.yaml; do
+    if [ $first = 1 ]; then
+      target/release/examples/feasibility 50 50 "$y"
+      first=0
+    else
+      target/release/examples/feasibility 50 50 "$y" | tail -n 1
+    fi
+  done
+} > results/feasibility_ros.md
 for s in "$maps"/movingai/*.scen; do
   m=$(basename "$s" .map.scen)
   case "$m" in
