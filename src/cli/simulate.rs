@@ -10,7 +10,7 @@ use smoothpath::experiment::{controller_record, robot_record};
 use smoothpath::figure::{colour, sim_figure};
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
-use smoothpath::sim::{Route, SimReport, Simulation};
+use smoothpath::sim::{telemetry, Route, SimReport, Simulation};
 
 use super::args::{load_world, parse_point, LimitArgs, Outputs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
@@ -43,6 +43,11 @@ pub struct SimulateArgs {
     /// Draw the driven trajectories into this PNG.
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Write per-step telemetry here, one row per step and run: CSV (JSON columns when
+    /// the name ends in `.json`; `-` for CSV on stdout). Columns: path, t, x, y, theta,
+    /// vx, vy, omega, speed, cross_track, clearance, in_contact, progress.
+    #[arg(long)]
+    pub telemetry: Option<PathBuf>,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
     #[command(flatten)]
@@ -107,6 +112,11 @@ fn check_kinds(kinds: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// Whether an output flag names stdout.
+fn dash(p: &Option<PathBuf>) -> bool {
+    p.as_deref().is_some_and(|p| p.as_os_str() == "-")
+}
+
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
     a.pipeline.to_params()?;
@@ -114,6 +124,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
+    if dash(&a.json) && dash(&a.telemetry) {
+        bail!("--json - and --telemetry -: only one of them can go to stdout");
+    }
     let world = load_world(&a.world)?;
     let (plan_json, mut paths): (Option<Value>, Vec<NamedPath>) =
         match (&a.path_file, a.start, a.goal) {
@@ -200,7 +213,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         runs.push(r);
     }
     let table = rows(&runs);
-    let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
+    let to_stdout = dash(&a.json) || dash(&a.telemetry);
     if to_stdout {
         eprint!("{table}");
     } else {
@@ -225,6 +238,16 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     // The figure is drawn in the image's (map) frame; the records are in the world's.
     runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
+    if let Some(t) = &a.telemetry {
+        let bytes = if t.extension().is_some_and(|e| e == "json") {
+            let mut b = serde_json::to_vec(&telemetry::json(&runs))?;
+            b.push(b'\n');
+            b
+        } else {
+            telemetry::csv(&runs).into_bytes()
+        };
+        outs.add(t, bytes);
+    }
     if let Some(json_path) = &a.json {
         let mut v = json!({
             "world": world.name(),

@@ -191,7 +191,8 @@ pub fn simulate_plan(sim: &Simulation, plan: &Plan) -> (Vec<SimReport>, Vec<Stri
 /// A run without its per-step data, as trial records keep it by default.
 pub fn strip_trajectory(mut run: SimReport) -> SimReport {
     run.trajectory = None;
-    run.contact_flags.clear();
+    run.contact_flags = Vec::new();
+    run.telemetry = Vec::new();
     run
 }
 

@@ -62,12 +62,32 @@ pub struct SimReport {
     /// Whether each trajectory step was in contact (for drawing; not serialized).
     #[serde(skip)]
     pub contact_flags: Vec<bool>,
+    /// What each trajectory step measured beyond the pose (`simulate --telemetry`; not
+    /// serialized, so the records stay small).
+    #[serde(skip)]
+    pub telemetry: Vec<StepTelemetry>,
+}
+
+/// One step's measurements beside the pose of [`SimReport::trajectory`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTelemetry {
+    /// Linear velocity, world frame, m/s.
+    pub vx: f64,
+    /// Linear velocity, world frame, m/s.
+    pub vy: f64,
+    /// Exact footprint clearance to the obstacles and the map edge, metres.
+    pub clearance: f64,
+    /// Distance from the robot's centre to the path, metres.
+    pub cross_track: f64,
+    /// Arc length along the path of the centre's projection, metres.
+    pub progress: f64,
 }
 
 pub(crate) struct Recorder {
     dt: f64,
     traj: Vec<TrajectoryPoint>,
     flags: Vec<bool>,
+    steps: Vec<StepTelemetry>,
     contacts: usize,
     contact_steps: usize,
     was_in_contact: bool,
@@ -85,6 +105,7 @@ impl Recorder {
             dt,
             traj: Vec::new(),
             flags: Vec::new(),
+            steps: Vec::new(),
             contacts: 0,
             contact_steps: 0,
             was_in_contact: false,
@@ -97,8 +118,16 @@ impl Recorder {
         }
     }
 
-    /// Records the pose after `step`; its contact state comes later (see `set_contact`).
-    pub(crate) fn record(&mut self, step: usize, st: &BodyState, clearance: f64, err: f64) {
+    /// Records the pose after `step` and where along the path it is (`progress`, metres);
+    /// its contact state comes later (see `set_contact`).
+    pub(crate) fn record(
+        &mut self,
+        step: usize,
+        st: &BodyState,
+        clearance: f64,
+        err: f64,
+        progress: f64,
+    ) {
         let t = step as f64 * self.dt;
         let (x, y) = (st.position.x, st.position.y);
         if let Some(last) = self.traj.last() {
@@ -106,6 +135,13 @@ impl Recorder {
         }
         self.traj.push([t, x, y, st.theta]);
         self.flags.push(false);
+        self.steps.push(StepTelemetry {
+            vx: st.velocity.x,
+            vy: st.velocity.y,
+            clearance,
+            cross_track: err,
+            progress,
+        });
         if step == 0 {
             self.start_clearance = clearance;
         }
@@ -175,6 +211,7 @@ impl Recorder {
             obstacle_colliders: colliders,
             trajectory: Some(self.traj),
             contact_flags: self.flags,
+            telemetry: self.steps,
         }
     }
 }
@@ -251,6 +288,10 @@ impl SimReport {
             let [_, x, y, th] = t;
             turn(x, y);
             *th = f.heading_to_world(*th);
+        }
+        let (sn, cs) = f.yaw.sin_cos();
+        for s in &mut self.telemetry {
+            (s.vx, s.vy) = (cs * s.vx - sn * s.vy, sn * s.vx + cs * s.vy);
         }
     }
 

@@ -14,9 +14,10 @@
 //! ```
 
 mod metrics;
+pub mod telemetry;
 mod world;
 
-pub use metrics::{Limits, SimReport, TrajectoryPoint, Violation};
+pub use metrics::{Limits, SimReport, StepTelemetry, TrajectoryPoint, Violation};
 pub use world::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
 
 pub use crate::collision::obstacle_rects;
@@ -208,6 +209,10 @@ impl Simulation {
             dt,
         );
         let mut m = metrics::Recorder::new(dt);
+        // Progress: the centre's projection on the path, searched a little ahead of the
+        // last one (a run never jumps more than a step's travel along it).
+        let mut s = 0.0f64;
+        let reach = 2.0 * self.robot.max_speed * dt + 0.05;
         let outcome = drive(
             &mut scene,
             tracker,
@@ -220,7 +225,10 @@ impl Simulation {
                 if step > 0 {
                     m.set_contact(step - 1, scene.in_contact());
                 }
-                m.record(step, st, scene.clearance(), err);
+                s = track
+                    .project(&st.position, s, (s + reach).min(track.length()))
+                    .0;
+                m.record(step, st, scene.clearance(), err, s);
             },
         );
         let last = m.len() - 1;
