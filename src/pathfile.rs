@@ -12,13 +12,21 @@ pub enum PathFileError {
     /// No point in the file.
     #[error("no points")]
     Empty,
-    /// A header without `x` and `y` columns.
-    #[error("line {line}: header `{header}` has no `x` and `y` columns")]
+    /// A header without the chosen columns (`x` and `y` unless told otherwise).
+    #[error(
+        "line {line}: header `{header}` lacks a chosen column (x and y by default; --columns)"
+    )]
     Header {
         /// 1-based line number.
         line: usize,
         /// The header as written.
         header: String,
+    },
+    /// Columns were chosen by name but the file starts with numbers.
+    #[error("line {line}: columns chosen by name (--columns) but the file has no header row")]
+    NoHeader {
+        /// 1-based line number.
+        line: usize,
     },
     /// A row that is not numbers in the x and y columns.
     #[error("line {line}: {message}")]
@@ -30,93 +38,160 @@ pub enum PathFileError {
     },
 }
 
+/// Which columns hold the path: names matched against a header row, without case,
+/// quotes or surrounding spaces. `theta`, when given, is the planned heading (radians) of
+/// the leg leaving each point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Columns {
+    /// The x column's name.
+    pub x: String,
+    /// The y column's name.
+    pub y: String,
+    /// The heading column's name, if headings are read.
+    pub theta: Option<String>,
+}
+
+impl Default for Columns {
+    fn default() -> Self {
+        Columns {
+            x: "x".into(),
+            y: "y".into(),
+            theta: None,
+        }
+    }
+}
+
+/// A path read from a file: its points and, when a heading column was chosen, one
+/// heading per point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathFile {
+    /// The points, metres.
+    pub points: Vec<Point>,
+    /// Planned headings, radians (with [`Columns::theta`] only).
+    pub headings: Option<Vec<f64>>,
+}
+
 /// Reads `x,y` rows (`,`, `;`, tab or spaces between fields) with an optional header
 /// naming the columns (`x,y,theta`, `time;x;y`, …) and `#` comments; extra columns are
 /// ignored. A UTF-8 byte-order mark is skipped. Without a header, x and y are the first
 /// two columns. A first line that is neither numbers nor a header with `x` and `y` is an
 /// error, never a silently dropped point.
 pub fn parse_csv(text: &str) -> Result<Vec<Point>, PathFileError> {
+    parse_columns(text, &Columns::default(), false).map(|f| f.points)
+}
+
+/// [`parse_csv`] with the columns named by `columns`, which then need a header row
+/// (`explicit`: the caller chose them, so a file without a header is refused rather
+/// than read by position). Fields are split by the `csv` crate (quotes, CRLF, ragged
+/// rows).
+pub fn parse_columns(
+    text: &str,
+    columns: &Columns,
+    explicit: bool,
+) -> Result<PathFile, PathFileError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut columns: Option<(usize, usize)> = None;
-    let mut sep: Option<Separator> = None;
-    let mut pts = Vec::new();
-    for (n, raw) in text.lines().enumerate() {
-        let line = raw.trim();
-        if line.is_empty() || line.starts_with('#') {
+    let first = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'));
+    let Some(first) = first else {
+        return Err(PathFileError::Empty);
+    };
+    let normalised;
+    let (body, delimiter) = match [b',', b';', b'\t']
+        .into_iter()
+        .find(|c| first.contains(*c as char))
+    {
+        Some(d) => (text, d),
+        None => {
+            // Runs of spaces: one comma each, for the csv reader (no quoting there).
+            normalised = text
+                .lines()
+                .map(|l| l.split_whitespace().collect::<Vec<_>>().join(","))
+                .collect::<Vec<_>>()
+                .join("\n");
+            (normalised.as_str(), b',')
+        }
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(body.as_bytes());
+    let mut picked: Option<(usize, usize, Option<usize>)> = None;
+    let (mut points, mut headings) = (Vec::new(), Vec::new());
+    for record in reader.records() {
+        let record = record.map_err(|e| PathFileError::Row {
+            line: e.position().map_or(0, |p| p.line() as usize),
+            message: e.to_string(),
+        })?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        let fields: Vec<&str> = record.iter().collect();
+        if fields.iter().all(|f| f.is_empty()) {
             continue;
         }
-        let s = *sep.get_or_insert_with(|| Separator::of(line));
-        let fields: Vec<&str> = s.split(line);
-        if columns.is_none() && pts.is_empty() && fields.iter().any(|f| f.parse::<f64>().is_err()) {
-            columns = Some(
-                header_columns(&fields).ok_or_else(|| PathFileError::Header {
-                    line: n + 1,
-                    header: line.to_string(),
-                })?,
-            );
+        let text_of = || fields.join(&(delimiter as char).to_string());
+        if picked.is_none() && points.is_empty() && fields.iter().any(|f| f.parse::<f64>().is_err())
+        {
+            picked =
+                Some(
+                    header_columns(&fields, columns).ok_or_else(|| PathFileError::Header {
+                        line,
+                        header: text_of(),
+                    })?,
+                );
             continue;
         }
-        let (cx, cy) = *columns.get_or_insert((0, 1));
-        pts.push(
-            row_point(&fields, cx, cy).map_err(|message| PathFileError::Row {
-                line: n + 1,
-                message: format!("{message} in `{line}`"),
-            })?,
-        );
+        if picked.is_none() && explicit {
+            return Err(PathFileError::NoHeader { line });
+        }
+        let (cx, cy, ct) = *picked.get_or_insert((0, 1, None));
+        let row = |e: String| PathFileError::Row {
+            line,
+            message: format!("{e} in `{}`", text_of()),
+        };
+        points.push(Point::new(
+            number(&fields, cx, "x").map_err(row)?,
+            number(&fields, cy, "y").map_err(row)?,
+        ));
+        if let Some(ct) = ct {
+            headings.push(number(&fields, ct, "theta").map_err(row)?);
+        }
     }
-    if pts.is_empty() {
+    if points.is_empty() {
         return Err(PathFileError::Empty);
     }
-    Ok(pts)
+    let headings = columns.theta.as_ref().map(|_| headings);
+    Ok(PathFile { points, headings })
 }
 
-/// The field separator, chosen once from the first line that is not a comment.
-#[derive(Clone, Copy)]
-enum Separator {
-    Char(char),
-    Whitespace,
-}
-
-impl Separator {
-    fn of(line: &str) -> Self {
-        [',', ';', '\t']
-            .into_iter()
-            .find(|c| line.contains(*c))
-            .map_or(Separator::Whitespace, Separator::Char)
-    }
-
-    fn split(self, line: &str) -> Vec<&str> {
-        match self {
-            Separator::Char(c) => line.split(c).map(str::trim).collect(),
-            Separator::Whitespace => line.split_whitespace().collect(),
-        }
-    }
-}
-
-/// The indices of the `x` and `y` columns of a header (names compared without case,
-/// quotes or surrounding spaces).
-fn header_columns(fields: &[&str]) -> Option<(usize, usize)> {
+/// The indices of the chosen columns in a header (names compared without case, quotes
+/// or surrounding spaces).
+fn header_columns(fields: &[&str], c: &Columns) -> Option<(usize, usize, Option<usize>)> {
     let find = |name: &str| {
         fields
             .iter()
-            .position(|f| f.trim_matches('"').trim().eq_ignore_ascii_case(name))
+            .position(|f| f.trim_matches('"').trim().eq_ignore_ascii_case(name.trim()))
     };
-    Some((find("x")?, find("y")?))
+    let theta = match &c.theta {
+        Some(t) => Some(find(t)?),
+        None => None,
+    };
+    Some((find(&c.x)?, find(&c.y)?, theta))
 }
 
-fn row_point(fields: &[&str], cx: usize, cy: usize) -> Result<Point, String> {
-    let num = |k: usize, axis: &str| -> Result<f64, String> {
-        let f = fields
-            .get(k)
-            .ok_or_else(|| format!("no {axis} column ({} fields)", fields.len()))?;
-        let v: f64 = f.parse().map_err(|_| format!("bad {axis} `{f}`"))?;
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(format!("non-finite {axis} `{f}`"))
-        }
-    };
-    Ok(Point::new(num(cx, "x")?, num(cy, "y")?))
+fn number(fields: &[&str], k: usize, axis: &str) -> Result<f64, String> {
+    let f = fields
+        .get(k)
+        .ok_or_else(|| format!("no {axis} column ({} fields)", fields.len()))?;
+    let v: f64 = f.parse().map_err(|_| format!("bad {axis} `{f}`"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("non-finite {axis} `{f}`"))
+    }
 }
 
 #[cfg(test)]
@@ -162,5 +237,33 @@ mod tests {
         ));
         assert_eq!(parse_csv("# only\n\n"), Err(PathFileError::Empty));
         assert_eq!(parse_csv("x,y\n"), Err(PathFileError::Empty));
+    }
+
+    #[test]
+    fn columns_by_name_with_headings_and_quotes() {
+        let cols = Columns {
+            x: "pos_x".into(),
+            y: "pos_y".into(),
+            theta: Some("yaw".into()),
+        };
+        let text = "stamp,\"pos_x\",pos_y,yaw,note\n0,1,2,0.5,\"a, b\"\n1,3,4.5,-0.25,c\n";
+        let f = parse_columns(text, &cols, true).unwrap();
+        assert_eq!(f.points, vec![Point::new(1.0, 2.0), Point::new(3.0, 4.5)]);
+        assert_eq!(f.headings, Some(vec![0.5, -0.25]));
+        // Chosen by name: a file of bare numbers is refused, not read by position.
+        assert_eq!(
+            parse_columns("1,2,0\n3,4,0\n", &cols, true),
+            Err(PathFileError::NoHeader { line: 1 })
+        );
+        // A header without the chosen column names the line.
+        assert!(matches!(
+            parse_columns("x,y\n1,2\n", &cols, true),
+            Err(PathFileError::Header { line: 1, .. })
+        ));
+        // A non-finite heading is a row error.
+        assert!(matches!(
+            parse_columns("pos_x,pos_y,yaw\n1,2,inf\n", &cols, true),
+            Err(PathFileError::Row { line: 2, .. })
+        ));
     }
 }

@@ -9,6 +9,7 @@ use serde_json::{json, Value};
 use smoothpath::experiment::{controller_record, robot_record};
 use smoothpath::figure::{colour, sim_figure};
 use smoothpath::geom::Point;
+use smoothpath::pathfile::{parse_columns, Columns, PathFile};
 use smoothpath::pipeline::PlanReport;
 use smoothpath::sim::{telemetry, Route, SimReport, Simulation};
 
@@ -34,6 +35,11 @@ pub struct SimulateArgs {
     /// or a plan JSON (its paths are chosen with --paths).
     #[arg(long, required_unless_present = "start")]
     pub path_file: Option<PathBuf>,
+    /// Columns of a CSV path file, by header name: X,Y or X,Y,THETA (THETA: the planned
+    /// heading of the leg leaving each point, radians). Default: `x`,`y` by header, or the
+    /// first two columns of a file without one.
+    #[arg(long, value_delimiter = ',', num_args = 1)]
+    pub columns: Option<Vec<String>>,
     /// Which paths of the plan to drive, comma-separated: raw, pruned, smoothed.
     #[arg(long, value_delimiter = ',', default_value = "raw,pruned,smoothed")]
     pub paths: Vec<String>,
@@ -56,9 +62,34 @@ pub struct SimulateArgs {
     pub limits: LimitArgs,
 }
 
+/// The columns of `--columns` (two or three names).
+fn columns(names: &Option<Vec<String>>) -> Result<Option<Columns>> {
+    let Some(n) = names else { return Ok(None) };
+    match n.as_slice() {
+        [x, y] => Ok(Some(Columns {
+            x: x.clone(),
+            y: y.clone(),
+            theta: None,
+        })),
+        [x, y, t] => Ok(Some(Columns {
+            x: x.clone(),
+            y: y.clone(),
+            theta: Some(t.clone()),
+        })),
+        _ => bail!(
+            "--columns {}: expected X,Y or X,Y,THETA (header names)",
+            n.join(",")
+        ),
+    }
+}
+
 /// Reads a CSV path file through the library's parser, naming the file in errors.
-fn read_csv(path: &Path, text: &str) -> Result<Vec<Point>> {
-    smoothpath::pathfile::parse_csv(text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+fn read_csv(path: &Path, text: &str, cols: Option<&Columns>) -> Result<PathFile> {
+    let parsed = match cols {
+        Some(c) => parse_columns(text, c, true),
+        None => parse_columns(text, &Columns::default(), false),
+    };
+    parsed.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
 /// The paths of a plan JSON, read by their contract keys (`raw`, `pruned`, `smoothed`).
@@ -124,6 +155,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
+    let cols = columns(&a.columns)?;
+    if cols.is_some() && a.path_file.is_none() {
+        bail!("--columns applies to a CSV --path-file");
+    }
     if dash(&a.json) && dash(&a.telemetry) {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }
@@ -134,12 +169,19 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 let text = std::fs::read_to_string(f)
                     .with_context(|| format!("--path-file {}", f.display()))?;
                 if text.trim_start().starts_with('{') {
+                    if cols.is_some() {
+                        bail!(
+                            "--columns applies to a CSV --path-file; {} is a plan JSON",
+                            f.display()
+                        );
+                    }
                     let v: Value = serde_json::from_str(&text)
                         .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
                     let paths = plan_paths(&text, &a.paths, f)?;
                     (Some(v), paths)
                 } else {
-                    (None, vec![("file".to_string(), read_csv(f, &text)?, None)])
+                    let file = read_csv(f, &text, cols.as_ref())?;
+                    (None, vec![("file".to_string(), file.points, file.headings)])
                 }
             }
             (None, Some(start), Some(goal)) => {
