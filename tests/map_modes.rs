@@ -147,6 +147,42 @@ fn the_cli_plans_through_unknown_cells_only_when_told_and_records_it() {
     assert_eq!(v["map"]["mode"], "trinary");
     assert_eq!(v["map"]["unknown"], "free");
     assert_eq!(v["map"]["lethal_threshold"], 100);
+    // Every plan names the tool and its map by content: the same cells under another
+    // file name hash the same, other cells do not.
+    assert!(v["tool"].as_str().unwrap().starts_with("smoothpath "));
+    let hash = v["world_hash"].as_str().unwrap().to_string();
+    assert_eq!(hash.len(), 16);
+    std::fs::copy(dir.join("wall.pgm"), dir.join("copy.pgm")).unwrap();
+    std::fs::write(
+        dir.join("copy.yaml"),
+        std::fs::read_to_string(&yaml)
+            .unwrap()
+            .replace("wall.pgm", "copy.pgm"),
+    )
+    .unwrap();
+    let hash_of = |y: &std::path::Path, extra: &[&str]| -> String {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+            .args([
+                "plan",
+                "--world",
+                y.to_str().unwrap(),
+                "--start",
+                "1,1",
+                "--goal",
+                "4,1",
+            ])
+            .args(["--json", "-"])
+            .args(extra)
+            .output()
+            .unwrap();
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["world_hash"].as_str().unwrap().to_string()
+    };
+    assert_eq!(
+        hash_of(&dir.join("copy.yaml"), &["--unknown", "free"]),
+        hash
+    );
+    assert_ne!(hash_of(std::path::Path::new("paper_office"), &[]), hash);
     let bad = plan(&["--lethal-threshold", "0"]);
     assert_eq!(bad.status.code(), Some(2));
 }

@@ -75,7 +75,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
             // A failed query still gets its record, saying which budget ran out.
             if let Some(json) = &a.json {
                 let v = serde_json::json!({
+                    "tool": smoothpath::experiment::tool(),
                     "world": world.name(),
+                    "world_hash": prepared.world_hash,
                     "seed": a.seed,
                     "start": [a.start.x, a.start.y],
                     "goal": [a.goal.x, a.goal.y],

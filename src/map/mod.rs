@@ -8,6 +8,7 @@ mod components;
 mod distance;
 mod generate;
 mod grid;
+mod hash;
 mod io;
 mod morph;
 mod movingai;
@@ -16,6 +17,7 @@ pub use components::Components;
 pub use distance::DistanceField;
 pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
+pub use hash::{fnv1a, world_hash};
 pub use io::{
     cell_of, load_world, load_world_with, occupancy, parse_world, write_world, LoadOptions,
     MapError, MapMeta, Unknown, MAX_CELLS, MAX_ORIGIN, MOVINGAI_RESOLUTION, RESOLUTION_RANGE,

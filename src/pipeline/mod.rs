@@ -81,6 +81,8 @@ impl PipelineParams {
 pub struct Prepared<'w> {
     /// The world.
     pub world: &'w World,
+    /// Content hash of the world's map (`map::world_hash`), once per preparation.
+    pub world_hash: String,
     /// Parameters.
     pub params: PipelineParams,
     /// Inflated obstacle grid (the planning grid).
@@ -267,6 +269,7 @@ impl<'w> Prepared<'w> {
         };
         Ok(Prepared {
             world,
+            world_hash: crate::map::world_hash(&world.map),
             params,
             inflated,
             inflation,

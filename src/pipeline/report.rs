@@ -140,8 +140,15 @@ pub struct Timing {
 /// The plan JSON contract.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PlanReport {
+    /// The tool and its version (`smoothpath 0.1.0`).
+    #[serde(default)]
+    pub tool: String,
     /// World name.
     pub world: String,
+    /// Content hash of the world's map (FNV-1a 64 of its size, scale, origin and cells,
+    /// hex): which map a record was made on, whatever its file was called.
+    #[serde(default)]
+    pub world_hash: String,
     /// How the map's values became cells (`mode`, `unknown`, `lethal_threshold`).
     #[serde(default)]
     pub map: crate::world::MapSemantics,
@@ -197,7 +204,9 @@ impl PlanReport {
         let smoothed = PathReport::new(&plan.smoothed.samples, res);
         let rep = &plan.smoothed;
         PlanReport {
+            tool: crate::experiment::tool(),
             world: prepared.world.name().to_string(),
+            world_hash: prepared.world_hash.clone(),
             map: prepared.world.semantics.clone(),
             resolution: res,
             seed: plan.seed,
