@@ -173,14 +173,7 @@ fn ros_maps_plan_feasible_pairs_with_the_default_budget() {
     };
     let mut params = smoothpath::pipeline::PipelineParams::default();
     params.rrt.max_iterations = 1_000_000;
-    for name in [
-        "aws_small_house",
-        "aws_small_warehouse",
-        "hospital",
-        "turtlebot3_world",
-        "warehouse",
-        "willow-2010-02-18-0.10",
-    ] {
+    for name in common::ROS_MAPS {
         let world = smoothpath::world::World::load(dir.join(format!("ros/{name}.yaml"))).unwrap();
         let prepared = smoothpath::pipeline::Prepared::new(&world, params).unwrap();
         let comp = smoothpath::map::Components::new(&prepared.inflated);
@@ -217,14 +210,7 @@ fn ros_maps_safety_plans_drive_clear_on_wide_pairs() {
         ..SafetyParams::default()
     };
     let model = smoothpath::verify::DriveModel::new(robot);
-    for name in [
-        "aws_small_house",
-        "aws_small_warehouse",
-        "hospital",
-        "turtlebot3_world",
-        "warehouse",
-        "willow-2010-02-18-0.10",
-    ] {
+    for name in common::ROS_MAPS {
         let world = World::load(dir.join(format!("ros/{name}.yaml"))).unwrap();
         let prepared = Prepared::with_safety(&world, params, robot, safety)
             .unwrap()
@@ -245,13 +231,7 @@ fn ros_maps_safety_plans_drive_clear_on_wide_pairs() {
             let p = p.unwrap_or_else(|e| panic!("{name} pair {k} {s:?} → {g:?}: {e}"));
             assert!(p.safety.as_ref().unwrap().met, "{name} pair {k}");
             let run = sim.follow_route(&p.route()).unwrap();
-            assert!(
-                run.reached_goal && run.contacts == 0 && run.min_clearance >= 0.05,
-                "{name} pair {k}: reached {} contacts {} clearance {}",
-                run.reached_goal,
-                run.contacts,
-                run.min_clearance
-            );
+            common::assert_drove_clear(&run, &format!("{name} pair {k}"), 0.05);
         }
     }
 }

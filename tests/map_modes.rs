@@ -4,6 +4,8 @@
 //! opaque → unknown, the band between → round(100 (p − free) / (occ − free)); raw: v
 //! itself for 0–100, else unknown), then the lethal threshold and the unknown policy.
 
+mod common;
+
 use std::path::PathBuf;
 
 use smoothpath::map::{load_world_with, Cell, LoadOptions, Unknown};
@@ -161,20 +163,10 @@ fn the_cli_plans_through_unknown_cells_only_when_told_and_records_it() {
     )
     .unwrap();
     let hash_of = |y: &std::path::Path, extra: &[&str]| -> String {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-            .args([
-                "plan",
-                "--world",
-                y.to_str().unwrap(),
-                "--start",
-                "1,1",
-                "--goal",
-                "4,1",
-            ])
-            .args(["--json", "-"])
-            .args(extra)
-            .output()
-            .unwrap();
+        let mut args = vec!["plan", "--world", y.to_str().unwrap(), "--start", "1,1"];
+        args.extend(["--goal", "4,1", "--json", "-"]);
+        args.extend(extra);
+        let out = common::smoothpath(&args);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         v["world_hash"].as_str().unwrap().to_string()
     };

@@ -125,13 +125,7 @@ fn optimise_with_safety_drives_clear() {
         let any = theta_star(&opt.inflated, s, g).unwrap().length;
         ratios.push(path_length(&p.smoothed.samples) / any);
         let run = sim.follow_route(&p.route()).unwrap();
-        assert!(
-            run.reached_goal && run.contacts == 0 && run.min_clearance >= 0.05,
-            "pair {k}: reached {} contacts {} clearance {}",
-            run.reached_goal,
-            run.contacts,
-            run.min_clearance
-        );
+        common::assert_drove_clear(&run, &format!("pair {k}"), 0.05);
         for t in run.trajectory.unwrap().iter().step_by(10) {
             let d = rects
                 .iter()

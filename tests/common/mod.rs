@@ -165,3 +165,25 @@ pub fn fresh_dir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// The shared ROS maps (`ros/<name>.yaml` under [`shared_maps`]).
+pub const ROS_MAPS: [&str; 6] = [
+    "aws_small_house",
+    "aws_small_warehouse",
+    "hospital",
+    "turtlebot3_world",
+    "warehouse",
+    "willow-2010-02-18-0.10",
+];
+
+/// Asserts what `simulate --safety D` promises of a run: it reached the goal with no
+/// contact and kept at least `clearance`.
+pub fn assert_drove_clear(run: &smoothpath::sim::SimReport, what: &str, clearance: f64) {
+    assert!(
+        run.reached_goal && run.contacts == 0 && run.min_clearance >= clearance,
+        "{what}: reached {} contacts {} clearance {}",
+        run.reached_goal,
+        run.contacts,
+        run.min_clearance
+    );
+}
