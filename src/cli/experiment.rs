@@ -1,6 +1,5 @@
 //! `smoothpath experiment` and `smoothpath merge`.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
@@ -9,9 +8,9 @@ use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, params_hash, read_pairs, read_records, robot_record, run_batch,
-    shard_indices, stamp, tool, world_hash, write_figures, write_jsonl, write_results, Batch,
-    Evaluator, ExperimentConfig, Identity, RESULT_FILES,
+    controller_record, copy_records, params_hash, read_pairs, read_records, robot_record,
+    run_batch, shard_indices, tool, world_hash, write_figures, write_results, Batch, Evaluator,
+    ExperimentConfig, Identity, Journal, Resumed, JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::ResultSet;
@@ -20,6 +19,7 @@ use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Limits, Simulation};
 
 use super::args::{flag_error, load_world, BudgetDefaults, LimitArgs, PipelineArgs, SimArgs};
+use super::progress::Progress;
 use super::LimitsBroken;
 
 /// Flags of `experiment`.
@@ -60,6 +60,15 @@ pub struct ExperimentArgs {
     /// half the time; the tables then show the safety pipeline alone).
     #[arg(long, requires = "safety")]
     pub no_baseline: bool,
+    /// Continue an interrupted run: the trials already in the output's journal (or its
+    /// finished `trials.jsonl`) are kept if they belong to this same experiment, and only
+    /// the rest run; the tables are byte-identical to an uninterrupted run's.
+    #[arg(long)]
+    pub resume: bool,
+    /// Without a terminal, print a progress line (done, rate, ETA) every this many
+    /// seconds (0 = never).
+    #[arg(long, default_value_t = 10.0, value_parser = parse_seconds)]
+    pub progress_every: f64,
     /// Exit 0 even when some physics runs could not run (they are counted in the
     /// tables and each trial's `sim_errors`); without it such a batch fails.
     #[arg(long)]
@@ -83,8 +92,8 @@ pub struct MergeArgs {
     pub files: Vec<PathBuf>,
 }
 
-/// Most trials one command runs: every trial's record is kept until the tables are
-/// written (about 120 KB each without physics).
+/// Most trials one command runs: records stream to disk, but each trial's scalars (a
+/// few KB) are kept until the tables are written.
 const MAX_TRIALS: usize = 10_000_000;
 
 fn parse_trials(s: &str) -> std::result::Result<usize, String> {
@@ -113,6 +122,15 @@ fn parse_threads(s: &str) -> std::result::Result<usize, String> {
     Ok(n)
 }
 
+fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!(
+            "expected a non-negative number of seconds, got `{s}`"
+        )),
+    }
+}
+
 fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
     let (i, n) = s
         .split_once('/')
@@ -131,9 +149,22 @@ fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
     Ok((i, n))
 }
 
-/// The command line as typed, for the record in the outputs.
+/// The command line as typed, for the record in the outputs, without the flags that
+/// cannot change a result (`--resume`, `--progress-every`), so a resumed run's tables
+/// are byte-identical to an uninterrupted one's.
 fn command_line() -> String {
-    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut args = Vec::new();
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--resume" => {}
+            "--progress-every" => {
+                it.next();
+            }
+            _ if a.starts_with("--progress-every=") => {}
+            _ => args.push(a),
+        }
+    }
     format!("smoothpath {}", args.join(" "))
 }
 
@@ -219,46 +250,98 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         baseline: batch.baseline.is_some(),
         physics: !a.no_sim,
     };
-    let id_value = serde_json::to_value(&identity)?;
     let indices = shard_indices(cfg.count(), a.shard);
     let set = match a.shard {
         None => Some(begin_set(&a.out)?),
         Some(_) => None,
     };
-    let bar = if std::io::stderr().is_terminal() {
-        indicatif::ProgressBar::new(indices.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
+    let (shard, done_file, journal_file) = match a.shard {
+        Some((i, n)) => {
+            let done = a.out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
+            let journal = a
+                .out
+                .join(format!(".trials-shard-{i}-of-{n}.partial.jsonl"));
+            ((i, n), done, journal)
+        }
+        None => ((0, 1), a.out.join("trials.jsonl"), a.out.join(JOURNAL)),
     };
-    let result = run_batch(&batch, &indices, a.threads, &|| bar.inc(1))?;
-    bar.finish_and_clear();
+    let (mut journal, resumed) = Journal::open(
+        &journal_file,
+        Some(&done_file),
+        &identity,
+        shard,
+        &indices,
+        a.resume,
+    )
+    .with_context(|| format!("--out {}: the trial journal", a.out.display()))?;
+    report_resume(&a, &journal_file, &resumed, indices.len());
+    let mut trials = resumed.trials;
+    let todo = &indices[trials.len()..];
+    let progress = Progress::new(indices.len(), trials.len(), a.progress_every);
+    let mut sink = |chunk: &[smoothpath::experiment::Trial]| {
+        let write = |e| smoothpath::experiment::ExperimentError::Write {
+            path: journal_file.clone(),
+            source: e,
+        };
+        for t in chunk {
+            journal.append(t).map_err(write)?;
+        }
+        journal.sync().map_err(write)
+    };
+    trials.extend(run_batch(
+        &batch,
+        todo,
+        a.threads,
+        &|| progress.tick(),
+        &mut sink,
+    )?);
+    progress.finish();
     if let Some((i, n)) = a.shard {
-        let path = a.out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
-        let stamp = stamp(Some(&id_value), (i, n));
-        smoothpath::output::write_atomic_with(&path, |w| write_jsonl(w, &result.trials, &stamp))
-            .with_context(|| format!("writing {}", path.display()))?;
+        journal
+            .finish(&done_file)
+            .with_context(|| format!("writing {}", done_file.display()))?;
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
-            path.display(),
-            result.trials.len()
+            done_file.display(),
+            trials.len()
         );
         return Ok(());
     }
     let meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
         "robot": robot_record(&robot, &controller),
         "controller": controller_record(&controller, &harness), "safety": safety,
-        "experiment": id_value});
+        "experiment": identity});
     let set = set.expect("a result set is staged unless sharded");
-    let md = write_results(set.dir(), &meta, &result.trials)?;
-    if let Some(shown) = &result.shown {
-        write_figures(set.dir(), main, &robot, shown)?;
+    journal
+        .finish(&set.dir().join("trials.jsonl"))
+        .with_context(|| format!("--out {}: staging trials.jsonl", a.out.display()))?;
+    let md = write_results(set.dir(), &meta, &trials)?;
+    if let Some(shown) = batch.shown(&trials)? {
+        write_figures(set.dir(), main, &robot, &shown)?;
     }
     set.commit()
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
     print!("{md}");
     eprintln!("wrote {}", a.out.display());
-    check_sim_errors(&result.trials, a.keep_going)?;
-    check_limits(&result.trials, &limits)
+    check_sim_errors(&trials, a.keep_going)?;
+    check_limits(&trials, &limits)
+}
+
+/// Says on stderr what a resume kept, or that a journal of an interrupted run is being
+/// discarded.
+fn report_resume(a: &ExperimentArgs, journal: &std::path::Path, r: &Resumed, total: usize) {
+    if a.resume {
+        let torn = if r.torn > 0 {
+            format!(" (a torn last line of {} bytes dropped)", r.torn)
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "resuming: {} of {total} trials already in {}{torn}",
+            r.trials.len(),
+            journal.display()
+        );
+    }
 }
 
 /// The smoothed runs of the trials the main pipeline reports as successes must respect
@@ -320,7 +403,7 @@ fn begin_set(out: &std::path::Path) -> Result<ResultSet> {
 
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
-    let (trials, identity) = read_records(&a.files)?;
+    let (trials, at, identity) = read_records(&a.files)?;
     let world = trials
         .iter()
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
@@ -328,6 +411,9 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     let meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
         "merged_from": a.files, "experiment": identity});
     let set = begin_set(&a.out)?;
+    let records = set.dir().join("trials.jsonl");
+    smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))
+        .with_context(|| format!("--out {}: writing trials.jsonl", a.out.display()))?;
     let md = write_results(set.dir(), &meta, &trials)?;
     set.commit()
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;

@@ -4,6 +4,7 @@ mod args;
 mod bench;
 mod experiment;
 mod plan;
+mod progress;
 mod scenario;
 mod simulate;
 

@@ -6,21 +6,24 @@
 
 mod compare;
 mod identity;
+mod journal;
 mod record;
 mod run;
 mod tables;
 mod write;
 
-pub use run::{
-    max_threads, run_batch, shard_indices, Batch, BatchResult, Shown, MAX_THREADS_PER_CORE,
-};
+pub use run::{max_threads, run_batch, shard_indices, Batch, Shown, CHUNK, MAX_THREADS_PER_CORE};
 pub use write::{
-    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_jsonl,
-    write_results, RESULT_FILES,
+    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_results, JOURNAL,
+    RESULT_FILES,
 };
 
 pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
-pub use record::{parse_record, parse_records, read_records, trial_record, RecordError, Stamped};
+pub use journal::{Journal, Resumed};
+pub use record::{
+    copy_records, parse_line, parse_record, parse_records, read_records, trial_record, RecordAt,
+    RecordError, Stamped,
+};
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};
 
@@ -154,6 +157,23 @@ pub struct Trial {
     /// The any-angle length on the planning grid (Theta*), metres: measured with
     /// `--optimise`, whose tables report smoothed ÷ any-angle.
     pub any_angle: Option<f64>,
+}
+
+impl Trial {
+    /// Drops the points, samples and per-step data the tables never read (the records on
+    /// disk keep them), so a batch's memory stays bounded by its count of scalars.
+    pub fn compact(&mut self) {
+        if let Ok(p) = &mut self.plan {
+            p.compact();
+        }
+        self.runs = std::mem::take(&mut self.runs)
+            .into_iter()
+            .map(strip_trajectory)
+            .collect();
+        if let Some(b) = &mut self.baseline {
+            b.compact();
+        }
+    }
 }
 
 /// What is measured on each trial besides planning.

@@ -161,65 +161,86 @@ pub fn parse_record(v: &Value) -> Result<Trial, String> {
     })
 }
 
-/// Parses the JSON Lines records of one file (`path` names it in errors).
-pub fn parse_records(path: &Path, text: &str) -> Result<Vec<Stamped>, RecordError> {
-    let mut out = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
+/// Parses one JSON Lines record (`path` and the 1-based `line` name it in errors).
+pub fn parse_line(path: &Path, line: usize, text: &str) -> Result<Stamped, RecordError> {
+    let bad = |message: String| RecordError::Parse {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    let identity = match v.get("experiment") {
+        Some(e) => serde_json::from_value::<Identity>(e.clone())
+            .map_err(|e| bad(format!("experiment: {e}")))?,
+        None => {
+            return Err(RecordError::NoIdentity {
+                path: path.to_path_buf(),
+                line,
+            })
         }
-        let bad = |message: String| RecordError::Parse {
-            path: path.to_path_buf(),
-            line: n + 1,
-            message,
-        };
-        let v: Value = serde_json::from_str(line).map_err(|e| bad(e.to_string()))?;
-        let identity = match v.get("experiment") {
-            Some(e) => serde_json::from_value::<Identity>(e.clone())
-                .map_err(|e| bad(format!("experiment: {e}")))?,
-            None => {
-                return Err(RecordError::NoIdentity {
-                    path: path.to_path_buf(),
-                    line: n + 1,
-                })
-            }
-        };
-        let shard: [usize; 2] =
-            serde_json::from_value(v["shard"].clone()).map_err(|e| bad(format!("shard: {e}")))?;
-        if shard[1] == 0 || shard[0] >= shard[1] {
-            return Err(bad(format!("shard {:?} is not I/N with I < N", shard)));
-        }
-        let trial = parse_record(&v).map_err(bad)?;
-        if trial.index % shard[1] != shard[0] {
-            return Err(bad(format!(
-                "trial {} does not belong to shard {}/{}",
-                trial.index, shard[0], shard[1]
-            )));
-        }
-        out.push(Stamped {
-            trial,
-            identity,
-            shard,
-            line: n + 1,
-        });
+    };
+    let shard: [usize; 2] =
+        serde_json::from_value(v["shard"].clone()).map_err(|e| bad(format!("shard: {e}")))?;
+    if shard[1] == 0 || shard[0] >= shard[1] {
+        return Err(bad(format!("shard {:?} is not I/N with I < N", shard)));
     }
-    Ok(out)
+    let trial = parse_record(&v).map_err(bad)?;
+    if trial.index % shard[1] != shard[0] {
+        return Err(bad(format!(
+            "trial {} does not belong to shard {}/{}",
+            trial.index, shard[0], shard[1]
+        )));
+    }
+    Ok(Stamped {
+        trial,
+        identity,
+        shard,
+        line,
+    })
 }
 
-/// Reads JSON Lines trial records from several files, sorted by trial index. Every
-/// record must carry the first record's experiment identity and shard count, and the
-/// trials must be exactly 0 .. the experiment's count: a merged table never mixes
-/// experiments or silently misses a shard, a line or the last trials.
-pub fn read_records(paths: &[PathBuf]) -> Result<(Vec<Trial>, Identity), RecordError> {
+/// Parses the JSON Lines records of one file (`path` names it in errors).
+pub fn parse_records(path: &Path, text: &str) -> Result<Vec<Stamped>, RecordError> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(n, l)| parse_line(path, n + 1, l))
+        .collect()
+}
+
+/// Where a record is: its file (index into the paths read), byte offset and length.
+pub type RecordAt = (usize, u64, usize);
+
+/// Reads JSON Lines trial records from several files, one line at a time, sorted by
+/// trial index and compacted (tables need no points), with where each record is (for
+/// [`copy_records`]). Every record must carry the first record's experiment identity
+/// and shard count, and the trials must be exactly 0 .. the experiment's count: a
+/// merged table never mixes experiments or silently misses a shard, a line or the
+/// last trials.
+pub fn read_records(
+    paths: &[PathBuf],
+) -> Result<(Vec<Trial>, Vec<RecordAt>, Identity), RecordError> {
     let mut first: Option<(Identity, usize)> = None;
-    let mut trials = Vec::new();
-    for path in paths {
-        let text = std::fs::read_to_string(path).map_err(|source| RecordError::Io {
+    let mut found = Vec::new();
+    for (f, path) in paths.iter().enumerate() {
+        let io = |source| RecordError::Io {
             path: path.clone(),
             source,
-        })?;
-        for st in parse_records(path, &text)? {
-            let line = st.line;
+        };
+        let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
+        let (mut offset, mut buf) = (0u64, String::new());
+        for line in 1.. {
+            buf.clear();
+            let len = std::io::BufRead::read_line(&mut reader, &mut buf).map_err(io)?;
+            if len == 0 {
+                break;
+            }
+            let at = (f, offset, len);
+            offset += len as u64;
+            if buf.trim().is_empty() {
+                continue;
+            }
+            let st = parse_line(path, line, buf.trim_end_matches(['\n', '\r']))?;
             let (id, n) = first.get_or_insert_with(|| (st.identity.clone(), st.shard[1]));
             let mismatch = |field: String, expected: String, found: String| RecordError::Mismatch {
                 path: path.clone(),
@@ -243,12 +264,42 @@ pub fn read_records(paths: &[PathBuf]) -> Result<(Vec<Trial>, Identity), RecordE
                     format!("{}/{}", st.shard[0], st.shard[1]),
                 ));
             }
-            trials.push(st.trial);
+            let mut t = st.trial;
+            t.compact();
+            found.push((t, at));
         }
     }
     let (identity, _) = first.ok_or(RecordError::Empty)?;
+    found.sort_by_key(|(t, _)| t.index);
+    let (mut trials, at): (Vec<Trial>, Vec<RecordAt>) = found.into_iter().unzip();
     check_complete(&mut trials, identity.trials)?;
-    Ok((trials, identity))
+    Ok((trials, at, identity))
+}
+
+/// Writes the records at `at` (in that order) from `paths` to `w`, each with its `shard`
+/// set to `shard`: the merged shards as one whole run's JSON Lines, a record at a time.
+pub fn copy_records(
+    paths: &[PathBuf],
+    at: &[RecordAt],
+    shard: (usize, usize),
+    w: &mut dyn std::io::Write,
+) -> std::io::Result<()> {
+    use std::io::{Read, Seek, SeekFrom};
+    let mut files = paths
+        .iter()
+        .map(std::fs::File::open)
+        .collect::<std::io::Result<Vec<_>>>()?;
+    let mut buf = Vec::new();
+    for &(f, offset, len) in at {
+        buf.resize(len, 0);
+        files[f].seek(SeekFrom::Start(offset))?;
+        files[f].read_exact(&mut buf)?;
+        let mut v: Value = serde_json::from_slice(&buf)?;
+        v["shard"] = json!([shard.0, shard.1]);
+        serde_json::to_writer(&mut *w, &v)?;
+        w.write_all(b"\n")?;
+    }
+    Ok(())
 }
 
 fn check_complete(trials: &mut [Trial], count: usize) -> Result<(), RecordError> {

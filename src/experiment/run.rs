@@ -1,7 +1,5 @@
-//! The batch runner: trials of one shard on a thread pool, in index order, with the one
-//! trial the figures show kept as typed values (so nothing is re-planned to draw it).
-
-use std::sync::Mutex;
+//! The batch runner: trials of one shard on a thread pool, streamed in index order, and
+//! the one trial the figures show.
 
 use super::{run_trial, Evaluator, ExperimentConfig, ExperimentError, Trial};
 use crate::map::Components;
@@ -35,15 +33,6 @@ pub struct Shown {
     pub runs: Vec<SimReport>,
 }
 
-/// The trials of a batch, in index order, and the one to draw.
-#[derive(Clone, Debug)]
-pub struct BatchResult {
-    /// Trials.
-    pub trials: Vec<Trial>,
-    /// The trial for the figures, if any planned.
-    pub shown: Option<Shown>,
-}
-
 /// Trial indices of shard `I/N` (trial k belongs to shard k mod N), or all of them.
 pub fn shard_indices(count: usize, shard: Option<(usize, usize)>) -> Vec<usize> {
     match shard {
@@ -52,35 +41,39 @@ pub fn shard_indices(count: usize, shard: Option<(usize, usize)>) -> Vec<usize> 
     }
 }
 
-fn rank(plan: &Plan, index: usize) -> (bool, usize) {
-    (!plan.smoothed.initial_collision, index)
-}
+/// Trials run between two hand-overs to the sink: enough to keep both cores busy, few
+/// enough that a kill loses little and memory holds only one chunk of full records.
+pub const CHUNK: usize = 64;
 
 impl Batch<'_> {
-    fn one(&self, k: usize, shown: &Mutex<Option<Shown>>) -> Result<Trial, ExperimentError> {
-        let (mut t, kept) = run_trial(self.main, self.components, self.cfg, k, self.eval)?;
+    fn one(&self, k: usize) -> Result<Trial, ExperimentError> {
+        let (mut t, _) = run_trial(self.main, self.components, self.cfg, k, self.eval)?;
         if let Some(b) = self.baseline {
             t.baseline = Some(Box::new(
                 run_trial(b, self.components, self.cfg, k, self.eval)?.0,
             ));
         }
-        if let Some((plan, runs)) = kept {
-            let mut best = shown.lock().unwrap_or_else(|e| e.into_inner());
-            if best
-                .as_ref()
-                .is_none_or(|s| rank(&plan, k) < rank(&s.plan, s.index))
-            {
-                *best = Some(Shown {
-                    index: k,
-                    plan,
-                    runs,
-                });
-            }
-        }
         Ok(t)
     }
-}
 
+    /// The trial the figures draw among `trials` (the first whose smoothing needed
+    /// repair, else the first planned), run again for its typed plan and full physics
+    /// runs: trials are deterministic, so this is the same run, also after a resume.
+    pub fn shown(&self, trials: &[Trial]) -> Result<Option<Shown>, ExperimentError> {
+        let best = trials
+            .iter()
+            .filter_map(|t| {
+                let p = t.plan.as_ref().ok()?;
+                Some((!p.smoothed.initial_collision, t.index))
+            })
+            .min();
+        let Some((_, index)) = best else {
+            return Ok(None);
+        };
+        let (_, kept) = run_trial(self.main, self.components, self.cfg, index, self.eval)?;
+        Ok(kept.map(|(plan, runs)| Shown { index, plan, runs }))
+    }
+}
 /// Worker threads allowed per core: more only adds scheduling and memory.
 pub const MAX_THREADS_PER_CORE: usize = 4;
 
@@ -90,14 +83,17 @@ pub fn max_threads() -> usize {
 }
 
 /// Runs the trials `indices` on `threads` workers (0 = all cores; sequential without the
-/// `parallel` feature; at most [`MAX_THREADS_PER_CORE`] × the cores), calling `progress`
-/// after each. Results do not depend on the thread count.
+/// `parallel` feature; at most [`MAX_THREADS_PER_CORE`] × the cores), [`CHUNK`] at a
+/// time, calling `progress` after each trial and handing each chunk's full records to
+/// `sink` in trial order; returns the trials compacted. Results do not depend on the
+/// thread count.
 pub fn run_batch(
     batch: &Batch,
     indices: &[usize],
     threads: usize,
     progress: &(dyn Fn() + Sync),
-) -> Result<BatchResult, ExperimentError> {
+    sink: &mut dyn FnMut(&[Trial]) -> Result<(), ExperimentError>,
+) -> Result<Vec<Trial>, ExperimentError> {
     if threads > max_threads() {
         return Err(ExperimentError::Config {
             name: "threads",
@@ -107,28 +103,30 @@ pub fn run_batch(
             ),
         });
     }
-    let shown = Mutex::new(None);
     let each = |k: &usize| {
-        let t = batch.one(*k, &shown);
+        let t = batch.one(*k);
         progress();
         t
     };
     #[cfg(feature = "parallel")]
-    let trials = {
-        use rayon::prelude::*;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| ExperimentError::Threads(e.to_string()))?;
-        pool.install(|| indices.par_iter().map(each).collect::<Result<Vec<_>, _>>())?
-    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| ExperimentError::Threads(e.to_string()))?;
     #[cfg(not(feature = "parallel"))]
-    let trials = {
-        let _ = threads;
-        indices.iter().map(each).collect::<Result<Vec<_>, _>>()?
-    };
-    Ok(BatchResult {
-        trials,
-        shown: shown.into_inner().unwrap_or_else(|e| e.into_inner()),
-    })
+    let _ = threads;
+    let mut out = Vec::with_capacity(indices.len());
+    for chunk in indices.chunks(CHUNK) {
+        #[cfg(feature = "parallel")]
+        let mut trials = {
+            use rayon::prelude::*;
+            pool.install(|| chunk.par_iter().map(each).collect::<Result<Vec<_>, _>>())?
+        };
+        #[cfg(not(feature = "parallel"))]
+        let mut trials = chunk.iter().map(each).collect::<Result<Vec<_>, _>>()?;
+        sink(&trials)?;
+        trials.iter_mut().for_each(Trial::compact);
+        out.append(&mut trials);
+    }
+    Ok(out)
 }

@@ -91,6 +91,10 @@ fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
     Some((rows, d, tol))
 }
 
+/// The journal an unsharded run streams its records into inside `--out`, renamed to
+/// `trials.jsonl` of the new result set when the batch completes.
+pub const JOURNAL: &str = "trials.partial.jsonl";
+
 /// Every file an experiment's result set may hold (what [`write_results`] and
 /// [`write_figures`] write); anything else in the output folder belongs to the user.
 pub const RESULT_FILES: &[&str] = &[
@@ -101,6 +105,8 @@ pub const RESULT_FILES: &[&str] = &[
     "table3.csv",
     "experiment.json",
     "trials.jsonl",
+    // The journal of a run in progress (or killed: `--resume` continues it).
+    JOURNAL,
     "pairs.json",
     "physics.md",
     "physics.csv",
@@ -109,15 +115,15 @@ pub const RESULT_FILES: &[&str] = &[
     "physics.png",
 ];
 
-/// Streams `meta` (an object) with `trials` as its `trials` array, keys in the order
-/// `serde_json` sorts them, one record serialized at a time: a batch of 20 000 trials
-/// writes a 440 MB JSON without holding it.
+/// Streams `meta` (an object) with the records of `records` (a JSON Lines file, one
+/// trial a line) as its `trials` array, keys in the order `serde_json` sorts them, one
+/// line at a time: a batch of 20 000 trials writes a 440 MB JSON without holding it.
 fn write_experiment_json(
     w: &mut dyn std::io::Write,
     meta: &serde_json::Map<String, Value>,
-    trials: &[Trial],
-    stamp: &serde_json::Map<String, Value>,
+    records: &Path,
 ) -> std::io::Result<()> {
+    use std::io::BufRead;
     let mut keys: Vec<&String> = meta.keys().collect();
     let trials_key = "trials".to_string();
     keys.push(&trials_key);
@@ -131,11 +137,12 @@ fn write_experiment_json(
         w.write_all(b":")?;
         if **key == trials_key {
             w.write_all(b"[")?;
-            for (n, t) in trials.iter().enumerate() {
+            let lines = std::io::BufReader::new(std::fs::File::open(records)?).lines();
+            for (n, line) in lines.enumerate() {
                 if n > 0 {
                     w.write_all(b",")?;
                 }
-                serde_json::to_writer(&mut *w, &stamped(t, stamp))?;
+                w.write_all(line?.as_bytes())?;
             }
             w.write_all(b"]")?;
         } else {
@@ -156,7 +163,7 @@ pub fn stamp(identity: Option<&Value>, shard: (usize, usize)) -> serde_json::Map
 }
 
 /// A trial's record with the `stamp` keys added.
-fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Value {
+pub(super) fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Value {
     let mut v = trial_record(t);
     if let Value::Object(m) = &mut v {
         m.extend(stamp.clone());
@@ -164,20 +171,8 @@ fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Value {
     v
 }
 
-/// Streams the JSON Lines records of `trials` (one trial per line).
-pub fn write_jsonl(
-    w: &mut dyn std::io::Write,
-    trials: &[Trial],
-    stamp: &serde_json::Map<String, Value>,
-) -> std::io::Result<()> {
-    for t in trials {
-        serde_json::to_writer(&mut *w, &stamped(t, stamp))?;
-        w.write_all(b"\n")?;
-    }
-    Ok(())
-}
-
-/// Writes every table, the JSON and the JSON Lines of `trials` into `out`.
+/// Writes every table and the JSON of `trials` into `out`, whose `trials.jsonl` (the
+/// trials' full records, in order) is already in place; `trials` may be compacted.
 pub fn write_results(
     out: &Path,
     meta: &Value,
@@ -271,11 +266,8 @@ pub fn write_results(
         write_atomic(&path, bytes).map_err(|source| ExperimentError::Write { path, source })?;
     }
     let path = out.join("experiment.json");
-    let stamp = stamp(json.get("experiment"), (0, 1));
-    write_atomic_with(&path, |w| write_experiment_json(w, &json, trials, &stamp))
-        .map_err(|source| ExperimentError::Write { path, source })?;
-    let path = out.join("trials.jsonl");
-    write_atomic_with(&path, |w| write_jsonl(w, trials, &stamp))
+    let records = out.join("trials.jsonl");
+    write_atomic_with(&path, |w| write_experiment_json(w, &json, &records))
         .map_err(|source| ExperimentError::Write { path, source })?;
     Ok(md)
 }

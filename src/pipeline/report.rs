@@ -197,6 +197,20 @@ pub struct PlanReport {
 }
 
 impl PlanReport {
+    /// The report without its point lists (counts, lengths and verdicts stay).
+    pub fn compact(&mut self) {
+        for r in [&mut self.raw, &mut self.pruned]
+            .into_iter()
+            .chain(self.shortcut.as_mut())
+        {
+            r.points = Vec::new();
+            r.headings = None;
+        }
+        self.control.points = Vec::new();
+        self.smoothed.points = Vec::new();
+        self.smoothed.headings = None;
+    }
+
     /// The report of `plan`, made on `prepared`.
     pub fn new(plan: &Plan, prepared: &Prepared) -> Self {
         let p = &prepared.params;

@@ -1,0 +1,170 @@
+//! The JSON Lines journal a batch streams its trial records into as they finish, in
+//! trial order, so a killed run leaves every finished trial on disk and `--resume` runs
+//! only the rest.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, BufWriter, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+
+use serde_json::{Map, Value};
+
+use super::record::{parse_line, RecordError};
+use super::write::stamped;
+use super::{Identity, Trial};
+
+/// An open journal: records already in it (read back on resume) and those appended.
+#[derive(Debug)]
+pub struct Journal {
+    path: PathBuf,
+    file: BufWriter<File>,
+    stamp: Map<String, Value>,
+}
+
+/// What resuming found in a journal.
+#[derive(Debug, Default)]
+pub struct Resumed {
+    /// The trials already done, in order (compacted: tables need no points).
+    pub trials: Vec<Trial>,
+    /// Bytes of a torn last line (a kill mid-write) that were dropped.
+    pub torn: usize,
+}
+
+impl Journal {
+    /// Opens the journal at `path` for the batch `indices` of the experiment `identity`
+    /// and shard `shard`. With `resume`, its records (or, when it does not exist, those of
+    /// `finished` — the file a completed run left) are read back: each must carry this
+    /// identity and shard, and together they must be the first of `indices`; a torn last
+    /// line is dropped. Without `resume` the journal starts empty.
+    pub fn open(
+        path: &Path,
+        finished: Option<&Path>,
+        identity: &Identity,
+        shard: (usize, usize),
+        indices: &[usize],
+        resume: bool,
+    ) -> Result<(Journal, Resumed), RecordError> {
+        let io = |p: &Path| {
+            let p = p.to_path_buf();
+            move |source| RecordError::Io { path: p, source }
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        let mut resumed = Resumed::default();
+        if resume && !path.exists() {
+            if let Some(done) = finished.filter(|f| f.exists()) {
+                std::fs::copy(done, path).map_err(io(done))?;
+            }
+        }
+        let stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
+        let keep = if resume && path.exists() {
+            let (trials, keep, torn) = read_back(path, identity, shard, indices)?;
+            resumed = Resumed { trials, torn };
+            keep
+        } else {
+            0
+        };
+        let mut file = OpenOptions::new()
+            .create(true)
+            .write(true)
+            .truncate(false)
+            .open(path)
+            .map_err(io(path))?;
+        file.set_len(keep).map_err(io(path))?;
+        file.seek(SeekFrom::End(0)).map_err(io(path))?;
+        Ok((
+            Journal {
+                path: path.to_path_buf(),
+                file: BufWriter::new(file),
+                stamp,
+            },
+            resumed,
+        ))
+    }
+
+    /// Appends one trial's record (call in trial order).
+    pub fn append(&mut self, t: &Trial) -> std::io::Result<()> {
+        serde_json::to_writer(&mut self.file, &stamped(t, &self.stamp))?;
+        self.file.write_all(b"\n")
+    }
+
+    /// Puts what was appended on disk (a kill after this loses none of it).
+    pub fn sync(&mut self) -> std::io::Result<()> {
+        self.file.flush()?;
+        self.file.get_ref().sync_data()
+    }
+
+    /// Syncs and renames the journal to `to` (the finished record file).
+    pub fn finish(mut self, to: &Path) -> std::io::Result<()> {
+        self.sync()?;
+        drop(self.file);
+        std::fs::rename(&self.path, to)
+    }
+
+    /// The journal's file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Reads a journal's complete lines back; returns the trials, the byte length of the
+/// complete lines and the bytes of a torn last line.
+fn read_back(
+    path: &Path,
+    identity: &Identity,
+    shard: (usize, usize),
+    indices: &[usize],
+) -> Result<(Vec<Trial>, u64, usize), RecordError> {
+    let io = |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut reader = BufReader::new(File::open(path).map_err(io)?);
+    let (mut trials, mut keep, mut line) = (Vec::new(), 0u64, Vec::new());
+    for n in 1.. {
+        line.clear();
+        let len = reader.read_until(b'\n', &mut line).map_err(io)?;
+        if len == 0 {
+            break;
+        }
+        if line.last() != Some(&b'\n') {
+            return Ok((trials, keep, len));
+        }
+        let text = std::str::from_utf8(&line).map_err(|e| RecordError::Parse {
+            path: path.to_path_buf(),
+            line: n,
+            message: e.to_string(),
+        })?;
+        let st = parse_line(path, n, text)?;
+        let mismatch = |field: &str, expected: String, found: String| RecordError::Mismatch {
+            path: path.to_path_buf(),
+            line: n,
+            field: field.into(),
+            expected,
+            found,
+        };
+        if let Some((field, found, expected)) = st.identity.differences(identity).pop() {
+            return Err(mismatch(&field, expected, found));
+        }
+        if st.shard != [shard.0, shard.1] {
+            return Err(mismatch(
+                "shard",
+                format!("{}/{}", shard.0, shard.1),
+                format!("{}/{}", st.shard[0], st.shard[1]),
+            ));
+        }
+        let want = indices.get(trials.len()).copied();
+        if want != Some(st.trial.index) {
+            return Err(mismatch(
+                "trial",
+                want.map_or("none (the batch is complete)".into(), |w| w.to_string()),
+                st.trial.index.to_string(),
+            ));
+        }
+        let mut t = st.trial;
+        t.compact();
+        trials.push(t);
+        keep += len as u64;
+    }
+    Ok((trials, keep, 0))
+}

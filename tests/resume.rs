@@ -1,0 +1,158 @@
+//! Long batches stream their records as trials finish: a run killed with `kill -9`
+//! leaves its finished trials in the journal, and `--resume` runs only the rest, giving
+//! tables byte-identical to an uninterrupted run's.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{fresh_dir, smoothpath};
+
+/// Every result file whose bytes carry no timing.
+const TABLES: [&str; 10] = [
+    "tables.md",
+    "table2.md",
+    "table2.csv",
+    "table3.md",
+    "table3.csv",
+    "physics.md",
+    "physics.csv",
+    "pairs.json",
+    "figure3.png",
+    "physics.png",
+];
+
+const TRIALS: &str = "300";
+
+fn args(out: &Path) -> Vec<String> {
+    ["experiment", "--trials", TRIALS, "--threads", "2", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.to_string_lossy().into_owned()])
+        .collect()
+}
+
+fn lines(p: &Path) -> usize {
+    std::fs::read(p)
+        .map(|b| b.iter().filter(|&&c| c == b'\n').count())
+        .unwrap_or(0)
+}
+
+/// The trial indices of a JSON Lines file, in file order.
+fn indices(p: &Path) -> Vec<u64> {
+    std::fs::read_to_string(p)
+        .unwrap()
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["trial"]
+                .as_u64()
+                .unwrap()
+        })
+        .collect()
+}
+
+fn tables(out: &Path) -> Vec<(String, Vec<u8>)> {
+    TABLES
+        .iter()
+        .map(|n| {
+            let bytes = std::fs::read(out.join(n)).unwrap_or_else(|e| panic!("{n}: {e}"));
+            (n.to_string(), bytes)
+        })
+        .collect()
+}
+
+#[test]
+fn resume_after_kill_gives_the_uninterrupted_tables() {
+    let root = fresh_dir("resume");
+    let out = root.join("set");
+    // The run to interrupt: killed once its journal holds a chunk of trials.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args(args(&out))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = out.join("trials.partial.jsonl");
+    let t0 = Instant::now();
+    while lines(&journal) < 64 {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before any trial reached its journal"
+        );
+        assert!(t0.elapsed() < Duration::from_secs(300), "no trial in 300 s");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run finished before the kill; raise TRIALS"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = lines(&journal);
+    assert!((64..300).contains(&kept), "{kept} trials in the journal");
+    // A kill mid-write leaves a torn line; resume drops it.
+    let mut bytes = std::fs::read(&journal).unwrap();
+    bytes.extend_from_slice(b"{\"trial\": 99, \"ok\": tr");
+    std::fs::write(&journal, bytes).unwrap();
+    assert!(
+        !out.join("tables.md").exists(),
+        "no tables before the batch ends"
+    );
+
+    let mut a = args(&out);
+    a.push("--resume".into());
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let r = smoothpath(&a);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(
+        err.contains(&format!("resuming: {kept} of 300 trials already in"))
+            && err.contains("torn last line"),
+        "{err}"
+    );
+    assert!(!journal.exists(), "the journal became trials.jsonl");
+    assert_eq!(
+        indices(&out.join("trials.jsonl")),
+        (0..300).collect::<Vec<u64>>()
+    );
+    let resumed = tables(&out);
+
+    // The same command, uninterrupted, in the same folder.
+    let moved = root.join("resumed");
+    std::fs::rename(&out, &moved).unwrap();
+    let a = args(&out);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    assert!(smoothpath(&a).status.success());
+    for ((name, got), (_, want)) in resumed.iter().zip(tables(&out)) {
+        assert!(*got == want, "{name} differs after the resume");
+    }
+}
+
+#[test]
+fn resume_refuses_another_experiments_journal() {
+    let out = fresh_dir("resume-other").join("set");
+    let o = out.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = vec!["experiment", "--trials", "3", "--no-sim", "--out", o];
+        a.extend_from_slice(extra);
+        smoothpath(&a)
+    };
+    assert!(run(&[]).status.success());
+    // A finished run resumes to the same set without running anything.
+    let r = run(&["--resume"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(err.contains("resuming: 3 of 3 trials"), "{err}");
+    // Another seed is another experiment: refused, naming the file and the field.
+    let r = run(&["--resume", "--seed", "7"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("trials.partial.jsonl") && err.contains("`seed`") && err.contains('7'),
+        "{err}"
+    );
+    // The refused journal is left as it was for the user to look at.
+    assert_eq!(lines(&out.join("trials.partial.jsonl")), 3);
+}
