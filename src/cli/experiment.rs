@@ -265,11 +265,14 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         }
         None => ((0, 1), a.out.join("trials.jsonl"), a.out.join(JOURNAL)),
     };
+    let setup = json!({"robot": robot_record(&robot, &controller),
+        "controller": controller_record(&controller, &harness), "safety": safety});
     let (mut journal, resumed) = Journal::open(
         &journal_file,
         Some(&done_file),
         &identity,
         shard,
+        &setup,
         &indices,
         a.resume,
     )
@@ -307,10 +310,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         );
         return Ok(());
     }
-    let meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
-        "robot": robot_record(&robot, &controller),
-        "controller": controller_record(&controller, &harness), "safety": safety,
+    let mut meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
         "experiment": identity});
+    extend(&mut meta, &setup);
     let set = set.expect("a result set is staged unless sharded");
     journal
         .finish(&set.dir().join("trials.jsonl"))
@@ -401,6 +403,24 @@ fn begin_set(out: &std::path::Path) -> Result<ResultSet> {
     ResultSet::begin(out, RESULT_FILES).with_context(|| format!("--out {}", out.display()))
 }
 
+/// Adds the keys of the object `more` to the object `v`.
+fn extend(v: &mut serde_json::Value, more: &serde_json::Value) {
+    if let (Some(m), Some(more)) = (v.as_object_mut(), more.as_object()) {
+        m.extend(more.clone());
+    }
+}
+
+/// The `setup` (robot, controller, safety) of the first record of `file` (every record
+/// of one experiment has the same: its parameters are in the identity's hash).
+fn first_setup(file: &std::path::Path) -> Result<serde_json::Value> {
+    use std::io::BufRead;
+    let mut line = String::new();
+    std::io::BufReader::new(std::fs::File::open(file)?).read_line(&mut line)?;
+    let v: serde_json::Value = serde_json::from_str(&line)
+        .with_context(|| format!("{}: line 1", file.display()))?;
+    Ok(v.get("setup").cloned().unwrap_or_default())
+}
+
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
     let (trials, at, identity) = read_records(&a.files)?;
@@ -408,8 +428,9 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         .iter()
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
         .unwrap_or_default();
-    let meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
+    let mut meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
         "merged_from": a.files, "experiment": identity});
+    extend(&mut meta, &first_setup(&a.files[0])?);
     let set = begin_set(&a.out)?;
     let records = set.dir().join("trials.jsonl");
     smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))

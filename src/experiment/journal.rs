@@ -34,12 +34,15 @@ impl Journal {
     /// and shard `shard`. With `resume`, its records (or, when it does not exist, those of
     /// `finished` — the file a completed run left) are read back: each must carry this
     /// identity and shard, and together they must be the first of `indices`; a torn last
-    /// line is dropped. Without `resume` the journal starts empty.
+    /// line is dropped. Without `resume` the journal starts empty. Every record appended
+    /// carries the identity, the shard and `setup` (robot, controller, safety: what
+    /// `merge` puts back into the tables' header) under `setup`.
     pub fn open(
         path: &Path,
         finished: Option<&Path>,
         identity: &Identity,
         shard: (usize, usize),
+        setup: &Value,
         indices: &[usize],
         resume: bool,
     ) -> Result<(Journal, Resumed), RecordError> {
@@ -56,7 +59,8 @@ impl Journal {
                 std::fs::copy(done, path).map_err(io(done))?;
             }
         }
-        let stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
+        let mut stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
+        stamp.insert("setup".into(), setup.clone());
         let keep = if resume && path.exists() {
             let (trials, keep, torn) = read_back(path, identity, shard, indices)?;
             resumed = Resumed { trials, torn };

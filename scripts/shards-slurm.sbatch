@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# One experiment as a Slurm job array across hosts: task I of N runs shard I/N into a
+# shared folder; a job that depends on the whole array merges them.
+#
+#   sbatch --array=0-15 scripts/shards-slurm.sbatch OUT [experiment flags…]
+#   sbatch --dependency=afterok:<array job id> --wrap \
+#     "smoothpath merge --out OUT OUT/trials-shard-*-of-16.jsonl"
+#
+# OUT must be on a file system every host sees. A task that was pre-empted or failed can
+# be re-submitted alone (`--array=5`); pass --resume in the flags to keep its finished
+# trials. Every record carries the experiment's identity, so `merge` refuses shards of
+# another experiment, a missing shard or a truncated file.
+#SBATCH --job-name=smoothpath-shard
+#SBATCH --cpus-per-task=2
+#SBATCH --output=%x-%A_%a.log
+set -euo pipefail
+out=${1:?usage: sbatch --array=0-(N-1) $0 OUT [experiment flags…]}
+shift
+n=${SLURM_ARRAY_TASK_COUNT:?run as a job array: sbatch --array=0-(N-1)}
+i=${SLURM_ARRAY_TASK_ID:?run as a job array}
+# Shards are numbered from the array's first index, so --array=0-(N-1) is expected.
+i=$((i - ${SLURM_ARRAY_TASK_MIN:-0}))
+threads=(--threads "${SLURM_CPUS_PER_TASK:-1}")
+for a in "$@"; do case $a in --threads | --threads=*) threads=() ;; esac; done
+# Not on a terminal, so experiment logs a progress line every 60 s to the job's log.
+exec "${SMOOTHPATH:-smoothpath}" experiment "$@" "${threads[@]}" --progress-every 60 --out "$out" --shard "$i/$n"
