@@ -12,6 +12,28 @@ pub fn path_length(points: &[Point]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
+/// Smoothness as OMPL's `PathGeometric::smoothness` and MATLAB's `pathmetrics` define
+/// it: over each pair of consecutive segments of lengths a and b meeting at the outside
+/// angle θ, the sum of (2θ / (a + b))² — 0 for a straight path, larger for sharper or
+/// more frequent turns (so it also grows with the sampling of a curve).
+pub fn smoothness(points: &[Point]) -> f64 {
+    let mut s = 0.0;
+    for w in points.windows(3) {
+        let (a, b, c) = (
+            (w[1] - w[0]).norm(),
+            (w[2] - w[1]).norm(),
+            (w[2] - w[0]).norm(),
+        );
+        let cos = (a * a + b * b - c * c) / (2.0 * a * b);
+        // Like OMPL: a degenerate or straight triple adds nothing.
+        if cos > -1.0 && cos < 1.0 {
+            let k = 2.0 * (std::f64::consts::PI - cos.acos()) / (a + b);
+            s += k * k;
+        }
+    }
+    s
+}
+
 /// Perpendicular distance of `p` to the infinite line through `a` and `b`
 /// (distance to `a` when the two coincide), as MATLAB's `reducepoly` measures it.
 pub fn line_distance(p: &Point, a: &Point, b: &Point) -> f64 {
@@ -122,6 +144,26 @@ impl Frame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn smoothness_of_a_right_angle_is_pi_squared_over_four() {
+        // Unit legs, outside angle π/2: k = 2 (π/2) / 2, s = k².
+        let p = [
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+            Point::new(1.0, 1.0),
+        ];
+        let want = std::f64::consts::FRAC_PI_2.powi(2);
+        assert!((smoothness(&p) - want).abs() < 1e-12);
+        // Straight and repeated points add nothing.
+        let q = [
+            Point::new(0.0, 0.0),
+            Point::new(1.0, 0.0),
+            Point::new(2.0, 0.0),
+            Point::new(2.0, 0.0),
+        ];
+        assert_eq!(smoothness(&q), 0.0);
+    }
 
     #[test]
     fn length_of_right_angle() {

@@ -646,7 +646,7 @@ fn broken_limits_exit_3_naming_the_run_value_and_limit() {
         "10",
     ]);
     assert_eq!(out.status.code(), Some(3));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("trial 1 smoothed"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("trial 0 smoothed"));
 }
 
 #[test]

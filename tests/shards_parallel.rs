@@ -50,7 +50,9 @@ fn gnu_parallel_shards_merge_to_the_single_process_tables() {
         .unwrap();
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     for i in 0..4 {
-        assert!(sharded.join(format!("trials-shard-{i}-of-4.jsonl")).exists());
+        assert!(sharded
+            .join(format!("trials-shard-{i}-of-4.jsonl"))
+            .exists());
     }
     let read = |d: &std::path::Path, n: &str| std::fs::read(d.join(n)).unwrap();
     for name in [

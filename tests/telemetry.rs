@@ -6,7 +6,7 @@ mod common;
 use common::{fresh_dir, smoothpath};
 use serde_json::Value;
 
-/// A paper_office query whose raw and pruned runs touch a wall once (trial 1 of the
+/// A paper_office query whose raw and pruned runs touch a wall once (trial 0 of the
 /// README's main command).
 const ARGS: [&str; 7] = [
     "simulate",

@@ -9,8 +9,9 @@ use serde_json::json;
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
     controller_record, copy_records, params_hash, read_pairs, read_records, robot_record,
-    run_batch, shard_indices, tool, world_hash, write_figures, write_results, Batch, Evaluator,
-    ExperimentConfig, Identity, Journal, Resumed, JOURNAL, RESULT_FILES,
+    run_batch, shard_indices, tool, utc_date, world_hash, write_figures, write_ompl_log,
+    write_results, Batch, Evaluator, ExperimentConfig, Identity, Journal, OmplHeader, Resumed,
+    JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::ResultSet;
@@ -60,6 +61,10 @@ pub struct ExperimentArgs {
     /// half the time; the tables then show the safety pipeline alone).
     #[arg(long, requires = "safety")]
     pub no_baseline: bool,
+    /// Also write the batch as an OMPL benchmark log (`ompl_benchmark_statistics.py
+    /// FILE` turns it into Planner Arena's database).
+    #[arg(long, value_name = "FILE.log")]
+    pub ompl_log: Option<PathBuf>,
     /// Continue an interrupted run: the trials already in the output's journal (or its
     /// finished `trials.jsonl`) are kept if they belong to this same experiment, and only
     /// the rest run; the tables are byte-identical to an uninterrupted run's.
@@ -280,6 +285,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     report_resume(&a, &journal_file, &resumed, indices.len());
     let mut trials = resumed.trials;
     let todo = &indices[trials.len()..];
+    let started = std::time::SystemTime::now();
     let progress = Progress::new(indices.len(), trials.len(), a.progress_every);
     let mut sink = |chunk: &[smoothpath::experiment::Trial]| {
         let write = |e| smoothpath::experiment::ExperimentError::Write {
@@ -299,6 +305,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         &mut sink,
     )?);
     progress.finish();
+    if let Some(path) = &a.ompl_log {
+        write_ompl(path, &identity, &setup, started, &trials)?;
+    }
     if let Some((i, n)) = a.shard {
         journal
             .finish(&done_file)
@@ -327,6 +336,42 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     eprintln!("wrote {}", a.out.display());
     check_sim_errors(&trials, a.keep_going)?;
     check_limits(&trials, &limits)
+}
+
+/// Writes the OMPL benchmark log of the batch to `path` (atomically).
+fn write_ompl(
+    path: &std::path::Path,
+    identity: &Identity,
+    setup: &serde_json::Value,
+    started: std::time::SystemTime,
+    trials: &[smoothpath::experiment::Trial],
+) -> Result<()> {
+    let since =
+        |t: std::time::SystemTime| t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
+    let host = std::fs::read_to_string("/etc/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_default();
+    let steering = setup["controller"]["steering"]
+        .as_str()
+        .unwrap_or("unknown");
+    let text = format!("{}\n{}", command_line(), setup);
+    let header = OmplHeader {
+        identity,
+        steering,
+        setup: &text,
+        total_seconds: started.elapsed().map_or(0.0, |d| d.as_secs_f64()),
+        time_limit: trials
+            .iter()
+            .find_map(|t| t.plan.as_ref().ok()?.params.time_limit)
+            .unwrap_or(0.0),
+        date: &utc_date(since(started).as_secs()),
+        host: host.trim(),
+    };
+    smoothpath::output::write_atomic_with(path, |w| write_ompl_log(w, &header, trials))
+        .with_context(|| format!("--ompl-log {}", path.display()))?;
+    eprintln!("wrote {}", path.display());
+    Ok(())
 }
 
 /// Says on stderr what a resume kept, or that a journal of an interrupted run is being
@@ -364,7 +409,7 @@ fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Re
                 .filter(|r| r.path == "smoothed")
                 .flat_map(move |r| {
                     let mut r = r.clone();
-                    r.path = format!("trial {} smoothed", t.index + 1);
+                    r.path = format!("trial {} smoothed", t.index);
                     r.violations(limits)
                 })
         })
@@ -385,7 +430,7 @@ fn check_sim_errors(trials: &[smoothpath::experiment::Trial], keep_going: bool) 
         .flat_map(|t| {
             t.sim_errors
                 .iter()
-                .map(move |e| format!("trial {}: {e}", t.index + 1))
+                .map(move |e| format!("trial {}: {e}", t.index))
         })
         .collect();
     if failed.is_empty() || keep_going {
@@ -416,8 +461,8 @@ fn first_setup(file: &std::path::Path) -> Result<serde_json::Value> {
     use std::io::BufRead;
     let mut line = String::new();
     std::io::BufReader::new(std::fs::File::open(file)?).read_line(&mut line)?;
-    let v: serde_json::Value = serde_json::from_str(&line)
-        .with_context(|| format!("{}: line 1", file.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&line).with_context(|| format!("{}: line 1", file.display()))?;
     Ok(v.get("setup").cloned().unwrap_or_default())
 }
 

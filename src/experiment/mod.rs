@@ -7,6 +7,7 @@
 mod compare;
 mod identity;
 mod journal;
+mod ompl;
 mod record;
 mod run;
 mod tables;
@@ -20,6 +21,7 @@ pub use write::{
 
 pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
 pub use journal::{Journal, Resumed};
+pub use ompl::{utc_date, write_ompl_log, OmplHeader};
 pub use record::{
     copy_records, parse_line, parse_record, parse_records, read_records, trial_record, RecordAt,
     RecordError, Stamped,
@@ -159,7 +161,43 @@ pub struct Trial {
     pub any_angle: Option<f64>,
 }
 
+/// A trial in MATLAB `plannerBenchmark` / `pathmetrics` terms (the names their users'
+/// scripts read), beside our own keys in the records.
+#[derive(Clone, Debug, serde::Serialize, PartialEq)]
+#[serde(rename_all = "camelCase")]
+pub struct Metrics {
+    /// Smoothed path length, metres (None when planning failed).
+    pub path_length: Option<f64>,
+    /// Planning time (all stages, inflation excluded), seconds.
+    pub execution_time: Option<f64>,
+    /// The reported success: collision-free on the planning grid (paper pipeline), every
+    /// footprint pose keeping D_s + tolerance (safety pipeline).
+    pub is_path_valid: bool,
+    /// Smallest distance of the 0.5 m × 0.3 m footprint to the true obstacles along the
+    /// smoothed path at the tracker's headings, metres (MATLAB's `clearance` is the
+    /// point's; ours is the robot's).
+    pub clearance: Option<f64>,
+    /// OMPL's / MATLAB's smoothness of the smoothed samples.
+    pub smoothness: Option<f64>,
+}
+
 impl Trial {
+    /// The trial's MATLAB-named metrics.
+    pub fn metrics(&self) -> Metrics {
+        let p = self.plan.as_ref().ok();
+        Metrics {
+            path_length: p.map(|p| p.smoothed.length),
+            execution_time: p.map(|p| p.timing_us.total * 1e-6),
+            is_path_valid: p.is_some_and(|p| {
+                p.safety
+                    .as_ref()
+                    .map_or(p.smoothed.collision_free, |s| s.met)
+            }),
+            clearance: p.and(self.footprint_clearance),
+            smoothness: p.map(|p| p.smoothed.smoothness),
+        }
+    }
+
     /// Drops the points, samples and per-step data the tables never read (the records on
     /// disk keep them), so a batch's memory stays bounded by its count of scalars.
     pub fn compact(&mut self) {

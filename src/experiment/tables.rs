@@ -71,7 +71,7 @@ pub fn table2_md(trials: &[Trial]) -> String {
                 let _ = writeln!(
                     s,
                     "| {} | {} | {} | {:.3} | {} | {} |",
-                    bold((t.index + 1).to_string()),
+                    bold(t.index.to_string()),
                     bold(format!("{:.2}", p.raw.length_px)),
                     bold(format!("{:.2}", p.smoothed.length_px)),
                     p.smoothed.length / p.raw.length,
@@ -84,7 +84,7 @@ pub fn table2_md(trials: &[Trial]) -> String {
                 );
             }
             Err(e) => {
-                let _ = writeln!(s, "| {} | failed: {e} | | | | |", t.index + 1);
+                let _ = writeln!(s, "| {} | failed: {e} | | | | |", t.index);
             }
         }
     }
@@ -100,27 +100,32 @@ this table gives the real lengths of the repaired paths.\n",
 /// Table 2 as CSV.
 pub fn table2_csv(trials: &[Trial]) -> String {
     let mut s =
-        String::from("trial,seed,before_px,after_px,ratio,collision_status,repaired,error\n");
+        String::from("trial,seed,before_px,after_px,ratio,collision_status,repaired,error,pathLength,isPathValid,clearance,smoothness\n");
     for t in trials {
+        let m = t.metrics();
         match &t.plan {
             Ok(p) => {
                 let _ = writeln!(
                     s,
-                    "{},{},{:.4},{:.4},{:.6},{},{},",
-                    t.index + 1,
+                    "{},{},{:.4},{:.4},{:.6},{},{},,{:.6},{},{},{:.6}",
+                    t.index,
                     t.seed,
                     p.raw.length_px,
                     p.smoothed.length_px,
                     p.smoothed.length / p.raw.length,
                     (!p.smoothed.collision_free) as u8,
-                    p.smoothed.initial_collision as u8
+                    p.smoothed.initial_collision as u8,
+                    m.path_length.unwrap_or(f64::NAN),
+                    m.is_path_valid as u8,
+                    m.clearance.map_or(String::new(), |c| format!("{c:.6}")),
+                    m.smoothness.unwrap_or(f64::NAN),
                 );
             }
             Err(e) => {
                 let _ = writeln!(
                     s,
-                    "{},{},,,,,,\"{}\"",
-                    t.index + 1,
+                    "{},{},,,,,,\"{}\",,0,,",
+                    t.index,
                     t.seed,
                     e.to_string().replace('"', "'")
                 );
@@ -147,7 +152,7 @@ pub fn table3_md(trials: &[Trial]) -> String {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} |",
-                bold((t.index + 1).to_string()),
+                bold(t.index.to_string()),
                 bold(p.raw.waypoints.to_string()),
                 bold(p.pruned.waypoints.to_string()),
                 bold(p.control.count.to_string()),
@@ -167,7 +172,7 @@ pub fn table3_csv(trials: &[Trial]) -> String {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{}",
-                t.index + 1,
+                t.index,
                 t.seed,
                 p.raw.waypoints,
                 p.pruned.waypoints,
@@ -288,7 +293,7 @@ pub fn sim_table_md(trials: &[Trial]) -> String {
         let _ = writeln!(
             s,
             "| {} | {} | {} |",
-            t.index + 1,
+            t.index,
             run_cells(t, "raw"),
             run_cells(t, "smoothed")
         );
@@ -307,7 +312,7 @@ pub fn sim_table_csv(trials: &[Trial]) -> String {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{:.6},{:.6},{},{:.2},{:.6},{:.4}",
-                t.index + 1,
+                t.index,
                 t.seed,
                 r.path,
                 r.reached_goal as u8,

@@ -57,6 +57,9 @@ pub struct PathReport {
     pub length_px: f64,
     /// Number of points.
     pub waypoints: usize,
+    /// OMPL's / MATLAB's smoothness of the polyline ([`crate::geom::smoothness`]).
+    #[serde(default)]
+    pub smoothness: f64,
     /// Planned heading of the leg leaving each point, radians (SE(2) plans for the
     /// planned-heading tracker only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -72,6 +75,7 @@ impl PathReport {
             length,
             length_px: length / resolution,
             waypoints: points.len(),
+            smoothness: crate::geom::smoothness(points),
             headings: None,
         }
     }
@@ -111,6 +115,9 @@ pub struct SmoothedReport {
     pub fallback: Fallback,
     /// Largest |curvature| over the samples, 1/m.
     pub max_curvature: f64,
+    /// OMPL's / MATLAB's smoothness of the samples ([`crate::geom::smoothness`]).
+    #[serde(default)]
+    pub smoothness: f64,
     /// Planned heading of the leg leaving each sample, radians (an SE(2) plan followed
     /// as planned, for the planned-heading tracker).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -266,6 +273,7 @@ impl PlanReport {
                 repair_rounds: rep.rounds,
                 fallback: rep.fallback,
                 max_curvature: plan.max_curvature,
+                smoothness: crate::geom::smoothness(&plan.smoothed.samples),
                 headings: rep.headings.clone(),
             },
             safety: plan.safety.clone(),
