@@ -3,6 +3,28 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The version of the JSON contracts the README spells out; it grows when a key changes
+/// meaning (keys are only ever added, so readers of an older schema keep working).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// The schema name of a document kind (`plan`, `trial`, `simulate`, …): `smoothpath/plan/v1`.
+pub fn schema(kind: &str) -> String {
+    format!("smoothpath/{kind}/v{SCHEMA_VERSION}")
+}
+
+/// Adds `tool`, `version` and `schema` to a JSON object, so any file says which tool
+/// wrote it and which contract it follows.
+pub fn stamp_doc(v: &mut serde_json::Value, kind: &str) {
+    if let Some(m) = v.as_object_mut() {
+        m.insert(
+            "tool".into(),
+            format!("smoothpath {}", env!("CARGO_PKG_VERSION")).into(),
+        );
+        m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+        m.insert("schema".into(), schema(kind).into());
+    }
+}
+
 /// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))

@@ -124,6 +124,7 @@ pub fn run_problem(
         Err(e) => json!({"solved": false, "termination": e.termination(),
                          "error": e.to_string(), "failure": e}),
     };
+    crate::output::stamp_doc(&mut v, "scenario");
     if let Value::Object(m) = &mut v {
         m.insert("problem".into(), json!(index));
         m.insert("bucket".into(), json!(problem.bucket));

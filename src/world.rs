@@ -29,6 +29,10 @@ pub struct MapSemantics {
     /// Unknown cells and the lethal threshold.
     #[serde(flatten)]
     pub options: LoadOptions,
+    /// The map file as given (absent for a built-in or hand-made world): with
+    /// `world_hash`, which file a record was made from and what it held.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub path: Option<String>,
     /// The YAML's origin yaw, radians (written when not 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub origin_yaw: f64,
@@ -43,6 +47,7 @@ impl Default for MapSemantics {
         MapSemantics {
             mode: "cells".into(),
             options: LoadOptions::default(),
+            path: None,
             origin_yaw: 0.0,
         }
     }
@@ -161,6 +166,7 @@ impl World {
         w.semantics = MapSemantics {
             mode,
             options: *opts,
+            path: Some(path.display().to_string()),
             origin_yaw: yaw,
         };
         Ok(w)

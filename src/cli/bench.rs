@@ -147,6 +147,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 .with_context(|| format!("--pairs {}", a.pairs.display()))?;
             print!("{text}");
             if let Some(path) = &a.json {
+                let mut v = v;
+                smoothpath::output::stamp_doc(&mut v, "bench");
                 write_output(path, format!("{v:#}\n").as_bytes())?;
             }
         }
@@ -157,6 +159,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let (text, v) = bench::stages(params, &sim, a.repeat)?;
             print!("{text}");
             if let Some(path) = &a.json {
+                let mut v = v;
+                smoothpath::output::stamp_doc(&mut v, "bench");
                 write_output(path, format!("{v:#}\n").as_bytes())?;
             }
         }

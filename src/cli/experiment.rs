@@ -320,7 +320,8 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         return Ok(());
     }
     let mut meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
-        "experiment": identity});
+        "world_hash": identity.world_hash, "map": world.semantics, "experiment": identity});
+    smoothpath::output::stamp_doc(&mut meta, "experiment");
     extend(&mut meta, &setup);
     let set = set.expect("a result set is staged unless sharded");
     journal
@@ -474,7 +475,8 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
         .unwrap_or_default();
     let mut meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
-        "merged_from": a.files, "experiment": identity});
+        "merged_from": a.files, "world_hash": identity.world_hash, "experiment": identity});
+    smoothpath::output::stamp_doc(&mut meta, "experiment");
     extend(&mut meta, &first_setup(&a.files[0])?);
     let set = begin_set(&a.out)?;
     let records = set.dir().join("trials.jsonl");

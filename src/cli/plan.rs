@@ -74,9 +74,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
         Err(e) => {
             // A failed query still gets its record, saying which budget ran out.
             if let Some(json) = &a.json {
-                let v = serde_json::json!({
-                    "tool": smoothpath::experiment::tool(),
+                let mut v = serde_json::json!({
                     "world": world.name(),
+                    "map": world.semantics,
                     "world_hash": prepared.world_hash,
                     "seed": a.seed,
                     "start": [a.start.x, a.start.y],
@@ -86,6 +86,7 @@ pub fn run(a: PlanArgs) -> Result<()> {
                     "error": e.to_string(),
                     "failure": e,
                 });
+                smoothpath::output::stamp_doc(&mut v, "plan");
                 write_output(json, format!("{v:#}\n").as_bytes())?;
             }
             return Err(e).with_context(|| {

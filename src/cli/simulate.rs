@@ -282,7 +282,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
     if let Some(t) = &a.telemetry {
         let bytes = if t.extension().is_some_and(|e| e == "json") {
-            let mut b = serde_json::to_vec(&telemetry::json(&runs))?;
+            let mut t = telemetry::json(&runs);
+            smoothpath::output::stamp_doc(&mut t, "telemetry");
+            let mut b = serde_json::to_vec(&t)?;
             b.push(b'\n');
             b
         } else {
@@ -293,6 +295,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if let Some(json_path) = &a.json {
         let mut v = json!({
             "world": world.name(),
+            "world_hash": smoothpath::map::world_hash(&world.map),
+            "map": world.semantics,
             "robot": robot_record(&robot, &controller),
             "controller": controller_record(&controller, &harness),
             "runs": runs,
@@ -300,6 +304,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         if let Some(p) = plan_json {
             v["plan"] = p;
         }
+        smoothpath::output::stamp_doc(&mut v, "simulate");
         let mut bytes = serde_json::to_vec(&v)?;
         bytes.push(b'\n');
         outs.add(json_path, bytes);

@@ -93,6 +93,7 @@ pub fn trial_record(t: &Trial) -> Value {
     if let Value::Object(m) = &mut v {
         m.insert("trial".into(), json!(t.index));
         m.insert("metrics".into(), json!(t.metrics()));
+        m.insert("schema".into(), json!(crate::output::schema("trial")));
         m.insert("ok".into(), json!(t.plan.is_ok()));
         m.insert("seed".into(), json!(t.seed));
         m.insert("start".into(), json!([t.start.x, t.start.y]));

@@ -245,7 +245,8 @@ pub fn write_results(
     let Value::Object(json) = json else {
         return Err(json_err(serde::ser::Error::custom("meta is not an object")));
     };
-    let pairs = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
+    let mut pairs = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
+    crate::output::stamp_doc(&mut pairs, "pairs");
     let mut files: Vec<(&str, Vec<u8>)> = vec![
         ("tables.md", md.clone().into_bytes()),
         ("table2.md", table2_md(trials).into_bytes()),

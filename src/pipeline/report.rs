@@ -150,6 +150,12 @@ pub struct PlanReport {
     /// The tool and its version (`smoothpath 0.1.0`).
     #[serde(default)]
     pub tool: String,
+    /// The tool's version alone (`0.1.0`).
+    #[serde(default)]
+    pub version: String,
+    /// The contract this record follows (`smoothpath/plan/v1`; `…/trial/v1` in batch records).
+    #[serde(default)]
+    pub schema: String,
     /// World name.
     pub world: String,
     /// Content hash of the world's map (FNV-1a 64 of its size, scale, origin and cells,
@@ -226,6 +232,8 @@ impl PlanReport {
         let rep = &plan.smoothed;
         PlanReport {
             tool: crate::experiment::tool(),
+            version: env!("CARGO_PKG_VERSION").into(),
+            schema: crate::output::schema("plan"),
             world: prepared.world.name().to_string(),
             world_hash: prepared.world_hash.clone(),
             map: prepared.world.semantics.clone(),
