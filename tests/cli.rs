@@ -285,6 +285,10 @@ fn experiment_is_identical_for_any_thread_count() {
             serde_json::from_slice(&std::fs::read(d.join("experiment.json")).unwrap()).unwrap();
         for t in v["trials"].as_array_mut().unwrap() {
             t.as_object_mut().unwrap().remove("timing_us");
+            t["metrics"]
+                .as_object_mut()
+                .unwrap()
+                .remove("executionTime");
         }
         v.as_object_mut().unwrap().remove("command");
         v
@@ -511,6 +515,10 @@ fn shards_merge_to_the_unsharded_result() {
             .map(|l| {
                 let mut v: Value = serde_json::from_str(l).unwrap();
                 v.as_object_mut().unwrap().remove("timing_us");
+                v["metrics"]
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("executionTime");
                 v
             })
             .collect::<Vec<_>>()

@@ -79,6 +79,7 @@ fn gnu_parallel_shards_merge_to_the_single_process_tables() {
             .map(|l| {
                 let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
                 v["timing_us"] = serde_json::Value::Null;
+                v["metrics"]["executionTime"] = serde_json::Value::Null;
                 v
             })
             .collect()

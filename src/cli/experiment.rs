@@ -329,7 +329,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         .with_context(|| format!("--out {}: staging trials.jsonl", a.out.display()))?;
     let md = write_results(set.dir(), &meta, &trials)?;
     if let Some(shown) = batch.shown(&trials)? {
-        write_figures(set.dir(), main, &robot, &shown)?;
+        write_figures(set.dir(), main, &robot, &shown, a.seed)?;
     }
     set.commit()
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;

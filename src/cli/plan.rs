@@ -33,6 +33,9 @@ pub struct PlanArgs {
     /// Draw map, inflation, trees and the three paths into this PNG.
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Draw the whole map in the PNG instead of cropping it to the paths.
+    #[arg(long)]
+    pub whole_map: bool,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
     /// The controller a --safety plan is verified for.
@@ -109,7 +112,8 @@ pub fn run(a: PlanArgs) -> Result<()> {
     }
     let mut outs = Outputs::default();
     if let Some(png) = &a.png {
-        let fig = plan_figure(&world.map, &prepared.inflated, &plan);
+        let title = format!("{}: plan, seed {}", world.name(), a.seed);
+        let fig = plan_figure(&world.map, &prepared.inflated, &plan, title).whole_map(a.whole_map);
         outs.add(png, fig.png_bytes()?);
     }
     if let Some(json) = &a.json {

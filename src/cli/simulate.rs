@@ -7,7 +7,7 @@ use clap::Args;
 use serde_json::{json, Value};
 
 use smoothpath::experiment::{controller_record, robot_record};
-use smoothpath::figure::{colour, sim_figure};
+use smoothpath::figure::{run_plots, sim_figure, Drawn};
 use smoothpath::geom::Point;
 use smoothpath::pathfile::{parse_columns, Columns, PathFile};
 use smoothpath::pipeline::PlanReport;
@@ -49,6 +49,13 @@ pub struct SimulateArgs {
     /// Draw the driven trajectories into this PNG.
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Draw the whole map in the PNG instead of cropping it to the runs.
+    #[arg(long)]
+    pub whole_map: bool,
+    /// Plot clearance over time (with D_s), speed over time and the path's curvature
+    /// along its length, one line per run, into this PNG.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
     /// Write per-step telemetry here, one row per step and run: CSV (JSON columns when
     /// the name ends in `.json`; `-` for CSV on stdout). Columns: path, t, x, y, theta,
     /// vx, vy, omega, speed, cross_track, clearance, in_contact, progress.
@@ -263,11 +270,12 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     let mut outs = Outputs::default();
     if let Some(png) = &a.png {
-        let colours = [colour::RAW, colour::PRUNED, colour::SMOOTHED];
-        let drawn: Vec<(&[Point], image::Rgb<u8>)> = paths
+        let drawn: Vec<Drawn> = paths
             .iter()
-            .enumerate()
-            .map(|(k, (_, p, _))| (p.as_slice(), colours[k % 3]))
+            .map(|(name, p, _)| Drawn {
+                points: p,
+                label: format!("{name} path (planned)"),
+            })
             .collect();
         let fig = sim_figure(
             &world.map,
@@ -275,8 +283,26 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             &drawn,
             &runs.iter().collect::<Vec<_>>(),
             1.0,
-        );
+            format!(
+                "{}: {} driven in rapier2d",
+                world.name(),
+                steering_name(&controller)
+            ),
+        )
+        .whole_map(a.whole_map);
         outs.add(png, fig.png_bytes()?);
+    }
+    if let Some(plot) = &a.plot {
+        let pts: Vec<&[Point]> = paths.iter().map(|(_, p, _)| p.as_slice()).collect();
+        let d = a.pipeline.safety_params()?.map(|s| s.clearance);
+        let title = format!("{}: runs by {}", world.name(), steering_name(&controller));
+        let img = run_plots(&runs.iter().collect::<Vec<_>>(), &pts, d, &title)?;
+        let mut bytes = Vec::new();
+        img.write_to(
+            &mut std::io::Cursor::new(&mut bytes),
+            image::ImageFormat::Png,
+        )?;
+        outs.add(plot, bytes);
     }
     // The figure is drawn in the image's (map) frame; the records are in the world's.
     runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
@@ -348,4 +374,12 @@ fn rows(runs: &[SimReport]) -> String {
         ));
     }
     s
+}
+
+/// The steering's name as the JSON writes it (`pure-pursuit`, `tangent`).
+fn steering_name(c: &smoothpath::track::Controller) -> String {
+    serde_json::to_value(c.steering)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_else(|| "controller".into())
 }

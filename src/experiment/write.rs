@@ -10,7 +10,7 @@ use super::{
     table2_md, table3_csv, table3_md, trial_record, ExperimentError, PipelineStats, Shown,
     SimStats, Trial,
 };
-use crate::figure::{colour, plan_figure, sim_figure};
+use crate::figure::{plan_figure, sim_figure, Drawn};
 use crate::output::{write_atomic, write_atomic_with};
 use crate::pipeline::Prepared;
 use crate::robot::Robot;
@@ -279,6 +279,7 @@ pub fn write_figures(
     prepared: &Prepared,
     robot: &Robot,
     shown: &Shown,
+    seed: u64,
 ) -> Result<(), ExperimentError> {
     let save = |name: &str, fig: crate::figure::Figure| {
         let path = out.join(name);
@@ -286,19 +287,38 @@ pub fn write_figures(
             .map_err(|source| ExperimentError::Write { path, source })
     };
     let world = prepared.world;
+    let title = format!(
+        "{}: trial {} (seed {})",
+        world.name(),
+        shown.index,
+        crate::rng::trial_seed(seed, shown.index as u64)
+    );
     save(
         "figure3.png",
-        plan_figure(&world.map, &prepared.inflated, &shown.plan),
+        plan_figure(&world.map, &prepared.inflated, &shown.plan, &title),
     )?;
     if !shown.runs.is_empty() {
         let paths = [
-            (shown.plan.raw.points.as_slice(), colour::RAW),
-            (shown.plan.smoothed.samples.as_slice(), colour::PRUNED),
+            Drawn {
+                points: &shown.plan.raw.points,
+                label: "raw path (planned)".into(),
+            },
+            Drawn {
+                points: &shown.plan.smoothed.samples,
+                label: "smoothed path (planned)".into(),
+            },
         ];
         let runs: Vec<_> = shown.runs.iter().collect();
         save(
             "physics.png",
-            sim_figure(&world.map, robot, &paths, &runs, 1.0),
+            sim_figure(
+                &world.map,
+                robot,
+                &paths,
+                &runs,
+                1.0,
+                format!("{title}, driven in rapier2d"),
+            ),
         )?;
     }
     Ok(())

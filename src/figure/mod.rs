@@ -1,0 +1,614 @@
+//! Figures a reader understands without the README: the map cropped to what is drawn,
+//! metre axes and a scale bar, a title, a legend, one colour per path and per driven run,
+//! lines a few pixels wide, anti-aliased (drawn at twice the size with plotters and the
+//! bundled DejaVu Sans, then reduced).
+
+mod plot;
+
+pub use plot::run_plots;
+
+use std::path::Path;
+
+use image::RgbImage;
+use plotters::coord::types::RangedCoordf64;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::geom::Point;
+use crate::map::{Cell, Grid, OccupancyMap};
+use crate::pipeline::Plan;
+use crate::plan::Tree;
+
+/// Colours of the figures (Okabe–Ito, distinguishable with colour-blindness).
+pub mod colour {
+    /// An RGB colour.
+    pub type Rgb = (u8, u8, u8);
+    /// Raw RRT-Connect path.
+    pub const RAW: Rgb = (213, 94, 0);
+    /// Pruned path.
+    pub const PRUNED: Rgb = (0, 114, 178);
+    /// Smoothed path.
+    pub const SMOOTHED: Rgb = (0, 158, 115);
+    /// The first smoothing, before repair.
+    pub const FIRST_SMOOTHING: Rgb = (230, 159, 0);
+    /// Start tree.
+    pub const START_TREE: Rgb = (245, 205, 170);
+    /// Goal tree.
+    pub const GOAL_TREE: Rgb = (180, 210, 240);
+    /// Contacts.
+    pub const CONTACT: Rgb = (220, 0, 0);
+    /// Robot footprints.
+    pub const FOOTPRINT: Rgb = (110, 110, 110);
+    /// Minimum-clearance pose.
+    pub const MIN_CLEARANCE: Rgb = (204, 0, 204);
+    /// One colour per driven run, in run order.
+    pub const RUNS: [Rgb; 6] = [
+        (0, 114, 178),
+        (213, 94, 0),
+        (0, 158, 115),
+        (204, 121, 167),
+        (230, 159, 0),
+        (86, 180, 233),
+    ];
+}
+
+/// Drawn at this multiple of the output size, then reduced: anti-aliasing for lines.
+const SS: u32 = 2;
+/// Longest side of the map panel in output pixels.
+const PANEL: f64 = 760.0;
+/// Width of the legend column in output pixels.
+const LEGEND_W: u32 = 280;
+
+static FONT: std::sync::Once = std::sync::Once::new();
+
+/// Registers the bundled font as plotters' `sans-serif` (once per process).
+fn font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("DejaVuSans.ttf");
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+fn rgb(c: colour::Rgb) -> RGBColor {
+    RGBColor(c.0, c.1, c.2)
+}
+
+/// What a legend line shows.
+#[derive(Clone, Debug)]
+enum Key {
+    Line(colour::Rgb, u32),
+    Dashed(colour::Rgb, u32),
+    Dot(colour::Rgb),
+    Box(colour::Rgb, bool),
+}
+
+/// One element to draw, in world coordinates (the map's frame).
+#[derive(Clone, Debug)]
+enum Mark {
+    Line(Vec<Point>, colour::Rgb, u32),
+    Dashed(Vec<Point>, colour::Rgb, u32),
+    Segments(Vec<[Point; 2]>, colour::Rgb),
+    Outline(Vec<Point>, colour::Rgb, u32),
+    Filled(Vec<Point>, colour::Rgb),
+    Dot(Point, colour::Rgb, u32),
+}
+
+/// A figure being composed: the map, what is drawn on it and its legend.
+pub struct Figure<'a> {
+    map: &'a OccupancyMap,
+    inflated: Option<&'a Grid>,
+    title: String,
+    marks: Vec<Mark>,
+    legend: Vec<(String, Key)>,
+    /// Points that the crop must contain (paths, footprints), not trees.
+    extent: Vec<Point>,
+    full: bool,
+}
+
+/// Line width in output pixels: 2–3 px, wider on larger figures.
+fn width() -> u32 {
+    3
+}
+
+impl<'a> Figure<'a> {
+    /// A figure of `map` (free white, obstacles black, unknown grey) with, if given, the
+    /// inflation margin in light orange.
+    pub fn new(
+        map: &'a OccupancyMap,
+        inflated: Option<&'a Grid>,
+        title: impl Into<String>,
+    ) -> Self {
+        Figure {
+            map,
+            inflated,
+            title: title.into(),
+            marks: Vec::new(),
+            legend: Vec::new(),
+            extent: Vec::new(),
+            full: false,
+        }
+    }
+
+    /// Shows the whole map instead of cropping to the drawing.
+    pub fn whole_map(mut self, full: bool) -> Self {
+        self.full = full;
+        self
+    }
+
+    fn key(&mut self, label: &str, key: Key) {
+        if !self.legend.iter().any(|(l, _)| l == label) {
+            self.legend.push((label.to_string(), key));
+        }
+    }
+
+    /// A path, in the legend as `label`.
+    pub fn path(&mut self, pts: &[Point], c: colour::Rgb, w: u32, label: &str) {
+        if pts.len() < 2 {
+            return;
+        }
+        self.extent.extend_from_slice(pts);
+        self.marks.push(Mark::Line(pts.to_vec(), c, w));
+        self.key(label, Key::Line(c, w));
+    }
+
+    /// A dashed path (what was planned, under what was driven).
+    pub fn dashed(&mut self, pts: &[Point], c: colour::Rgb, label: &str) {
+        if pts.len() < 2 {
+            return;
+        }
+        self.extent.extend_from_slice(pts);
+        self.marks.push(Mark::Dashed(pts.to_vec(), c, 2));
+        self.key(label, Key::Dashed(c, 2));
+    }
+
+    /// Every edge of a tree, thin.
+    pub fn tree(&mut self, t: &Tree, c: colour::Rgb, label: &str) {
+        let edges: Vec<[Point; 2]> = t
+            .nodes
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, n)| [t.nodes[t.parents[k] as usize], *n])
+            .collect();
+        if !edges.is_empty() {
+            self.marks.push(Mark::Segments(edges, c));
+            self.key(label, Key::Line(c, 1));
+        }
+    }
+
+    /// A footprint outline (or filled, for contacts).
+    pub fn footprint(&mut self, corners: [Point; 4], c: colour::Rgb, filled: bool, label: &str) {
+        self.extent.extend_from_slice(&corners);
+        if filled {
+            self.marks.push(Mark::Filled(corners.to_vec(), c));
+        } else {
+            self.marks.push(Mark::Outline(corners.to_vec(), c, 1));
+        }
+        self.key(label, Key::Box(c, filled));
+    }
+
+    /// A highlighted footprint (the minimum-clearance pose).
+    pub fn pose(&mut self, corners: [Point; 4], c: colour::Rgb, label: &str) {
+        self.extent.extend_from_slice(&corners);
+        self.marks.push(Mark::Outline(corners.to_vec(), c, 2));
+        self.key(label, Key::Box(c, false));
+    }
+
+    /// A round marker.
+    pub fn dot(&mut self, p: Point, c: colour::Rgb, r: u32, label: &str) {
+        self.extent.push(p);
+        self.marks.push(Mark::Dot(p, c, r));
+        self.key(label, Key::Dot(c));
+    }
+
+    /// The drawn region, metres: the extent of what is drawn with a margin, at least
+    /// 3 m across, within the map (or the whole map).
+    fn region(&self) -> (f64, f64, f64, f64) {
+        let m = self.map;
+        let (mx0, my0) = (m.origin.x, m.origin.y);
+        let (mx1, my1) = (
+            mx0 + m.width as f64 * m.resolution,
+            my0 + m.height as f64 * m.resolution,
+        );
+        if self.full || self.extent.is_empty() {
+            return (mx0, mx1, my0, my1);
+        }
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for p in &self.extent {
+            x0 = x0.min(p.x);
+            x1 = x1.max(p.x);
+            y0 = y0.min(p.y);
+            y1 = y1.max(p.y);
+        }
+        let pad = (0.08 * (x1 - x0).max(y1 - y0)).max(0.75);
+        let grow = |a: f64, b: f64, lo: f64, hi: f64| {
+            let (a, b) = (a - pad, b + pad);
+            let short = (3.0 - (b - a)).max(0.0) / 2.0;
+            ((a - short).max(lo), (b + short).min(hi))
+        };
+        let (x0, x1) = grow(x0, x1, mx0, mx1);
+        let (y0, y1) = grow(y0, y1, my0, my1);
+        (x0, x1, y0, y1)
+    }
+
+    /// The map cells of the region, resampled to `w × h` pixels (RGB).
+    fn raster(&self, (x0, x1, y0, y1): (f64, f64, f64, f64), w: u32, h: u32) -> Vec<u8> {
+        let m = self.map;
+        let mut buf = Vec::with_capacity((w * h * 3) as usize);
+        for v in 0..h {
+            let y = y1 - (v as f64 + 0.5) / h as f64 * (y1 - y0);
+            let j = ((y - m.origin.y) / m.resolution).floor() as i64;
+            for u in 0..w {
+                let x = x0 + (u as f64 + 0.5) / w as f64 * (x1 - x0);
+                let i = ((x - m.origin.x) / m.resolution).floor() as i64;
+                let cell = if i < 0 || j < 0 {
+                    None
+                } else {
+                    m.cell(i as usize, j as usize)
+                };
+                let c = match cell {
+                    Some(Cell::Occupied) => [0, 0, 0],
+                    Some(Cell::Unknown) | None => [150, 150, 150],
+                    Some(Cell::Free) if self.inflated.is_some_and(|g| g.blocked_at(i, j)) => {
+                        [250, 222, 185]
+                    }
+                    Some(Cell::Free) => [255, 255, 255],
+                };
+                buf.extend_from_slice(&c);
+            }
+        }
+        buf
+    }
+
+    /// Renders the figure.
+    pub fn render(&self) -> std::io::Result<RgbImage> {
+        font();
+        let region = self.region();
+        let (x0, x1, y0, y1) = region;
+        let aspect = (x1 - x0) / (y1 - y0).max(1e-9);
+        let (pw, ph) = if aspect >= 1.0 {
+            (PANEL, (PANEL / aspect).max(220.0))
+        } else {
+            ((PANEL * aspect).max(220.0), PANEL)
+        };
+        let (left, bottom, top, margin) = (62u32, 48u32, 40u32, 12u32);
+        let w = pw as u32 + left + 2 * margin + LEGEND_W;
+        let h = ph as u32 + bottom + top + 2 * margin;
+        let (sw, sh) = (w * SS, h * SS);
+        let mut buf = vec![255u8; (sw * sh * 3) as usize];
+        self.draw(&mut buf, (sw, sh), region, (left, bottom, top, margin))
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        let big = RgbImage::from_raw(sw, sh, buf)
+            .ok_or_else(|| std::io::Error::other("figure buffer size"))?;
+        Ok(image::imageops::resize(
+            &big,
+            w,
+            h,
+            image::imageops::FilterType::Triangle,
+        ))
+    }
+
+    fn draw(
+        &self,
+        buf: &mut [u8],
+        size: (u32, u32),
+        region: (f64, f64, f64, f64),
+        (left, bottom, top, margin): (u32, u32, u32, u32),
+    ) -> Result<(), Box<dyn std::error::Error>> {
+        let (x0, x1, y0, y1) = region;
+        let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (main, side) = root.split_horizontally(size.0 - LEGEND_W * SS);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.title, ("sans-serif", 17 * SS))
+            .margin(margin * SS)
+            .set_label_area_size(LabelAreaPosition::Left, left * SS)
+            .set_label_area_size(LabelAreaPosition::Bottom, bottom * SS)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let _ = top;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", 12 * SS))
+            .axis_desc_style(("sans-serif", 13 * SS))
+            .draw()?;
+        let (w, h) = chart.plotting_area().dim_in_pixel();
+        if let Some(map) =
+            BitMapElement::with_owned_buffer((x0, y1), (w, h), self.raster(region, w, h))
+        {
+            chart.draw_series(std::iter::once(map))?;
+        }
+        for m in &self.marks {
+            draw_mark(&mut chart, m)?;
+        }
+        scale_bar(&mut chart, region)?;
+        legend(&side, &self.legend)?;
+        root.present()?;
+        Ok(())
+    }
+
+    /// The figure encoded as PNG.
+    pub fn png_bytes(&self) -> std::io::Result<Vec<u8>> {
+        let img = self.render()?;
+        let mut buf = Vec::new();
+        img.write_to(&mut std::io::Cursor::new(&mut buf), image::ImageFormat::Png)
+            .map_err(std::io::Error::other)?;
+        Ok(buf)
+    }
+
+    /// Writes the PNG through a temporary file.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        crate::output::write_atomic(path, &self.png_bytes()?)
+    }
+}
+
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+fn style(c: colour::Rgb, w: u32) -> ShapeStyle {
+    ShapeStyle {
+        color: rgb(c).to_rgba(),
+        filled: false,
+        stroke_width: w * SS,
+    }
+}
+
+fn xy(pts: &[Point]) -> Vec<(f64, f64)> {
+    pts.iter().map(|p| (p.x, p.y)).collect()
+}
+
+fn draw_mark(chart: &mut Chart, m: &Mark) -> Result<(), Box<dyn std::error::Error>> {
+    match m {
+        Mark::Line(pts, c, w) => {
+            chart.draw_series(std::iter::once(PathElement::new(xy(pts), style(*c, *w))))?;
+        }
+        Mark::Dashed(pts, c, w) => {
+            chart.draw_series(std::iter::once(DashedPathElement::new(
+                xy(pts),
+                6 * SS,
+                4 * SS,
+                style(*c, *w),
+            )))?;
+        }
+        Mark::Segments(edges, c) => {
+            chart.draw_series(edges.iter().map(|e| PathElement::new(xy(e), style(*c, 1))))?;
+        }
+        Mark::Outline(pts, c, w) => {
+            let mut ring = xy(pts);
+            ring.push(ring[0]);
+            chart.draw_series(std::iter::once(PathElement::new(ring, style(*c, *w))))?;
+        }
+        Mark::Filled(pts, c) => {
+            chart.draw_series(std::iter::once(Polygon::new(
+                xy(pts),
+                rgb(*c).mix(0.55).filled(),
+            )))?;
+        }
+        Mark::Dot(p, c, r) => {
+            chart.draw_series(std::iter::once(Circle::new(
+                (p.x, p.y),
+                r * SS,
+                rgb(*c).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(Circle::new(
+                (p.x, p.y),
+                r * SS,
+                style((0, 0, 0), 1),
+            )))?;
+        }
+    }
+    Ok(())
+}
+
+/// A round length of about a fifth of `span` (1, 2 or 5 × 10ᵏ metres).
+fn nice_length(span: f64) -> f64 {
+    let target = span / 5.0;
+    let k = 10f64.powf(target.log10().floor());
+    [5.0, 2.0, 1.0]
+        .into_iter()
+        .map(|m| m * k)
+        .find(|l| *l <= target)
+        .unwrap_or(k)
+}
+
+/// A black bar of a round length in the lower-left corner, labelled in metres.
+fn scale_bar(
+    chart: &mut Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Result<(), Box<dyn std::error::Error>> {
+    let len = nice_length(x1 - x0);
+    let (bx, by) = (x0 + 0.04 * (x1 - x0), y0 + 0.05 * (y1 - y0));
+    let back = [
+        (bx - 0.02 * (x1 - x0), by - 0.035 * (y1 - y0)),
+        (bx + len + 0.02 * (x1 - x0), by + 0.06 * (y1 - y0)),
+    ];
+    chart.draw_series(std::iter::once(Rectangle::new(back, WHITE.filled())))?;
+    chart.draw_series(std::iter::once(Rectangle::new(
+        back,
+        style((120, 120, 120), 1),
+    )))?;
+    chart.draw_series(std::iter::once(PathElement::new(
+        vec![(bx, by), (bx + len, by)],
+        style((0, 0, 0), 3),
+    )))?;
+    let label = if len >= 1.0 {
+        format!("{len} m")
+    } else {
+        format!("{} cm", len * 100.0)
+    };
+    chart.draw_series(std::iter::once(Text::new(
+        label,
+        (bx, by + 0.045 * (y1 - y0)),
+        ("sans-serif", 12 * SS),
+    )))?;
+    Ok(())
+}
+
+/// The legend column: a sample of each entry's line or marker and its label.
+fn legend(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    entries: &[(String, Key)],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (x, mut y) = (8 * SS as i32, 52 * SS as i32);
+    area.draw(&Text::new(
+        "Legend",
+        (x, y - 24 * SS as i32),
+        ("sans-serif", 14 * SS),
+    ))?;
+    for (label, key) in entries {
+        let (a, b) = ((x, y), (x + 30 * SS as i32, y));
+        match key {
+            Key::Line(c, w) => area.draw(&PathElement::new(vec![a, b], style(*c, *w)))?,
+            Key::Dashed(c, w) => area.draw(&DashedPathElement::new(
+                vec![a, b],
+                6 * SS,
+                4 * SS,
+                style(*c, *w),
+            ))?,
+            Key::Dot(c) => {
+                area.draw(&Circle::new(
+                    (x + 15 * SS as i32, y),
+                    5 * SS,
+                    rgb(*c).filled(),
+                ))?;
+                area.draw(&Circle::new(
+                    (x + 15 * SS as i32, y),
+                    5 * SS,
+                    style((0, 0, 0), 1),
+                ))?;
+            }
+            Key::Box(c, filled) => {
+                let r = [
+                    (x + 6 * SS as i32, y - 6 * SS as i32),
+                    (x + 24 * SS as i32, y + 6 * SS as i32),
+                ];
+                if *filled {
+                    area.draw(&Rectangle::new(r, rgb(*c).mix(0.55).filled()))?;
+                } else {
+                    area.draw(&Rectangle::new(r, style(*c, 1)))?;
+                }
+            }
+        }
+        area.draw(&Text::new(
+            label.clone(),
+            (x + 38 * SS as i32, y - 7 * SS as i32),
+            ("sans-serif", 12 * SS),
+        ))?;
+        y += 22 * SS as i32;
+    }
+    Ok(())
+}
+
+/// The paper's Figure 3 for one plan: trees, raw, pruned, the first smoothing (only
+/// when it collided and was repaired) and the final path, start and goal.
+pub fn plan_figure<'a>(
+    map: &'a OccupancyMap,
+    inflated: &'a Grid,
+    plan: &Plan,
+    title: impl Into<String>,
+) -> Figure<'a> {
+    let raw = &plan.raw.points;
+    let mut f = Figure::new(map, Some(inflated), title);
+    f.tree(&plan.raw.trees[0], colour::START_TREE, "start tree");
+    f.tree(&plan.raw.trees[1], colour::GOAL_TREE, "goal tree");
+    f.path(raw, colour::RAW, 2, "raw (RRT-Connect)");
+    f.path(&plan.pruned.points, colour::PRUNED, 2, "pruned (RDP)");
+    if plan.smoothed.initial_collision {
+        f.dashed(
+            &plan.smoothed.first_samples,
+            colour::FIRST_SMOOTHING,
+            "first smoothing (collided)",
+        );
+    }
+    f.path(
+        &plan.smoothed.samples,
+        colour::SMOOTHED,
+        width(),
+        "smoothed (B-spline)",
+    );
+    if let (Some(s), Some(g)) = (raw.first(), raw.last()) {
+        f.dot(*s, (255, 255, 255), 6, "start");
+        f.dot(*g, (0, 0, 0), 6, "goal");
+    }
+    f.key("inflation margin", Key::Box((250, 222, 185), true));
+    f
+}
+
+/// A planned path drawn under the driven runs.
+pub struct Drawn<'p> {
+    /// Points, metres.
+    pub points: &'p [Point],
+    /// Legend label (`raw path`, …).
+    pub label: String,
+}
+
+/// Physics runs over their planned paths: each run's driven track in its own colour
+/// (its planned path dashed in the same colour), footprints every `every` seconds,
+/// footprints in contact filled red, and each run's minimum-clearance pose in magenta
+/// with its value.
+pub fn sim_figure<'a>(
+    map: &'a OccupancyMap,
+    robot: &crate::robot::Robot,
+    paths: &[Drawn],
+    runs: &[&crate::sim::SimReport],
+    every: f64,
+    title: impl Into<String>,
+) -> Figure<'a> {
+    let mut f = Figure::new(map, None, title);
+    for (k, run) in runs.iter().enumerate() {
+        let c = colour::RUNS[k % colour::RUNS.len()];
+        if let Some(p) = paths.get(k) {
+            f.dashed(p.points, c, &p.label);
+        }
+        let Some(traj) = &run.trajectory else {
+            continue;
+        };
+        let stride = ((every / run.dt).round() as usize).max(1);
+        for (i, s) in traj.iter().enumerate() {
+            let corners = robot.corners(s[1], s[2], s[3]);
+            if run.contact_flags.get(i).copied().unwrap_or(false) {
+                f.footprint(corners, colour::CONTACT, true, "footprint in contact");
+            } else if i % stride == 0 {
+                f.footprint(
+                    corners,
+                    colour::FOOTPRINT,
+                    false,
+                    &format!("footprint every {every} s"),
+                );
+            }
+        }
+        let centres: Vec<Point> = traj.iter().map(|s| Point::new(s[1], s[2])).collect();
+        let plural = if run.contacts == 1 { "" } else { "s" };
+        let label = format!(
+            "{}: {} contact{plural}, min {:.3} m",
+            run.path,
+            run.contacts,
+            // No "-0.000": a touch is 0 to the shown digits.
+            if run.min_clearance.abs() < 5e-4 {
+                0.0
+            } else {
+                run.min_clearance
+            }
+        );
+        // Earlier runs wider, so a run that a later one retraces still shows.
+        let w = width() + 2 * (runs.len() - 1 - k) as u32;
+        f.path(&centres, c, w, &label);
+        if let Some(end) = centres.last() {
+            let how = if run.reached_goal {
+                "reached"
+            } else {
+                "stopped"
+            };
+            f.dot(*end, c, 5, &format!("{}: {how} here", run.path));
+        }
+        let p = run.min_clearance_pose;
+        f.pose(
+            robot.corners(p[0], p[1], p[2]),
+            colour::MIN_CLEARANCE,
+            "min-clearance pose",
+        );
+    }
+    f
+}

@@ -1,0 +1,241 @@
+//! `simulate --plot`: what MATLAB's `pathmetrics.show` and PythonRobotics plot beside the
+//! map — footprint clearance over time (with D_s), the speed profile and the path's
+//! curvature along its length — one line per run, so raw and smoothed sit side by side.
+
+use image::RgbImage;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use super::{colour, font, rgb, style, SS};
+use crate::geom::Point;
+use crate::sim::SimReport;
+use crate::track::turn_curvature;
+
+/// Curvature of a polyline at each interior vertex against the arc length there.
+fn curvature_profile(pts: &[Point]) -> Vec<(f64, f64)> {
+    let mut s = 0.0;
+    let mut out = Vec::new();
+    for w in pts.windows(3) {
+        s += (w[1] - w[0]).norm();
+        out.push((s, turn_curvature(&w[0], &w[1], &w[2])));
+    }
+    out
+}
+
+type Series = (String, colour::Rgb, Vec<(f64, f64)>);
+
+/// How one panel is drawn: its names, an optional dashed horizontal reference line, an
+/// optional cap of the y axis, and stems for sparse polylines.
+struct Panel<'a> {
+    title: &'a str,
+    x_desc: &'a str,
+    y_desc: &'a str,
+    reference: Option<(f64, &'a str)>,
+    y_cap: Option<f64>,
+    stems: bool,
+}
+
+/// One panel of `series`.
+fn panel(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    p: &Panel,
+    series: &[Series],
+) -> Result<(), Box<dyn std::error::Error>> {
+    let Panel {
+        title,
+        x_desc,
+        y_desc,
+        reference,
+        y_cap,
+        stems,
+    } = *p;
+    let all = || series.iter().flat_map(|s| s.2.iter());
+    let x1 = all().map(|p| p.0).fold(0.0, f64::max).max(1e-3);
+    let mut y0 = all().map(|p| p.1).fold(0.0, f64::min);
+    let mut y1 = all().map(|p| p.1).fold(0.0, f64::max);
+    if let Some((r, _)) = reference {
+        y0 = y0.min(r);
+        y1 = y1.max(r);
+    }
+    if let Some(cap) = y_cap {
+        y1 = y1.min(cap);
+    }
+    let pad = 0.08 * (y1 - y0).max(1e-3);
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 15 * SS))
+        .margin(10 * SS)
+        .set_label_area_size(LabelAreaPosition::Left, 62 * SS)
+        .set_label_area_size(LabelAreaPosition::Bottom, 40 * SS)
+        .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(215, 215, 215))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 12 * SS))
+        .axis_desc_style(("sans-serif", 13 * SS))
+        .draw()?;
+    let cap = y1 + pad;
+    let n = series.len() as u32;
+    for (k, (label, c, pts)) in series.iter().enumerate() {
+        let clipped: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (x, y.min(cap))).collect();
+        // Earlier runs wider, so a run that a later one retraces still shows.
+        let st = style(*c, 2 + n.saturating_sub(1 + k as u32));
+        let drawn = if stems && clipped.len() < 60 {
+            // A polyline's curvature lives at its corners: stems, not a line between them.
+            chart.draw_series(
+                clipped
+                    .iter()
+                    .map(move |&(x, y)| Circle::new((x, y), 3 * SS, st.filled())),
+            )?;
+            chart.draw_series(
+                clipped
+                    .iter()
+                    .map(move |&(x, y)| PathElement::new(vec![(x, 0.0), (x, y)], st)),
+            )?
+        } else {
+            chart.draw_series(std::iter::once(PathElement::new(clipped, st)))?
+        };
+        drawn
+            .label(label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], st));
+    }
+    if let Some((r, label)) = reference {
+        let st = style((0, 0, 0), 1);
+        chart
+            .draw_series(std::iter::once(DashedPathElement::new(
+                vec![(0.0, r), (x1, r)],
+                6 * SS,
+                4 * SS,
+                st,
+            )))?
+            .label(label.to_string())
+            .legend(move |(x, y)| {
+                DashedPathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], 4 * SS, 3 * SS, st)
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .legend_area_size(30 * SS)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(120, 120, 120))
+        .label_font(("sans-serif", 12 * SS))
+        .draw()?;
+    Ok(())
+}
+
+/// Draws the three panels for `runs`; a polyline's curvature (under 60 vertices) is
+/// drawn as stems at its corners (with their telemetry) over the paths they followed
+/// (`paths[k]` for `runs[k]`); `clearance` marks D_s on the clearance panel (0 = contact
+/// when none is given). Curvature is capped at 8 1/m: a polyline's corners are
+/// arbitrarily sharp.
+pub fn run_plots(
+    runs: &[&SimReport],
+    paths: &[&[Point]],
+    clearance: Option<f64>,
+    title: &str,
+) -> std::io::Result<RgbImage> {
+    font();
+    let (w, h) = (900u32, 1050u32);
+    let (sw, sh) = (w * SS, h * SS);
+    let mut buf = vec![255u8; (sw * sh * 3) as usize];
+    let colour_of = |k: usize| colour::RUNS[k % colour::RUNS.len()];
+    let per_run = |f: &dyn Fn(&SimReport) -> Vec<(f64, f64)>| -> Vec<Series> {
+        runs.iter()
+            .enumerate()
+            .map(|(k, r)| (r.path.clone(), colour_of(k), f(r)))
+            .collect()
+    };
+    let times = |r: &SimReport| -> Vec<f64> {
+        r.trajectory
+            .as_deref()
+            .unwrap_or(&[])
+            .iter()
+            .map(|s| s[0])
+            .collect()
+    };
+    let clear = per_run(&|r| {
+        times(r)
+            .into_iter()
+            .zip(&r.telemetry)
+            .map(|(t, s)| (t, s.clearance))
+            .collect()
+    });
+    let speed = per_run(&|r| {
+        times(r)
+            .into_iter()
+            .zip(&r.telemetry)
+            .map(|(t, s)| (t, s.vx.hypot(s.vy)))
+            .collect()
+    });
+    let curv: Vec<Series> = runs
+        .iter()
+        .enumerate()
+        .map(|(k, r)| {
+            let pts = paths.get(k).copied().unwrap_or(&[]);
+            (r.path.clone(), colour_of(k), curvature_profile(pts))
+        })
+        .collect();
+    let result = (|| -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::with_buffer(&mut buf, (sw, sh)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let root = root.titled(
+            title,
+            ("sans-serif", 17 * SS).into_font().color(&rgb((0, 0, 0))),
+        )?;
+        let areas = root.split_evenly((3, 1));
+        let reference = match clearance {
+            Some(d) => (d, "D_s"),
+            None => (0.0, "contact (0 m)"),
+        };
+        panel(
+            &areas[0],
+            &Panel {
+                title: "Footprint clearance to the obstacles",
+                x_desc: "t (s)",
+                y_desc: "clearance (m)",
+                reference: Some(reference),
+                y_cap: None,
+                stems: false,
+            },
+            &clear,
+        )?;
+        panel(
+            &areas[1],
+            &Panel {
+                title: "Speed profile",
+                x_desc: "t (s)",
+                y_desc: "speed (m/s)",
+                reference: None,
+                y_cap: None,
+                stems: false,
+            },
+            &speed,
+        )?;
+        panel(
+            &areas[2],
+            &Panel {
+                title: "Curvature of the followed path",
+                x_desc: "arc length (m)",
+                y_desc: "curvature (1/m)",
+                reference: None,
+                y_cap: Some(8.0),
+                stems: true,
+            },
+            &curv,
+        )?;
+        root.present()?;
+        Ok(())
+    })();
+    result.map_err(|e| std::io::Error::other(e.to_string()))?;
+    let big =
+        RgbImage::from_raw(sw, sh, buf).ok_or_else(|| std::io::Error::other("plot buffer size"))?;
+    Ok(image::imageops::resize(
+        &big,
+        w,
+        h,
+        image::imageops::FilterType::Triangle,
+    ))
+}
