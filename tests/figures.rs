@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{fresh_dir, smoothpath};
+use common::{fresh_dir, smoothpath, TRIAL0_SIMULATE as QUERY};
 
 /// The run colours of `smoothpath::figure::colour::RUNS`, and the contact and
 /// minimum-clearance colours, as drawn (contacts filled at 55 % over white).
@@ -16,17 +16,6 @@ fn count(img: &image::RgbImage, c: [u8; 3], tol: i32) -> usize {
         .filter(|p| (0..3).all(|k| (p.0[k] as i32 - c[k] as i32).abs() <= tol))
         .count()
 }
-
-/// The README's trial 0 query: the raw and pruned runs touch a wall.
-const QUERY: [&str; 7] = [
-    "simulate",
-    "--start",
-    "4.781203158795639,5.458924549145351",
-    "--goal",
-    "9.745713619275927,7.124531516935125",
-    "--seed",
-    "2997120682859795853",
-];
 
 #[test]
 fn simulate_figure_and_plot_show_every_run() {

@@ -3,20 +3,8 @@
 
 mod common;
 
-use common::{fresh_dir, smoothpath};
+use common::{fresh_dir, smoothpath, TRIAL0_SIMULATE as ARGS};
 use serde_json::Value;
-
-/// A paper_office query whose raw and pruned runs touch a wall once (trial 0 of the
-/// README's main command).
-const ARGS: [&str; 7] = [
-    "simulate",
-    "--start",
-    "4.781203158795639,5.458924549145351",
-    "--goal",
-    "9.745713619275927,7.124531516935125",
-    "--seed",
-    "2997120682859795853",
-];
 
 #[test]
 fn telemetry_rows_agree_with_the_runs() {

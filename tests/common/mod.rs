@@ -187,3 +187,15 @@ pub fn assert_drove_clear(run: &smoothpath::sim::SimReport, what: &str, clearanc
         run.min_clearance
     );
 }
+
+/// A paper_office query whose raw and pruned runs touch a wall once (trial 0 of the
+/// README's main command).
+pub const TRIAL0_SIMULATE: [&str; 7] = [
+    "simulate",
+    "--start",
+    "4.781203158795639,5.458924549145351",
+    "--goal",
+    "9.745713619275927,7.124531516935125",
+    "--seed",
+    "2997120682859795853",
+];
