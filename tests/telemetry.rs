@@ -95,3 +95,30 @@ fn telemetry_rows_agree_with_the_runs() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--telemetry -"));
 }
+
+#[test]
+fn run_json_has_no_f32_noise() {
+    let dir = fresh_dir("telemetry-noise");
+    let json = dir.join("r.json");
+    let mut args = ARGS.to_vec();
+    args.extend(["--json", json.to_str().unwrap()]);
+    assert!(smoothpath(&args).status.success());
+    let text = std::fs::read_to_string(&json).unwrap();
+    let v: Value = serde_json::from_str(&text).unwrap();
+    let mut n = 0;
+    for run in v["runs"].as_array().unwrap() {
+        let poses = run["trajectory"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|p| p.as_array().unwrap());
+        for x in poses.chain(run["min_clearance_pose"].as_array().unwrap()) {
+            // The f32 pose is written to 1e-6, not with digits it does not have.
+            let s = x.to_string();
+            let decimals = s.split_once('.').map_or(0, |(_, d)| d.len());
+            assert!(decimals <= 6, "{s} in {}", run["path"]);
+            n += 1;
+        }
+    }
+    assert!(n > 1000, "{n} values checked");
+}

@@ -38,7 +38,9 @@ pub struct SimReport {
     pub start_clearance: f64,
     /// When the minimum clearance happened, seconds.
     pub min_clearance_time: f64,
-    /// Pose `[x, y, theta]` at the minimum clearance.
+    /// Pose `[x, y, theta]` at the minimum clearance (written rounded to 1e-6, as the
+    /// trajectory).
+    #[serde(serialize_with = "round_pose")]
     pub min_clearance_pose: [f64; 3],
     /// Simulated time, seconds.
     pub duration: f64,
@@ -56,8 +58,13 @@ pub struct SimReport {
     pub distance_driven: f64,
     /// Obstacle colliders in the scene.
     pub obstacle_colliders: usize,
-    /// `[t, x, y, theta]` every step (may be dropped by the caller).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// `[t, x, y, theta]` every step (may be dropped by the caller). The physics pose is
+    /// f32, so the JSON rounds every value to 1e-6 rather than print digits it does not
+    /// have (`4.928280830383301` → `4.928281`); in memory the values stay as simulated.
+    #[serde(
+        skip_serializing_if = "Option::is_none",
+        serialize_with = "round_trajectory"
+    )]
     pub trajectory: Option<Vec<TrajectoryPoint>>,
     /// Whether each trajectory step was in contact (for drawing; not serialized).
     #[serde(skip)]
@@ -66,6 +73,25 @@ pub struct SimReport {
     /// serialized, so the records stay small).
     #[serde(skip)]
     pub telemetry: Vec<StepTelemetry>,
+}
+
+/// `v` to 1e-6: what an f32 pose carries at map scale (about 1e-6 m at 10 m).
+pub(crate) fn round6(v: f64) -> f64 {
+    (v * 1e6).round() / 1e6
+}
+
+fn round_pose<S: serde::Serializer>(p: &[f64; 3], s: S) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&p.map(round6), s)
+}
+
+fn round_trajectory<S: serde::Serializer>(
+    t: &Option<Vec<TrajectoryPoint>>,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    let rounded: Option<Vec<TrajectoryPoint>> = t
+        .as_ref()
+        .map(|t| t.iter().map(|p| p.map(round6)).collect());
+    serde::Serialize::serialize(&rounded, s)
 }
 
 /// One step's measurements beside the pose of [`SimReport::trajectory`].

@@ -26,9 +26,7 @@ pub const COLUMNS: [&str; 13] = [
     "progress",
 ];
 
-fn round6(v: f64) -> f64 {
-    (v * 1e6).round() / 1e6
-}
+use super::metrics::round6;
 
 /// The numeric columns of one run (all but `path`), one row per step. `omega` is the
 /// heading's change over the step before (0 at the start).
