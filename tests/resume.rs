@@ -8,21 +8,14 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{fresh_dir, smoothpath};
+use common::{fresh_dir, smoothpath, STABLE_TABLES};
 
-/// Every result file whose bytes carry no timing.
-const TABLES: [&str; 10] = [
-    "tables.md",
-    "table2.md",
-    "table2.csv",
-    "table3.md",
-    "table3.csv",
-    "physics.md",
-    "physics.csv",
-    "pairs.json",
-    "figure3.png",
-    "physics.png",
-];
+/// Every result file whose bytes carry no timing (the command is the same here).
+fn tables_of_a_run() -> Vec<&'static str> {
+    let mut v = vec!["tables.md", "figure3.png", "physics.png"];
+    v.extend(STABLE_TABLES);
+    v
+}
 
 const TRIALS: &str = "300";
 
@@ -54,7 +47,7 @@ fn indices(p: &Path) -> Vec<u64> {
 }
 
 fn tables(out: &Path) -> Vec<(String, Vec<u8>)> {
-    TABLES
+    tables_of_a_run()
         .iter()
         .map(|n| {
             let bytes = std::fs::read(out.join(n)).unwrap_or_else(|e| panic!("{n}: {e}"));

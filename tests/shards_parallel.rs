@@ -6,7 +6,7 @@ mod common;
 
 use std::process::Command;
 
-use common::{fresh_dir, smoothpath};
+use common::{fresh_dir, smoothpath, STABLE_TABLES};
 
 fn has_parallel() -> bool {
     Command::new("parallel")
@@ -55,15 +55,7 @@ fn gnu_parallel_shards_merge_to_the_single_process_tables() {
             .exists());
     }
     let read = |d: &std::path::Path, n: &str| std::fs::read(d.join(n)).unwrap();
-    for name in [
-        "table2.md",
-        "table2.csv",
-        "table3.md",
-        "table3.csv",
-        "physics.md",
-        "physics.csv",
-        "pairs.json",
-    ] {
+    for name in STABLE_TABLES {
         assert!(
             read(&single, name) == read(&sharded, name),
             "{name} differs between the single run and the merged shards"

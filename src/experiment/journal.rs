@@ -104,11 +104,6 @@ impl Journal {
         drop(self.file);
         std::fs::rename(&self.path, to)
     }
-
-    /// The journal's file.
-    pub fn path(&self) -> &Path {
-        &self.path
-    }
 }
 
 /// Reads a journal's complete lines back; returns the trials, the byte length of the

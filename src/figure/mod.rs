@@ -105,10 +105,8 @@ pub struct Figure<'a> {
     full: bool,
 }
 
-/// Line width in output pixels: 2–3 px, wider on larger figures.
-fn width() -> u32 {
-    3
-}
+/// Width of a final path or driven track, output pixels.
+const WIDTH: u32 = 3;
 
 impl<'a> Figure<'a> {
     /// A figure of `map` (free white, obstacles black, unknown grey) with, if given, the
@@ -525,7 +523,7 @@ pub fn plan_figure<'a>(
     f.path(
         &plan.smoothed.samples,
         colour::SMOOTHED,
-        width(),
+        WIDTH,
         "smoothed (B-spline)",
     );
     if let (Some(s), Some(g)) = (raw.first(), raw.last()) {
@@ -593,7 +591,7 @@ pub fn sim_figure<'a>(
             }
         );
         // Earlier runs wider, so a run that a later one retraces still shows.
-        let w = width() + 2 * (runs.len() - 1 - k) as u32;
+        let w = WIDTH + 2 * (runs.len() - 1 - k) as u32;
         f.path(&centres, c, w, &label);
         if let Some(end) = centres.last() {
             let how = if run.reached_goal {

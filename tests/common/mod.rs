@@ -188,6 +188,17 @@ pub fn assert_drove_clear(run: &smoothpath::sim::SimReport, what: &str, clearanc
     );
 }
 
+/// The result files of an experiment whose bytes carry no timing and no command line.
+pub const STABLE_TABLES: [&str; 7] = [
+    "table2.md",
+    "table2.csv",
+    "table3.md",
+    "table3.csv",
+    "physics.md",
+    "physics.csv",
+    "pairs.json",
+];
+
 /// A paper_office query whose raw and pruned runs touch a wall once (trial 0 of the
 /// README's main command).
 pub const TRIAL0_SIMULATE: [&str; 7] = [
