@@ -7,7 +7,7 @@ use std::time::Instant;
 use serde_json::{json, Value};
 
 use crate::geom::Point;
-use crate::map::{dilate_square, office_grid, squared_distance_cells, Components};
+use crate::map::{dilate_disc, dilate_square, office_grid, squared_distance_cells, Components};
 use crate::pipeline::{PipelineParams, Prepared};
 use crate::sim::Simulation;
 use crate::stats::quantile;
@@ -126,10 +126,14 @@ pub fn plan(
 
 /// `bench stages`: map load, inflation, EDT, obstacle rectangles on 500² and 2000²
 /// offices; collider build, simulation step and whole trial on paper_office.
+///
+/// With `maps_out`, the two obstacle grids are also written there as `office_500.pgm` and
+/// `office_2000.pgm` ([`crate::map::grid_pgm`]) so a peer can time the same cells.
 pub fn stages(
     params: PipelineParams,
     sim_proto: &Simulation,
     repeat: usize,
+    maps_out: Option<&std::path::Path>,
 ) -> Result<(String, Value), BenchError> {
     let (robot, controller) = (sim_proto.robot, sim_proto.controller);
     let n = repeat.max(1);
@@ -149,8 +153,16 @@ pub fn stages(
         rows.push((name, s));
     };
     let tmp = std::env::temp_dir().join(format!("smoothpath-bench-{}", std::process::id()));
-    for (tiles, label) in [(1usize, "500x500"), (4, "2000x2000")] {
+    for (tiles, label, file) in [
+        (1usize, "500x500", "office_500.pgm"),
+        (4, "2000x2000", "office_2000.pgm"),
+    ] {
         let world = World::from_map(office_grid("bench", tiles, 0.02));
+        if let Some(dir) = maps_out {
+            let path = dir.join(file);
+            crate::output::write_atomic(&path, &crate::map::grid_pgm(&world.obstacles))
+                .map_err(|source| crate::map::MapError::Io { path, source })?;
+        }
         let yaml = crate::map::write_world(&world.map, &tmp)?;
         let s = stats(
             (0..n)
@@ -166,6 +178,16 @@ pub fn stages(
                     .collect(),
             );
             add(format!("inflate square {w} px, {label}"), s);
+        }
+        for w in [15usize, 31, 51] {
+            // The disc of the same diameter: radius w / 2 cells.
+            let r = w as f64 / 2.0;
+            let s = stats(
+                (0..n)
+                    .map(|_| time_us(|| drop(std::hint::black_box(dilate_disc(g, r)))))
+                    .collect(),
+            );
+            add(format!("inflate disc {w} px, {label}"), s);
         }
         let s = stats(
             (0..n)

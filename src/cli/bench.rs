@@ -107,6 +107,10 @@ pub struct BenchPlanArgs {
     /// Also write the figures as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also write the inflated planning grid as binary PGM (0 = blocked, row 0 at the
+    /// top, `# resolution R origin X Y`): the cells a peer planner must plan on.
+    #[arg(long)]
+    grid_out: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
 }
@@ -120,6 +124,10 @@ pub struct BenchStagesArgs {
     /// Also write the figures as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
+    /// Also write the 500² and 2000² obstacle grids timed here into this folder
+    /// (`office_500.pgm`, `office_2000.pgm`), for a peer to time on the same cells.
+    #[arg(long)]
+    maps_out: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     #[command(flatten)]
@@ -143,6 +151,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let prepared = a
                 .pipeline
                 .prepare(&world, DriveModel::new(a.pipeline.robot()))?;
+            if let Some(path) = &a.grid_out {
+                write_output(path, &smoothpath::map::grid_pgm(&prepared.inflated))?;
+            }
             let (text, v) = bench::plan(&prepared, &pairs, a.repeat)
                 .with_context(|| format!("--pairs {}", a.pairs.display()))?;
             print!("{text}");
@@ -156,7 +167,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
             a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
             let params = a.pipeline.to_params()?;
             let sim = prototype(&a.sim, &a.pipeline)?;
-            let (text, v) = bench::stages(params, &sim, a.repeat)?;
+            if let Some(dir) = &a.maps_out {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("--maps-out {}", dir.display()))?;
+            }
+            let (text, v) = bench::stages(params, &sim, a.repeat, a.maps_out.as_deref())?;
             print!("{text}");
             if let Some(path) = &a.json {
                 let mut v = v;

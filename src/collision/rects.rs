@@ -1,7 +1,7 @@
 //! Exact signed distance between the robot's rectangular footprint and axis-aligned
 //! obstacle rectangles, in f64, with a bucket grid so a query touches only nearby ones.
 
-use crate::geom::{segment_distance, Point, Vector};
+use crate::geom::{Point, Vector};
 use crate::map::{Grid, Rect};
 
 /// Thickness of the walls added outside the map edge, metres.
@@ -36,49 +36,129 @@ pub fn obstacle_rects(grid: &Grid) -> Vec<Rect> {
 /// rectangle: the separation when apart, minus the penetration depth when overlapping
 /// (the smallest separating-axis overlap, exact for convex polygons).
 pub fn rect_distance(poly: &[Point; 4], r: &Rect) -> f64 {
-    let rect = [
-        r.min,
-        Point::new(r.max.x, r.min.y),
-        r.max,
-        Point::new(r.min.x, r.max.y),
-    ];
-    let project = |s: &[Point; 4], n: &Vector| {
-        s.iter()
-            .map(|p| n.dot(&p.coords))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            })
+    Quad::new(poly).distance(r)
+}
+
+/// A footprint prepared once per query: what does not depend on the obstacle (its box,
+/// its own separating axes and projections, its edges) is not recomputed per rectangle.
+struct Quad<'a> {
+    pts: &'a [Point; 4],
+    lo: Point,
+    hi: Point,
+    /// The quadrilateral's two edge normals and its extent along each.
+    axes: [(Vector, f64, f64); 2],
+    /// Edge vectors and squared lengths, for the vertex–edge distances.
+    edges: [(Vector, f64); 4],
+}
+
+impl<'a> Quad<'a> {
+    fn new(pts: &'a [Point; 4]) -> Self {
+        let (mut lo, mut hi) = (pts[0], pts[0]);
+        for p in pts {
+            lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        let axis = |n: Vector| {
+            let (a, b) = project(pts, &n);
+            (n, a, b)
+        };
+        let edge = |k: usize| {
+            let e = pts[(k + 1) % 4] - pts[k];
+            (e, e.norm_squared())
+        };
+        Quad {
+            pts,
+            lo,
+            hi,
+            axes: [
+                axis((pts[1] - pts[0]).normalize()),
+                axis((pts[2] - pts[1]).normalize()),
+            ],
+            edges: [edge(0), edge(1), edge(2), edge(3)],
+        }
+    }
+
+    /// Squared gap between the quadrilateral's bounding box and the rectangle (0 when the
+    /// boxes overlap): a lower bound of the squared distance.
+    fn box_gap2(&self, r: &Rect) -> f64 {
+        let gx = (r.min.x - self.hi.x).max(self.lo.x - r.max.x).max(0.0);
+        let gy = (r.min.y - self.hi.y).max(self.lo.y - r.max.y).max(0.0);
+        gx * gx + gy * gy
+    }
+
+    fn distance(&self, r: &Rect) -> f64 {
+        let rect = [
+            r.min,
+            Point::new(r.max.x, r.min.y),
+            r.max,
+            Point::new(r.min.x, r.max.y),
+        ];
+        // Separating axes: x and y (the boxes), then the quadrilateral's own normals.
+        let mut depth = f64::INFINITY;
+        let boxes = [
+            (self.lo.x, self.hi.x, r.min.x, r.max.x),
+            (self.lo.y, self.hi.y, r.min.y, r.max.y),
+        ];
+        let mut apart = false;
+        for (a0, a1, b0, b1) in boxes {
+            let overlap = (a1 - b0).min(b1 - a0);
+            if overlap <= 0.0 {
+                apart = true;
+                break;
+            }
+            depth = depth.min(overlap);
+        }
+        if !apart {
+            for (n, a0, a1) in &self.axes {
+                let (b0, b1) = project(&rect, n);
+                let overlap = (a1 - b0).min(b1 - a0);
+                if overlap <= 0.0 {
+                    apart = true;
+                    break;
+                }
+                depth = depth.min(overlap);
+            }
+        }
+        if !apart {
+            return -depth;
+        }
+        // Apart: the nearest pair is a vertex of one against an edge of the other; the
+        // square root is taken once, of the smallest square.
+        let mut d2 = f64::INFINITY;
+        for k in 0..4 {
+            let (a, b) = (rect[k], rect[(k + 1) % 4]);
+            let ab = b - a;
+            let len2 = ab.norm_squared();
+            for p in self.pts {
+                d2 = d2.min(segment_distance2(p, &a, &ab, len2));
+            }
+            let (e, len2) = self.edges[k];
+            for p in &rect {
+                d2 = d2.min(segment_distance2(p, &self.pts[k], &e, len2));
+            }
+        }
+        d2.sqrt()
+    }
+}
+
+/// The extent of `s` along `n`.
+fn project(s: &[Point; 4], n: &Vector) -> (f64, f64) {
+    s.iter()
+        .map(|p| n.dot(&p.coords))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
+/// Squared distance of `p` to the segment from `a` along `ab` (`len2` = |ab|²): the
+/// same arithmetic as [`crate::geom::segment_distance`], without its square root.
+fn segment_distance2(p: &Point, a: &Point, ab: &Vector, len2: f64) -> f64 {
+    let s = if len2 == 0.0 {
+        0.0
+    } else {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
     };
-    let mut depth = f64::INFINITY;
-    let axes = [
-        Vector::x(),
-        Vector::y(),
-        (poly[1] - poly[0]).normalize(),
-        (poly[2] - poly[1]).normalize(),
-    ];
-    for n in &axes {
-        let (a0, a1) = project(poly, n);
-        let (b0, b1) = project(&rect, n);
-        let overlap = (a1 - b0).min(b1 - a0);
-        if overlap <= 0.0 {
-            depth = f64::NEG_INFINITY;
-            break;
-        }
-        depth = depth.min(overlap);
-    }
-    if depth > 0.0 {
-        return -depth;
-    }
-    let mut d = f64::INFINITY;
-    for k in 0..4 {
-        for p in poly {
-            d = d.min(segment_distance(p, &rect[k], &rect[(k + 1) % 4]).0);
-        }
-        for p in &rect {
-            d = d.min(segment_distance(p, &poly[k], &poly[(k + 1) % 4]).0);
-        }
-    }
-    d
+    (p - (a + ab * s)).norm_squared()
 }
 
 /// Obstacle rectangles bucketed on a uniform grid for nearest-obstacle queries.
@@ -156,18 +236,35 @@ impl ObstacleIndex {
         if self.rects.is_empty() {
             return f64::INFINITY;
         }
-        let (mut lo, mut hi) = (poly[0], poly[0]);
-        for p in poly {
-            lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
-            hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
-        }
+        let quad = Quad::new(poly);
         let span = (self.nx.max(self.ny) as f64) * self.bucket;
         let mut r = self.bucket;
-        let mut best = f64::INFINITY;
+        let (i0, j0, i1, j1) = self.range(quad.lo - Vector::repeat(r), quad.hi + Vector::repeat(r));
+        // Measure the rectangle with the nearest box first: the rest are then mostly
+        // rejected by their box gap alone.
+        let seed = (j0..=j1)
+            .flat_map(|j| (i0..=i1).map(move |i| (i, j)))
+            .flat_map(|(i, j)| self.buckets[j * self.nx + i].iter())
+            .map(|&k| (quad.box_gap2(&self.rects[k as usize]), k))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, k)| k);
+        let mut best = seed.map_or(f64::INFINITY, |k| quad.distance(&self.rects[k as usize]));
         // Buckets already scanned by a smaller box: each growth scans only the new ring.
         let mut done: Option<(usize, usize, usize, usize)> = None;
         loop {
-            let (i0, j0, i1, j1) = self.range(lo - Vector::repeat(r), hi + Vector::repeat(r));
+            let (i0, j0, i1, j1) =
+                self.range(quad.lo - Vector::repeat(r), quad.hi + Vector::repeat(r));
+            // The box gap never exceeds the true distance, so a separated rectangle whose
+            // gap reaches `best` cannot improve on it (overlapping boxes may hide a deeper
+            // penetration). The margin keeps rounding of the square on the safe side.
+            let bound2 = |best: f64| {
+                if best <= 0.0 {
+                    0.0
+                } else {
+                    best * best * (1.0 + 1e-12)
+                }
+            };
+            let mut bound = bound2(best);
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     if done.is_some_and(|(a0, b0, a1, b1)| i >= a0 && i <= a1 && j >= b0 && j <= b1)
@@ -175,19 +272,21 @@ impl ObstacleIndex {
                         continue;
                     }
                     for &k in &self.buckets[j * self.nx + i] {
+                        if Some(k) == seed {
+                            continue;
+                        }
                         let rect = &self.rects[k as usize];
-                        // The bounding boxes' gap never exceeds the true distance: a
-                        // separated rectangle that far away cannot improve on `best`
-                        // (overlapping boxes may hide a deeper penetration).
-                        let gx = (rect.min.x - hi.x).max(lo.x - rect.max.x).max(0.0);
-                        let gy = (rect.min.y - hi.y).max(lo.y - rect.max.y).max(0.0);
-                        let gap = gx.hypot(gy);
-                        if gap > 0.0 && gap >= best {
+                        let gap2 = quad.box_gap2(rect);
+                        if gap2 > 0.0 && gap2 >= bound {
                             continue;
                         }
                         // A rectangle listed in several buckets may be measured twice;
                         // cheaper than a visited set per query.
-                        best = best.min(rect_distance(poly, rect));
+                        let d = quad.distance(rect);
+                        if d < best {
+                            best = d;
+                            bound = bound2(best);
+                        }
                     }
                 }
             }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::grid::{Cell, OccupancyMap};
+use super::grid::{Cell, Grid, OccupancyMap};
 use crate::geom::Point;
 
 /// Errors while loading or writing a map; each names the file and the offending value.
@@ -405,6 +405,27 @@ pub fn origin_ok(origin: &[f64]) -> bool {
     origin
         .iter()
         .all(|v| v.is_finite() && v.abs() <= MAX_ORIGIN)
+}
+
+/// A grid as binary PGM (P5): 0 = blocked, 255 = free, image row 0 at the top (the map
+/// frame's convention), with a comment line `# resolution R origin X Y` in metres. For
+/// peers that plan or measure on exactly our cells (the benchmark scripts read it).
+pub fn grid_pgm(grid: &Grid) -> Vec<u8> {
+    let (w, h) = (grid.width(), grid.height());
+    let o = grid.origin();
+    let mut out = format!(
+        "P5\n# resolution {} origin {} {}\n{w} {h}\n255\n",
+        grid.resolution(),
+        o.x,
+        o.y
+    )
+    .into_bytes();
+    out.reserve(w * h);
+    for r in 0..h {
+        let j = (h - 1 - r) as i64;
+        out.extend((0..w as i64).map(|i| if grid.blocked_at(i, j) { 0u8 } else { 255 }));
+    }
+    out
 }
 
 /// Writes a map as `<dir>/<name>.yaml` + `<dir>/<name>.png` (free 254, occupied 0),

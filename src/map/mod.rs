@@ -19,8 +19,9 @@ pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_offi
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use hash::{fnv1a, world_hash};
 pub use io::{
-    cell_of, load_world, load_world_with, occupancy, parse_world, write_world, LoadOptions,
-    MapError, MapMeta, Unknown, MAX_CELLS, MAX_ORIGIN, MOVINGAI_RESOLUTION, RESOLUTION_RANGE,
+    cell_of, grid_pgm, load_world, load_world_with, occupancy, parse_world, write_world,
+    LoadOptions, MapError, MapMeta, Unknown, MAX_CELLS, MAX_ORIGIN, MOVINGAI_RESOLUTION,
+    RESOLUTION_RANGE,
 };
 pub use io::{max_cells, origin_ok, resolution_ok, set_max_cells};
 pub use morph::{dilate_disc, dilate_square, squared_distance_cells};

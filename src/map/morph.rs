@@ -137,20 +137,75 @@ fn block_edges(g: &mut Grid, r: usize) {
 }
 
 /// Disc dilation: cells whose centre lies within `r_cells` of an obstacle cell centre
-/// (or of the outside border).
+/// (or of the ring of cells just outside the map).
+///
+/// The disc is a stack of horizontal runs: row offset dy reaches ⌊√(r² − dy²)⌋ cells
+/// each side, so the result is the OR, over dy, of the rows dy away dilated along the row
+/// by that half-width (bit-parallel windows as in [`dilate_square`]). Cost
+/// O(cells / 64 · r · log r) — no distance transform needed.
 pub fn dilate_disc(grid: &Grid, r_cells: f64) -> Grid {
-    let d2 = squared_distance_cells(grid);
-    let lim = r_cells * r_cells + 1e-9;
     let (w, h) = (grid.width(), grid.height());
     let mut out = Grid::empty(w, h, grid.resolution(), grid.origin());
-    for j in 0..h {
-        for i in 0..w {
-            if d2[j * w + i] <= lim {
-                out.set(i as i64, j as i64, true);
+    if w == 0 || h == 0 {
+        return out;
+    }
+    // The same tolerance as a squared-distance test d² ≤ r² + 1e-9 on whole cells.
+    let r2 = r_cells * r_cells + 1e-9;
+    // Past the map's size every cell is within reach of the outside ring anyway.
+    let reach = |x: f64| {
+        let mut k = x.max(0.0).sqrt().floor() as usize;
+        while ((k + 1) * (k + 1)) as f64 <= x {
+            k += 1;
+        }
+        while k > 0 && (k * k) as f64 > x {
+            k -= 1;
+        }
+        k
+    };
+    let rmax = reach(r2).min(w.max(h) + 1);
+    let stride = grid.stride();
+    let mut runs = vec![0u64; h * stride];
+    let (mut a, mut b) = (vec![0u64; stride], vec![0u64; stride]);
+    let mut built = usize::MAX;
+    for dy in 0..=rmax {
+        let hw = reach(r2 - (dy * dy) as f64).min(w);
+        if hw != built {
+            for j in 0..h {
+                let run = &mut runs[j * stride..(j + 1) * stride];
+                window_row(grid.row(j), 2 * hw + 1, &mut a, &mut b);
+                shift_up(&a, hw, run);
+                // The outside columns −1 and w reach hw cells into the row.
+                set_bits(run, 0..hw);
+                set_bits(run, w - hw..w);
+            }
+            built = hw;
+        }
+        for j in 0..h {
+            for src in [j + dy, j.wrapping_sub(dy)] {
+                if src < h {
+                    let row = out.row_mut(j);
+                    for (x, y) in row.iter_mut().zip(&runs[src * stride..(src + 1) * stride]) {
+                        *x |= *y;
+                    }
+                }
             }
         }
     }
+    // The outside rows −1 and h cover every column within rmax rows of the edge.
+    let full = |j: usize, out: &mut Grid| set_bits(out.row_mut(j), 0..w);
+    for j in 0..rmax.min(h) {
+        full(j, &mut out);
+        full(h - 1 - j, &mut out);
+    }
+    out.clear_padding();
     out
+}
+
+/// Sets bits `range` of a packed row.
+fn set_bits(row: &mut [u64], range: std::ops::Range<usize>) {
+    for i in range {
+        row[i >> 6] |= 1 << (i & 63);
+    }
 }
 
 /// Exact squared Euclidean distance (in cells, centre to centre) from every cell to the
@@ -337,5 +392,44 @@ mod tests {
         assert!(out.blocked_at(25, 20));
         assert!(out.blocked_at(23, 24)); // 3² + 4² = 25
         assert!(!out.blocked_at(24, 24)); // 32 > 25
+    }
+    #[test]
+    fn disc_matches_brute_force() {
+        // Scattered obstacles over several 64-cell words; radii with and without whole
+        // half-widths, one past the map's size. Oracle: the definition, cell by cell.
+        let (w, h) = (150usize, 41usize);
+        let mut g = Grid::empty(w, h, 0.1, Point::origin());
+        let mut x = 12345u64;
+        for _ in 0..40 {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            g.set(
+                ((x >> 33) % w as u64) as i64,
+                ((x >> 13) % h as u64) as i64,
+                true,
+            );
+        }
+        for r in [0.0, 1.0, 2.5, 5.0, 7.3, 12.0, 200.0] {
+            let out = dilate_disc(&g, r);
+            for j in 0..h as i64 {
+                for i in 0..w as i64 {
+                    let mut hit = false;
+                    for jj in -1..=h as i64 {
+                        for ii in -1..=w as i64 {
+                            if g.blocked_at(ii, jj)
+                                && (((ii - i).pow(2) + (jj - j).pow(2)) as f64) <= r * r + 1e-9
+                            {
+                                hit = true;
+                            }
+                        }
+                    }
+                    assert_eq!(out.blocked_at(i, j), hit, "r {r} at ({i},{j})");
+                }
+            }
+            for j in 0..h {
+                assert_eq!(out.row(j)[w / 64] >> (w % 64), 0, "padding bits stay clear");
+            }
+        }
     }
 }

@@ -163,7 +163,18 @@ impl TrackPath {
         }
         let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
         let mut best = (s0, f64::INFINITY);
-        for k in k0..=k1 {
+        let mut k = k0;
+        while k <= k1 {
+            // Every point of segment j ≥ k lies within arc length s[j+1] − s[k] of
+            // pts[k], so it is at least |p − pts[k]| − (s[j+1] − s[k]) from p: segments
+            // that bound cannot bring below `best` are skipped (same answer, fewer checks).
+            if best.1.is_finite() {
+                let reach = self.s[k] + (p - self.pts[k]).norm() - best.1 - 1e-9;
+                if self.s[k + 1] < reach {
+                    k += self.s[k + 1..=k1 + 1].partition_point(|&e| e < reach);
+                    continue;
+                }
+            }
             let (d, f) = crate::geom::segment_distance(p, &self.pts[k], &self.pts[k + 1]);
             // max/min rather than clamp: no panic if a degenerate path makes s0 > s1.
             let s = (self.s[k] + f * (self.s[k + 1] - self.s[k]))
@@ -177,6 +188,7 @@ impl TrackPath {
             if d < best.1 {
                 best = (s, d);
             }
+            k += 1;
         }
         best
     }

@@ -1,0 +1,304 @@
+#!/usr/bin/env python3
+"""Issue 13's targets measured in one run, the peers beside us on the same cells and pairs.
+
+    python3 scripts/peers.py [--pairs 200] [--repeat 3] [--out results/targets.md]
+
+Peers, each used when installed and skipped with a message when not:
+  * C++ OMPL RRTConnect (Debian: `apt-get install libompl-dev g++`), compiled here from
+    scripts/peers/ompl_rrtconnect.cpp, planning on the inflated grid that `smoothpath bench
+    plan --grid-out` writes, with the same start/goal pairs;
+  * OpenCV `dilate` and `distanceTransform` (`pip install opencv-python-headless`) on the
+    obstacle grids that `smoothpath bench stages --maps-out` times.
+Our own targets (no peer) come from the same run: the safety pipeline's plan time, the
+simulation's real-time factor, 1000 default trials, a cold `plan` process, and the nearest-
+neighbour index. Writes a Markdown table (figure, peer figure, ratio, target, verdict,
+command) and a JSON file beside it.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SP = os.path.join(ROOT, "target", "release", "smoothpath")
+WORLDS = ["paper_office", "clutter", "maze", "large_office"]
+
+
+def run(args, **kw):
+    """Runs a command (list), failing loudly with its stderr."""
+    r = subprocess.run(args, capture_output=True, text=True, **kw)
+    if r.returncode != 0:
+        sys.exit(f"peers.py: {' '.join(args)} failed ({r.returncode}):\n{r.stderr}")
+    return r.stdout
+
+
+def quantile(v, q):
+    v = sorted(v)
+    if not v:
+        return float("nan")
+    k = (len(v) - 1) * q
+    lo = int(k)
+    hi = min(lo + 1, len(v) - 1)
+    return v[lo] + (v[hi] - v[lo]) * (k - lo)
+
+
+def rel(path):
+    return os.path.relpath(path, ROOT)
+
+
+def ompl_binary(tmp):
+    """Compiles the OMPL peer; None (with the reason) when OMPL or g++ is missing."""
+    inc = "/usr/include/ompl-1.5"
+    if shutil.which("g++") is None:
+        return None, "g++ not found"
+    if not os.path.isdir(inc):
+        return None, f"{inc} not found (apt-get install libompl-dev)"
+    out = os.path.join(tmp, "ompl_rrtconnect")
+    src = os.path.join(ROOT, "scripts", "peers", "ompl_rrtconnect.cpp")
+    r = subprocess.run(
+        ["g++", "-O3", "-DNDEBUG", "-std=c++17", f"-I{inc}", "-I/usr/include/eigen3",
+         src, "-o", out, "-lompl"],
+        capture_output=True, text=True)
+    if r.returncode != 0:
+        return None, f"compiling {rel(src)} failed:\n{r.stderr}"
+    return out, None
+
+
+def rrt(world, tmp, n_pairs, repeat, ompl, rows, record):
+    """RRT-Connect on `world`: ours (`bench plan`) and OMPL's on the same grid and pairs."""
+    d = os.path.join(tmp, world)
+    run([SP, "experiment", "--world", world, "--trials", str(n_pairs), "--no-sim",
+         "--progress-every", "0", "--out", d])
+    pairs = os.path.join(d, "pairs.json")
+    ours_json, grid = os.path.join(d, "ours.json"), os.path.join(d, "grid.pgm")
+    cmd = [SP, "bench", "plan", "--world", world, "--pairs", pairs, "--repeat", str(repeat),
+           "--json", ours_json, "--grid-out", grid]
+    run(cmd)
+    ours = json.load(open(ours_json))
+    ours_med = ours["stages"]["plan"]["median_us"]
+    record[f"rrt_{world}"] = {"ours": ours}
+    peer, ratio, note = None, None, ""
+    if ompl:
+        txt = os.path.join(d, "pairs.txt")
+        with open(txt, "w") as f:
+            for p in json.load(open(pairs))["pairs"]:
+                f.write("%r %r %r %r\n" % (p["start"][0], p["start"][1], p["goal"][0], p["goal"][1]))
+        o = json.loads(run([ompl, grid, txt, str(repeat), "0.4", "1.0"]))
+        peer = statistics.median(o["times_us"]) if o["times_us"] else None
+        record[f"rrt_{world}"]["ompl"] = {k: v for k, v in o.items() if k != "times_us"}
+        record[f"rrt_{world}"]["ompl"]["median_us"] = peer
+        record[f"rrt_{world}"]["ompl"]["p90_us"] = quantile(o["times_us"], 0.9)
+        ratio = ours_med / peer if peer else None
+        note = (f"ours solved {ours['pairs'] * ours['repeat'] - ours['failures']}"
+                f"/{ours['pairs'] * ours['repeat']}, OMPL {o['solved']}/{o['solved'] + o['failed']}")
+    rows.append((f"RRT-Connect, {world} ({n_pairs} pairs × {repeat})", "≤ 0.3× OMPL",
+                 ours_med, "µs", peer, ratio, ratio is not None and ratio <= 0.3,
+                 "smoothpath bench plan --world %s --pairs PAIRS --repeat %d --grid-out GRID; "
+                 "ompl_rrtconnect GRID PAIRS.txt %d 0.4 1.0" % (world, repeat, repeat), note))
+
+
+def opencv_times(pgm, repeat, threads):
+    """OpenCV timings (µs, medians) on a PGM of ours: square and elliptic dilation, EDT."""
+    import cv2
+    import numpy as np
+    cv2.setNumThreads(threads)
+    img = cv2.imread(pgm, cv2.IMREAD_GRAYSCALE)
+    obstacles = np.where(img == 0, 255, 0).astype(np.uint8)  # dilate grows white
+    free = np.where(img == 0, 0, 255).astype(np.uint8)  # distances to the zeros
+
+    def med(f):
+        f()
+        ts = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            f()
+            ts.append((time.perf_counter() - t) * 1e6)
+        return statistics.median(ts)
+
+    out = {}
+    for w in (15, 31, 51):
+        k = cv2.getStructuringElement(cv2.MORPH_RECT, (w, w))
+        out[f"square {w}"] = med(lambda: cv2.dilate(obstacles, k))
+        k = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (w, w))
+        out[f"disc {w}"] = med(lambda: cv2.dilate(obstacles, k))
+    out["edt"] = med(lambda: cv2.distanceTransform(free, cv2.DIST_L2, cv2.DIST_MASK_PRECISE))
+    return out
+
+
+def stages(tmp, repeat, rows, record):
+    maps = os.path.join(tmp, "maps")
+    out = os.path.join(tmp, "stages.json")
+    cmd = [SP, "bench", "stages", "--repeat", str(repeat), "--json", out, "--maps-out", maps]
+    run(cmd)
+    st = json.load(open(out))
+    record["stages"] = st
+    s = st["stages"]
+    try:
+        import cv2  # noqa: F401
+        cv = {t: opencv_times(os.path.join(maps, "office_2000.pgm"), repeat, t) for t in (1, 0)}
+        record["opencv"] = {"version": cv2.__version__, "1 thread": cv[1], "default threads": cv[0]}
+        why = None
+    except ImportError:
+        cv, why = None, "OpenCV not installed (pip install opencv-python-headless)"
+    bench = f"smoothpath bench stages --repeat {repeat} --maps-out MAPS; OpenCV on MAPS/office_2000.pgm"
+    for w in (15, 31, 51):
+        ours = s[f"inflate square {w} px, 2000x2000"]["median_us"]
+        peer = cv[1][f"square {w}"] if cv else None
+        ratio = ours / peer if peer else None
+        note = f"OpenCV {cv2.__version__}, 1 thread (2 threads: {cv[0][f'square {w}']:.0f} µs)" if cv else why
+        rows.append((f"square dilation {w} px, 2000²", "≤ 0.5× OpenCV `dilate`", ours, "µs", peer,
+                     ratio, ratio is not None and ratio <= 0.5, bench, note))
+    for w in (15, 31, 51):
+        ours = s[f"inflate disc {w} px, 2000x2000"]["median_us"]
+        peer = cv[1][f"disc {w}"] if cv else None
+        ratio = ours / peer if peer else None
+        edt = s["exact EDT, 2000x2000"]["median_us"]
+        note = (f"our EDT on the same grid {edt:.0f} µs (disc ÷ EDT {ours / edt:.2f}); "
+                f"OpenCV elliptic element, 1 thread" if cv else why)
+        rows.append((f"disc dilation {w} px, 2000²", "near our EDT's cost", ours, "µs", peer, ratio,
+                     ours <= edt, bench, note))
+    ours = s["exact EDT, 2000x2000"]["median_us"]
+    peer = cv[1]["edt"] if cv else None
+    ratio = ours / peer if peer else None
+    note = (f"OpenCV DIST_L2 + DIST_MASK_PRECISE, 1 thread (2 threads: {cv[0]['edt']:.0f} µs)"
+            if cv else why)
+    rows.append(("exact EDT, 2000²", "≤ 0.5× OpenCV `distanceTransform`", ours, "µs", peer, ratio,
+                 ratio is not None and ratio <= 0.5, bench, note))
+    rtf = st["real_time_factor"]
+    step = s["simulation step incl. clearance (per step)"]["median_us"]
+    rows.append(("simulation with exact clearance every step", "≥ 3000× real time", rtf, "×",
+                 None, None, rtf >= 3000, f"smoothpath bench stages --repeat {repeat}",
+                 f"{step:.1f} µs per step (dt 0.01 s), smoothed runs of paper_office"))
+
+
+def safety(tmp, n_pairs, repeat, rows, record):
+    """The safety pipeline's plan time (`timing_us.total`) on the built-in worlds."""
+    for world in WORLDS:
+        d = os.path.join(tmp, world + "_safety")
+        run([SP, "experiment", "--world", world, "--trials", str(n_pairs), "--no-sim",
+             "--safety", "0.05", "--progress-every", "0", "--out", d])
+        out = os.path.join(d, "ours.json")
+        cmd = [SP, "bench", "plan", "--world", world, "--pairs", os.path.join(d, "pairs.json"),
+               "--repeat", str(repeat), "--safety", "0.05", "--json", out]
+        run(cmd)
+        b = json.load(open(out))
+        record[f"safety_{world}"] = b
+        t = b["stages"]["total"]
+        ok = t["median_us"] <= 2000 and t["p90_us"] <= 10000
+        rows.append((f"safety pipeline plan, {world}, D_s = 0.05 m", "≤ 2 ms median, ≤ 10 ms p90",
+                     t["median_us"] / 1000, "ms", None, None, ok,
+                     f"smoothpath bench plan --world {world} --pairs PAIRS --repeat {repeat} --safety 0.05",
+                     f"p90 {t['p90_us'] / 1000:.1f} ms, max {t['max_us'] / 1000:.0f} ms; "
+                     f"{b['failures']} of {b['pairs'] * b['repeat']} not solved"))
+
+
+def trials_1000(tmp, rows, record):
+    d = os.path.join(tmp, "e1000")
+    t = time.perf_counter()
+    run([SP, "experiment", "--trials", "1000", "--progress-every", "0", "--out", d])
+    wall = time.perf_counter() - t
+    record["experiment_1000_s"] = wall
+    rows.append(("1000 trials of the default experiment (plan + raw and smoothed physics)",
+                 "≤ 6 s", wall, "s", None, None, wall <= 6, "smoothpath experiment --trials 1000",
+                 f"{os.cpu_count()} cores, process start to tables written"))
+
+
+def cold_plan(tmp, rows, record, runs=30):
+    pairs = json.load(open(os.path.join(tmp, "paper_office", "pairs.json")))["pairs"]
+    p = pairs[0]
+    out = os.path.join(tmp, "plan.json")
+    cmd = [SP, "plan", "--start", "%r,%r" % tuple(p["start"]), "--goal", "%r,%r" % tuple(p["goal"]),
+           "--json", out]
+    ts = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        run(cmd)
+        ts.append((time.perf_counter() - t) * 1e3)
+    med = statistics.median(ts)
+    record["cold_plan_ms"] = {"median": med, "min": min(ts), "runs": runs}
+    inside = json.load(open(out))["timing_us"]
+    rows.append(("cold single `plan`, paper_office (process start to JSON written)", "≤ 2 ms",
+                 med, "ms", None, None, med <= 2,
+                 "smoothpath plan --start S --goal G --json FILE (pair 0)",
+                 f"min {min(ts):.1f} ms of {runs}; inside the process: inflate "
+                 f"{inside['inflate']:.0f} µs, plan + prune + smooth {inside['total']:.0f} µs"))
+
+
+def nearest(rows, record):
+    md = run([SP, "bench", "nearest", "--queries", "2000"])
+    record["nearest"] = md
+    for line in md.splitlines():
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        if len(cells) >= 3 and cells[0].replace(" ", "").isdigit() and int(cells[0].replace(" ", "")) in (10_000, 100_000):
+            n = int(cells[0].replace(" ", ""))
+            try:
+                lin, idx = float(cells[1]), float(cells[2])
+            except ValueError:
+                continue
+            rows.append((f"nearest neighbour, {n} nodes", "faster than the linear scan", idx, "µs",
+                         lin, idx / lin, idx < lin, "smoothpath bench nearest",
+                         "peer = our linear scan, same nodes and queries"))
+
+
+def fmt(v):
+    if v is None:
+        return "—"
+    return f"{v:.3g}" if abs(v) < 100 else f"{v:.0f}"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--pairs", type=int, default=200, help="start/goal pairs per world")
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions of each measurement")
+    ap.add_argument("--out", default=os.path.join(ROOT, "results", "targets.md"))
+    ap.add_argument("--no-build", action="store_true", help="use target/release as it is")
+    a = ap.parse_args()
+    if not a.no_build:
+        subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    tmp = tempfile.mkdtemp(prefix="smoothpath-peers-")
+    ompl, why = ompl_binary(tmp)
+    if why:
+        print(f"SKIP OMPL: {why}", file=sys.stderr)
+    rows, record = [], {}
+    for w in WORLDS:
+        rrt(w, tmp, a.pairs, a.repeat, ompl, rows, record)
+        print(f"done: RRT-Connect on {w}", file=sys.stderr)
+    stages(tmp, max(a.repeat, 5), rows, record)
+    print("done: stages", file=sys.stderr)
+    safety(tmp, a.pairs, a.repeat, rows, record)
+    print("done: safety pipeline", file=sys.stderr)
+    nearest(rows, record)
+    cold_plan(tmp, rows, record)
+    trials_1000(tmp, rows, record)
+    cpu = "?"
+    for line in open("/proc/cpuinfo"):
+        if line.startswith("model name"):
+            cpu = line.split(":", 1)[1].strip()
+            break
+    head = (f"# Targets of issue 13, measured in one run\n\n"
+            f"Made by `python3 scripts/peers.py --pairs {a.pairs} --repeat {a.repeat}` on "
+            f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} × {cpu}. Ratios are ours ÷ the peer's, "
+            f"both measured in this run on the same cells and pairs; medians unless stated.\n\n"
+            "| What | Target | Ours | Peer | Ratio | Met | Command | Note |\n"
+            "|---|---|---:|---:|---:|---|---|---|\n")
+    body = "".join(
+        f"| {what} | {target} | {fmt(ours)} {unit} | {fmt(peer) + ' ' + unit if peer is not None else '—'} "
+        f"| {fmt(ratio) if ratio is not None else '—'} | {'yes' if ok else '**no**'} | `{cmd}` | {note} |\n"
+        for what, target, ours, unit, peer, ratio, ok, cmd, note in rows)
+    text = head + body
+    with open(a.out, "w") as f:
+        f.write(text)
+    with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
+        json.dump(record, f, indent=1, sort_keys=True)
+    print(text)
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
