@@ -139,6 +139,12 @@ def stages(tmp, repeat, rows, record):
     st = json.load(open(out))
     record["stages"] = st
     s = st["stages"]
+    # The distance transform spreads its rows over the thread pool; once more on one thread.
+    out1 = os.path.join(tmp, "stages_1thread.json")
+    run([SP, "bench", "stages", "--repeat", str(repeat), "--json", out1],
+        env=dict(os.environ, RAYON_NUM_THREADS="1"))
+    s1 = json.load(open(out1))["stages"]
+    record["stages_1thread"] = s1
     try:
         import cv2  # noqa: F401
         cv = {t: opencv_times(os.path.join(maps, "office_2000.pgm"), repeat, t) for t in (1, 0)}
@@ -163,13 +169,16 @@ def stages(tmp, repeat, rows, record):
                 f"OpenCV elliptic element, 1 thread" if cv else why)
         rows.append((f"disc dilation {w} px, 2000²", "near our EDT's cost", ours, "µs", peer, ratio,
                      ours <= edt, bench, note))
-    ours = s["exact EDT, 2000x2000"]["median_us"]
-    peer = cv[1]["edt"] if cv else None
-    ratio = ours / peer if peer else None
-    note = (f"OpenCV DIST_L2 + DIST_MASK_PRECISE, 1 thread (2 threads: {cv[0]['edt']:.0f} µs)"
-            if cv else why)
-    rows.append(("exact EDT, 2000²", "≤ 0.5× OpenCV `distanceTransform`", ours, "µs", peer, ratio,
-                 ratio is not None and ratio <= 0.5, bench, note))
+    for label, ours, peer in [
+        ("all cores", s["exact EDT, 2000x2000"]["median_us"], cv[0]["edt"] if cv else None),
+        ("1 thread", s1["exact EDT, 2000x2000"]["median_us"], cv[1]["edt"] if cv else None),
+    ]:
+        ratio = ours / peer if peer else None
+        note = (f"OpenCV DIST_L2 + DIST_MASK_PRECISE ({label}; `RAYON_NUM_THREADS=1` / "
+                f"`cv2.setNumThreads(1)` for 1 thread); ours counts the ring outside the map as "
+                f"obstacle, OpenCV does not" if cv else why)
+        rows.append((f"exact EDT, 2000², {label}", "≤ 0.5× OpenCV `distanceTransform`", ours, "µs",
+                     peer, ratio, ratio is not None and ratio <= 0.5, bench, note))
     rtf = st["real_time_factor"]
     step = s["simulation step incl. clearance (per step)"]["median_us"]
     rows.append(("simulation with exact clearance every step", "≥ 3000× real time", rtf, "×",
@@ -221,12 +230,19 @@ def cold_plan(tmp, rows, record, runs=30):
         run(cmd)
         ts.append((time.perf_counter() - t) * 1e3)
     med = statistics.median(ts)
-    record["cold_plan_ms"] = {"median": med, "min": min(ts), "runs": runs}
+    floor = []
+    for _ in range(runs):
+        t = time.perf_counter()
+        run([SP, "--version"])
+        floor.append((time.perf_counter() - t) * 1e3)
+    record["cold_plan_ms"] = {"median": med, "min": min(ts), "runs": runs,
+                              "version_median": statistics.median(floor)}
     inside = json.load(open(out))["timing_us"]
     rows.append(("cold single `plan`, paper_office (process start to JSON written)", "≤ 2 ms",
                  med, "ms", None, None, med <= 2,
                  "smoothpath plan --start S --goal G --json FILE (pair 0)",
-                 f"min {min(ts):.1f} ms of {runs}; inside the process: inflate "
+                 f"min {min(ts):.1f} ms of {runs}; `smoothpath --version` alone (process start, "
+                 f"no work) {statistics.median(floor):.1f} ms; inside the process: inflate "
                  f"{inside['inflate']:.0f} µs, plan + prune + smooth {inside['total']:.0f} µs"))
 
 

@@ -23,9 +23,8 @@ pub fn dilate_square(grid: &Grid, r: usize) -> Grid {
     let len = 2 * r + 1;
     let stride = grid.stride();
     let mut a = vec![0u64; stride];
-    let mut b = vec![0u64; stride];
     for j in 0..h {
-        window_row(grid.row(j), len, &mut a, &mut b);
+        window_row(grid.row(j), len, &mut a);
         // Centre the window: cell i takes the window that starts at i - r.
         shift_up(&a, r, out.row_mut(j));
     }
@@ -49,18 +48,22 @@ fn shift_up(src: &[u64], k: usize, dst: &mut [u64]) {
     }
 }
 
-/// `dst[i] |= src[i + k]` on a packed bit row (bits shifted toward lower indices).
-fn or_shift_down(src: &[u64], k: usize, dst: &mut [u64]) {
+/// `row[i] |= row[i + k]` in place on a packed bit row (bits shifted toward lower
+/// indices). Ascending words read only words not yet written, so no copy is needed.
+fn or_shift_down(row: &mut [u64], k: usize) {
     let (words, bits) = (k / 64, k % 64);
-    let n = src.len();
-    for t in 0..n {
-        let lo = if t + words < n { src[t + words] } else { 0 };
+    let n = row.len();
+    if words >= n {
+        return;
+    }
+    for t in 0..n - words {
+        let lo = row[t + words];
         let hi = if t + words + 1 < n {
-            src[t + words + 1]
+            row[t + words + 1]
         } else {
             0
         };
-        dst[t] |= if bits == 0 {
+        row[t] |= if bits == 0 {
             lo
         } else {
             (lo >> bits) | (hi << (64 - bits))
@@ -68,18 +71,16 @@ fn or_shift_down(src: &[u64], k: usize, dst: &mut [u64]) {
     }
 }
 
-/// `a[i] = OR of row[i .. i + len]` by doubling windows (`b` is scratch).
-fn window_row(row: &[u64], len: usize, a: &mut [u64], b: &mut [u64]) {
+/// `a[i] = OR of row[i .. i + len]` by doubling windows.
+fn window_row(row: &[u64], len: usize, a: &mut [u64]) {
     a.copy_from_slice(row);
     let mut m = 1;
     while m * 2 <= len {
-        b.copy_from_slice(a);
-        or_shift_down(b, m, a);
+        or_shift_down(a, m);
         m *= 2;
     }
     if m < len {
-        b.copy_from_slice(a);
-        or_shift_down(b, len - m, a);
+        or_shift_down(a, len - m);
     }
 }
 
@@ -87,27 +88,23 @@ fn window_row(row: &[u64], len: usize, a: &mut [u64], b: &mut [u64]) {
 fn window_columns(g: &mut Grid, len: usize, r: usize) {
     let (h, stride) = (g.height(), g.stride());
     let bits = g.bits_mut();
-    // After the doubling, row j holds the OR of rows j .. j + m.
-    let mut m = 1;
-    let mut src = bits.to_vec();
-    let or_rows = |dst: &mut [u64], src: &[u64], k: usize| {
+    // After the doubling, row j holds the OR of rows j .. j + m. In place: ascending rows
+    // read only rows below them in the loop, not yet written.
+    let or_rows = |bits: &mut [u64], k: usize| {
         for j in 0..h.saturating_sub(k) {
-            let (d, s) = (
-                &mut dst[j * stride..(j + 1) * stride],
-                &src[(j + k) * stride..(j + k + 1) * stride],
-            );
-            for (x, y) in d.iter_mut().zip(s) {
+            let (d, s) = bits[j * stride..].split_at_mut(k * stride);
+            for (x, y) in d[..stride].iter_mut().zip(&s[..stride]) {
                 *x |= *y;
             }
         }
     };
+    let mut m = 1;
     while m * 2 <= len {
-        or_rows(bits, &src, m);
-        src.copy_from_slice(bits);
+        or_rows(bits, m);
         m *= 2;
     }
     if m < len {
-        or_rows(bits, &src, len - m);
+        or_rows(bits, len - m);
     }
     // Centre: row j takes the window starting at row j − r.
     for j in (0..h).rev() {
@@ -165,14 +162,14 @@ pub fn dilate_disc(grid: &Grid, r_cells: f64) -> Grid {
     let rmax = reach(r2).min(w.max(h) + 1);
     let stride = grid.stride();
     let mut runs = vec![0u64; h * stride];
-    let (mut a, mut b) = (vec![0u64; stride], vec![0u64; stride]);
+    let mut a = vec![0u64; stride];
     let mut built = usize::MAX;
     for dy in 0..=rmax {
         let hw = reach(r2 - (dy * dy) as f64).min(w);
         if hw != built {
             for j in 0..h {
                 let run = &mut runs[j * stride..(j + 1) * stride];
-                window_row(grid.row(j), 2 * hw + 1, &mut a, &mut b);
+                window_row(grid.row(j), 2 * hw + 1, &mut a);
                 shift_up(&a, hw, run);
                 // The outside columns −1 and w reach hw cells into the row.
                 set_bits(run, 0..hw);
@@ -216,95 +213,145 @@ fn set_bits(row: &mut [u64], range: std::ops::Range<usize>) {
 /// lower envelope of parabolas on each row, padded with the outside cells.
 pub fn squared_distance_cells(grid: &Grid) -> Vec<f64> {
     let (w, h) = (grid.width(), grid.height());
-    // Column phase: vertical distance to the nearest blocked cell (rows -1 and h blocked).
-    let mut g = vec![0u32; w * h];
-    for j in 0..h {
-        let row = grid.row(j);
-        for i in 0..w {
-            let blocked = (row[i >> 6] >> (i & 63)) & 1 == 1;
-            g[j * w + i] = if blocked {
-                0
-            } else if j == 0 {
-                1
-            } else {
-                g[(j - 1) * w + i] + 1
-            };
-        }
+    let mut out = vec![0.0; w * h];
+    if w == 0 || h == 0 {
+        return out;
     }
-    for j in (0..h).rev() {
-        let below = if j + 1 == h { None } else { Some((j + 1) * w) };
-        for i in 0..w {
-            let from_below = below.map_or(1, |b| g[b + i] + 1);
-            let v = &mut g[j * w + i];
-            *v = (*v).min(from_below);
+    // Column phase, in blocks of columns (independent, so spread over the thread pool with
+    // the `parallel` feature; the same numbers either way).
+    let starts: Vec<usize> = (0..w).step_by(COLUMN_BLOCK).collect();
+    #[cfg(feature = "parallel")]
+    let blocks: Vec<Vec<u32>> = {
+        use rayon::prelude::*;
+        starts
+            .par_iter()
+            .map(|&i0| column_block(grid, i0))
+            .collect()
+    };
+    #[cfg(not(feature = "parallel"))]
+    let blocks: Vec<Vec<u32>> = starts.iter().map(|&i0| column_block(grid, i0)).collect();
+    // Row phase on padded rows: index 0 and w + 1 are the outside (distance 0). Rows are
+    // independent too; each has its own scratch.
+    let row = |(f, buf): &mut (Vec<i64>, Edt1d), (j, o): (usize, &mut [f64])| {
+        for (b, g) in blocks.iter().enumerate() {
+            let i0 = b * COLUMN_BLOCK;
+            let bw = g.len() / h;
+            for (x, &d) in f[i0 + 1..i0 + 1 + bw]
+                .iter_mut()
+                .zip(&g[j * bw..(j + 1) * bw])
+            {
+                *x = d as i64 * d as i64;
+            }
         }
+        buf.transform(f, o);
+    };
+    let scratch = || (vec![0i64; w + 2], Edt1d::new(w + 2));
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(w)
+            .enumerate()
+            .with_min_len(64)
+            .for_each_init(scratch, row);
     }
-    // Row phase on padded rows: index 0 and w + 1 are the outside (distance 0).
-    let mut out = Vec::with_capacity(w * h);
-    let mut f = vec![0.0; w + 2];
-    let mut buf = Edt1d::new(w + 2);
-    for j in 0..h {
-        f[0] = 0.0;
-        f[w + 1] = 0.0;
-        for i in 0..w {
-            let d = g[j * w + i] as f64;
-            f[i + 1] = d * d;
-        }
-        buf.transform(&mut f);
-        out.extend_from_slice(&f[1..=w]);
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut s = scratch();
+        out.chunks_mut(w).enumerate().for_each(|r| row(&mut s, r));
     }
     out
 }
 
-/// Scratch space for the 1-D lower-envelope transform of Felzenszwalb & Huttenlocher.
+/// Columns per block of the distance transform's column phase.
+const COLUMN_BLOCK: usize = 256;
+
+/// Vertical distance to the nearest blocked cell (rows −1 and h blocked) for the columns
+/// `i0 ..` of one block, row-major within the block: two sequential row sweeps.
+fn column_block(grid: &Grid, i0: usize) -> Vec<u32> {
+    let (w, h) = (grid.width(), grid.height());
+    let bw = COLUMN_BLOCK.min(w - i0);
+    let mut g = vec![0u32; bw * h];
+    for j in 0..h {
+        let row = grid.row(j);
+        for c in 0..bw {
+            let i = i0 + c;
+            let blocked = (row[i >> 6] >> (i & 63)) & 1 == 1;
+            g[j * bw + c] = if blocked {
+                0
+            } else if j == 0 {
+                1
+            } else {
+                g[(j - 1) * bw + c] + 1
+            };
+        }
+    }
+    // The last row: the outside row h is blocked.
+    for v in &mut g[(h - 1) * bw..] {
+        *v = (*v).min(1);
+    }
+    for j in (0..h.saturating_sub(1)).rev() {
+        let (cur, below) = g[j * bw..(j + 2) * bw].split_at_mut(bw);
+        for (v, &b) in cur.iter_mut().zip(below.iter()) {
+            *v = (*v).min(b + 1);
+        }
+    }
+    g
+}
+
+/// Scratch space for the 1-D lower-envelope transform of Felzenszwalb & Huttenlocher, in
+/// integers: the envelope's breakpoints are kept as fractions and compared by cross
+/// multiplication, so there is no division and no rounding.
 struct Edt1d {
     v: Vec<usize>,
-    z: Vec<f64>,
-    d: Vec<f64>,
+    /// Breakpoint k is zn[k] / zd[k] (zd > 0); breakpoint 0 is −∞.
+    zn: Vec<i64>,
+    zd: Vec<i64>,
 }
 
 impl Edt1d {
     fn new(n: usize) -> Self {
         Edt1d {
             v: vec![0; n],
-            z: vec![0.0; n + 1],
-            d: vec![0.0; n],
+            zn: vec![0; n],
+            zd: vec![1; n],
         }
     }
 
-    fn transform(&mut self, f: &mut [f64]) {
+    /// `out[q − 1] = min over p of (q − p)² + f[p]` for q = 1 ..= n − 2 (the padded
+    /// ends are the outside and are not written).
+    fn transform(&mut self, f: &[i64], out: &mut [f64]) {
         let n = f.len();
-        let (v, z, d) = (&mut self.v, &mut self.z, &mut self.d);
+        let (v, zn, zd) = (&mut self.v, &mut self.zn, &mut self.zd);
         let mut k = 0usize;
         v[0] = 0;
-        z[0] = f64::NEG_INFINITY;
-        z[1] = f64::INFINITY;
         for q in 1..n {
+            let fq = f[q] + (q * q) as i64;
             loop {
                 let p = v[k];
-                let s =
-                    ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
-                if s <= z[k] && k > 0 {
+                // The parabolas of p and q cross at num / den.
+                let num = fq - (f[p] + (p * p) as i64);
+                let den = 2 * (q - p) as i64;
+                if k > 0 && (num as i128) * (zd[k] as i128) <= (zn[k] as i128) * (den as i128) {
                     k -= 1;
                 } else {
                     k += 1;
                     v[k] = q;
-                    z[k] = s;
-                    z[k + 1] = f64::INFINITY;
+                    zn[k] = num;
+                    zd[k] = den;
                     break;
                 }
             }
         }
+        let last = k;
         k = 0;
-        for (q, dq) in d.iter_mut().enumerate().take(n) {
-            while z[k + 1] < q as f64 {
+        for (q, o) in (1..n - 1).zip(out.iter_mut()) {
+            while k < last && (zn[k + 1] as i128) < (q as i128) * (zd[k + 1] as i128) {
                 k += 1;
             }
             let p = v[k];
-            let dx = q as f64 - p as f64;
-            *dq = dx * dx + f[p];
+            let dx = q as i64 - p as i64;
+            *o = (dx * dx + f[p]) as f64;
         }
-        f.copy_from_slice(&d[..n]);
     }
 }
 
@@ -429,6 +476,34 @@ mod tests {
             }
             for j in 0..h {
                 assert_eq!(out.row(j)[w / 64] >> (w % 64), 0, "padding bits stay clear");
+            }
+        }
+    }
+    #[test]
+    fn edt_matches_brute_force_across_column_blocks() {
+        // Wider than one column block, obstacles on both sides of the block seams.
+        let (w, h) = (2 * COLUMN_BLOCK + 37, 23usize);
+        let mut g = Grid::empty(w, h, 0.1, Point::origin());
+        let cells: Vec<(i64, i64)> = [(3, 4), (255, 11), (256, 2), (300, 20), (511, 0), (530, 17)]
+            .into_iter()
+            .collect();
+        for &(i, j) in &cells {
+            g.set(i, j, true);
+        }
+        let d2 = squared_distance_cells(&g);
+        for j in 0..h as i64 {
+            for i in 0..w as i64 {
+                // The outside ring is as near as the nearest edge.
+                let edge = (i + 1)
+                    .min(w as i64 - i)
+                    .min(j + 1)
+                    .min(h as i64 - j)
+                    .pow(2);
+                let best = cells
+                    .iter()
+                    .map(|&(a, b)| (a - i).pow(2) + (b - j).pow(2))
+                    .fold(edge, i64::min);
+                assert_eq!(d2[j as usize * w + i as usize], best as f64, "({i},{j})");
             }
         }
     }
