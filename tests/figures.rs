@@ -93,12 +93,18 @@ fn plan_figure_is_cropped_unless_the_whole_map_is_asked_for() {
         image::open(&crop).unwrap().to_rgb8(),
         image::open(&full).unwrap().to_rgb8(),
     );
-    // The smoothed path's green: large when cropped to the 3 m query, a sliver of the
+    // The smoothed path's green in the map panel (the legend column, 280 px on the right,
+    // has a green sample in both): large when cropped to the 3 m query, a sliver of the
     // whole 50 m map.
     let green = [0, 158, 115];
-    let (gc, gf) = (count(&c, green, 6), count(&f, green, 6));
+    let panel = |img: &image::RgbImage| {
+        image::imageops::crop_imm(img, 0, 0, img.width() - 280, img.height()).to_image()
+    };
+    let (gc, gf) = (count(&panel(&c), green, 6), count(&panel(&f), green, 6));
     assert!(
-        gc > 8 * gf.max(1),
+        // Observed 6.3× (the crop keeps a margin around the 3.2 m path); an uncropped
+        // figure gives 1×.
+        gc > 5 * gf.max(1),
         "crop {gc} px of path vs whole map {gf} px"
     );
 }

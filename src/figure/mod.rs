@@ -296,14 +296,16 @@ impl<'a> Figure<'a> {
         let (x0, x1, y0, y1) = region;
         let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
         root.fill(&WHITE)?;
-        let (main, side) = root.split_horizontally(size.0 - LEGEND_W * SS);
+        // The title has a band of its own across the whole width (map and legend), so a
+        // narrow map neither clips it nor runs it into the legend.
+        let (head, body) = root.split_vertically(top * SS);
+        title(&head, &self.title, margin * SS)?;
+        let (main, side) = body.split_horizontally(size.0 - LEGEND_W * SS);
         let mut chart = ChartBuilder::on(&main)
-            .caption(&self.title, ("sans-serif", 17 * SS))
             .margin(margin * SS)
             .set_label_area_size(LabelAreaPosition::Left, left * SS)
             .set_label_area_size(LabelAreaPosition::Bottom, bottom * SS)
             .build_cartesian_2d(x0..x1, y0..y1)?;
-        let _ = top;
         chart
             .configure_mesh()
             .disable_mesh()
@@ -321,7 +323,7 @@ impl<'a> Figure<'a> {
         for m in &self.marks {
             draw_mark(&mut chart, m)?;
         }
-        scale_bar(&mut chart, region)?;
+        scale_bar(&mut chart, region, &self.marks)?;
         legend(&side, &self.legend)?;
         root.present()?;
         Ok(())
@@ -415,13 +417,34 @@ fn nice_length(span: f64) -> f64 {
 fn scale_bar(
     chart: &mut Chart,
     (x0, x1, y0, y1): (f64, f64, f64, f64),
+    marks: &[Mark],
 ) -> Result<(), Box<dyn std::error::Error>> {
     let len = nice_length(x1 - x0);
-    let (bx, by) = (x0 + 0.04 * (x1 - x0), y0 + 0.05 * (y1 - y0));
-    let back = [
-        (bx - 0.02 * (x1 - x0), by - 0.035 * (y1 - y0)),
-        (bx + len + 0.02 * (x1 - x0), by + 0.06 * (y1 - y0)),
+    let (w, h) = (x1 - x0, y1 - y0);
+    // The corner that hides the fewest drawn points (bottom left when tied).
+    let corners = [
+        (x0 + 0.04 * w, y0 + 0.05 * h),
+        (x1 - 0.04 * w - len, y0 + 0.05 * h),
+        (x0 + 0.04 * w, y1 - 0.075 * h),
+        (x1 - 0.04 * w - len, y1 - 0.075 * h),
     ];
+    let boxed = |(bx, by): (f64, f64)| {
+        [
+            (bx - 0.02 * w, by - 0.035 * h),
+            (bx + len + 0.02 * w, by + 0.06 * h),
+        ]
+    };
+    let hidden = |c: (f64, f64)| {
+        let [(a, b), (c, d)] = boxed(c);
+        mark_points(marks)
+            .filter(|p| p.x >= a && p.x <= c && p.y >= b && p.y <= d)
+            .count()
+    };
+    let (bx, by) = corners
+        .into_iter()
+        .min_by_key(|&c| hidden(c))
+        .unwrap_or(corners[0]);
+    let back = boxed((bx, by));
     chart.draw_series(std::iter::once(Rectangle::new(back, WHITE.filled())))?;
     chart.draw_series(std::iter::once(Rectangle::new(
         back,
@@ -441,6 +464,45 @@ fn scale_bar(
         (bx, by + 0.045 * (y1 - y0)),
         ("sans-serif", 12 * SS),
     )))?;
+    Ok(())
+}
+
+/// Every point a mark draws through (polyline vertices, segment ends, dots).
+fn mark_points(marks: &[Mark]) -> impl Iterator<Item = &Point> {
+    marks
+        .iter()
+        .flat_map(|m| -> Box<dyn Iterator<Item = &Point>> {
+            match m {
+                Mark::Line(v, ..)
+                | Mark::Dashed(v, ..)
+                | Mark::Outline(v, ..)
+                | Mark::Filled(v, _) => Box::new(v.iter()),
+                Mark::Segments(v, _) => Box::new(v.iter().flatten()),
+                Mark::Dot(p, ..) => Box::new(std::iter::once(p)),
+            }
+        })
+}
+
+/// The title centred in its band, at 17 px or smaller until it fits between the margins.
+fn title(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    text: &str,
+    margin: u32,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (w, h) = area.dim_in_pixel();
+    let room = w.saturating_sub(2 * margin).max(1);
+    let mut size = 17 * SS;
+    let (mut tw, mut th) =
+        area.estimate_text_size(text, &("sans-serif", size).into_text_style(area))?;
+    while tw > room && size > 9 * SS {
+        size -= SS;
+        (tw, th) = area.estimate_text_size(text, &("sans-serif", size).into_text_style(area))?;
+    }
+    let at = (
+        (w.saturating_sub(tw) / 2) as i32,
+        (h.saturating_sub(th) / 2) as i32,
+    );
+    area.draw(&Text::new(text, at, ("sans-serif", size)))?;
     Ok(())
 }
 
