@@ -75,6 +75,13 @@ impl FootprintChecker {
         self.index.clearance(&self.robot.corners(p.x, p.y, theta))
     }
 
+    /// `min(clearance, cap)` at pose (p, θ): exact below `cap` (see
+    /// [`ObstacleIndex::clearance_capped`]).
+    fn clearance_capped(&self, p: &Point, theta: f64, cap: f64) -> f64 {
+        self.index
+            .clearance_capped(&self.robot.corners(p.x, p.y, theta), cap)
+    }
+
     /// Whether the footprint at (p, θ) keeps the required clearance.
     pub fn pose_ok(&self, p: &Point, theta: f64) -> bool {
         if self.field.lower_bound(p) >= self.robot.circumscribed_radius() + self.required {
@@ -215,7 +222,13 @@ impl FootprintChecker {
             if self.field.lower_bound(&p) - reach - shift >= bar {
                 continue;
             }
-            let c = self.clearance(&p, t);
+            // With a target, a value past the pruning threshold below is as good as exact.
+            let c = match target {
+                Some(req) => {
+                    self.clearance_capped(&p, t, req + shift + reach * 0.5 * (h1 - h0) + 1e-9)
+                }
+                None => self.clearance(&p, t),
+            };
             best = best.min(c);
             if target.is_some_and(|req| best < req) {
                 return best;
@@ -230,7 +243,10 @@ impl FootprintChecker {
             if fine_s && fine_h {
                 for (s, h) in [(s0, h0), (s0, h1), (s1, h0), (s1, h1)] {
                     let (p, t) = pose(s, h);
-                    best = best.min(self.clearance(&p, t));
+                    best = best.min(match target {
+                        Some(req) => self.clearance_capped(&p, t, req),
+                        None => self.clearance(&p, t),
+                    });
                 }
                 if target.is_some_and(|req| best < req) {
                     return best;

@@ -230,6 +230,41 @@ impl ObstacleIndex {
         )
     }
 
+    /// `min(clearance, cap)`: exact below `cap`, `cap` otherwise. For checks that only ask
+    /// whether the footprint comes within `cap` (and how near): one box of `cap` around
+    /// the footprint is searched, and no rectangle whose box is `cap` away is measured.
+    pub fn clearance_capped(&self, poly: &[Point; 4], cap: f64) -> f64 {
+        let quad = Quad::new(poly);
+        let m = Vector::repeat(cap.max(0.0));
+        let (i0, j0, i1, j1) = self.range(quad.lo - m, quad.hi + m);
+        let mut best = cap;
+        let bound2 = |best: f64| {
+            if best <= 0.0 {
+                0.0
+            } else {
+                best * best * (1.0 + 1e-12)
+            }
+        };
+        let mut bound = bound2(best);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for &k in &self.buckets[j * self.nx + i] {
+                    let rect = &self.rects[k as usize];
+                    let gap2 = quad.box_gap2(rect);
+                    if gap2 > 0.0 && gap2 >= bound {
+                        continue;
+                    }
+                    let d = quad.distance(rect);
+                    if d < best {
+                        best = d;
+                        bound = bound2(best);
+                    }
+                }
+            }
+        }
+        best
+    }
+
     /// Exact signed distance from the footprint to the nearest rectangle: buckets are
     /// searched in boxes that double until the nearest one found lies within the box.
     pub fn clearance(&self, poly: &[Point; 4]) -> f64 {
@@ -326,5 +361,43 @@ mod tests {
         // Corner to corner: Euclidean, not the per-axis gap.
         let d = rect_distance(&square(2.5, 2.5, 0.5), &unit());
         assert!((d - 2f64.sqrt()).abs() < 1e-12);
+    }
+    #[test]
+    fn capped_clearance_is_the_exact_one_below_the_cap() {
+        // A field of unit squares; footprints at pseudo-random poses and caps.
+        let rects: Vec<Rect> = (0..6)
+            .flat_map(|i| (0..6).map(move |j| (i, j)))
+            .map(|(i, j)| Rect {
+                min: Point::new(i as f64 * 1.7, j as f64 * 1.3),
+                max: Point::new(i as f64 * 1.7 + 1.0, j as f64 * 1.3 + 0.4),
+            })
+            .collect();
+        let index = ObstacleIndex::new(rects, 0.5);
+        let mut x = 7u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..2000 {
+            let (cx, cy, th) = (next() * 10.0, next() * 8.0, next() * 6.3);
+            let (c, s) = (th.cos(), th.sin());
+            let corner = |u: f64, v: f64| Point::new(cx + c * u - s * v, cy + s * u + c * v);
+            let poly = [
+                corner(0.25, 0.15),
+                corner(-0.25, 0.15),
+                corner(-0.25, -0.15),
+                corner(0.25, -0.15),
+            ];
+            let exact = index.clearance(&poly);
+            for cap in [-0.05, 0.0, 0.02, 0.07, 0.3, 1.0] {
+                assert_eq!(
+                    index.clearance_capped(&poly, cap),
+                    exact.min(cap),
+                    "cap {cap}"
+                );
+            }
+        }
     }
 }
