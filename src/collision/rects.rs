@@ -122,16 +122,17 @@ impl<'a> Quad<'a> {
         if !apart {
             return -depth;
         }
-        // Apart: the nearest pair is a vertex of one against an edge of the other; the
-        // square root is taken once, of the smallest square.
+        // Apart: the nearest pair is a vertex of one against an edge of the other. A
+        // vertex against the rectangle's four edges is its distance to the box; the
+        // rectangle's corners go against the quadrilateral's edges. The square root is
+        // taken once, of the smallest square.
         let mut d2 = f64::INFINITY;
+        for p in self.pts {
+            let dx = (r.min.x - p.x).max(p.x - r.max.x).max(0.0);
+            let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
+            d2 = d2.min(dx * dx + dy * dy);
+        }
         for k in 0..4 {
-            let (a, b) = (rect[k], rect[(k + 1) % 4]);
-            let ab = b - a;
-            let len2 = ab.norm_squared();
-            for p in self.pts {
-                d2 = d2.min(segment_distance2(p, &a, &ab, len2));
-            }
             let (e, len2) = self.edges[k];
             for p in &rect {
                 d2 = d2.min(segment_distance2(p, &self.pts[k], &e, len2));
