@@ -64,7 +64,10 @@ pub fn to_pairs(points: &[Point]) -> Vec<[f64; 2]> {
 
 /// Wraps an angle to (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
-    let mut a = a % std::f64::consts::TAU;
+    use std::f64::consts::TAU;
+    // `%` is the identity below one turn (the common case: a difference of two wrapped
+    // angles), and a libm call: skip it there, same result.
+    let mut a = if a.abs() < TAU { a } else { a % TAU };
     if a > std::f64::consts::PI {
         a -= std::f64::consts::TAU;
     } else if a <= -std::f64::consts::PI {
