@@ -312,8 +312,9 @@ impl FootprintChecker {
             for i in 0..=n {
                 let p = a + d * (i as f64 / n as f64);
                 // The footprint keeps at least lower_bound − reach: skip positions that
-                // cannot beat the current minimum.
-                if self.field.lower_bound(&p) - reach >= best.min(1.0) {
+                // cannot beat the current minimum (the first is always measured, so the
+                // result is finite and exact even on a path far from everything).
+                if self.field.lower_bound(&p) - reach >= best {
                     continue;
                 }
                 for j in 0..=m {
@@ -322,5 +323,28 @@ impl FootprintChecker {
             }
         }
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn min_clearance_is_finite_far_from_everything() {
+        // An empty 10 m × 10 m map (walls outside its edges only) and a short straight
+        // leg in the middle: every position is metres from a wall, none may be skipped
+        // into an infinite minimum. Geometry: at (4, 5) heading 0 the 0.5 m × 0.3 m
+        // footprint spans x 3.75–4.25, so the left edge is 3.75 m away.
+        let grid = Grid::empty(500, 500, 0.02, Point::origin());
+        let params = FootprintCheck {
+            required: 0.07,
+            check_step: 0.02,
+            heading_step: 0.05,
+            heading_window: 0.3,
+        };
+        let checker = FootprintChecker::new(&grid, Robot::default(), params);
+        let c = checker.min_clearance(&[Point::new(4.0, 5.0), Point::new(6.0, 5.0)]);
+        assert!((c - 3.75).abs() < 1e-9, "{c}");
     }
 }
