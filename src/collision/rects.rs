@@ -237,8 +237,29 @@ impl ObstacleIndex {
     pub fn clearance_capped(&self, poly: &[Point; 4], cap: f64) -> f64 {
         let quad = Quad::new(poly);
         let m = Vector::repeat(cap.max(0.0));
-        let (i0, j0, i1, j1) = self.range(quad.lo - m, quad.hi + m);
         let mut best = cap;
+        self.scan(
+            &quad,
+            self.range(quad.lo - m, quad.hi + m),
+            |_, _, _| false,
+            &mut best,
+        );
+        best
+    }
+
+    /// Lowers `best` to the distance of every rectangle listed in the buckets of `area`
+    /// (except those `skip` names by bucket and index) that could come nearer. The box gap
+    /// never exceeds the true distance, so a separated rectangle whose gap reaches `best`
+    /// cannot improve on it (overlapping boxes may hide a deeper penetration); the margin
+    /// keeps rounding of the square on the safe side. A rectangle listed in several
+    /// buckets may be measured twice, cheaper than a visited set per query.
+    fn scan(
+        &self,
+        quad: &Quad,
+        (i0, j0, i1, j1): (usize, usize, usize, usize),
+        skip: impl Fn(usize, usize, u32) -> bool,
+        best: &mut f64,
+    ) {
         let bound2 = |best: f64| {
             if best <= 0.0 {
                 0.0
@@ -246,24 +267,26 @@ impl ObstacleIndex {
                 best * best * (1.0 + 1e-12)
             }
         };
-        let mut bound = bound2(best);
+        let mut bound = bound2(*best);
         for j in j0..=j1 {
             for i in i0..=i1 {
                 for &k in &self.buckets[j * self.nx + i] {
+                    if skip(i, j, k) {
+                        continue;
+                    }
                     let rect = &self.rects[k as usize];
                     let gap2 = quad.box_gap2(rect);
                     if gap2 > 0.0 && gap2 >= bound {
                         continue;
                     }
                     let d = quad.distance(rect);
-                    if d < best {
-                        best = d;
-                        bound = bound2(best);
+                    if d < *best {
+                        *best = d;
+                        bound = bound2(d);
                     }
                 }
             }
         }
-        best
     }
 
     /// Exact signed distance from the footprint to the nearest rectangle: buckets are
@@ -288,48 +311,16 @@ impl ObstacleIndex {
         // Buckets already scanned by a smaller box: each growth scans only the new ring.
         let mut done: Option<(usize, usize, usize, usize)> = None;
         loop {
-            let (i0, j0, i1, j1) =
-                self.range(quad.lo - Vector::repeat(r), quad.hi + Vector::repeat(r));
-            // The box gap never exceeds the true distance, so a separated rectangle whose
-            // gap reaches `best` cannot improve on it (overlapping boxes may hide a deeper
-            // penetration). The margin keeps rounding of the square on the safe side.
-            let bound2 = |best: f64| {
-                if best <= 0.0 {
-                    0.0
-                } else {
-                    best * best * (1.0 + 1e-12)
-                }
+            let area = self.range(quad.lo - Vector::repeat(r), quad.hi + Vector::repeat(r));
+            let skip = |i: usize, j: usize, k: u32| {
+                Some(k) == seed
+                    || done.is_some_and(|(a0, b0, a1, b1)| i >= a0 && i <= a1 && j >= b0 && j <= b1)
             };
-            let mut bound = bound2(best);
-            for j in j0..=j1 {
-                for i in i0..=i1 {
-                    if done.is_some_and(|(a0, b0, a1, b1)| i >= a0 && i <= a1 && j >= b0 && j <= b1)
-                    {
-                        continue;
-                    }
-                    for &k in &self.buckets[j * self.nx + i] {
-                        if Some(k) == seed {
-                            continue;
-                        }
-                        let rect = &self.rects[k as usize];
-                        let gap2 = quad.box_gap2(rect);
-                        if gap2 > 0.0 && gap2 >= bound {
-                            continue;
-                        }
-                        // A rectangle listed in several buckets may be measured twice;
-                        // cheaper than a visited set per query.
-                        let d = quad.distance(rect);
-                        if d < best {
-                            best = d;
-                            bound = bound2(best);
-                        }
-                    }
-                }
-            }
+            self.scan(&quad, area, skip, &mut best);
             if best <= r || r > 2.0 * span {
                 return best;
             }
-            done = Some((i0, j0, i1, j1));
+            done = Some(area);
             r *= 2.0;
         }
     }
