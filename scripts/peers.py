@@ -77,8 +77,11 @@ def rrt(world, tmp, n_pairs, repeat, ompl, rows, record):
          "--progress-every", "0", "--out", d])
     pairs = os.path.join(d, "pairs.json")
     ours_json, grid = os.path.join(d, "ours.json"), os.path.join(d, "grid.pgm")
+    # The same budget for both: 1 s per plan (ours: no iteration cap below it), so the
+    # medians are over the same solved pairs rather than ours over the easy ones only.
     cmd = [SP, "bench", "plan", "--world", world, "--pairs", pairs, "--repeat", str(repeat),
-           "--json", ours_json, "--grid-out", grid]
+           "--max-iterations", "100000000", "--time-limit", "1", "--json", ours_json,
+           "--grid-out", grid]
     run(cmd)
     ours = json.load(open(ours_json))
     ours_med = ours["stages"]["plan"]["median_us"]
@@ -99,8 +102,9 @@ def rrt(world, tmp, n_pairs, repeat, ompl, rows, record):
                 f"/{ours['pairs'] * ours['repeat']}, OMPL {o['solved']}/{o['solved'] + o['failed']}")
     rows.append((f"RRT-Connect, {world} ({n_pairs} pairs × {repeat})", "≤ 0.3× OMPL",
                  ours_med, "µs", peer, ratio, ratio is not None and ratio <= 0.3,
-                 "smoothpath bench plan --world %s --pairs PAIRS --repeat %d --grid-out GRID; "
-                 "ompl_rrtconnect GRID PAIRS.txt %d 0.4 1.0" % (world, repeat, repeat), note))
+                 "smoothpath bench plan --world %s --pairs PAIRS --repeat %d --max-iterations "
+                 "100000000 --time-limit 1 --grid-out GRID; ompl_rrtconnect GRID PAIRS.txt %d 0.4 1.0"
+                 % (world, repeat, repeat), note))
 
 
 def opencv_times(pgm, repeat, threads):
