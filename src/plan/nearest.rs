@@ -37,6 +37,9 @@ pub struct Buckets {
     nx: usize,
     ny: usize,
     cells: Vec<Vec<u32>>,
+    /// The occupied buckets' bounding box (x0, y0, x1, y1); empty while x0 > x1. A tree
+    /// fills a small part of a large map, and rings outside this box hold nothing.
+    occupied: (usize, usize, usize, usize),
 }
 
 impl Buckets {
@@ -54,6 +57,7 @@ impl Buckets {
             nx,
             ny,
             cells: vec![Vec::new(); nx * ny],
+            occupied: (usize::MAX, usize::MAX, 0, 0),
         }
     }
 
@@ -75,36 +79,44 @@ impl Buckets {
     pub fn insert(&mut self, k: usize, p: &Point) {
         let (cx, cy) = self.coords(p);
         self.cells[cy * self.nx + cx].push(k as u32);
+        let o = &mut self.occupied;
+        *o = (o.0.min(cx), o.1.min(cy), o.2.max(cx), o.3.max(cy));
     }
 
     /// The nearest of `nodes` (all filed here) to `q`, lowest index among ties, searched
-    /// ring by ring around `q`'s bucket. After ring `r`, every unvisited bucket is at least
-    /// `r · cell` from `q` (a clamped `q` only moves further from them), so the search ends
-    /// once the best distance is strictly below that. It falls back to the scan when the
-    /// rings would visit more buckets than there are nodes.
+    /// ring by ring around `q`'s bucket, each ring clipped to the occupied box (rings
+    /// before the box are skipped: they are empty). After ring `r`, every unvisited bucket
+    /// is at least `r · cell` from `q` (a clamped `q` only moves further from them), so
+    /// the search ends once the best distance is strictly below that. It falls back to the
+    /// scan when the rings would visit more buckets than there are nodes.
     pub fn nearest(&self, nodes: &[Point], q: &Point) -> (usize, f64) {
+        let (x0, y0, x1, y1) = self.occupied;
+        if x0 > x1 {
+            return linear(nodes, q);
+        }
         let (cx, cy) = self.coords(q);
+        // Chebyshev distance from q's bucket to the occupied box.
+        let gap = |c: usize, a: usize, b: usize| a.saturating_sub(c).max(c.saturating_sub(b));
+        let first = gap(cx, x0, x1).max(gap(cy, y0, y1));
         let mut best = (usize::MAX, f64::INFINITY);
         let mut visited = 0usize;
         let max_r = self.nx.max(self.ny);
-        for r in 0..=max_r {
+        for r in first..=max_r {
             if best.0 != usize::MAX {
                 let reach = r.saturating_sub(1) as f64 * self.cell;
                 if best.1 < reach * reach {
                     break;
                 }
             }
-            let side = 2 * r + 1;
-            visited += if r == 0 { 1 } else { 4 * (side - 1) };
-            if visited > nodes.len() {
-                return linear(nodes, q);
-            }
-            self.ring(cx, cy, r, |k| {
+            visited += self.ring(cx, cy, r, |k| {
                 let d = d2(&nodes[k], q);
                 if d < best.1 || (d == best.1 && k < best.0) {
                     best = (k, d);
                 }
             });
+            if visited > nodes.len() {
+                return linear(nodes, q);
+            }
         }
         if best.0 == usize::MAX {
             return linear(nodes, q);
@@ -113,29 +125,39 @@ impl Buckets {
     }
 
     /// Calls `f` for each node in the buckets at Chebyshev distance exactly `r` from
-    /// (`cx`, `cy`).
-    fn ring(&self, cx: usize, cy: usize, r: usize, mut f: impl FnMut(usize)) {
-        let (x0, x1) = (cx as isize - r as isize, cx as isize + r as isize);
-        let (y0, y1) = (cy as isize - r as isize, cy as isize + r as isize);
+    /// (`cx`, `cy`) inside the occupied box; returns how many buckets it looked in.
+    fn ring(&self, cx: usize, cy: usize, r: usize, mut f: impl FnMut(usize)) -> usize {
+        let (bx0, by0, bx1, by1) = self.occupied;
+        let (cx, cy, r) = (cx as isize, cy as isize, r as isize);
+        let (bx0, by0, bx1, by1) = (bx0 as isize, by0 as isize, bx1 as isize, by1 as isize);
+        let mut seen = 0;
         let mut visit = |x: isize, y: isize| {
-            if x >= 0 && y >= 0 && (x as usize) < self.nx && (y as usize) < self.ny {
-                for &k in &self.cells[y as usize * self.nx + x as usize] {
-                    f(k as usize);
+            seen += 1;
+            for &k in &self.cells[y as usize * self.nx + x as usize] {
+                f(k as usize);
+            }
+        };
+        let row = |y: isize, visit: &mut dyn FnMut(isize, isize)| {
+            if (by0..=by1).contains(&y) {
+                for x in (cx - r).max(bx0)..=(cx + r).min(bx1) {
+                    visit(x, y);
                 }
             }
         };
         if r == 0 {
-            visit(x0, y0);
-            return;
+            row(cy, &mut visit);
+            return seen;
         }
-        for x in x0..=x1 {
-            visit(x, y0);
-            visit(x, y1);
+        row(cy - r, &mut visit);
+        row(cy + r, &mut visit);
+        for x in [cx - r, cx + r] {
+            if (bx0..=bx1).contains(&x) {
+                for y in (cy - r + 1).max(by0)..=(cy + r - 1).min(by1) {
+                    visit(x, y);
+                }
+            }
         }
-        for y in y0 + 1..y1 {
-            visit(x0, y);
-            visit(x1, y);
-        }
+        seen
     }
 }
 
@@ -235,5 +257,20 @@ mod tests {
         assert!(b.nx * b.ny <= MAX_BUCKETS, "{} × {}", b.nx, b.ny);
         let b = Buckets::new(Point::new(0.0, 0.0), Point::new(700.0, 700.0), 0.005);
         assert!(b.nx * b.ny <= MAX_BUCKETS, "{} × {}", b.nx, b.ny);
+    }
+    /// A tree in one corner of a large map, queried from everywhere: the rings clipped
+    /// to the occupied box answer as the scan does.
+    #[test]
+    fn clustered_tree_matches_the_scan() {
+        let mut rng = Rng::new(11, 0);
+        let (lo, hi) = (Point::new(0.0, 0.0), Point::new(50.0, 30.0));
+        let mut index = Index::new(lo, hi, 0.4);
+        let mut nodes = Vec::new();
+        for k in 0..3000 {
+            nodes.push(Point::new(rng.uniform(2.0, 6.0), rng.uniform(1.0, 4.0)));
+            index.added(&nodes);
+            let q = Point::new(rng.uniform(-5.0, 55.0), rng.uniform(-5.0, 35.0));
+            assert_eq!(index.nearest(&nodes, &q), linear(&nodes, &q), "node {k}");
+        }
     }
 }
