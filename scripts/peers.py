@@ -71,40 +71,52 @@ def ompl_binary(tmp):
 
 
 def rrt(world, tmp, n_pairs, repeat, ompl, rows, record):
-    """RRT-Connect on `world`: ours (`bench plan`) and OMPL's on the same grid and pairs."""
+    """RRT-Connect on `world`: ours (`bench plan`) and OMPL's on the same grid and pairs,
+    in `repeat` alternating rounds (ours, then OMPL's, each over every pair once) so that a
+    slow spell of the machine falls on both sides alike; the figure is the median of the
+    rounds' medians."""
     d = os.path.join(tmp, world)
     run([SP, "experiment", "--world", world, "--trials", str(n_pairs), "--no-sim",
          "--progress-every", "0", "--out", d])
     pairs = os.path.join(d, "pairs.json")
-    ours_json, grid = os.path.join(d, "ours.json"), os.path.join(d, "grid.pgm")
-    # The same budget for both: 1 s per plan (ours: no iteration cap below it), so the
-    # medians are over the same solved pairs rather than ours over the easy ones only.
-    cmd = [SP, "bench", "plan", "--world", world, "--pairs", pairs, "--repeat", str(repeat),
-           "--max-iterations", "100000000", "--time-limit", "1", "--json", ours_json,
-           "--grid-out", grid]
-    run(cmd)
-    ours = json.load(open(ours_json))
-    ours_med = ours["stages"]["plan"]["median_us"]
-    record[f"rrt_{world}"] = {"ours": ours}
-    peer, ratio, note = None, None, ""
-    if ompl:
-        txt = os.path.join(d, "pairs.txt")
-        with open(txt, "w") as f:
-            for p in json.load(open(pairs))["pairs"]:
-                f.write("%r %r %r %r\n" % (p["start"][0], p["start"][1], p["goal"][0], p["goal"][1]))
-        o = json.loads(run([ompl, grid, txt, str(repeat), "0.4", "1.0"]))
-        peer = statistics.median(o["times_us"]) if o["times_us"] else None
-        record[f"rrt_{world}"]["ompl"] = {k: v for k, v in o.items() if k != "times_us"}
-        record[f"rrt_{world}"]["ompl"]["median_us"] = peer
-        record[f"rrt_{world}"]["ompl"]["p90_us"] = quantile(o["times_us"], 0.9)
-        ratio = ours_med / peer if peer else None
-        note = (f"ours solved {ours['pairs'] * ours['repeat'] - ours['failures']}"
-                f"/{ours['pairs'] * ours['repeat']}, OMPL {o['solved']}/{o['solved'] + o['failed']}")
-    rows.append((f"RRT-Connect, {world} ({n_pairs} pairs × {repeat})", "≤ 0.3× OMPL",
-                 ours_med, "µs", peer, ratio, ratio is not None and ratio <= 0.3,
-                 "smoothpath bench plan --world %s --pairs PAIRS --repeat %d --max-iterations "
-                 "100000000 --time-limit 1 --grid-out GRID; ompl_rrtconnect GRID PAIRS.txt %d 0.4 1.0"
-                 % (world, repeat, repeat), note))
+    grid = os.path.join(d, "grid.pgm")
+    txt = os.path.join(d, "pairs.txt")
+    with open(txt, "w") as f:
+        for p in json.load(open(pairs))["pairs"]:
+            f.write("%r %r %r %r\n" % (p["start"][0], p["start"][1], p["goal"][0], p["goal"][1]))
+    ours_rounds, ompl_rounds = [], []
+    solved = [0, 0, 0, 0]  # ours solved, ours tried, OMPL solved, OMPL tried
+    for r in range(repeat):
+        ours_json = os.path.join(d, f"ours_{r}.json")
+        # The same budget for both: 1 s per plan (ours: no iteration cap below it), so the
+        # medians are over the same solved pairs rather than ours over the easy ones only.
+        run([SP, "bench", "plan", "--world", world, "--pairs", pairs, "--repeat", "1",
+             "--max-iterations", "100000000", "--time-limit", "1", "--json", ours_json,
+             "--grid-out", grid])
+        ours = json.load(open(ours_json))
+        ours_rounds.append(ours["stages"]["plan"]["median_us"])
+        solved[0] += ours["pairs"] - ours["failures"]
+        solved[1] += ours["pairs"]
+        if ompl:
+            o = json.loads(run([ompl, grid, txt, "1", "0.4", "1.0"]))
+            if o["times_us"]:
+                ompl_rounds.append(statistics.median(o["times_us"]))
+            solved[2] += o["solved"]
+            solved[3] += o["solved"] + o["failed"]
+    ours_med = statistics.median(ours_rounds)
+    peer = statistics.median(ompl_rounds) if ompl_rounds else None
+    record[f"rrt_{world}"] = {"ours_round_medians_us": ours_rounds,
+                              "ompl_round_medians_us": ompl_rounds, "solved": solved}
+    ratio = ours_med / peer if peer else None
+    note = (f"ours solved {solved[0]}/{solved[1]}, OMPL {solved[2]}/{solved[3]}; round medians "
+            f"ours {', '.join(f'{v:.0f}' for v in ours_rounds)} µs, OMPL "
+            f"{', '.join(f'{v:.0f}' for v in ompl_rounds)} µs" if ompl else
+            "OMPL not installed (apt-get install libompl-dev g++)")
+    rows.append((f"RRT-Connect, {world} ({n_pairs} pairs, {repeat} alternating rounds)",
+                 "≤ 0.3× OMPL", ours_med, "µs", peer, ratio, ratio is not None and ratio <= 0.3,
+                 "smoothpath bench plan --world %s --pairs PAIRS --repeat 1 --max-iterations "
+                 "100000000 --time-limit 1 --grid-out GRID; ompl_rrtconnect GRID PAIRS.txt 1 0.4 "
+                 "1.0 (× %d, alternating)" % (world, repeat), note))
 
 
 def opencv_times(pgm, repeat, threads):
