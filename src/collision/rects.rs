@@ -93,31 +93,25 @@ impl<'a> Quad<'a> {
             r.max,
             Point::new(r.min.x, r.max.y),
         ];
-        // Separating axes: x and y (the boxes), then the quadrilateral's own normals.
-        let mut depth = f64::INFINITY;
+        // Separating axes: x and y (the boxes), then the quadrilateral's own normals (the
+        // rectangle projected onto them only when the boxes overlap).
         let boxes = [
             (self.lo.x, self.hi.x, r.min.x, r.max.x),
             (self.lo.y, self.hi.y, r.min.y, r.max.y),
         ];
+        let own = self.axes.iter().map(|(n, a0, a1)| {
+            let (b0, b1) = project(&rect, n);
+            (*a0, *a1, b0, b1)
+        });
+        let mut depth = f64::INFINITY;
         let mut apart = false;
-        for (a0, a1, b0, b1) in boxes {
+        for (a0, a1, b0, b1) in boxes.into_iter().chain(own) {
             let overlap = (a1 - b0).min(b1 - a0);
             if overlap <= 0.0 {
                 apart = true;
                 break;
             }
             depth = depth.min(overlap);
-        }
-        if !apart {
-            for (n, a0, a1) in &self.axes {
-                let (b0, b1) = project(&rect, n);
-                let overlap = (a1 - b0).min(b1 - a0);
-                if overlap <= 0.0 {
-                    apart = true;
-                    break;
-                }
-                depth = depth.min(overlap);
-            }
         }
         if !apart {
             return -depth;
