@@ -386,7 +386,8 @@ pub type Variant<'w> = (&'static str, Prepared<'w>);
 /// Path quality against the any-angle length: every variant plans the same `pairs`
 /// (pair k with seed k); a variant's smoothed length is divided by Theta* on its own
 /// planning grid. Markdown (one row per variant: solved, smoothed ÷ any-angle median /
-/// p90 / max, how many fell below 1, plan time median / p90 / max) and JSON.
+/// p90 / max, how many fell below 1, plan time median / p90 / max) and JSON (the same
+/// figures and every pair's source, ratio and plan time, or its error).
 pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value) {
     let mut md = String::from(
         "| variant | solved | any-angle seed | smoothed ÷ any-angle (median / p90 / max) | below 1 | plan ms (median / p90 / max) |\n|---|---|---|---|---|---|\n",
@@ -401,15 +402,27 @@ pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value
             .collect();
         let (mut ratios, mut times) = (Vec::new(), Vec::new());
         let (mut solved, mut seeded) = (0, 0);
+        let mut per_pair = Vec::with_capacity(pairs.len());
         for (k, (s, g)) in pairs.iter().enumerate() {
-            if let Ok(p) = prepared.plan(*s, *g, k as u64) {
-                solved += 1;
-                seeded += (p.source == crate::pipeline::Source::AnyAngle) as usize;
-                times.push(p.timing.total / 1000.0);
-                if let Some(a) = any[k].filter(|&a| a > 0.0) {
-                    ratios.push(crate::geom::path_length(&p.smoothed.samples) / a);
+            let mut row = json!({"pair": k, "start": [s.x, s.y], "goal": [g.x, g.y],
+                "any_angle": any[k], "solved": false});
+            match prepared.plan(*s, *g, k as u64) {
+                Ok(p) => {
+                    solved += 1;
+                    seeded += (p.source == crate::pipeline::Source::AnyAngle) as usize;
+                    times.push(p.timing.total / 1000.0);
+                    let length = crate::geom::path_length(&p.smoothed.samples);
+                    let ratio = any[k].filter(|&a| a > 0.0).map(|a| length / a);
+                    ratios.extend(ratio);
+                    row["solved"] = json!(true);
+                    row["source"] = json!(p.source);
+                    row["length"] = json!(length);
+                    row["ratio"] = json!(ratio);
+                    row["plan_ms"] = json!(p.timing.total / 1000.0);
                 }
+                Err(e) => row["error"] = json!(e.to_string()),
             }
+            per_pair.push(row);
         }
         let below = ratios.iter().filter(|&&r| r < 1.0).count();
         let q = |v: &mut Vec<f64>, x| crate::stats::quantile(v, x);
@@ -427,7 +440,7 @@ pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value
         rows.push(
             json!({"variant": name, "pairs": pairs.len(), "solved": solved, "seeded": seeded,
             "ratio_median": rm, "ratio_p90": rp, "ratio_max": rx, "below_one": below,
-            "plan_ms_median": tm, "plan_ms_p90": tp, "plan_ms_max": tx}),
+            "plan_ms_median": tm, "plan_ms_p90": tp, "plan_ms_max": tx, "per_pair": per_pair}),
         );
     }
     (md, json!({ "variants": rows }))

@@ -86,6 +86,9 @@ pub struct BenchOptimumArgs {
     /// Which variants to run, comma-separated: paper, shortcut, optimise.
     #[arg(long, value_delimiter = ',', default_value = "paper,shortcut,optimise")]
     variants: Vec<String>,
+    /// Also write the figures as JSON here, with every pair's source, ratio and plan time.
+    #[arg(long)]
+    json: Option<PathBuf>,
     #[command(flatten)]
     pipeline: PipelineArgs,
     #[command(flatten)]
@@ -239,7 +242,11 @@ pub fn run(a: BenchArgs) -> Result<()> {
             if let Some(out) = &a.out {
                 write_output(out, format!("{head}{md}").as_bytes())?;
             }
-            let _ = v;
+            if let Some(path) = &a.json {
+                let mut v = v;
+                smoothpath::output::stamp_doc(&mut v, "bench");
+                write_output(path, format!("{v:#}\n").as_bytes())?;
+            }
         }
         BenchCommand::Scaling(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible("paper_office");

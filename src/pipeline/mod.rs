@@ -439,7 +439,33 @@ impl<'w> Prepared<'w> {
         }
         // The disc search or the spline could not meet the requirement: search with the
         // heading, then smooth and verify that path the same way.
-        let fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
+        // A coarser second search when the fine one runs out of expansions or its path
+        // fails the check (`round` names the stage, see `se2_stage`).
+        let t_fine = Instant::now();
+        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
+        let fine_us = micros(t_fine);
+        let unmet = |r: &Result<Plan, PlanError>| match r {
+            Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
+            Err(e) => matches!(e, PlanError::Se2Budget(_)),
+        };
+        if unmet(&fallback) {
+            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search);
+            if coarse.is_ok() || fallback.is_err() {
+                match &fallback {
+                    Ok(p) => accumulate(&mut timing, &p.timing),
+                    // The search that gave up still took its time.
+                    Err(_) => accumulate(
+                        &mut timing,
+                        &Timing {
+                            plan: fine_us,
+                            total: fine_us,
+                            ..Timing::default()
+                        },
+                    ),
+                }
+                fallback = coarse;
+            }
+        }
         match fallback {
             Ok(p) => {
                 accumulate(&mut timing, &p.timing);
@@ -449,7 +475,8 @@ impl<'w> Prepared<'w> {
                 }
                 Err(PlanError::Unsafe {
                     reason: format!(
-                        "{primary_err}; the SE(2) fallback's path: {}",
+                        "{}; the SE(2) fallback's path: {}",
+                        bare(&primary_err),
                         unmet_reason(s)
                     ),
                 })
@@ -463,7 +490,7 @@ impl<'w> Prepared<'w> {
                 Err(e)
             }
             Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
-                reason: format!("{primary_err}; the SE(2) fallback: {e}"),
+                reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
             }),
             Err(_) => Err(primary_err),
         }
@@ -616,7 +643,7 @@ impl<'w> Prepared<'w> {
                     sideways: s
                         .drive
                         .is_some_and(|m| m.controller.heading == HeadingMode::Planned),
-                    ..Se2Params::default()
+                    ..se2_stage(attempt / 10)
                 },
                 s.params.required(),
                 start,
@@ -631,9 +658,11 @@ impl<'w> Prepared<'w> {
         };
         let plan_us = micros(t0);
         let ts = Instant::now();
-        // A shortcut would drop the planned headings' vertices.
+        // A shortcut would drop the planned headings' vertices. The optimisation mode
+        // shortcuts its RRT-Connect fallback whether or not the stage was asked for.
         let shortcut = p
             .shortcut
+            .or(p.optimise.then_some(DEFAULT_SHORTCUT_ROUNDS))
             .filter(|_| raw.headings.is_none() && source != Source::AnyAngle)
             .map(|rounds| {
                 let mut rng = Rng::new(seed, 2 + 1000 * attempt);
@@ -706,6 +735,24 @@ impl<'w> Prepared<'w> {
                 verify: 0.0,
             },
         })
+    }
+}
+
+/// An error's message without the "no path keeps the safety distance" lead when it is
+/// one, so that a wrapped reason does not say it twice.
+fn bare(e: &PlanError) -> String {
+    match e {
+        PlanError::Unsafe { reason } => reason.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The SE(2) fallback's searches in order: the default, then [`Se2Params::coarse`].
+fn se2_stage(stage: u64) -> Se2Params {
+    if stage == 0 {
+        Se2Params::default()
+    } else {
+        Se2Params::coarse()
     }
 }
 

@@ -70,6 +70,21 @@ impl Default for Se2Params {
 }
 
 impl Se2Params {
+    /// The second, coarser search the safety fallback runs when the default one runs out
+    /// of expansions: 15 cm steps, 10 cm bins, 32 headings. About eleven times fewer
+    /// bins per square metre, so it empties a large dead end (a region the disc heuristic
+    /// leads into but the rectangle cannot leave toward the goal) before its budget does;
+    /// every motion is still proven, only gaps that need finer moves are lost.
+    pub fn coarse() -> Self {
+        Se2Params {
+            step: 0.15,
+            bin: 0.1,
+            headings: 32,
+            max_expansions: 1_000_000,
+            ..Se2Params::default()
+        }
+    }
+
     /// Rejects non-positive sizes, a bin a step cannot leave, and weights below 1.
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("se2_step", self.step)?;
