@@ -91,3 +91,54 @@ fn movingai_maps_load() {
     let m = smoothpath::map::load_movingai(&dir.join("movingai/8room_000.map"), 0.05).unwrap();
     assert_eq!(m.counts().0, 206_642);
 }
+
+/// `experiment --world willow… --safety 0.05`'s trial 21 (a 28 m query the oracle of
+/// `examples/feasibility.rs` proves feasible): the disc search's paths leave 1.6 mm and the
+/// default SE(2) search runs out of expansions in a dead end; the coarse second search
+/// finds the way, and the plan drives clean in physics (every 25th pose also measured by
+/// parry2d against the obstacle rectangles, independent of the crate's distance code).
+#[test]
+fn willow_trial_21_is_solved_by_the_coarse_se2_search_and_drives_clean() {
+    use smoothpath::geom::Point;
+    use smoothpath::pipeline::Source;
+    use smoothpath::prelude::*;
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let world = World::load(dir.join("ros/willow-2010-02-18-0.10.yaml")).unwrap();
+    let robot = Robot::default();
+    let mut params = PipelineParams::default();
+    params.rrt.max_iterations = 1_000_000;
+    let model = smoothpath::verify::DriveModel::new(robot);
+    let safe = Prepared::with_safety(&world, params, robot, SafetyParams::default())
+        .unwrap()
+        .verify_with(model)
+        .unwrap();
+    let (start, goal) = (
+        Point::new(48.1787969050772, 45.04332846540109),
+        Point::new(21.161718955492702, 35.97631446678299),
+    );
+    let plan = safe.plan(start, goal, 3944525137113669001).unwrap();
+    assert_eq!(plan.source, Source::Se2Search);
+    assert!(plan.safety.as_ref().unwrap().met);
+    let run = Simulation::new(&world, robot, model.controller)
+        .with_harness(model.harness)
+        .follow_route(&plan.route())
+        .unwrap();
+    eprintln!(
+        "length {:.2} m, physics min clearance {:.4} m",
+        path_length(&plan.smoothed.samples),
+        run.min_clearance
+    );
+    common::assert_drove_clear(&run, "willow trial 21", 0.05);
+    let rects = world.obstacles.rectangles();
+    let poses = run.trajectory.as_ref().unwrap();
+    assert!(poses.len() > 1000, "{} poses", poses.len());
+    for t in poses.iter().step_by(25) {
+        let d = rects
+            .iter()
+            .map(|r| common::parry_signed_distance(&robot, t[1], t[2], t[3], r))
+            .fold(f64::INFINITY, f64::min);
+        assert!(d >= 0.05 - 2e-4, "at t = {}: {d}", t[0]);
+    }
+}

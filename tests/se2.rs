@@ -276,3 +276,45 @@ fn a_shaft_reached_only_sideways_is_solved_by_the_planned_heading_tracker() {
         assert!(blind.contacts > 0 || !blind.reached_goal || blind.min_clearance < sp.clearance);
     }
 }
+
+/// The optimisation mode's taut SE(2) paths: through the door's middle the straight line
+/// is the shortest way (geometry: the footprint keeps 0.1 m > 0.07 m from both jambs), so
+/// the taut path must be that line within 1 %, never longer than the plain search's, and
+/// still keep the requirement under the independent parry2d sweep.
+#[test]
+fn taut_se2_paths_are_pulled_straight_and_still_keep_the_requirement() {
+    let world = door_world(0.5);
+    let c = checker(&world);
+    let bounds = (world.obstacles.origin(), world.obstacles.max_corner());
+    let plain = Se2Params {
+        sideways: true,
+        ..Se2Params::default()
+    };
+    let taut = Se2Params {
+        taut: true,
+        ..plain
+    };
+    let len = |p: &[Point]| smoothpath::geom::path_length(p);
+    for (start, goal, shortest) in [
+        (Point::new(1.0, 1.53), Point::new(5.0, 1.53), Some(4.0)),
+        (Point::new(1.0, 0.5), Point::new(5.0, 2.5), None),
+        (Point::new(2.4, 2.6), Point::new(3.6, 0.4), None),
+    ] {
+        let a = plan_se2(&c, &plain, REQUIRED, start, goal, bounds).unwrap();
+        let b = plan_se2(&c, &taut, REQUIRED, start, goal, bounds).unwrap();
+        let swept = swept_planned(&world, &b.points, b.headings.as_deref().unwrap());
+        eprintln!(
+            "{start:?} → {goal:?}: plain {:.4} m, taut {:.4} m ({} vertices), swept {swept:.4}",
+            len(&a.points),
+            len(&b.points),
+            b.points.len()
+        );
+        assert_eq!(b.points.first(), Some(&start));
+        assert_eq!(b.points.last(), Some(&goal));
+        assert!(len(&b.points) <= len(&a.points) + 1e-9);
+        assert!(swept >= REQUIRED - 1e-4, "swept {swept}");
+        if let Some(s) = shortest {
+            assert!(len(&b.points) <= 1.01 * s, "taut {}", len(&b.points));
+        }
+    }
+}

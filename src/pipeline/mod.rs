@@ -55,6 +55,10 @@ pub struct PipelineParams {
 /// path: the B-spline cuts inside the seed's corners by up to about this much.
 pub const OPTIMISE_MARGIN_CELLS: usize = 2;
 
+/// Smoothed length over the planning grid's any-angle length above which the
+/// optimisation mode also runs RRT-Connect (with shortcuts) and keeps the shorter plan.
+pub const DETOUR_RATIO: f64 = 1.05;
+
 /// Random shortcut attempts of the shortcut stage when it is switched on.
 pub const DEFAULT_SHORTCUT_ROUNDS: usize = 200;
 
@@ -349,42 +353,74 @@ impl<'w> Prepared<'w> {
     /// plan is returned only when its verdict holds; otherwise `PlanError::Unsafe`.
     pub fn plan(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         if !self.seed_grids.is_empty() {
-            let t = Instant::now();
-            // `attempt` k selects seed grid k. The first passing seed within 2 % of the
-            // shortest passing one wins: a margin can close a gap and force a detour, while
-            // the last seed (the planning grid itself) is often followed as a polyline.
-            let mut passing: Vec<Plan> = Vec::new();
-            for k in 0..self.seed_grids.len() as u64 {
-                let seeded = match &self.safety {
-                    None => self
-                        .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle)
-                        .ok()
-                        .filter(|p| p.collision_free),
-                    Some(safety) => self
-                        .safety_round(safety, start, goal, seed, k, Source::AnyAngle)
-                        .ok()
-                        .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
-                };
-                passing.extend(seeded);
-            }
-            let len = |p: &Plan| crate::geom::path_length(&p.smoothed.samples);
-            let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
-            let best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
-            if let Some(mut p) = best {
-                let spent = micros(t) - p.timing.total;
-                p.timing.plan += spent.max(0.0);
-                p.timing.total += spent.max(0.0);
-                return Ok(p);
-            }
-            // The seed did not pass: RRT-Connect as without the mode, its time included.
-            let spent = micros(t);
-            return self.plan_standard(start, goal, seed).map(|mut p| {
-                p.timing.plan += spent;
-                p.timing.total += spent;
-                p
-            });
+            return self.plan_optimised(start, goal, seed);
         }
         self.plan_standard(start, goal, seed)
+    }
+
+    /// The optimisation mode: the any-angle seeds, then, when none passes or the best
+    /// is more than [`DETOUR_RATIO`] times the planning grid's any-angle length (a margin
+    /// closed the short way, or the corners needed room), RRT-Connect with shortcuts and
+    /// in the safety mode the taut SE(2) search; the shortest passing plan wins. Its time
+    /// is the whole search's.
+    fn plan_optimised(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
+        let t = Instant::now();
+        let len = |p: &Plan| crate::geom::path_length(&p.smoothed.samples);
+        let met = |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met);
+        // `attempt` k selects seed grid k. The first passing seed within 2 % of the
+        // shortest passing one wins: a margin can close a gap and force a detour, while
+        // the last seed (the planning grid itself) is often followed as a polyline.
+        let mut passing: Vec<Plan> = Vec::new();
+        for k in 0..self.seed_grids.len() as u64 {
+            let seeded = match &self.safety {
+                None => self
+                    .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle)
+                    .ok()
+                    .filter(|p| p.collision_free),
+                Some(safety) => self
+                    .safety_round(safety, start, goal, seed, k, Source::AnyAngle)
+                    .ok()
+                    .filter(met),
+            };
+            passing.extend(seeded);
+        }
+        let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
+        let mut best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
+        let reference = theta_star(&self.inflated, start, goal).map(|a| a.length);
+        let far = |b: &Option<Plan>| match (b, reference) {
+            (None, _) => true,
+            (Some(p), Some(r)) => len(p) > DETOUR_RATIO * r,
+            (Some(_), None) => false,
+        };
+        let mut err = None;
+        if far(&best) {
+            match self.plan_standard(start, goal, seed) {
+                Ok(q) if best.as_ref().is_none_or(|p| len(&q) < len(p)) => best = Some(q),
+                Ok(_) => {}
+                Err(e) => err = Some(e),
+            }
+        }
+        if let Some(safety) = &self.safety {
+            let turns = safety
+                .drive
+                .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
+            let searched = best.as_ref().is_some_and(|p| p.source == Source::Se2Search);
+            if turns && !searched && far(&best) {
+                if let Ok(q) = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search) {
+                    if met(&q) && best.as_ref().is_none_or(|p| len(&q) < len(p)) {
+                        best = Some(q);
+                    }
+                }
+            }
+        }
+        let mut p = match best {
+            Some(p) => p,
+            None => return Err(err.unwrap_or(PlanError::NoPath(0))),
+        };
+        let spent = micros(t) - p.timing.total;
+        p.timing.plan += spent.max(0.0);
+        p.timing.total += spent.max(0.0);
+        Ok(p)
     }
 
     /// [`Self::plan`] without the optimisation mode's seed.
@@ -643,6 +679,7 @@ impl<'w> Prepared<'w> {
                     sideways: s
                         .drive
                         .is_some_and(|m| m.controller.heading == HeadingMode::Planned),
+                    taut: p.optimise,
                     ..se2_stage(attempt / 10)
                 },
                 s.params.required(),

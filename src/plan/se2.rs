@@ -51,6 +51,10 @@ pub struct Se2Params {
     /// Translate in any of eight directions of the body frame, not only straight ahead,
     /// and return the planned headings. Default false (drive along the heading).
     pub sideways: bool,
+    /// With `sideways`: pull the returned path taut, replacing runs of legs by one proven
+    /// translation at one heading (the optimisation mode; the search's clearance cost
+    /// keeps its path in the middle of passages, which costs length). Default false.
+    pub taut: bool,
 }
 
 impl Default for Se2Params {
@@ -65,6 +69,7 @@ impl Default for Se2Params {
             preferred_margin: 0.15,
             clearance_cost: 4.0,
             sideways: false,
+            taut: false,
         }
     }
 }
@@ -533,6 +538,12 @@ fn finish_sideways(
         return None;
     }
     let (points, headings) = straighten(s, &points, &headings);
+    let (points, headings) = if s.p.taut {
+        let (dense, dense_h) = densify_legs(&points, &headings, TAUT_SPACING);
+        pull_taut(s, &dense, &dense_h)
+    } else {
+        (points, headings)
+    };
     Some(RawPath {
         points,
         trees: [Tree::new(start), Tree::new(goal)],
@@ -569,6 +580,80 @@ fn straighten(s: &Search, points: &[Point], headings: &[f64]) -> (Vec<Point>, Ve
     }
     out_h.push(headings[n - 1]);
     (out, out_h)
+}
+
+/// Spacing of the points inserted along legs before [`pull_taut`], metres: shortcuts
+/// may then start and end inside legs, not only at the search's turns.
+const TAUT_SPACING: f64 = 0.1;
+
+/// Points every `spacing` along each leg, each leaving at its leg's heading.
+fn densify_legs(points: &[Point], headings: &[f64], spacing: f64) -> (Vec<Point>, Vec<f64>) {
+    let (mut out, mut out_h) = (vec![points[0]], Vec::new());
+    for (k, w) in points.windows(2).enumerate() {
+        let pieces = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
+        for m in 1..pieces {
+            out.push(w[0] + (w[1] - w[0]) * (m as f64 / pieces as f64));
+            out_h.push(headings[k]);
+        }
+        // The vertex itself exactly (the goal must stay bit for bit).
+        out.push(w[1]);
+        out_h.push(headings[k]);
+    }
+    out_h.push(headings[points.len() - 1]);
+    (out, out_h)
+}
+
+/// Greedy shortcuts across headings: from each kept vertex, the farthest later vertex
+/// reachable by turning in place to one heading, translating straight there and turning
+/// to the heading that leaves it, every motion proven. The headings tried are the travel
+/// direction (nose first), the heading already held and the heading arriving there.
+fn pull_taut(s: &Search, points: &[Point], headings: &[f64]) -> (Vec<Point>, Vec<f64>) {
+    let n = points.len();
+    if n < 3 {
+        return (points.to_vec(), headings.to_vec());
+    }
+    let (mut out, mut out_h) = (vec![points[0]], Vec::new());
+    // The heading the robot holds on arriving at the current vertex.
+    let mut held = headings[0];
+    let mut i = 0;
+    while i + 1 < n {
+        let mut next = (i + 1, headings[i]);
+        for j in (i + 2..n).rev() {
+            let d = points[j] - points[i];
+            let leave = if j + 1 < n { Some(headings[j]) } else { None };
+            let tried = [d.y.atan2(d.x), held, headings[j - 1]];
+            if let Some(&h) = tried
+                .iter()
+                .find(|&&h| leg_proven(s, points[i], held, h, points[j], leave))
+            {
+                next = (j, h);
+                break;
+            }
+        }
+        out.push(points[next.0]);
+        out_h.push(next.1);
+        held = next.1;
+        i = next.0;
+    }
+    out_h.push(*out_h.last().expect("at least one leg"));
+    (out, out_h)
+}
+
+/// Whether turning at `a` from `held` to `h`, translating to `b` at `h` and turning there
+/// to `leave` (the shorter way each time) keeps the requirement.
+fn leg_proven(s: &Search, a: Point, held: f64, h: f64, b: Point, leave: Option<f64>) -> bool {
+    let r = s.required;
+    let turn = |p: Point, from: f64, to: f64| {
+        let (q0, q1) = (
+            [p.x, p.y, from],
+            [p.x, p.y, from + crate::geom::wrap_angle(to - from)],
+        );
+        s.c.motion_ok(&q0, &q1, s.clr(&q0), s.clr(&q1), r)
+    };
+    let (qa, qb) = ([a.x, a.y, h], [b.x, b.y, h]);
+    turn(a, held, h)
+        && s.c.motion_ok(&qa, &qb, s.clr(&qa), s.clr(&qb), r)
+        && leave.is_none_or(|l| turn(b, h, l))
 }
 
 /// Proves the polyline driven leg by leg, leg `k` at heading `legs[k]`, with the shorter
