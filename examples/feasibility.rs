@@ -303,7 +303,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let pct = |a: usize, b: usize| 100.0 * a as f64 / b.max(1) as f64;
         println!(
-            "| {name} | {trials} ({oracle_trials}) | {solved} | {clean} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
+            "| {} | {trials} ({oracle_trials}) | {solved} | {clean} | {feasible} | {both} ({:.1} %) | {n_wide} | {wide_solved} ({:.1} %) | {extra} | {gave_up} | {:.0} / {:.0} / {:.0} |",
+            world.name(),
             pct(both, feasible),
             pct(wide_solved, n_wide),
             quantile(&mut times, 0.5),

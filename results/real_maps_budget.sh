@@ -8,7 +8,7 @@
 #    --optimise --no-sim (point agent, 0.05 m/cell);
 #  - results/optimum/: `bench optimum` (paper / --shortcut / --optimise against the
 #    any-angle length) on the built-in worlds (100 pairs) and the ROS maps (30 pairs), and
-#    with --safety 0.05 (paper / --optimise; 40 pairs, 20 on two ROS maps);
+#    with --safety 0.05 (paper / --optimise; 40 pairs, 20 on the ROS maps);
 #  - results/feasibility_ros.md: the safety pipeline and its physics run on 50 pairs
 #    per ROS map against examples/feasibility.rs's SE(2) oracle.
 # Skips the shared-map parts with a message when ../shared/maps is absent.
@@ -34,11 +34,8 @@ for y in "$maps"/ros/*.yaml; do
   $sp bench plan --world "$y" --pairs "results/ros_plan/$m/pairs.json" --repeat 1 \
     --json "results/ros_plan/$m/bench_plan.json" > "results/ros_plan/$m/bench_plan.txt"
   $sp bench optimum --world "$y" --trials 30 --out "results/optimum/$m.md" > /dev/null
-  case "$m" in
-    aws_small_house|turtlebot3_world)
-      $sp bench optimum --world "$y" --trials 20 --safety 0.05 --variants paper,optimise \
-        --out "results/optimum/${m}_safety.md" > /dev/null ;;
-  esac
+  $sp bench optimum --world "$y" --trials 20 --safety 0.05 --variants paper,optimise \
+    --out "results/optimum/${m}_safety.md" > /dev/null
 done
 # `simulate --safety 0.05` on 50 pairs per map against the independent SE(2) oracle
 # (≈ 1 h on one core: the oracle's A* on 50 m maps is slow).

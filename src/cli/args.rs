@@ -189,10 +189,12 @@ pub struct PipelineArgs {
     /// trial's seed); the result goes under `shortcut` and pruning starts from it.
     #[arg(long, help_heading = "Beyond the paper")]
     pub shortcut: bool,
-    /// Near-optimal paths (beyond the paper): seed the spline with a Theta* any-angle path
-    /// on the planning grid grown by 2 cells (with --safety: on a disc of the circumscribed
-    /// radius + D_s + tolerance, so every heading keeps the clearance); RRT-Connect when
-    /// that path does not pass. Off by default, so `experiment` reproduces the paper.
+    /// Near-optimal paths (beyond the paper): seed the spline with Theta* any-angle paths on
+    /// the planning grid grown by a margin (2 cells; with --safety 1 cell, 2 cells and three
+    /// wider margins, each seed judged by the safety checks); when none passes or the best
+    /// is over 1.02× the any-angle length, RRT-Connect with shortcuts (and with --safety the
+    /// SE(2) search, pulled taut) too, the shortest passing plan kept. Off by default, so
+    /// `experiment` reproduces the paper.
     #[arg(long, help_heading = "Beyond the paper")]
     pub optimise: bool,
     /// Random shortcut attempts of --shortcut.

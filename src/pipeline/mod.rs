@@ -57,7 +57,7 @@ pub const OPTIMISE_MARGIN_CELLS: usize = 2;
 
 /// Smoothed length over the planning grid's any-angle length above which the
 /// optimisation mode also runs RRT-Connect (with shortcuts) and keeps the shorter plan.
-pub const DETOUR_RATIO: f64 = 1.05;
+pub const DETOUR_RATIO: f64 = 1.02;
 
 /// Random shortcut attempts of the shortcut stage when it is switched on.
 pub const DEFAULT_SHORTCUT_ROUNDS: usize = 200;
@@ -97,8 +97,10 @@ pub struct Prepared<'w> {
     pub inflate_us: f64,
     /// The safety pipeline's footprint checker, when it is on.
     pub safety: Option<Safety>,
-    /// The optimisation mode's seed grids, tried in order: the planning grid grown by the
-    /// margin, in the safety mode then grown by half, all and twice the difference between
+    /// The optimisation mode's seed grids, tried in order: in the safety mode the planning
+    /// grid grown by one cell (on a 5 cm map the margin is 10 cm, and the footprint check,
+    /// not the margin, keeps the corners clear), then grown by the margin, in the safety
+    /// mode then grown by half, all and twice the difference between
     /// the robot's circumscribed and inscribed radii (distinct growths, at least one cell
     /// apart), and last the planning grid itself. In the safety mode each seed's failing
     /// spans are re-planned locally (37 of 38 paper_office plans seeded, 31 without).
@@ -322,6 +324,10 @@ impl<'w> Prepared<'w> {
                 let last = prepared.seed_grids.len() - 1;
                 prepared.seed_grids.insert(last, grown);
             }
+            // Tightest first: on a coarse map the margin alone pushes every seed 10 cm off.
+            prepared
+                .seed_grids
+                .insert(0, crate::map::dilate_square(&prepared.inflated, 1));
         }
         prepared.safety = Some(Safety {
             params: safety,
@@ -406,7 +412,7 @@ impl<'w> Prepared<'w> {
                 .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
             let searched = best.as_ref().is_some_and(|p| p.source == Source::Se2Search);
             if turns && !searched && far(&best) {
-                if let Ok(q) = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search) {
+                if let Ok(q) = self.se2_fallback(safety, start, goal, seed, &mut None) {
                     if met(&q) && best.as_ref().is_none_or(|p| len(&q) < len(p)) {
                         best = Some(q);
                     }
@@ -475,33 +481,7 @@ impl<'w> Prepared<'w> {
         }
         // The disc search or the spline could not meet the requirement: search with the
         // heading, then smooth and verify that path the same way.
-        // A coarser second search when the fine one runs out of expansions or its path
-        // fails the check (`round` names the stage, see `se2_stage`).
-        let t_fine = Instant::now();
-        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
-        let fine_us = micros(t_fine);
-        let unmet = |r: &Result<Plan, PlanError>| match r {
-            Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
-            Err(e) => matches!(e, PlanError::Se2Budget(_)),
-        };
-        if unmet(&fallback) {
-            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search);
-            if coarse.is_ok() || fallback.is_err() {
-                match &fallback {
-                    Ok(p) => accumulate(&mut timing, &p.timing),
-                    // The search that gave up still took its time.
-                    Err(_) => accumulate(
-                        &mut timing,
-                        &Timing {
-                            plan: fine_us,
-                            total: fine_us,
-                            ..Timing::default()
-                        },
-                    ),
-                }
-                fallback = coarse;
-            }
-        }
+        let fallback = self.se2_fallback(safety, start, goal, seed, &mut timing);
         match fallback {
             Ok(p) => {
                 accumulate(&mut timing, &p.timing);
@@ -530,6 +510,45 @@ impl<'w> Prepared<'w> {
             }),
             Err(_) => Err(primary_err),
         }
+    }
+
+    /// The SE(2) fallback: the default search, then a coarser one when the first runs out
+    /// of expansions or its plan fails the check (`round` names the stage, see
+    /// `se2_stage`). A search that is set aside adds its time to `timing`.
+    fn se2_fallback(
+        &self,
+        safety: &Safety,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        timing: &mut Option<Timing>,
+    ) -> Result<Plan, PlanError> {
+        let t_fine = Instant::now();
+        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
+        let fine_us = micros(t_fine);
+        let unmet = |r: &Result<Plan, PlanError>| match r {
+            Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
+            Err(e) => matches!(e, PlanError::Se2Budget(_)),
+        };
+        if unmet(&fallback) {
+            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search);
+            if coarse.is_ok() || fallback.is_err() {
+                match &fallback {
+                    Ok(p) => accumulate(timing, &p.timing),
+                    // The search that gave up still took its time.
+                    Err(_) => accumulate(
+                        timing,
+                        &Timing {
+                            plan: fine_us,
+                            total: fine_us,
+                            ..Timing::default()
+                        },
+                    ),
+                }
+                fallback = coarse;
+            }
+        }
+        fallback
     }
 
     /// One round of the safety pipeline: its re-plans until the planned path keeps
