@@ -532,7 +532,10 @@ impl<'w> Prepared<'w> {
         };
         if unmet(&fallback) {
             let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search);
-            if coarse.is_ok() || fallback.is_err() {
+            // The coarse lattice finding nothing proves nothing: then the fine search's
+            // "gave up" stands.
+            let coarse_exhausted = matches!(coarse, Err(PlanError::Se2Exhausted(_)));
+            if coarse.is_ok() || (fallback.is_err() && !coarse_exhausted) {
                 match &fallback {
                     Ok(p) => accumulate(timing, &p.timing),
                     // The search that gave up still took its time.
