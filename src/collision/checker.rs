@@ -154,7 +154,7 @@ impl FootprintChecker {
         if len == 0.0 {
             return true;
         }
-        self.leg_min(a, b, (heading(d), 0.0, 0.0), Some(self.required)) >= self.required
+        self.leg_min(a, b, (heading(d), 0.0, 0.0), self.required) >= self.required
     }
 
     /// Headings the tracker may hold on each leg of a sampled path: the leg's own heading
@@ -204,9 +204,9 @@ impl FootprintChecker {
     /// region; regions are split until they are proven, or down to `check_step` ×
     /// `heading_step`, whose corners are then checked exactly.
     ///
-    /// With `target`: returns the smallest clearance found, stopping as soon as a pose is
-    /// below `target` (so `>= target` means the whole leg is safe). Without: the minimum.
-    fn leg_min(&self, a: &Point, b: &Point, range: (f64, f64, f64), target: Option<f64>) -> f64 {
+    /// Returns the smallest clearance found, stopping as soon as a pose is below `target`
+    /// (so `>= target` means the whole leg is safe; values above it are only bounds).
+    fn leg_min(&self, a: &Point, b: &Point, range: (f64, f64, f64), target: f64) -> f64 {
         let (th, lo, hi) = range;
         let d = b - a;
         let len = d.norm();
@@ -215,25 +215,19 @@ impl FootprintChecker {
         let mut best = f64::INFINITY;
         let mut stack = vec![(0.0f64, 1.0f64, lo, hi)];
         while let Some((s0, s1, h0, h1)) = stack.pop() {
-            let bar = target.unwrap_or(best);
             let (sm, hm) = (0.5 * (s0 + s1), 0.5 * (h0 + h1));
             let (p, t) = pose(sm, hm);
             let shift = 0.5 * len * (s1 - s0);
-            if self.field.lower_bound(&p) - reach - shift >= bar {
+            if self.field.lower_bound(&p) - reach - shift >= target {
                 continue;
             }
-            // With a target, a value past the pruning threshold below is as good as exact.
-            let c = match target {
-                Some(req) => {
-                    self.clearance_capped(&p, t, req + shift + reach * 0.5 * (h1 - h0) + 1e-9)
-                }
-                None => self.clearance(&p, t),
-            };
+            // A value past the pruning threshold below is as good as exact.
+            let c = self.clearance_capped(&p, t, target + shift + reach * 0.5 * (h1 - h0) + 1e-9);
             best = best.min(c);
-            if target.is_some_and(|req| best < req) {
+            if best < target {
                 return best;
             }
-            if c - shift - reach * 0.5 * (h1 - h0) >= target.unwrap_or(best) {
+            if c - shift - reach * 0.5 * (h1 - h0) >= target {
                 continue;
             }
             let (fine_s, fine_h) = (
@@ -243,12 +237,9 @@ impl FootprintChecker {
             if fine_s && fine_h {
                 for (s, h) in [(s0, h0), (s0, h1), (s1, h0), (s1, h1)] {
                     let (p, t) = pose(s, h);
-                    best = best.min(match target {
-                        Some(req) => self.clearance_capped(&p, t, req),
-                        None => self.clearance(&p, t),
-                    });
+                    best = best.min(self.clearance_capped(&p, t, target));
                 }
-                if target.is_some_and(|req| best < req) {
+                if best < target {
                     return best;
                 }
             } else if !fine_s
@@ -273,8 +264,7 @@ impl FootprintChecker {
         (1..samples.len())
             .filter(|&k| {
                 ranges[k].is_some_and(|r| {
-                    self.leg_min(&samples[k - 1], &samples[k], r, Some(self.required))
-                        < self.required
+                    self.leg_min(&samples[k - 1], &samples[k], r, self.required) < self.required
                 })
             })
             .collect()
