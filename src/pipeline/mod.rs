@@ -56,7 +56,8 @@ pub struct PipelineParams {
 pub const OPTIMISE_MARGIN_CELLS: usize = 2;
 
 /// Smoothed length over the planning grid's any-angle length above which the
-/// optimisation mode also runs RRT-Connect (with shortcuts) and keeps the shorter plan.
+/// optimisation mode also runs RRT-Connect (with shortcuts) and, with `--safety`, the SE(2)
+/// search, and keeps the shortest plan.
 pub const DETOUR_RATIO: f64 = 1.02;
 
 /// Random shortcut attempts of the shortcut stage when it is switched on.
@@ -392,11 +393,13 @@ impl<'w> Prepared<'w> {
         }
         let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
         let mut best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
-        let reference = theta_star(&self.inflated, start, goal).map(|a| a.length);
-        let far = |b: &Option<Plan>| match (b, reference) {
-            (None, _) => true,
-            (Some(p), Some(r)) => len(p) > DETOUR_RATIO * r,
-            (Some(_), None) => false,
+        // Searched only when there is a plan to judge.
+        let reference = std::cell::OnceCell::new();
+        let far = |b: &Option<Plan>| match b {
+            None => true,
+            Some(p) => reference
+                .get_or_init(|| theta_star(&self.inflated, start, goal).map(|a| a.length))
+                .is_some_and(|r| len(p) > DETOUR_RATIO * r),
         };
         let mut err = None;
         if far(&best) {
