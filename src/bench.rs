@@ -409,7 +409,10 @@ pub fn optimum(variants: &[Variant], pairs: &[(Point, Point)]) -> (String, Value
             match prepared.plan(*s, *g, k as u64) {
                 Ok(p) => {
                     solved += 1;
-                    seeded += (p.source == crate::pipeline::Source::AnyAngle) as usize;
+                    seeded += matches!(
+                        p.source,
+                        crate::pipeline::Source::AnyAngle | crate::pipeline::Source::TautBand
+                    ) as usize;
                     times.push(p.timing.total / 1000.0);
                     let length = crate::geom::path_length(&p.smoothed.samples);
                     let ratio = any[k].filter(|&a| a > 0.0).map(|a| length / a);

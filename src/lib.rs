@@ -35,6 +35,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod band;
 pub mod bench;
 pub mod collision;
 pub mod experiment;

@@ -241,6 +241,28 @@ impl ObstacleIndex {
         best
     }
 
+    /// The nearest obstacle point to `p` within `cap` and its distance (0 inside an
+    /// obstacle), or `None` when nothing lies within `cap`: the direction a point must
+    /// move to gain clearance fastest.
+    pub fn nearest_point(&self, p: &Point, cap: f64) -> Option<(f64, Point)> {
+        let m = Vector::repeat(cap.max(0.0));
+        let (i0, j0, i1, j1) = self.range(p - m, p + m);
+        let mut best: Option<(f64, Point)> = None;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                for &k in &self.buckets[j * self.nx + i] {
+                    let r = &self.rects[k as usize];
+                    let q = Point::new(p.x.clamp(r.min.x, r.max.x), p.y.clamp(r.min.y, r.max.y));
+                    let d = (p - q).norm();
+                    if d <= cap && best.is_none_or(|(b, _)| d < b) {
+                        best = Some((d, q));
+                    }
+                }
+            }
+        }
+        best
+    }
+
     /// Lowers `best` to the distance of every rectangle listed in the buckets of `area`
     /// (except those `skip` names by bucket and index) that could come nearer. The box gap
     /// never exceeds the true distance, so a separated rectangle whose gap reaches `best`

@@ -12,7 +12,7 @@ pub use report::{ControlReport, ParamsReport, PathReport, PlanReport, SmoothedRe
 use std::time::Instant;
 
 use crate::collision::FootprintChecker;
-use crate::geom::Point;
+use crate::geom::{Point, Vector};
 use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::params::ParamError;
@@ -134,12 +134,16 @@ pub enum Source {
     Se2Search,
     /// The optimisation mode's seed: Theta* on the margin-grown planning grid.
     AnyAngle,
+    /// The optimisation mode's safety seed: Theta* on the planning grid pulled taut at a
+    /// distance from the true obstacles that leaves the footprint room at corners.
+    TautBand,
 }
 
 crate::params::named_enum!(Source {
     "rrt-connect" => Source::RrtConnect,
     "se2-search" => Source::Se2Search,
     "any-angle" => Source::AnyAngle,
+    "taut-band" => Source::TautBand,
 });
 
 /// Whole-pipeline re-plans (each with the safety stage's own re-plans) when the predicted
@@ -190,6 +194,15 @@ impl Plan {
             headings: self.smoothed.headings.as_deref(),
         }
     }
+}
+
+/// `p` with the time since `t` that its own timing does not hold (the searches set
+/// aside) added to its planning time.
+fn charged(mut p: Plan, t: Instant) -> Plan {
+    let spent = (micros(t) - p.timing.total).max(0.0);
+    p.timing.plan += spent;
+    p.timing.total += spent;
+    p
 }
 
 fn micros(t: Instant) -> f64 {
@@ -365,7 +378,8 @@ impl<'w> Prepared<'w> {
         self.plan_standard(start, goal, seed)
     }
 
-    /// The optimisation mode: the any-angle seeds, then, when none passes or the best
+    /// The optimisation mode: in the safety mode first the taut band (kept when it passes
+    /// within [`DETOUR_RATIO`]), then the any-angle seeds, then, when none passes or the best
     /// is more than [`DETOUR_RATIO`] times the planning grid's any-angle length (a margin
     /// closed the short way, or the corners needed room), RRT-Connect with shortcuts and
     /// in the safety mode the taut SE(2) search; the shortest passing plan wins. Its time
@@ -378,6 +392,28 @@ impl<'w> Prepared<'w> {
         // shortest passing one wins: a margin can close a gap and force a detour, while
         // the last seed (the planning grid itself) is often followed as a polyline.
         let mut passing: Vec<Plan> = Vec::new();
+        if let Some(safety) = &self.safety {
+            for k in 0..BAND_EXTRA.len() as u64 {
+                let r = self.safety_round(safety, start, goal, seed, k, Source::TautBand);
+                if let Some(p) = r.ok().filter(met) {
+                    passing.push(p);
+                    break;
+                }
+            }
+        }
+        // Searched only when there is a plan to judge.
+        let reference = std::cell::OnceCell::new();
+        let far = |b: Option<&Plan>| match b {
+            None => true,
+            Some(p) => reference
+                .get_or_init(|| theta_star(&self.inflated, start, goal).map(|a| a.length))
+                .is_some_and(|r| len(p) > DETOUR_RATIO * r),
+        };
+        // A band within the detour ratio is kept: a seed is rarely shorter, and the band
+        // is smooth where the seeds are repaired polylines.
+        if !passing.is_empty() && !far(passing.first()) {
+            return Ok(charged(passing.swap_remove(0), t));
+        }
         for k in 0..self.seed_grids.len() as u64 {
             let seeded = match &self.safety {
                 None => self
@@ -393,16 +429,8 @@ impl<'w> Prepared<'w> {
         }
         let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
         let mut best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
-        // Searched only when there is a plan to judge.
-        let reference = std::cell::OnceCell::new();
-        let far = |b: &Option<Plan>| match b {
-            None => true,
-            Some(p) => reference
-                .get_or_init(|| theta_star(&self.inflated, start, goal).map(|a| a.length))
-                .is_some_and(|r| len(p) > DETOUR_RATIO * r),
-        };
         let mut err = None;
-        if far(&best) {
+        if far(best.as_ref()) {
             match self.plan_standard(start, goal, seed) {
                 Ok(q) if best.as_ref().is_none_or(|p| len(&q) < len(p)) => best = Some(q),
                 Ok(_) => {}
@@ -414,7 +442,7 @@ impl<'w> Prepared<'w> {
                 .drive
                 .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
             let searched = best.as_ref().is_some_and(|p| p.source == Source::Se2Search);
-            if turns && !searched && far(&best) {
+            if turns && !searched && far(best.as_ref()) {
                 if let Ok(q) = self.se2_fallback(safety, start, goal, seed, &mut None) {
                     if met(&q) && best.as_ref().is_none_or(|p| len(&q) < len(p)) {
                         best = Some(q);
@@ -422,14 +450,10 @@ impl<'w> Prepared<'w> {
                 }
             }
         }
-        let mut p = match best {
-            Some(p) => p,
-            None => return Err(err.unwrap_or(PlanError::NoPath(0))),
-        };
-        let spent = micros(t) - p.timing.total;
-        p.timing.plan += spent.max(0.0);
-        p.timing.total += spent.max(0.0);
-        Ok(p)
+        match best {
+            Some(p) => Ok(charged(p, t)),
+            None => Err(err.unwrap_or(PlanError::NoPath(0))),
+        }
     }
 
     /// [`Self::plan`] without the optimisation mode's seed.
@@ -574,7 +598,7 @@ impl<'w> Prepared<'w> {
         };
         let mut timing: Option<Timing> = None;
         // The any-angle seed has no re-plans: its attempt number names the seed grid.
-        let base = if source == Source::AnyAngle {
+        let base = if matches!(source, Source::AnyAngle | Source::TautBand) {
             round
         } else {
             10 * round
@@ -583,7 +607,7 @@ impl<'w> Prepared<'w> {
         // The SE(2) search is deterministic: re-running it would give the same path.
         let replans = match source {
             Source::RrtConnect => safety.params.replans,
-            Source::Se2Search | Source::AnyAngle => 0,
+            Source::Se2Search | Source::AnyAngle | Source::TautBand => 0,
         };
         let (mut best, replans) = retry(
             replans,
@@ -713,6 +737,7 @@ impl<'w> Prepared<'w> {
                 c.bounds(),
             )?,
             (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
+            (Source::TautBand, Some(s)) => band_seed(&self.inflated, s, start, goal, attempt)?,
             _ => {
                 let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
                 RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
@@ -725,7 +750,7 @@ impl<'w> Prepared<'w> {
         let shortcut = p
             .shortcut
             .or(p.optimise.then_some(DEFAULT_SHORTCUT_ROUNDS))
-            .filter(|_| raw.headings.is_none() && source != Source::AnyAngle)
+            .filter(|_| raw.headings.is_none() && matches!(source, Source::RrtConnect))
             .map(|rounds| {
                 let mut rng = Rng::new(seed, 2 + 1000 * attempt);
                 shortcut(c, &raw.points, rounds, &mut rng)
@@ -735,7 +760,7 @@ impl<'w> Prepared<'w> {
         let t1 = Instant::now();
         // The SE(2) path's vertices are where it turns in place, each proven: keep them all.
         let pruned = match source {
-            Source::Se2Search => Pruned {
+            Source::Se2Search | Source::TautBand => Pruned {
                 points: base.to_vec(),
                 indices: (0..base.len()).collect(),
                 threshold: 0.0,
@@ -874,6 +899,151 @@ fn splice_failing<C: Checker + ?Sized>(
     }
     out.extend_from_slice(&points[next..]);
     Ok(out)
+}
+
+/// Distances beyond the planning grid's search radius at which the taut-band seed is
+/// tried, metres, tightest first: at a corner the band runs on an arc this much wider
+/// than the disc the search plans for, which the tracker's heading window and pure
+/// pursuit's corner cut (about L² / 2R) need.
+const BAND_EXTRA: [f64; 3] = [0.025, 0.05, 0.1];
+
+/// The taut-band seed: Theta* on the planning grid, pulled taut at the search radius
+/// plus `BAND_EXTRA[attempt]` from the true obstacles.
+fn band_seed(
+    grid: &Grid,
+    safety: &Safety,
+    start: Point,
+    goal: Point,
+    attempt: u64,
+) -> Result<RawPath, PlanError> {
+    let extra = *BAND_EXTRA
+        .get(attempt as usize)
+        .ok_or(PlanError::NoPath(0))?;
+    check_free(grid, start, goal)?;
+    let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
+    let target = safety.params.search_radius(&safety.robot) + extra;
+    let checker = &safety.checker;
+    let (index, field) = (checker.index(), checker.field());
+    let ramp = Some(crate::band::EndRamp {
+        base: safety.params.search_radius(&safety.robot),
+        rate: END_RAMP_RATE,
+    });
+    let free = crate::band::taut_band(index, field, &a.points, target, (0.0, 0.0), ramp);
+    // The tracker starts along the first leg and arrives along the last: an end near a
+    // wall leaves (and arrives) straight along the nearest direction its footprint takes,
+    // far enough that the turn onto the band keeps the clearance too.
+    let n = free.len();
+    let dirs = [
+        departure(grid, checker, start, free[1] - free[0]),
+        departure(grid, checker, goal, free[n - 2] - free[n - 1]),
+    ];
+    let mut points = free;
+    if dirs.iter().any(Option::is_some) {
+        for length in DEPART {
+            // Each departure straight and clear over its whole length.
+            let fits = |end: Point, u: Option<Vector>| {
+                u.is_none_or(|u| {
+                    let q = end + u * length;
+                    grid.segment_free(&end, &q) && checker.segment_ok(&end, &q)
+                })
+            };
+            if !(fits(start, dirs[0]) && fits(goal, dirs[1])) {
+                break;
+            }
+            let mut anchored = a.points.clone();
+            if let Some(u) = dirs[0] {
+                anchored.insert(1, start + u * length);
+            }
+            if let Some(u) = dirs[1] {
+                anchored.insert(anchored.len() - 1, goal + u * length);
+            }
+            let fixed = (
+                if dirs[0].is_some() { length } else { 0.0 },
+                if dirs[1].is_some() { length } else { 0.0 },
+            );
+            points = crate::band::taut_band(index, field, &anchored, target, fixed, ramp);
+            if ends_clear(checker, &points, length + DEPART_CHECK) {
+                break;
+            }
+        }
+    }
+    Ok(RawPath {
+        points,
+        trees: [Tree::new(start), Tree::new(goal)],
+        iterations: a.expansions,
+        headings: None,
+    })
+}
+
+/// Lengths of the straight departure from (and arrival at) an end whose band direction
+/// the footprint cannot take, metres, shortest first: past the heading window at least,
+/// and longer when the turn onto the band still swings a corner into the wall.
+const DEPART: [f64; 3] = [0.3, 0.6, 1.0];
+
+/// Growth rate of the band's clearance above the search radius away from an end beside
+/// a wall, 1/m: the rectangle's half length (0.25 m) lets it turn away at 4 × the slack
+/// per metre, and the heading window (0.1 m ahead) takes a third of that.
+const END_RAMP_RATE: f64 = 2.5;
+
+/// Arc length past a departure over which the band's footprint is checked, metres.
+const DEPART_CHECK: f64 = 0.5;
+
+/// Headings tried for a departure besides those along the nearest wall (every 5°).
+const DEPART_HEADINGS: usize = 72;
+
+/// `None` when the footprint moves `DEPART[0]` metres from `end` along `dir` keeping the
+/// clearance; else the nearest direction (along the nearest wall first) for which it
+/// does, free on `grid` too (`None` when there is none: the checks after judge the band
+/// as it is).
+fn departure(grid: &Grid, checker: &FootprintChecker, end: Point, dir: Vector) -> Option<Vector> {
+    let ok = |u: Vector| {
+        let q = end + u * DEPART[0];
+        grid.segment_free(&end, &q) && checker.segment_ok(&end, &q)
+    };
+    let u0 = dir.try_normalize(1e-12)?;
+    if ok(u0) {
+        return None;
+    }
+    let th0 = u0.y.atan2(u0.x);
+    let step = std::f64::consts::TAU / DEPART_HEADINGS as f64;
+    // Along the nearest wall: the directions that keep the distance to it.
+    let along = checker
+        .index()
+        .nearest_point(&end, 1.0)
+        .and_then(|(_, q)| (end - q).try_normalize(1e-12))
+        .map(|v| {
+            let mut t = [Vector::new(-v.y, v.x), Vector::new(v.y, -v.x)];
+            t.sort_by(|a, b| b.dot(&u0).total_cmp(&a.dot(&u0)));
+            t
+        });
+    along
+        .into_iter()
+        .flatten()
+        .chain(
+            (1..=DEPART_HEADINGS / 2)
+                .flat_map(|k| [th0 + k as f64 * step, th0 - k as f64 * step])
+                .map(|t| Vector::new(t.cos(), t.sin())),
+        )
+        .find(|&u| ok(u))
+}
+
+/// Whether the footprint keeps the clearance over the first and last `span` metres of
+/// `points` (at the headings the tracker may hold).
+fn ends_clear(checker: &FootprintChecker, points: &[Point], span: f64) -> bool {
+    let within = |pts: &[Point]| {
+        let mut s = 0.0;
+        let mut k = 1;
+        while k < pts.len() && s < span {
+            s += (pts[k] - pts[k - 1]).norm();
+            k += 1;
+        }
+        k
+    };
+    let head = within(points);
+    let rev: Vec<Point> = points.iter().rev().copied().collect();
+    let tail = within(&rev);
+    checker.failing_samples(&points[..head]).is_empty()
+        && checker.failing_samples(&rev[..tail]).is_empty()
 }
 
 /// `points` with extra points on every leg, at most `spacing` apart.
