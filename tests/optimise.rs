@@ -84,19 +84,14 @@ fn optimise_is_off_by_default() {
     assert_eq!(plan.source, Source::RrtConnect);
 }
 
-/// With `--safety 0.05` the mode keeps the safety pipeline's guarantee: on 12 random
-/// pairs of paper_office every plan meets the requirement, and its route driven by the
-/// default pure-pursuit controller in physics reaches the goal with no contact and a
-/// footprint clearance of at least D_s, measured every tenth step by parry2d against the
-/// obstacle rectangles (independent of the pipeline's checker). Most plans keep the
-/// any-angle seed (failing spans re-planned locally) and their median length is within
-/// 1.03 of the Theta* length on the safety pipeline's planning grid (observed 1.010 on
-/// 40 pairs with `bench optimum --safety 0.05`).
-#[test]
-fn optimise_with_safety_drives_clear() {
+/// Plans `pairs` random pairs of `world` in the optimisation mode with `--safety 0.05`,
+/// asserts each plan met the requirement and that its run reaches the goal with no
+/// contact and a footprint
+/// clearance of at least D_s, measured every tenth step by parry2d against the obstacle
+/// rectangles (independent of the pipeline's checker); returns each plan's source and
+/// its length over the Theta* length on the safety pipeline's planning grid.
+fn drive_optimised_with_safety(world: &World, pairs: usize, seed: u64) -> Vec<(Source, f64)> {
     use smoothpath::prelude::*;
-    let pairs = 12;
-    let world = World::paper_office();
     let robot = Robot::default();
     let safety = SafetyParams {
         clearance: 0.05,
@@ -106,24 +101,23 @@ fn optimise_with_safety_drives_clear() {
         optimise: true,
         ..PipelineParams::default()
     };
-    let opt = Prepared::with_safety(&world, params, robot, safety)
+    let opt = Prepared::with_safety(world, params, robot, safety)
         .unwrap()
         .verify_with(smoothpath::verify::DriveModel::new(robot))
         .unwrap();
     let comp = Components::new(&opt.inflated);
     let rects = world.obstacles.rectangles();
-    let sim = Simulation::new(&world, robot, Controller::default());
-    let mut rng = Rng::new(5, 0);
-    let (mut ratios, mut seeded) = (Vec::new(), 0);
+    let sim = Simulation::new(world, robot, Controller::default());
+    let mut rng = Rng::new(seed, 0);
+    let mut out = Vec::new();
     for k in 0..pairs {
         let (s, g) = comp
             .sample_pair(&opt.inflated, &mut rng, 3.0, 1000)
             .unwrap();
         let p = opt.plan(s, g, k as u64).unwrap();
         assert!(p.safety.as_ref().unwrap().met, "pair {k}");
-        seeded += (p.source == Source::AnyAngle) as usize;
         let any = theta_star(&opt.inflated, s, g).unwrap().length;
-        ratios.push(path_length(&p.smoothed.samples) / any);
+        out.push((p.source, path_length(&p.smoothed.samples) / any));
         let run = sim.follow_route(&p.route()).unwrap();
         common::assert_drove_clear(&run, &format!("pair {k}"), 0.05);
         for t in run.trajectory.unwrap().iter().step_by(10) {
@@ -134,9 +128,46 @@ fn optimise_with_safety_drives_clear() {
             assert!(d >= 0.05 - 2e-4, "pair {k} at t = {}: {d}", t[0]);
         }
     }
-    ratios.sort_by(f64::total_cmp);
-    let median = ratios[pairs / 2];
+    out
+}
+
+fn median(v: &[(Source, f64)]) -> f64 {
+    let mut r: Vec<f64> = v.iter().map(|x| x.1).collect();
+    r.sort_by(f64::total_cmp);
+    r[r.len() / 2]
+}
+
+/// paper_office with `--safety 0.05`: most plans are seeded (the taut band or an
+/// any-angle seed with failing spans re-planned locally), every one drives clear, and
+/// the median is within 1.02 of the Theta* length (observed 1.006 on 40 pairs with
+/// `bench optimum --safety 0.05`).
+#[test]
+fn optimise_with_safety_drives_clear() {
+    let pairs = 12;
+    let runs = drive_optimised_with_safety(&World::paper_office(), pairs, 5);
+    let seeded = runs
+        .iter()
+        .filter(|r| matches!(r.0, Source::AnyAngle | Source::TautBand))
+        .count();
     assert!(seeded * 6 >= pairs * 5, "{seeded} of {pairs} seeded");
-    assert!(median <= 1.03, "median {median}: {ratios:?}");
-    eprintln!("seeded {seeded}/{pairs}, ratios {ratios:?}");
+    assert!(median(&runs) <= 1.02, "median: {runs:?}");
+    eprintln!("{runs:?}");
+}
+
+/// maze with `--safety 0.05`, where the seeds fail at the 180° turns round thin wall
+/// ends: the taut band (an arc 2.5–10 cm wider than the search disc round each corner)
+/// solves most pairs, each band plan drives clear and is within 1.05 of the Theta*
+/// length (observed 1.011–1.040, median of all plans 1.031 on 40 pairs).
+#[test]
+fn optimise_with_safety_bands_round_the_maze_walls() {
+    let pairs = 6;
+    let runs = drive_optimised_with_safety(&World::builtin("maze").unwrap(), pairs, 7);
+    let bands: Vec<f64> = runs
+        .iter()
+        .filter(|r| r.0 == Source::TautBand)
+        .map(|r| r.1)
+        .collect();
+    assert!(bands.len() * 2 >= pairs, "{runs:?}");
+    assert!(bands.iter().all(|&r| r <= 1.05), "{runs:?}");
+    eprintln!("{runs:?}");
 }
