@@ -22,8 +22,6 @@ const SWEEPS: usize = 400;
 /// Movement below which a level has settled, metres.
 const SETTLED: f64 = 1e-4;
 
-/// The band of `points` (its ends kept) pulled taut at distance `target` from the
-/// obstacles of `index`. `field` answers "far from everything" without exact queries.
 /// How the target grows away from an end that starts nearer than it (an end beside a
 /// wall): from the end's clearance above `base` by the factor e^(rate · s) at arc length
 /// s. A tangent-heading rectangle along a wall may only turn away as fast as it gains
@@ -37,9 +35,11 @@ pub struct EndRamp {
     pub rate: f64,
 }
 
-/// The first `head` and last `tail` metres of `points` stay where they are (a departure
-/// along a heading the footprint can take); with `ramp`, the target near each end grows
-/// from that end's clearance.
+/// The band of `points` (its ends kept) pulled taut at distance `target` from the
+/// obstacles of `index` (`field` answers "far from everything" without exact queries).
+/// The first `head` and last `tail` metres stay where they are (a departure along a
+/// heading the footprint can take); with `ramp`, the target near each end grows from
+/// that end's clearance.
 pub fn taut_band(
     index: &ObstacleIndex,
     field: &DistanceField,
