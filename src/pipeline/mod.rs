@@ -990,12 +990,12 @@ const END_RAMP_RATE: f64 = 2.5;
 /// Arc length past a departure over which the band's footprint is checked, metres.
 const DEPART_CHECK: f64 = 0.5;
 
-/// Headings tried for a departure besides those along the nearest wall (every 5°).
-const DEPART_HEADINGS: usize = 72;
+/// Headings tried for a departure besides those along the nearest wall (every 2°).
+const DEPART_HEADINGS: usize = 180;
 
 /// `None` when the footprint moves `DEPART[0]` metres from `end` along `dir` keeping the
-/// clearance; else the nearest direction (along the nearest wall first) for which it
-/// does, free on `grid` too (`None` when there is none: the checks after judge the band
+/// clearance; else the nearest direction within 90° (then along the nearest wall, then
+/// any) for which it does, free on `grid` too (`None` when there is none: the checks after judge the band
 /// as it is).
 fn departure(grid: &Grid, checker: &FootprintChecker, end: Point, dir: Vector) -> Option<Vector> {
     let ok = |u: Vector| {
@@ -1018,14 +1018,16 @@ fn departure(grid: &Grid, checker: &FootprintChecker, end: Point, dir: Vector) -
             t.sort_by(|a, b| b.dot(&u0).total_cmp(&a.dot(&u0)));
             t
         });
-    along
-        .into_iter()
-        .flatten()
-        .chain(
-            (1..=DEPART_HEADINGS / 2)
-                .flat_map(|k| [th0 + k as f64 * step, th0 - k as f64 * step])
-                .map(|t| Vector::new(t.cos(), t.sin())),
-        )
+    // Nearest the band's direction first: a departure tilted away from the wall gains
+    // the room to turn onto the band; along the wall only when no tilt fits.
+    let ladder = |range: std::ops::RangeInclusive<usize>| {
+        range
+            .flat_map(move |k| [th0 + k as f64 * step, th0 - k as f64 * step])
+            .map(|t| Vector::new(t.cos(), t.sin()))
+    };
+    ladder(1..=DEPART_HEADINGS / 4)
+        .chain(along.into_iter().flatten())
+        .chain(ladder(DEPART_HEADINGS / 4 + 1..=DEPART_HEADINGS / 2))
         .find(|&u| ok(u))
 }
 
