@@ -905,9 +905,10 @@ fn splice_failing<C: Checker + ?Sized>(
 /// tried, metres, tightest first: at a corner the band runs on an arc this much wider
 /// than the disc the search plans for, which the tracker's heading window and pure
 /// pursuit's corner cut (about L² / 2R) need. Round a 10 cm wall end the heading window
-/// (±0.1 m of arc) turns the rectangle's side onto the end face: 4 cm is the first that
-/// fits there (maze median 1.031 with 2.5 / 5 / 10 cm, 1.025 with this ladder).
-const BAND_EXTRA: [f64; 4] = [0.025, 0.04, 0.055, 0.1];
+/// (±0.1 m of arc) turns the rectangle's side onto the end face and needs about 4 cm; the
+/// steps are fine because each costs length on every corner (maze median 1.031 with 2.5 /
+/// 5 / 10 cm, 1.017 with these).
+const BAND_EXTRA: [f64; 6] = [0.025, 0.032, 0.04, 0.05, 0.065, 0.1];
 
 /// The taut-band seed: Theta* on the planning grid, pulled taut at the search radius
 /// plus `BAND_EXTRA[attempt]` from the true obstacles.
