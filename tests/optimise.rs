@@ -139,7 +139,7 @@ fn median(v: &[(Source, f64)]) -> f64 {
 
 /// paper_office with `--safety 0.05`: most plans are seeded (the taut band or an
 /// any-angle seed with failing spans re-planned locally), every one drives clear, and
-/// the median is within 1.02 of the Theta* length (observed 1.006 on 40 pairs with
+/// the median is within 1.02 of the Theta* length (observed 1.005 on 40 pairs with
 /// `bench optimum --safety 0.05`).
 #[test]
 fn optimise_with_safety_drives_clear() {
@@ -156,8 +156,9 @@ fn optimise_with_safety_drives_clear() {
 
 /// maze with `--safety 0.05`, where the seeds fail at the 180° turns round thin wall
 /// ends: the taut band (an arc 2.5–10 cm wider than the search disc round each corner)
-/// solves most pairs, each band plan drives clear and is within 1.05 of the Theta*
-/// length (observed 1.011–1.040, median of all plans 1.031 on 40 pairs).
+/// solves at least two thirds of the pairs, each band plan drives clear and is within
+/// 1.05 of the Theta* length (observed: 33 of 38 plans are bands, all plans' median 1.017,
+/// band plans at most 1.033 on 40 pairs with `bench optimum --safety 0.05`).
 #[test]
 fn optimise_with_safety_bands_round_the_maze_walls() {
     let pairs = 6;
@@ -167,7 +168,7 @@ fn optimise_with_safety_bands_round_the_maze_walls() {
         .filter(|r| r.0 == Source::TautBand)
         .map(|r| r.1)
         .collect();
-    assert!(bands.len() * 2 >= pairs, "{runs:?}");
+    assert!(bands.len() * 3 >= pairs * 2, "{runs:?}");
     assert!(bands.iter().all(|&r| r <= 1.05), "{runs:?}");
     eprintln!("{runs:?}");
 }
