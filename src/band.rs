@@ -48,7 +48,10 @@ pub fn taut_band(
     (head, tail): (f64, f64),
     ramp: Option<EndRamp>,
 ) -> Vec<Point> {
-    let mut band = points.to_vec();
+    // A vertex where each held part ends, so that mid-points inserted later inside it lie
+    // on its legs.
+    let total = crate::geom::path_length(points);
+    let mut band = split_at(&split_at(points, head), total - tail);
     for spacing in LEVELS {
         band = densify(&band, spacing);
         let cum = arc_lengths(&band);
@@ -57,6 +60,22 @@ pub fn taut_band(
         settle(index, field, &mut band, &fixed, &targets);
     }
     band
+}
+
+/// `points` with a vertex at arc length `s` (unchanged when one is within 1 nm, or `s`
+/// is outside the path).
+fn split_at(points: &[Point], s: f64) -> Vec<Point> {
+    let mut out = vec![points[0]];
+    let mut at = 0.0;
+    for w in points.windows(2) {
+        let len = (w[1] - w[0]).norm();
+        if s > at + 1e-9 && s < at + len - 1e-9 {
+            out.push(w[0] + (w[1] - w[0]) * ((s - at) / len));
+        }
+        out.push(w[1]);
+        at += len;
+    }
+    out
 }
 
 fn arc_lengths(band: &[Point]) -> Vec<f64> {
@@ -251,5 +270,45 @@ mod tests {
             let d = index.nearest_point(p, 1.0).map_or(1.0, |(d, _)| d);
             assert!(d >= 0.2 - 1e-9, "point {p:?} at {d}");
         }
+    }
+
+    /// A band from an end 0.23 m beside a wall leaves it on the ramp: the first 0.3 m
+    /// stay held when fixed, the next points gain clearance gradually (no jump to the
+    /// target), the middle reaches the target, and no point goes below where it started.
+    #[test]
+    fn leaves_a_wall_on_the_ramp() {
+        let res = 0.02;
+        let mut g = Grid::empty(250, 100, res, Point::origin());
+        for i in 0..250 {
+            for j in 0..10 {
+                g.set(i, j, true); // the wall: y < 0.2
+            }
+        }
+        let index = ObstacleIndex::new(obstacle_rects(&g), 0.5);
+        let field = DistanceField::new(&g);
+        let clear = |p: &Point| index.nearest_point(p, 2.0).map_or(2.0, |(d, _)| d);
+        let seed = [Point::new(0.5, 0.43), Point::new(4.5, 0.43)];
+        let ramp = EndRamp {
+            base: 0.22,
+            rate: 2.5,
+        };
+        let band = taut_band(&index, &field, &seed, 0.3, (0.3, 0.0), Some(ramp));
+        let cum = arc_lengths(&band);
+        for (p, s) in band.iter().zip(&cum) {
+            let d = clear(p);
+            assert!(d >= 0.23 - 1e-9, "point at s = {s} fell to {d}");
+            if *s <= 0.3 {
+                assert!((p.y - 0.43).abs() < 1e-12, "fixed point at s = {s} moved");
+            }
+            if (0.3..0.34).contains(s) {
+                assert!(d < 0.245, "jumped to {d} at s = {s}");
+            }
+        }
+        let mid = band[band.len() / 2];
+        assert!(
+            (clear(&mid) - 0.3).abs() < 1e-3,
+            "middle at {}",
+            clear(&mid)
+        );
     }
 }
