@@ -10,7 +10,7 @@
 //! clearance it started with, so the band stays as good as its seed there.
 
 use crate::collision::{DistanceField, ObstacleIndex};
-use crate::geom::Point;
+use crate::geom::{arc_lengths, densify, Point};
 
 /// Point spacings of the band's levels, metres: each level starts from the previous one
 /// with mid-points inserted, so the fine level only settles what the coarse ones shaped.
@@ -76,14 +76,6 @@ fn split_at(points: &[Point], s: f64) -> Vec<Point> {
         at += len;
     }
     out
-}
-
-fn arc_lengths(band: &[Point]) -> Vec<f64> {
-    let mut cum = vec![0.0; band.len()];
-    for k in 1..band.len() {
-        cum[k] = cum[k - 1] + (band[k] - band[k - 1]).norm();
-    }
-    cum
 }
 
 /// Which points lie within `head` metres of the start or `tail` of the end, by arc length.
@@ -188,16 +180,6 @@ fn settle(
             break;
         }
     }
-}
-
-/// `points` with extra points on every leg, at most `spacing` apart.
-fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
-    let mut out = vec![points[0]];
-    for w in points.windows(2) {
-        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
-        out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
-    }
-    out
 }
 
 #[cfg(test)]

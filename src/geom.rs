@@ -12,6 +12,25 @@ pub fn path_length(points: &[Point]) -> f64 {
     points.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
+/// Arc length from the first point to each point of a polyline, metres.
+pub fn arc_lengths(points: &[Point]) -> Vec<f64> {
+    let mut cum = vec![0.0; points.len()];
+    for k in 1..points.len() {
+        cum[k] = cum[k - 1] + (points[k] - points[k - 1]).norm();
+    }
+    cum
+}
+
+/// `points` with extra points on every leg, evenly spaced and at most `spacing` apart.
+pub fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
+    let mut out = vec![points[0]];
+    for w in points.windows(2) {
+        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
+        out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
+    }
+    out
+}
+
 /// Smoothness as OMPL's `PathGeometric::smoothness` and MATLAB's `pathmetrics` define
 /// it: over each pair of consecutive segments of lengths a and b meeting at the outside
 /// angle θ, the sum of (2θ / (a + b))² — 0 for a straight path, larger for sharper or

@@ -46,10 +46,7 @@ pub fn random_shortcuts<V: Validity + ?Sized>(
         if path.len() < 3 {
             break;
         }
-        let mut cum = vec![0.0; path.len()];
-        for k in 1..path.len() {
-            cum[k] = cum[k - 1] + (path[k] - path[k - 1]).norm();
-        }
+        let cum = crate::geom::arc_lengths(&path);
         let total = cum[path.len() - 1];
         let (mut s0, mut s1) = (rng.uniform(0.0, total), rng.uniform(0.0, total));
         if s0 > s1 {
