@@ -16,7 +16,7 @@ use crate::geom::{Point, Vector};
 use crate::inflate::{inflate, InflateParams, InflateReport, Shape};
 use crate::map::Grid;
 use crate::params::ParamError;
-use crate::plan::anyangle::{nudged, theta_star};
+use crate::plan::anyangle::{nudged, theta_star, AnyAngle};
 use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, RrtParams, Se2Params, Tree};
 use crate::prune::{prune, PruneParams, Pruned};
 use crate::rng::Rng;
@@ -388,40 +388,44 @@ impl<'w> Prepared<'w> {
         let t = Instant::now();
         let len = |p: &Plan| crate::geom::path_length(&p.smoothed.samples);
         let met = |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met);
-        // `attempt` k selects seed grid k. The first passing seed within 2 % of the
-        // shortest passing one wins: a margin can close a gap and force a detour, while
-        // the last seed (the planning grid itself) is often followed as a polyline.
         let mut passing: Vec<Plan> = Vec::new();
+        // The planning grid's Theta* path, searched once: the band's seed and the reference
+        // length, searched only when there is a band to pull or a plan to judge.
+        let shortest = std::cell::OnceCell::new();
+        let shortest = || shortest.get_or_init(|| theta_star(&self.inflated, start, goal));
         if let Some(safety) = &self.safety {
             for k in 0..BAND_EXTRA.len() as u64 {
-                let r = self.safety_round(safety, start, goal, seed, k, Source::TautBand);
+                let Some(path) = shortest() else { break };
+                let band = Source::TautBand;
+                let r = self.safety_round(safety, start, goal, seed, k, band, Some(path));
                 if let Some(p) = r.ok().filter(met) {
                     passing.push(p);
                     break;
                 }
             }
         }
-        // Searched only when there is a plan to judge.
-        let reference = std::cell::OnceCell::new();
         let far = |b: Option<&Plan>| match b {
             None => true,
-            Some(p) => reference
-                .get_or_init(|| theta_star(&self.inflated, start, goal).map(|a| a.length))
-                .is_some_and(|r| len(p) > DETOUR_RATIO * r),
+            Some(p) => shortest()
+                .as_ref()
+                .is_some_and(|r| len(p) > DETOUR_RATIO * r.length),
         };
         // A band within the detour ratio is kept: a seed is rarely shorter, and the band
         // is smooth where the seeds are repaired polylines.
         if !passing.is_empty() && !far(passing.first()) {
             return Ok(charged(passing.swap_remove(0), t));
         }
+        // `attempt` k selects seed grid k. The first passing seed within 2 % of the
+        // shortest passing one wins: a margin can close a gap and force a detour, while
+        // the last seed (the planning grid itself) is often followed as a polyline.
         for k in 0..self.seed_grids.len() as u64 {
             let seeded = match &self.safety {
                 None => self
-                    .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle)
+                    .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle, None)
                     .ok()
                     .filter(|p| p.collision_free),
                 Some(safety) => self
-                    .safety_round(safety, start, goal, seed, k, Source::AnyAngle)
+                    .safety_round(safety, start, goal, seed, k, Source::AnyAngle, None)
                     .ok()
                     .filter(met),
             };
@@ -459,7 +463,15 @@ impl<'w> Prepared<'w> {
     /// [`Self::plan`] without the optimisation mode's seed.
     fn plan_standard(&self, start: Point, goal: Point, seed: u64) -> Result<Plan, PlanError> {
         let Some(safety) = &self.safety else {
-            return self.plan_once(&self.inflated, start, goal, seed, 0, Source::RrtConnect);
+            return self.plan_once(
+                &self.inflated,
+                start,
+                goal,
+                seed,
+                0,
+                Source::RrtConnect,
+                None,
+            );
         };
         let outer = if safety.drive.is_some() {
             VERIFY_REPLANS
@@ -470,7 +482,8 @@ impl<'w> Prepared<'w> {
         let primary = retry(
             outer,
             |round| {
-                let r = self.safety_round(safety, start, goal, seed, round, Source::RrtConnect);
+                let r =
+                    self.safety_round(safety, start, goal, seed, round, Source::RrtConnect, None);
                 if let Ok(p) = &r {
                     accumulate(&mut timing, &p.timing);
                 }
@@ -551,14 +564,14 @@ impl<'w> Prepared<'w> {
         timing: &mut Option<Timing>,
     ) -> Result<Plan, PlanError> {
         let t_fine = Instant::now();
-        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search);
+        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search, None);
         let fine_us = micros(t_fine);
         let unmet = |r: &Result<Plan, PlanError>| match r {
             Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
             Err(e) => matches!(e, PlanError::Se2Budget(_)),
         };
         if unmet(&fallback) {
-            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search);
+            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search, None);
             // The coarse lattice finding nothing proves nothing: then the fine search's
             // "gave up" stands.
             let coarse_exhausted = matches!(coarse, Err(PlanError::Se2Exhausted(_)));
@@ -583,6 +596,9 @@ impl<'w> Prepared<'w> {
 
     /// One round of the safety pipeline: its re-plans until the planned path keeps
     /// D_s + tolerance, then the verdict (and, with a drive model, the predicted run).
+    ///
+    /// `path` is the planning grid's Theta* path, which the taut band starts from.
+    #[allow(clippy::too_many_arguments)]
     fn safety_round(
         &self,
         safety: &Safety,
@@ -591,6 +607,7 @@ impl<'w> Prepared<'w> {
         seed: u64,
         round: u64,
         source: Source,
+        path: Option<&AnyAngle>,
     ) -> Result<Plan, PlanError> {
         let v = SafeValidity {
             grid: &self.inflated,
@@ -611,7 +628,7 @@ impl<'w> Prepared<'w> {
         };
         let (mut best, replans) = retry(
             replans,
-            |attempt| self.plan_once(&v, start, goal, seed, base + attempt, source),
+            |attempt| self.plan_once(&v, start, goal, seed, base + attempt, source, path),
             |p: &Plan| p.smoothed.collision_free,
             |p: &Plan| accumulate(&mut timing, &p.timing),
         )?;
@@ -698,7 +715,7 @@ impl<'w> Prepared<'w> {
         };
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
         let points = nudged(grid, &a.points);
-        let points = densify(&points, SEED_SPACING_CELLS * grid.resolution());
+        let points = crate::geom::densify(&points, SEED_SPACING_CELLS * grid.resolution());
         let mut rng = Rng::new(seed, 500 + k as u64);
         Ok(RawPath {
             points: splice_failing(c, points, &self.params.rrt, &mut rng)?,
@@ -709,7 +726,8 @@ impl<'w> Prepared<'w> {
     }
 
     /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
-    /// stream (0 for the first attempt).
+    /// stream (0 for the first attempt); `path` is the taut band's Theta* path.
+    #[allow(clippy::too_many_arguments)]
     fn plan_once<C: Checker + ?Sized>(
         &self,
         c: &C,
@@ -718,6 +736,7 @@ impl<'w> Prepared<'w> {
         seed: u64,
         attempt: u64,
         source: Source,
+        path: Option<&AnyAngle>,
     ) -> Result<Plan, PlanError> {
         let p = &self.params;
         let t0 = Instant::now();
@@ -737,7 +756,10 @@ impl<'w> Prepared<'w> {
                 c.bounds(),
             )?,
             (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
-            (Source::TautBand, Some(s)) => band_seed(&self.inflated, s, start, goal, attempt)?,
+            (Source::TautBand, Some(s)) => {
+                let path = path.ok_or(PlanError::NoPath(0))?;
+                band_seed(&self.inflated, s, start, goal, attempt, path)?
+            }
             _ => {
                 let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
                 RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
@@ -910,20 +932,20 @@ fn splice_failing<C: Checker + ?Sized>(
 /// 5 / 10 cm, 1.017 with these).
 const BAND_EXTRA: [f64; 6] = [0.025, 0.032, 0.04, 0.05, 0.065, 0.1];
 
-/// The taut-band seed: Theta* on the planning grid, pulled taut at the search radius
-/// plus `BAND_EXTRA[attempt]` from the true obstacles.
+/// The taut-band seed: `a`, Theta* on the planning grid, pulled taut at the search
+/// radius plus `BAND_EXTRA[attempt]` from the true obstacles.
 fn band_seed(
     grid: &Grid,
     safety: &Safety,
     start: Point,
     goal: Point,
     attempt: u64,
+    a: &AnyAngle,
 ) -> Result<RawPath, PlanError> {
     let extra = *BAND_EXTRA
         .get(attempt as usize)
         .ok_or(PlanError::NoPath(0))?;
     check_free(grid, start, goal)?;
-    let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
     let target = safety.params.search_radius(&safety.robot) + extra;
     let checker = &safety.checker;
     let (index, field) = (checker.index(), checker.field());
@@ -1049,16 +1071,6 @@ fn ends_clear(checker: &FootprintChecker, points: &[Point], span: f64) -> bool {
     let tail = within(&rev);
     checker.failing_samples(&points[..head]).is_empty()
         && checker.failing_samples(&rev[..tail]).is_empty()
-}
-
-/// `points` with extra points on every leg, at most `spacing` apart.
-fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
-    let mut out = vec![points[0]];
-    for w in points.windows(2) {
-        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
-        out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
-    }
-    out
 }
 
 /// Both ends in free cells of `grid` (the seed grid is stricter than the planning grid).
