@@ -61,6 +61,8 @@ fn staging_left(out: &Path) -> Vec<String> {
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.starts_with(&format!(".{name}.")))
+        // The folder's lock file stays beside it (src/output/lock.rs says why).
+        .filter(|n| *n != format!(".{name}.lock"))
         .collect()
 }
 

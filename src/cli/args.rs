@@ -388,8 +388,9 @@ pub fn write_output(target: &std::path::Path, bytes: &[u8]) -> Result<()> {
 }
 
 /// The outputs of one command, written all or none: files are staged as temporary
-/// files, stdout is written, then the files are renamed into place. A failure at any
-/// step removes the staged files, so no output of a failed command is left behind.
+/// files and renamed into place, then stdout is written. A failure at any step removes
+/// the staged files and undoes the renames, so no output of a failed command is left
+/// behind and every file it would have replaced is as it was.
 #[derive(Default)]
 pub struct Outputs(Vec<(std::path::PathBuf, Vec<u8>)>);
 
@@ -399,30 +400,26 @@ impl Outputs {
         self.0.push((target.to_path_buf(), bytes));
     }
 
-    /// Writes every output, or none.
+    /// Writes every output, or none: a file that cannot be staged or renamed into place
+    /// leaves every target as it was (see `smoothpath::output::Staged`).
     pub fn commit(self) -> Result<()> {
-        let mut staged: Vec<(std::path::PathBuf, std::path::PathBuf)> = Vec::new();
-        let result = (|| {
-            for (target, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() != "-") {
-                let tmp = smoothpath::output::stage_with(target, |w| w.write_all(bytes))
-                    .with_context(|| format!("writing {}", target.display()))?;
-                staged.push((tmp, target.clone()));
-            }
-            for (_, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() == "-") {
-                write_stdout(bytes).context("writing to stdout")?;
-            }
-            while let Some((tmp, target)) = staged.pop() {
-                if let Err(e) = std::fs::rename(&tmp, &target) {
-                    staged.push((tmp, target.clone()));
-                    return Err(e).with_context(|| format!("writing {}", target.display()));
-                }
-            }
-            Ok(())
-        })();
-        for (tmp, _) in &staged {
-            let _ = std::fs::remove_file(tmp);
+        let mut staged = smoothpath::output::Staged::new();
+        for (target, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() != "-") {
+            staged
+                .add(target, bytes)
+                .with_context(|| format!("writing {}", target.display()))?;
         }
-        result
+        let done = staged
+            .commit_keeping()
+            .context("writing the outputs (none was written)")?;
+        for (_, bytes) in self.0.iter().filter(|(t, _)| t.as_os_str() == "-") {
+            if let Err(e) = write_stdout(bytes) {
+                done.undo();
+                return Err(e).context("writing to stdout (no file was written)");
+            }
+        }
+        done.finish();
+        Ok(())
     }
 }
 

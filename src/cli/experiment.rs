@@ -14,12 +14,13 @@ use smoothpath::experiment::{
     JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
-use smoothpath::output::ResultSet;
+use smoothpath::output::{resolve_out, Access, Committed, OutLock, ResultSet, Staged};
 use smoothpath::pipeline::Prepared;
 use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Limits, Simulation};
 
 use super::args::{flag_error, load_world, BudgetDefaults, LimitArgs, PipelineArgs, SimArgs};
+use super::hook;
 use super::progress::Progress;
 use super::LimitsBroken;
 
@@ -256,19 +257,24 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         physics: !a.no_sim,
     };
     let indices = shard_indices(cfg.count(), a.shard);
+    // One writer per folder (per shard for shard runs), taken before anything in it is
+    // touched; the folder a symbolic link names is the one written.
+    let out = resolve_out(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
+    let access = a.shard.map_or(Access::Whole, |(i, n)| Access::Shard(i, n));
+    let _lock =
+        OutLock::acquire(&out, access).with_context(|| format!("--out {}", a.out.display()))?;
+    hook::point("locked")?;
     let set = match a.shard {
-        None => Some(begin_set(&a.out)?),
+        None => Some(begin_set(&out, &a.out)?),
         Some(_) => None,
     };
     let (shard, done_file, journal_file) = match a.shard {
         Some((i, n)) => {
-            let done = a.out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
-            let journal = a
-                .out
-                .join(format!(".trials-shard-{i}-of-{n}.partial.jsonl"));
+            let done = out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
+            let journal = out.join(format!(".trials-shard-{i}-of-{n}.partial.jsonl"));
             ((i, n), done, journal)
         }
-        None => ((0, 1), a.out.join("trials.jsonl"), a.out.join(JOURNAL)),
+        None => ((0, 1), out.join("trials.jsonl"), out.join(JOURNAL)),
     };
     let setup = json!({"robot": robot_record(&robot, &controller),
         "controller": controller_record(&controller, &harness), "safety": safety});
@@ -305,13 +311,21 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         &mut sink,
     )?);
     progress.finish();
-    if let Some(path) = &a.ompl_log {
-        write_ompl(path, &identity, &setup, started, &trials)?;
-    }
+    hook::point("batch-done")?;
+    // The OMPL log is staged now and appears with the result set, or not at all.
+    let ompl = match &a.ompl_log {
+        Some(path) => Some(stage_ompl(path, &identity, &setup, started, &trials)?),
+        None => None,
+    };
     if let Some((i, n)) = a.shard {
-        journal
-            .finish(&done_file)
-            .with_context(|| format!("writing {}", done_file.display()))?;
+        let log = commit_ompl(ompl, &a.ompl_log)?;
+        if let Err(e) = journal.finish(&done_file) {
+            if let Some(l) = log {
+                l.undo();
+            }
+            return Err(e).with_context(|| format!("writing {}", done_file.display()));
+        }
+        drop(log);
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
             done_file.display(),
@@ -324,29 +338,56 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     smoothpath::output::stamp_doc(&mut meta, "experiment");
     extend(&mut meta, &setup);
     let set = set.expect("a result set is staged unless sharded");
+    // The journal stays in `--out` as the durable copy of the finished trials until the
+    // new set is in place: a kill or a failed write below loses none of them.
     journal
-        .finish(&set.dir().join("trials.jsonl"))
+        .seal(&set.dir().join("trials.jsonl"))
         .with_context(|| format!("--out {}: staging trials.jsonl", a.out.display()))?;
+    hook::point("journal-sealed")?;
     let md = write_results(set.dir(), &meta, &trials)?;
+    hook::point("tables-written")?;
     if let Some(shown) = batch.shown(&trials)? {
         write_figures(set.dir(), main, &robot, &shown, a.seed)?;
     }
-    set.commit()
-        .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
+    hook::point("figures-written")?;
+    let log = commit_ompl(ompl, &a.ompl_log)?;
+    if let Err(e) = set.commit() {
+        if let Some(l) = log {
+            l.undo();
+        }
+        return Err(e)
+            .with_context(|| format!("--out {}: committing the result set", a.out.display()));
+    }
+    drop(log);
+    hook::point("committed")?;
     print!("{md}");
     eprintln!("wrote {}", a.out.display());
     check_sim_errors(&trials, a.keep_going)?;
     check_limits(&trials, &limits)
 }
 
-/// Writes the OMPL benchmark log of the batch to `path` (atomically).
-fn write_ompl(
+/// Puts the staged OMPL log in place, keeping the file it replaces until the result
+/// set is in place too.
+fn commit_ompl(staged: Option<Staged>, path: &Option<PathBuf>) -> Result<Option<Committed>> {
+    let Some(staged) = staged else {
+        return Ok(None);
+    };
+    let shown = path.as_deref().unwrap_or(std::path::Path::new("-"));
+    let done = staged
+        .commit_keeping()
+        .with_context(|| format!("--ompl-log {}", shown.display()))?;
+    eprintln!("wrote {}", shown.display());
+    Ok(Some(done))
+}
+
+/// Stages the OMPL benchmark log of the batch for `path`.
+fn stage_ompl(
     path: &std::path::Path,
     identity: &Identity,
     setup: &serde_json::Value,
     started: std::time::SystemTime,
     trials: &[smoothpath::experiment::Trial],
-) -> Result<()> {
+) -> Result<Staged> {
     let since =
         |t: std::time::SystemTime| t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
     let host = std::fs::read_to_string("/etc/hostname")
@@ -369,10 +410,11 @@ fn write_ompl(
         date: &utc_date(since(started).as_secs()),
         host: host.trim(),
     };
-    smoothpath::output::write_atomic_with(path, |w| write_ompl_log(w, &header, trials))
+    let mut staged = Staged::new();
+    staged
+        .add_with(path, |w| write_ompl_log(w, &header, trials))
         .with_context(|| format!("--ompl-log {}", path.display()))?;
-    eprintln!("wrote {}", path.display());
-    Ok(())
+    Ok(staged)
 }
 
 /// Says on stderr what a resume kept, or that a journal of an interrupted run is being
@@ -444,9 +486,10 @@ fn check_sim_errors(trials: &[smoothpath::experiment::Trial], keep_going: bool) 
     )
 }
 
-/// Stages the result set of `out` (before the batch runs, so a bad `--out` fails fast).
-fn begin_set(out: &std::path::Path) -> Result<ResultSet> {
-    ResultSet::begin(out, RESULT_FILES).with_context(|| format!("--out {}", out.display()))
+/// Stages the result set of `out` (before the batch runs, so a bad `--out` fails fast);
+/// `shown` is the folder as the user gave it.
+fn begin_set(out: &std::path::Path, shown: &std::path::Path) -> Result<ResultSet> {
+    ResultSet::begin(out, RESULT_FILES).with_context(|| format!("--out {}", shown.display()))
 }
 
 /// Adds the keys of the object `more` to the object `v`.
@@ -469,6 +512,9 @@ fn first_setup(file: &std::path::Path) -> Result<serde_json::Value> {
 
 /// Runs `merge`.
 pub fn merge(a: MergeArgs) -> Result<()> {
+    let out = resolve_out(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
+    let _lock = OutLock::acquire(&out, Access::Whole)
+        .with_context(|| format!("--out {}", a.out.display()))?;
     let (trials, at, identity) = read_records(&a.files)?;
     let world = trials
         .iter()
@@ -478,7 +524,7 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         "merged_from": a.files, "world_hash": identity.world_hash, "experiment": identity});
     smoothpath::output::stamp_doc(&mut meta, "experiment");
     extend(&mut meta, &first_setup(&a.files[0])?);
-    let set = begin_set(&a.out)?;
+    let set = begin_set(&out, &a.out)?;
     let records = set.dir().join("trials.jsonl");
     smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))
         .with_context(|| format!("--out {}: writing trials.jsonl", a.out.display()))?;

@@ -3,6 +3,7 @@
 mod args;
 mod bench;
 mod experiment;
+mod hook;
 mod plan;
 mod progress;
 mod scenario;

@@ -98,11 +98,31 @@ impl Journal {
         self.file.get_ref().sync_data()
     }
 
-    /// Syncs and renames the journal to `to` (the finished record file).
+    /// Syncs and renames the journal to `to` (the finished record file; a shard's, in
+    /// the same folder).
     pub fn finish(mut self, to: &Path) -> std::io::Result<()> {
         self.sync()?;
         drop(self.file);
         std::fs::rename(&self.path, to)
+    }
+
+    /// Syncs the journal and puts a copy of it at `to` (a hard link, or a byte copy where
+    /// links fail), leaving the journal itself in place: it stays the durable copy of the
+    /// finished trials until the result set holding `to` has been swapped in, so a kill
+    /// or a full disk while the set is written loses none of them (`--resume` reads the
+    /// journal back).
+    pub fn seal(mut self, to: &Path) -> std::io::Result<()> {
+        self.sync()?;
+        drop(self.file);
+        if std::fs::hard_link(&self.path, to).is_ok() {
+            return Ok(());
+        }
+        let copied = std::fs::copy(&self.path, to)
+            .and_then(|_| std::fs::File::open(to))
+            .and_then(|f| f.sync_all());
+        copied.inspect_err(|_| {
+            let _ = std::fs::remove_file(to);
+        })
     }
 }
 

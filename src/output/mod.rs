@@ -3,6 +3,12 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+mod lock;
+mod staged;
+
+pub use lock::{lock_path, Access, LockError, OutLock};
+pub use staged::{check_target, Committed, Staged};
+
 /// The version of the JSON contracts the README spells out; it grows when a key changes
 /// meaning (keys are only ever added, so readers of an older schema keep working).
 pub const SCHEMA_VERSION: u32 = 1;
@@ -49,6 +55,7 @@ pub fn stage_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<PathBuf> {
+    check_target(path)?;
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
     if let Some(d) = dir {
         std::fs::create_dir_all(d)?;
@@ -169,6 +176,55 @@ impl Drop for ResultSet {
             let _ = std::fs::remove_dir_all(&self.stage);
         }
     }
+}
+
+/// The folder a result set for `out` is written to: `out` itself, or the folder a
+/// symbolic link `out` points to (the new set is staged beside that folder, on its file
+/// system, so the swap is one rename and the link is kept). Refuses an `out` that is a
+/// file, a dangling link, or a mount point (the staging folder beside it would be on
+/// another file system, and the swap impossible) — before any work is done.
+pub fn resolve_out(out: &Path) -> std::io::Result<PathBuf> {
+    let err = |m: String| Err(std::io::Error::other(m));
+    let meta = match std::fs::symlink_metadata(out) {
+        Ok(m) => m,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(out.to_path_buf()),
+        Err(e) => return Err(e),
+    };
+    let real = if meta.file_type().is_symlink() {
+        match std::fs::canonicalize(out) {
+            Ok(r) => r,
+            Err(_) => {
+                let to = std::fs::read_link(out).unwrap_or_default();
+                return err(format!(
+                    "{} is a symbolic link to {}, which does not exist; create that folder or give another --out",
+                    out.display(),
+                    to.display()
+                ));
+            }
+        }
+    } else {
+        out.to_path_buf()
+    };
+    let m = std::fs::metadata(&real)?;
+    if !m.is_dir() {
+        return err(format!(
+            "{} is a file; an output folder must be a folder",
+            real.display()
+        ));
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let parent = std::fs::metadata(parent_of(&real))?;
+        if parent.dev() != m.dev() {
+            return err(format!(
+                "{} is a mount point: its result set could not be swapped in atomically from beside it; give a folder inside it (e.g. {})",
+                real.display(),
+                real.join("results").display()
+            ));
+        }
+    }
+    Ok(real)
 }
 
 fn parent_of(p: &Path) -> PathBuf {
