@@ -53,7 +53,9 @@ pub fn taut_band(
     let total = crate::geom::path_length(points);
     let mut band = split_at(&split_at(points, head), total - tail);
     for spacing in LEVELS {
-        band = densify(&band, spacing);
+        // Theta* paths are finite, and a map of at most 10⁸ cells is far from 10⁷ points
+        // at these spacings; were it refused, the band stays at the coarser level.
+        band = densify(&band, spacing).unwrap_or(band);
         let cum = arc_lengths(&band);
         let fixed = fixed_ends(&cum, head, tail);
         let targets = targets(index, &band, &cum, (head, tail), target, ramp);
@@ -200,7 +202,7 @@ mod tests {
                 g.set(i as i64, j as i64, true);
             }
         }
-        let index = ObstacleIndex::new(obstacle_rects(&g), 0.5);
+        let index = ObstacleIndex::build(obstacle_rects(&g));
         let field = DistanceField::new(&g);
         let seed = [
             Point::new(1.0, 1.0),
@@ -244,7 +246,7 @@ mod tests {
                 g.set(i as i64, j as i64, true);
             }
         }
-        let index = ObstacleIndex::new(obstacle_rects(&g), 0.5);
+        let index = ObstacleIndex::build(obstacle_rects(&g));
         let field = DistanceField::new(&g);
         let seed = [Point::new(2.0, 0.3), Point::new(2.0, 1.7)];
         let band = taut_band(&index, &field, &seed, 0.25, (0.0, 0.0), None);
@@ -266,7 +268,7 @@ mod tests {
                 g.set(i, j, true); // the wall: y < 0.2
             }
         }
-        let index = ObstacleIndex::new(obstacle_rects(&g), 0.5);
+        let index = ObstacleIndex::build(obstacle_rects(&g));
         let field = DistanceField::new(&g);
         let clear = |p: &Point| index.nearest_point(p, 2.0).map_or(2.0, |(d, _)| d);
         let seed = [Point::new(0.5, 0.43), Point::new(4.5, 0.43)];

@@ -2,6 +2,8 @@
 
 use nalgebra::{Point2, Vector2};
 
+use crate::params::ParamError;
+
 /// A point in the world frame, metres.
 pub type Point = Point2<f64>;
 /// A displacement in the world frame, metres.
@@ -21,14 +23,50 @@ pub fn arc_lengths(points: &[Point]) -> Vec<f64> {
     cum
 }
 
-/// `points` with extra points on every leg, evenly spaced and at most `spacing` apart.
-pub fn densify(points: &[Point], spacing: f64) -> Vec<Point> {
-    let mut out = vec![points[0]];
-    for w in points.windows(2) {
-        let n = ((w[1] - w[0]).norm() / spacing).ceil().max(1.0) as usize;
+/// Most points [`densify`] makes (10⁷, 160 MB): a finer spacing over a longer path is
+/// refused before anything is allocated.
+pub const MAX_DENSE_POINTS: usize = 10_000_000;
+
+/// `points` with extra points on every leg, evenly spaced and at most `spacing` apart
+/// (empty for no points). Refuses a spacing that is not positive and finite, points that
+/// are not finite, and a result of more than [`MAX_DENSE_POINTS`].
+pub fn densify(points: &[Point], spacing: f64) -> Result<Vec<Point>, ParamError> {
+    if !(spacing.is_finite() && spacing > 0.0) {
+        return Err(ParamError::new(
+            "densify_spacing",
+            spacing,
+            "must be a positive finite distance",
+        ));
+    }
+    if let Some(p) = points
+        .iter()
+        .find(|p| !(p.x.is_finite() && p.y.is_finite()))
+    {
+        return Err(ParamError::new(
+            "densify_points",
+            format!("({}, {})", p.x, p.y),
+            "must be finite",
+        ));
+    }
+    let legs: Vec<f64> = points
+        .windows(2)
+        .map(|w| ((w[1] - w[0]).norm() / spacing).ceil().max(1.0))
+        .collect();
+    let total = legs.iter().sum::<f64>() + 1.0;
+    if total > MAX_DENSE_POINTS as f64 {
+        return Err(ParamError::new(
+            "densify_spacing",
+            spacing,
+            "gives more than 10⁷ points on this path",
+        ));
+    }
+    let mut out = Vec::with_capacity(total as usize);
+    out.extend(points.first().copied());
+    for (w, &n) in points.windows(2).zip(&legs) {
+        let n = n as usize;
         out.extend((1..=n).map(|k| w[0] + (w[1] - w[0]) * (k as f64 / n as f64)));
     }
-    out
+    Ok(out)
 }
 
 /// Smoothness as OMPL's `PathGeometric::smoothness` and MATLAB's `pathmetrics` define

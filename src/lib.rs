@@ -42,6 +42,7 @@ pub mod experiment;
 pub mod figure;
 pub mod geom;
 pub mod inflate;
+pub mod input;
 pub mod map;
 pub mod output;
 pub mod params;

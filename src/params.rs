@@ -60,6 +60,36 @@ pub fn non_negative(name: &'static str, v: f64) -> Result<(), ParamError> {
     }
 }
 
+/// Largest size any length parameter may have, metres (10 km): a robot, a distance or a
+/// step beyond it is a typo, and squared or summed it would reach f64 infinity.
+pub const MAX_SIZE: f64 = 1e4;
+
+/// `Ok` if `v` is a positive finite size of at most [`MAX_SIZE`] metres.
+pub fn size(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && v > 0.0 && v <= MAX_SIZE {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            name,
+            v,
+            "must be a positive size of at most 10 km (10000 m)",
+        ))
+    }
+}
+
+/// `Ok` if `v` is a non-negative finite distance of at most [`MAX_SIZE`] metres.
+pub fn distance(name: &'static str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() && (0.0..=MAX_SIZE).contains(&v) {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            name,
+            v,
+            "must be a non-negative distance of at most 10 km (10000 m)",
+        ))
+    }
+}
+
 /// `Ok` if `v` lies in `[lo, hi]`.
 pub fn within(name: &'static str, v: f64, lo: f64, hi: f64) -> Result<(), ParamError> {
     if v.is_finite() && v >= lo && v <= hi {

@@ -36,6 +36,155 @@ pub enum PathFileError {
         /// What is wrong, quoting the row.
         message: String,
     },
+    /// More points than [`MAX_POINTS`] (refused before the path is built).
+    #[error("{count} points is more than the limit of {max} points a path")]
+    TooManyPoints {
+        /// Points (or rows) found.
+        count: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// A heading that is not finite or beyond ±[`crate::track::MAX_HEADING`] radians.
+    #[error("{place}: heading {} is not a heading in radians (finite, within ±{max})", short(*.value))]
+    Heading {
+        /// Where: `line 4`, `smoothed.headings[3]`.
+        place: String,
+        /// The value as read.
+        value: f64,
+        /// The bound.
+        max: f64,
+    },
+    /// A plan JSON that is not JSON or lacks the contract's keys.
+    #[error("not a plan JSON: {message}")]
+    Plan {
+        /// The parser's message.
+        message: String,
+    },
+    /// A point of a plan JSON that is not `[x, y]` of finite metres.
+    #[error("{stage}.points[{index}]: {message}")]
+    Point {
+        /// `raw`, `pruned` or `smoothed`.
+        stage: String,
+        /// 0-based index of the point.
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The plan JSON has no such path (`--paths` asked for it).
+    #[error("no `{stage}.points` in the plan JSON")]
+    Missing {
+        /// The path asked for.
+        stage: String,
+    },
+}
+
+/// A number as people write it: `1e39`, not forty digits.
+fn short(v: f64) -> String {
+    if v.is_finite() && (v.abs() >= 1e6 || (v != 0.0 && v.abs() < 1e-4)) {
+        format!("{v:e}")
+    } else {
+        v.to_string()
+    }
+}
+
+/// Most points one path may have (10⁶: a 10 km path at 1 cm spacing): physics and the
+/// verdict cost time in proportion, so a larger file is refused before it is followed.
+pub const MAX_POINTS: usize = 1_000_000;
+
+/// The paths of a plan JSON, read by their contract keys.
+#[derive(serde::Deserialize)]
+struct PlanPaths {
+    raw: Option<PlanStage>,
+    pruned: Option<PlanStage>,
+    smoothed: Option<PlanStage>,
+}
+
+#[derive(serde::Deserialize)]
+struct PlanStage {
+    points: Vec<Vec<f64>>,
+    #[serde(default)]
+    headings: Option<Vec<f64>>,
+}
+
+/// Reads the paths `stages` (`raw`, `pruned`, `smoothed`) of a plan JSON (the `plan
+/// --json` contract; other keys ignored): each point `[x, y]` in finite metres, at most
+/// [`MAX_POINTS`], and the planned `headings` where the plan has them (finite, within
+/// ±[`crate::track::MAX_HEADING`], one a point).
+pub fn parse_plan_json(
+    text: &str,
+    stages: &[&str],
+) -> Result<Vec<(String, PathFile)>, PathFileError> {
+    let plan: PlanPaths = serde_json::from_str(text).map_err(|e| PathFileError::Plan {
+        message: e.to_string(),
+    })?;
+    stages
+        .iter()
+        .map(|&k| {
+            let stage = match k {
+                "raw" => &plan.raw,
+                "pruned" => &plan.pruned,
+                "smoothed" => &plan.smoothed,
+                _ => &None,
+            };
+            let stage = stage.as_ref().ok_or_else(|| PathFileError::Missing {
+                stage: k.to_string(),
+            })?;
+            Ok((k.to_string(), stage_path(k, stage)?))
+        })
+        .collect()
+}
+
+fn stage_path(k: &str, stage: &PlanStage) -> Result<PathFile, PathFileError> {
+    if stage.points.len() > MAX_POINTS {
+        return Err(PathFileError::TooManyPoints {
+            count: stage.points.len(),
+            max: MAX_POINTS,
+        });
+    }
+    let point = |index: usize, message: String| PathFileError::Point {
+        stage: k.to_string(),
+        index,
+        message,
+    };
+    let mut points = Vec::with_capacity(stage.points.len());
+    for (index, p) in stage.points.iter().enumerate() {
+        match p.as_slice() {
+            [x, y] if x.is_finite() && y.is_finite() => points.push(Point::new(*x, *y)),
+            [_, _] => return Err(point(index, format!("{p:?} is not finite"))),
+            _ => {
+                return Err(point(
+                    index,
+                    format!("has {} numbers; a point is [x, y] in metres", p.len()),
+                ))
+            }
+        }
+    }
+    if points.is_empty() {
+        return Err(PathFileError::Empty);
+    }
+    if let Some(h) = &stage.headings {
+        for (i, &v) in h.iter().enumerate() {
+            check_heading(v, || format!("{k}.headings[{i}]"))?;
+        }
+    }
+    Ok(PathFile {
+        points,
+        headings: stage.headings.clone(),
+    })
+}
+
+/// A heading must be finite and within ±[`crate::track::MAX_HEADING`] radians.
+fn check_heading(v: f64, place: impl FnOnce() -> String) -> Result<(), PathFileError> {
+    let max = crate::track::MAX_HEADING;
+    if v.is_finite() && v.abs() <= max {
+        Ok(())
+    } else {
+        Err(PathFileError::Heading {
+            place: place(),
+            value: v,
+            max,
+        })
+    }
 }
 
 /// Which columns hold the path: names matched against a header row, without case,
@@ -152,12 +301,20 @@ pub fn parse_columns(
             line,
             message: format!("{e} in `{}`", text_of()),
         };
+        if points.len() == MAX_POINTS {
+            return Err(PathFileError::TooManyPoints {
+                count: MAX_POINTS + 1,
+                max: MAX_POINTS,
+            });
+        }
         points.push(Point::new(
             number(&fields, cx, "x").map_err(row)?,
             number(&fields, cy, "y").map_err(row)?,
         ));
         if let Some(ct) = ct {
-            headings.push(number(&fields, ct, "theta").map_err(row)?);
+            let v = number(&fields, ct, "theta").map_err(row)?;
+            check_heading(v, || format!("line {line}"))?;
+            headings.push(v);
         }
     }
     if points.is_empty() {

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geom::Point;
-use crate::params::{positive, ParamError};
+use crate::params::{positive, size, ParamError};
 
 /// Robot geometry and limits. Defaults: the paper's 0.5 m × 0.3 m robot.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -36,8 +36,8 @@ impl Default for Robot {
 impl Robot {
     /// Rejects non-positive or non-finite sizes and limits.
     pub fn validate(&self) -> Result<(), ParamError> {
-        positive("robot_length", self.length)?;
-        positive("robot_width", self.width)?;
+        size("robot_length", self.length)?;
+        size("robot_width", self.width)?;
         positive("max_speed", self.max_speed)?;
         positive("max_accel", self.max_accel)?;
         positive("max_turn_rate", self.max_turn_rate)

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::collision::{FootprintCheck, FootprintChecker};
 use crate::geom::Point;
 use crate::map::Grid;
-use crate::params::{non_negative, positive, ParamError};
+use crate::params::{distance, ParamError};
 use crate::robot::Robot;
 use crate::track::{HeadingMode, Steering};
 use crate::validity::{collisions, Checker, Validity};
@@ -48,6 +48,11 @@ pub struct SafetyParams {
     pub heading_window: f64,
 }
 
+/// Random streams each safety round owns (its plan and re-plans draw streams
+/// `10 · round + attempt`), so [`SafetyParams::replans`] is at most 9 and rounds never
+/// share a stream.
+pub const ATTEMPTS_PER_ROUND: usize = 10;
+
 impl Default for SafetyParams {
     fn default() -> Self {
         SafetyParams {
@@ -74,11 +79,17 @@ impl SafetyParams {
 
     /// Rejects negative distances and non-positive check resolutions.
     pub fn validate(&self) -> Result<(), ParamError> {
-        non_negative("safety", self.clearance)?;
-        non_negative("tracking_tolerance", self.tracking_tolerance)?;
-        positive("check_step", self.check_step)?;
-        positive("heading_step", self.heading_step)?;
-        non_negative("heading_window", self.heading_window)
+        distance("safety", self.clearance)?;
+        distance("tracking_tolerance", self.tracking_tolerance)?;
+        self.check().validate()?;
+        if self.replans >= ATTEMPTS_PER_ROUND {
+            return Err(ParamError::new(
+                "replans",
+                self.replans,
+                "must be at most 9 (each round draws its own ten random streams)",
+            ));
+        }
+        Ok(())
     }
 
     /// The footprint check these parameters ask for: D_s + tolerance everywhere.

@@ -69,15 +69,12 @@ impl World {
     /// Wraps a hand-made map after checking it: a cell per column × row (at most
     /// [`map::max_cells`]), a finite positive resolution and a finite origin.
     pub fn try_from_map(map: OccupancyMap) -> Result<Self, ParamError> {
-        let n = map
-            .width
-            .checked_mul(map.height)
-            .filter(|&n| n > 0 && n <= map::max_cells());
+        let n = map.width.checked_mul(map.height).filter(|&n| n > 0);
         if n != Some(map.cells.len()) {
             return Err(ParamError::new(
                 "cells",
                 map.cells.len(),
-                "must be width × height (at least 1, at most map::max_cells())",
+                "must be width × height (at least 1)",
             ));
         }
         if !map::resolution_ok(map.resolution) {
@@ -153,7 +150,7 @@ impl World {
         let path = path.as_ref();
         let (map, mode, yaw) = if path.extension().is_some_and(|e| e == "map") {
             (
-                map::load_movingai(path, opts.movingai_resolution)?,
+                map::load_movingai_with(path, opts)?,
                 "movingai".to_string(),
                 0.0,
             )
@@ -193,6 +190,17 @@ impl World {
     pub fn resolve_with(arg: &str, opts: &LoadOptions) -> Result<Self, MapError> {
         if let Some(mut w) = Self::builtin(arg) {
             if !Path::new(arg).exists() {
+                let cells = w.map.cells.len();
+                if cells > opts.max_cells {
+                    return Err(MapError::Field {
+                        path: arg.into(),
+                        field: "cells",
+                        value: format!(
+                            "the built-in world has {} × {} = {cells} cells, more than the limit of {} (--max-cells)",
+                            w.map.width, w.map.height, opts.max_cells
+                        ),
+                    });
+                }
                 w.semantics.options = *opts;
                 return Ok(w);
             }

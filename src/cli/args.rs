@@ -345,6 +345,11 @@ pub fn set_load_options(opts: smoothpath::map::LoadOptions) {
     let _ = LOAD_OPTIONS.set(opts);
 }
 
+/// The global map-reading flags and input caps of this invocation.
+pub fn load_options() -> smoothpath::map::LoadOptions {
+    LOAD_OPTIONS.get().copied().unwrap_or_default()
+}
+
 /// The global `--resolution`, when given.
 static RESOLUTION_FLAG: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
 
@@ -362,7 +367,7 @@ pub fn load_world(arg: &str) -> Result<World> {
 /// [`load_world`] for a map named by `flag`. `--resolution` is refused unless the map is
 /// a MovingAI `.map` (the others state their own scale).
 pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
-    let opts = LOAD_OPTIONS.get().copied().unwrap_or_default();
+    let opts = load_options();
     if let Some(Some(r)) = RESOLUTION_FLAG.get() {
         if !arg.ends_with(".map") {
             bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");

@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 
 use smoothpath::bench;
-use smoothpath::experiment::read_pairs;
+use smoothpath::experiment::read_pairs_capped;
 use smoothpath::sim::Simulation;
 use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
@@ -149,8 +149,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
         BenchCommand::Plan(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
             let world = load_world(&a.world)?;
-            let pairs =
-                read_pairs(&a.pairs).with_context(|| format!("--pairs {}", a.pairs.display()))?;
+            let pairs = read_pairs_capped(&a.pairs, super::args::load_options().max_file_bytes)
+                .with_context(|| format!("--pairs {}", a.pairs.display()))?;
             let prepared = a
                 .pipeline
                 .prepare(&world, DriveModel::new(a.pipeline.robot()))?;

@@ -8,7 +8,7 @@ use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, copy_records, params_hash, read_pairs, read_records, robot_record,
+    controller_record, copy_records, params_hash, read_pairs_capped, read_records, robot_record,
     run_batch, shard_indices, tool, utc_date, world_hash, write_figures, write_ompl_log,
     write_results, Batch, Evaluator, ExperimentConfig, Identity, Journal, OmplHeader, Resumed,
     JOURNAL, RESULT_FILES,
@@ -128,11 +128,14 @@ fn parse_threads(s: &str) -> std::result::Result<usize, String> {
     Ok(n)
 }
 
+/// Longest progress interval, seconds (a day; longer is "never", which is 0).
+const MAX_PROGRESS_SECONDS: f64 = 86_400.0;
+
 fn parse_seconds(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
-        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        Ok(x) if x.is_finite() && (0.0..=MAX_PROGRESS_SECONDS).contains(&x) => Ok(x),
         _ => Err(format!(
-            "expected a non-negative number of seconds, got `{s}`"
+            "expected 0 to {MAX_PROGRESS_SECONDS} seconds (0 = never), got `{s}`"
         )),
     }
 }
@@ -190,7 +193,10 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     }
     let world = load_world(&a.world)?;
     let pairs = match &a.pairs {
-        Some(p) => Some(read_pairs(p).with_context(|| format!("--pairs {}", p.display()))?),
+        Some(p) => Some(
+            read_pairs_capped(p, super::args::load_options().max_file_bytes)
+                .with_context(|| format!("--pairs {}", p.display()))?,
+        ),
         None => None,
     };
     let cfg = ExperimentConfig {
@@ -502,11 +508,12 @@ fn extend(v: &mut serde_json::Value, more: &serde_json::Value) {
 /// The `setup` (robot, controller, safety) of the first record of `file` (every record
 /// of one experiment has the same: its parameters are in the identity's hash).
 fn first_setup(file: &std::path::Path) -> Result<serde_json::Value> {
-    use std::io::BufRead;
-    let mut line = String::new();
-    std::io::BufReader::new(std::fs::File::open(file)?).read_line(&mut line)?;
+    let mut line = Vec::new();
+    let mut reader = std::io::BufReader::new(smoothpath::input::open_regular(file)?);
+    let cap = smoothpath::input::MAX_RECORD_BYTES;
+    smoothpath::input::read_line_capped(&mut reader, &mut line, cap, 1)?;
     let v: serde_json::Value =
-        serde_json::from_str(&line).with_context(|| format!("{}: line 1", file.display()))?;
+        serde_json::from_slice(&line).with_context(|| format!("{}: line 1", file.display()))?;
     Ok(v.get("setup").cloned().unwrap_or_default())
 }
 

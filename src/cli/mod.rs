@@ -21,6 +21,10 @@ pub struct Cli {
     /// Largest map accepted, in cells (checked before anything is allocated).
     #[arg(long, global = true, default_value_t = smoothpath::map::MAX_CELLS, value_parser = clap::value_parser!(usize))]
     max_cells: usize,
+    /// Largest text input read whole, in bytes: path files, pairs, map YAML, `.scen`
+    /// (checked before reading; journals and shards are read a line at a time instead).
+    #[arg(long, global = true, default_value_t = smoothpath::input::MAX_FILE_BYTES, value_parser = clap::value_parser!(u64).range(1..))]
+    max_file_bytes: u64,
     /// Unknown map cells (occupancy −1): `blocked` (obstacles) or `free` (Nav2 planners'
     /// `allow_unknown`).
     #[arg(long, global = true, default_value_t = smoothpath::map::Unknown::Blocked)]
@@ -77,13 +81,14 @@ impl std::error::Error for LimitsBroken {}
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
-    smoothpath::map::set_max_cells(cli.max_cells);
     args::set_load_options(smoothpath::map::LoadOptions {
         unknown: cli.unknown,
         lethal_threshold: cli.lethal_threshold,
         movingai_resolution: cli
             .resolution
             .unwrap_or(smoothpath::map::MOVINGAI_RESOLUTION),
+        max_cells: cli.max_cells,
+        max_file_bytes: cli.max_file_bytes,
     });
     args::set_resolution_flag(cli.resolution);
     match cli.command {

@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 
-use smoothpath::map::load_scen;
+use smoothpath::map::load_scen_with;
 use smoothpath::scenario::{check_sizes, map_beside, run_problem, summary, ScenarioError};
 use smoothpath::sim::Simulation;
 
@@ -72,7 +72,7 @@ fn parse_buckets(s: &str) -> std::result::Result<(u32, u32), String> {
 /// Runs `scenario`.
 pub fn run(mut a: ScenarioArgs) -> Result<()> {
     let scen_arg = format!("--scen {}", a.scen.display());
-    let problems = load_scen(&a.scen)
+    let problems = load_scen_with(&a.scen, &super::args::load_options())
         .map_err(ScenarioError::from)
         .context(scen_arg.clone())?;
     let map_path = match &a.map {

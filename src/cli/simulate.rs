@@ -99,46 +99,17 @@ fn read_csv(path: &Path, text: &str, cols: Option<&Columns>) -> Result<PathFile>
     parsed.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
 }
 
-/// The paths of a plan JSON, read by their contract keys (`raw`, `pruned`, `smoothed`).
-#[derive(serde::Deserialize)]
-struct PlanPaths {
-    raw: Option<PathPoints>,
-    pruned: Option<PathPoints>,
-    smoothed: Option<PathPoints>,
-}
-
-#[derive(serde::Deserialize)]
-struct PathPoints {
-    points: Vec<[f64; 2]>,
-    #[serde(default)]
-    headings: Option<Vec<f64>>,
-}
-
 /// A path to simulate: its name, points and planned headings (if any).
 type NamedPath = (String, Vec<Point>, Option<Vec<f64>>);
 
 fn plan_paths(text: &str, kinds: &[String], path: &Path) -> Result<Vec<NamedPath>> {
-    let plan: PlanPaths = serde_json::from_str(text)
-        .with_context(|| format!("--path-file {}: not a plan JSON", path.display()))?;
-    kinds
-        .iter()
-        .map(|k| {
-            let stage = match k.as_str() {
-                "raw" => &plan.raw,
-                "pruned" => &plan.pruned,
-                _ => &plan.smoothed,
-            };
-            let stage = stage
-                .as_ref()
-                .with_context(|| format!("{}: no `{k}.points` in the plan JSON", path.display()))?;
-            let pts = stage
-                .points
-                .iter()
-                .map(|p| Point::new(p[0], p[1]))
-                .collect();
-            Ok((k.clone(), pts, stage.headings.clone()))
-        })
-        .collect()
+    let kinds: Vec<&str> = kinds.iter().map(String::as_str).collect();
+    let paths = smoothpath::pathfile::parse_plan_json(text, &kinds)
+        .with_context(|| format!("--path-file {}", path.display()))?;
+    Ok(paths
+        .into_iter()
+        .map(|(k, f)| (k, f.points, f.headings))
+        .collect())
 }
 
 fn check_kinds(kinds: &[String]) -> Result<()> {
@@ -173,7 +144,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let (plan_json, mut paths): (Option<Value>, Vec<NamedPath>) =
         match (&a.path_file, a.start, a.goal) {
             (Some(f), _, _) => {
-                let text = std::fs::read_to_string(f)
+                let cap = super::args::load_options().max_file_bytes;
+                let text = smoothpath::input::read_text_capped(f, cap, "--max-file-bytes")
                     .with_context(|| format!("--path-file {}", f.display()))?;
                 if text.trim_start().starts_with('{') {
                     if cols.is_some() {
@@ -182,9 +154,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                             f.display()
                         );
                     }
+                    // Typed and bounded first; the whole document only once it is a plan.
+                    let paths = plan_paths(&text, &a.paths, f)?;
                     let v: Value = serde_json::from_str(&text)
                         .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                    let paths = plan_paths(&text, &a.paths, f)?;
                     (Some(v), paths)
                 } else {
                     let file = read_csv(f, &text, cols.as_ref())?;

@@ -8,6 +8,7 @@
 use super::rects::{obstacle_rects, ObstacleIndex};
 use crate::geom::{wrap_angle, Point, Vector};
 use crate::map::{DistanceField, Grid};
+use crate::params::{distance, ParamError};
 use crate::robot::Robot;
 
 /// What a footprint check requires and how finely it searches.
@@ -23,6 +24,33 @@ pub struct FootprintCheck {
     pub heading_window: f64,
 }
 
+/// Finest check spacing, metres, and heading step, radians (0.1 mm, 10⁻⁴ rad): a finer
+/// one would only multiply the work of every check.
+pub const MIN_CHECK_STEP: f64 = 1e-4;
+
+impl FootprintCheck {
+    /// Checks the requirement (a distance of at most 10 km), the spacings (at least
+    /// [`MIN_CHECK_STEP`], a check step of at most 10 km and a heading step of at most π)
+    /// and the heading window.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        distance("required_clearance", self.required)?;
+        let step = |name, v: f64, hi: f64| {
+            if v.is_finite() && (MIN_CHECK_STEP..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(ParamError::new(
+                    name,
+                    v,
+                    "must be at least 1e-4 (0.1 mm, or rad) and finite",
+                ))
+            }
+        };
+        step("check_step", self.check_step, crate::params::MAX_SIZE)?;
+        step("heading_step", self.heading_step, std::f64::consts::PI)?;
+        distance("heading_window", self.heading_window)
+    }
+}
+
 /// Footprint clearance queries against a world's true obstacles.
 #[derive(Clone, Debug)]
 pub struct FootprintChecker {
@@ -33,6 +61,16 @@ pub struct FootprintChecker {
     params: FootprintCheck,
 }
 
+/// Whether a pose is finite (a NaN or infinite one is never free).
+fn finite_pose(p: &Point, theta: f64) -> bool {
+    p.x.is_finite() && p.y.is_finite() && theta.is_finite()
+}
+
+/// Whether a motion's end poses and clearance bounds are all finite or +∞ bounds.
+fn finite_motion(a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64) -> bool {
+    a.iter().chain(b).all(|v| v.is_finite()) && !ca.is_nan() && !cb.is_nan()
+}
+
 fn heading(v: Vector) -> f64 {
     v.y.atan2(v.x)
 }
@@ -40,9 +78,21 @@ fn heading(v: Vector) -> f64 {
 impl FootprintChecker {
     /// A checker for `robot` against the true obstacles of `grid` (occupied and unknown
     /// cells, walls past the map edge).
-    pub fn new(grid: &Grid, robot: Robot, params: FootprintCheck) -> Self {
+    ///
+    /// Spacings below [`MIN_CHECK_STEP`] (or not finite) are raised to it, so every check
+    /// ends; [`FootprintCheck::validate`] refuses them with a typed error first.
+    pub fn new(grid: &Grid, robot: Robot, mut params: FootprintCheck) -> Self {
+        let floor = |v: f64| {
+            if v >= MIN_CHECK_STEP {
+                v
+            } else {
+                MIN_CHECK_STEP
+            }
+        };
+        params.check_step = floor(params.check_step);
+        params.heading_step = floor(params.heading_step);
         FootprintChecker {
-            index: ObstacleIndex::new(obstacle_rects(grid), 0.5),
+            index: ObstacleIndex::build(obstacle_rects(grid)),
             field: DistanceField::new(grid),
             robot,
             required: params.required,
@@ -71,7 +121,13 @@ impl FootprintChecker {
     }
 
     /// Exact signed clearance of the footprint at (p, θ), metres.
+    ///
+    /// A pose that is not finite has no clearance: −∞ (never free, and it stays the
+    /// minimum of any set of clearances it joins).
     pub fn clearance(&self, p: &Point, theta: f64) -> f64 {
+        if !finite_pose(p, theta) {
+            return f64::NEG_INFINITY;
+        }
         self.index.clearance(&self.robot.corners(p.x, p.y, theta))
     }
 
@@ -84,6 +140,9 @@ impl FootprintChecker {
 
     /// Whether the footprint at (p, θ) keeps the required clearance.
     pub fn pose_ok(&self, p: &Point, theta: f64) -> bool {
+        if !finite_pose(p, theta) {
+            return false;
+        }
         if self.field.lower_bound(p) >= self.robot.circumscribed_radius() + self.required {
             return true;
         }
@@ -95,6 +154,9 @@ impl FootprintChecker {
     /// value (returned with `true`).
     pub fn pose_bound(&self, pose: &[f64; 3], skip_above: f64) -> (f64, bool) {
         let p = Point::new(pose[0], pose[1]);
+        if !finite_pose(&p, pose[2]) {
+            return (f64::NEG_INFINITY, true);
+        }
         let lb = self.field.lower_bound(&p) - self.robot.circumscribed_radius();
         if lb >= skip_above {
             (lb, false)
@@ -120,6 +182,9 @@ impl FootprintChecker {
     /// whose bound falls short of `target` are bisected with exact queries until proven or
     /// below 0.1 mm of motion.
     pub fn prove_motion(&self, a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64, target: f64) -> f64 {
+        if !finite_motion(a, b, ca, cb) {
+            return f64::NEG_INFINITY;
+        }
         let (reach, m) = self.reach_and_mid(a, b);
         let bound = ca.min(cb) - 0.5 * reach;
         if bound >= target || reach < 1e-4 {
@@ -133,7 +198,7 @@ impl FootprintChecker {
     /// Whether the motion of [`prove_motion`](Self::prove_motion) provably keeps `target`;
     /// stops at the first pose found below it.
     pub fn motion_ok(&self, a: &[f64; 3], b: &[f64; 3], ca: f64, cb: f64, target: f64) -> bool {
-        if ca.min(cb) < target {
+        if !(finite_motion(a, b, ca, cb) && ca >= target && cb >= target) {
             return false;
         }
         let (reach, m) = self.reach_and_mid(a, b);
@@ -149,6 +214,9 @@ impl FootprintChecker {
 
     /// Whether the footprint, heading along `a → b`, keeps the clearance all along.
     pub fn segment_ok(&self, a: &Point, b: &Point) -> bool {
+        if !(finite_pose(a, 0.0) && finite_pose(b, 0.0)) {
+            return false;
+        }
         let d = b - a;
         let len = d.norm();
         if len == 0.0 {
@@ -259,13 +327,17 @@ impl FootprintChecker {
 
     /// Indices of the samples whose leg fails the footprint check anywhere, at any heading
     /// the tracker may hold there.
+    /// A sample that is not finite fails, with the legs on both sides of it.
     pub fn failing_samples(&self, samples: &[Point]) -> Vec<usize> {
         let ranges = self.heading_ranges(samples);
+        let bad = |k: usize| !finite_pose(&samples[k], 0.0);
         (1..samples.len())
             .filter(|&k| {
-                ranges[k].is_some_and(|r| {
-                    self.leg_min(&samples[k - 1], &samples[k], r, self.required) < self.required
-                })
+                bad(k - 1)
+                    || bad(k)
+                    || ranges[k].is_some_and(|r| {
+                        self.leg_min(&samples[k - 1], &samples[k], r, self.required) < self.required
+                    })
             })
             .collect()
     }
@@ -273,7 +345,12 @@ impl FootprintChecker {
     /// Minimum exact clearance of a path planned with headings (`headings[k]` that of the
     /// leg leaving sample `k`): every sample at the heading it is reached with and the one
     /// it leaves with, and `check_step` apart along each leg, metres.
+    /// A sample or heading that is not finite gives −∞.
     pub fn min_clearance_planned(&self, samples: &[Point], headings: &[f64]) -> f64 {
+        let finite = samples.iter().all(|p| finite_pose(p, 0.0));
+        if !(finite && headings.iter().all(|h| h.is_finite())) {
+            return f64::NEG_INFINITY;
+        }
         let mut best = f64::INFINITY;
         for k in 1..samples.len().min(headings.len()) {
             let (a, d) = (samples[k - 1], samples[k] - samples[k - 1]);
@@ -288,7 +365,11 @@ impl FootprintChecker {
 
     /// Minimum exact clearance over the poses of every leg at the headings the tracker may
     /// hold, on the `check_step` × `heading_step` grid, metres.
+    /// A sample that is not finite gives −∞.
     pub fn min_clearance(&self, samples: &[Point]) -> f64 {
+        if !samples.iter().all(|p| finite_pose(p, 0.0)) {
+            return f64::NEG_INFINITY;
+        }
         let ranges = self.heading_ranges(samples);
         let reach = self.robot.circumscribed_radius();
         let mut best = f64::INFINITY;

@@ -3,6 +3,7 @@
 
 use crate::geom::{Point, Vector};
 use crate::map::{Grid, Rect};
+use crate::params::ParamError;
 
 /// Thickness of the walls added outside the map edge, metres.
 pub const EDGE_WALL: f64 = 1.0;
@@ -167,9 +168,33 @@ pub struct ObstacleIndex {
     buckets: Vec<Vec<u32>>,
 }
 
+/// Bucket size of [`ObstacleIndex::build`], metres.
+pub const DEFAULT_BUCKET: f64 = 0.5;
+
+/// Most buckets an index holds (4 × 10⁶, tens of MB of empty lists at most).
+pub const MAX_BUCKETS: usize = 4_000_000;
+
 impl ObstacleIndex {
-    /// Buckets of `bucket` metres over the rectangles' extent.
-    pub fn new(rects: Vec<Rect>, bucket: f64) -> Self {
+    /// The index with the default bucket of [`DEFAULT_BUCKET`] metres.
+    pub fn build(rects: Vec<Rect>) -> Self {
+        Self::with_bucket(rects, DEFAULT_BUCKET)
+    }
+
+    /// Buckets of `bucket` metres over the rectangles' extent (widened where the extent
+    /// would need more than [`MAX_BUCKETS`]: the answers are the same, only the work per
+    /// query changes). Refuses a bucket that is not positive and finite.
+    pub fn new(rects: Vec<Rect>, bucket: f64) -> Result<Self, ParamError> {
+        if !(bucket.is_finite() && bucket > 0.0) {
+            return Err(ParamError::new(
+                "bucket",
+                bucket,
+                "must be a positive finite size in metres",
+            ));
+        }
+        Ok(Self::with_bucket(rects, bucket))
+    }
+
+    fn with_bucket(rects: Vec<Rect>, bucket: f64) -> Self {
         let (mut lo, mut hi) = (
             Point::new(f64::MAX, f64::MAX),
             Point::new(f64::MIN, f64::MIN),
@@ -181,6 +206,8 @@ impl ObstacleIndex {
         if rects.is_empty() {
             (lo, hi) = (Point::origin(), Point::new(1.0, 1.0));
         }
+        let area = (hi.x - lo.x) * (hi.y - lo.y);
+        let bucket = bucket.max((area / MAX_BUCKETS as f64).sqrt());
         let nx = (((hi.x - lo.x) / bucket).ceil() as usize).max(1);
         let ny = (((hi.y - lo.y) / bucket).ceil() as usize).max(1);
         let mut index = ObstacleIndex {
@@ -380,7 +407,7 @@ mod tests {
                 max: Point::new(i as f64 * 1.7 + 1.0, j as f64 * 1.3 + 0.4),
             })
             .collect();
-        let index = ObstacleIndex::new(rects, 0.5);
+        let index = ObstacleIndex::build(rects);
         let mut x = 7u64;
         let mut next = || {
             x = x

@@ -3,7 +3,7 @@
 //! only the rest.
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, BufWriter, Seek, SeekFrom, Write};
+use std::io::{BufReader, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
@@ -54,15 +54,19 @@ impl Journal {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
         }
         let mut resumed = Resumed::default();
+        // A finished record file has no torn line to forgive: read back strictly.
+        let mut strict = false;
         if resume && !path.exists() {
             if let Some(done) = finished.filter(|f| f.exists()) {
+                crate::input::open_regular(done).map_err(io(done))?;
                 std::fs::copy(done, path).map_err(io(done))?;
+                strict = true;
             }
         }
         let mut stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
         stamp.insert("setup".into(), setup.clone());
         let keep = if resume && path.exists() {
-            let (trials, keep, torn) = read_back(path, identity, shard, indices)?;
+            let (trials, keep, torn) = read_back(path, identity, shard, indices, strict)?;
             resumed = Resumed { trials, torn };
             keep
         } else {
@@ -127,33 +131,46 @@ impl Journal {
 }
 
 /// Reads a journal's complete lines back; returns the trials, the byte length of the
-/// complete lines and the bytes of a torn last line.
+/// complete lines and the bytes of a torn last line. A torn line is forgiven only where a
+/// kill mid-write leaves one — the end of a journal (not of a finished file: `strict`),
+/// holding the start of a record — and anything else that is not a record is refused.
 fn read_back(
     path: &Path,
     identity: &Identity,
     shard: (usize, usize),
     indices: &[usize],
+    strict: bool,
 ) -> Result<(Vec<Trial>, u64, usize), RecordError> {
     let io = |source| RecordError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let mut reader = BufReader::new(File::open(path).map_err(io)?);
+    let mut reader = BufReader::new(crate::input::open_regular(path).map_err(io)?);
     let (mut trials, mut keep, mut line) = (Vec::new(), 0u64, Vec::new());
     for n in 1.. {
-        line.clear();
-        let len = reader.read_until(b'\n', &mut line).map_err(io)?;
+        let cap = crate::input::MAX_RECORD_BYTES;
+        let len = crate::input::read_line_capped(&mut reader, &mut line, cap, n).map_err(io)?;
         if len == 0 {
             break;
         }
         if line.last() != Some(&b'\n') {
+            check_torn(path, keep, &line, strict)?;
             return Ok((trials, keep, len));
         }
-        let text = std::str::from_utf8(&line).map_err(|e| RecordError::Parse {
+        let text = std::str::from_utf8(&line).map_err(|e| RecordError::Garbage {
             path: path.to_path_buf(),
-            line: n,
-            message: e.to_string(),
+            offset: keep,
+            len,
+            what: format!("not UTF-8 text: {e}"),
         })?;
+        if text.contains('\0') {
+            return Err(RecordError::Garbage {
+                path: path.to_path_buf(),
+                offset: keep,
+                len,
+                what: "NUL bytes".into(),
+            });
+        }
         let st = parse_line(path, n, text)?;
         let mismatch = |field: &str, expected: String, found: String| RecordError::Mismatch {
             path: path.to_path_buf(),
@@ -174,11 +191,12 @@ fn read_back(
         }
         let want = indices.get(trials.len()).copied();
         if want != Some(st.trial.index) {
-            return Err(mismatch(
-                "trial",
-                want.map_or("none (the batch is complete)".into(), |w| w.to_string()),
-                st.trial.index.to_string(),
-            ));
+            return Err(RecordError::Order {
+                path: path.to_path_buf(),
+                line: n,
+                expected: want.map_or("none (the batch is complete)".into(), |w| w.to_string()),
+                found: st.trial.index,
+            });
         }
         let mut t = st.trial;
         t.compact();
@@ -186,4 +204,30 @@ fn read_back(
         keep += len as u64;
     }
     Ok((trials, keep, 0))
+}
+
+/// A torn last line must look like the start of a record that a kill cut short.
+fn check_torn(path: &Path, offset: u64, tail: &[u8], strict: bool) -> Result<(), RecordError> {
+    let what = if strict {
+        Some("the finished record file ends without a newline".to_string())
+    } else if tail.contains(&0) {
+        Some("NUL bytes".into())
+    } else if !tail.starts_with(b"{") {
+        Some("not the start of a JSON record".into())
+    } else {
+        std::str::from_utf8(tail)
+            .err()
+            // A kill can cut a multi-byte character: only an error before the end counts.
+            .filter(|e| e.error_len().is_some())
+            .map(|e| format!("not UTF-8 text: {e}"))
+    };
+    match what {
+        Some(what) => Err(RecordError::Garbage {
+            path: path.to_path_buf(),
+            offset,
+            len: tail.len(),
+            what,
+        }),
+        None => Ok(()),
+    }
 }

@@ -267,9 +267,17 @@ struct PairEntry {
 
 /// Reads `{"pairs": [{"start": [x, y], "goal": [x, y]}, …]}` (other keys ignored).
 pub fn read_pairs(path: &Path) -> Result<Vec<(Point, Point)>, ExperimentError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Io {
-        path: path.to_path_buf(),
-        source,
+    read_pairs_capped(path, crate::input::MAX_FILE_BYTES)
+}
+
+/// [`read_pairs`] of a file of at most `cap` bytes (checked before reading; a FIFO or
+/// device is refused).
+pub fn read_pairs_capped(path: &Path, cap: u64) -> Result<Vec<(Point, Point)>, ExperimentError> {
+    let text = crate::input::read_text_capped(path, cap, "--max-file-bytes").map_err(|source| {
+        ExperimentError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
     let file: PairsFile = serde_json::from_str(&text).map_err(|e| ExperimentError::Pairs {
         path: path.to_path_buf(),

@@ -44,6 +44,30 @@ pub enum RecordError {
     /// Nothing to merge.
     #[error("no trial records found")]
     Empty,
+    /// A journal's records are not the batch's trials in order.
+    #[error("{path}: line {line}: trial {found} where trial {expected} was expected: the journal's records are out of order (edited, or written by another run); move the file away, or run without --resume to start over")]
+    Order {
+        /// File.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The trial the batch expected next.
+        expected: String,
+        /// The trial the line holds.
+        found: usize,
+    },
+    /// Bytes that are not records (not a torn last line of a record being written).
+    #[error("{path}: {len} bytes at offset {offset} are not trial records ({what}); move the file away, or run without --resume to start over")]
+    Garbage {
+        /// File.
+        path: PathBuf,
+        /// Byte offset where they start.
+        offset: u64,
+        /// How many.
+        len: usize,
+        /// What they look like.
+        what: String,
+    },
     /// A record carries no experiment identity (not written by `experiment`, or by a
     /// version before identities).
     #[error("{path}: line {line}: no `experiment` identity; re-run the shard with this version")]
@@ -187,6 +211,15 @@ pub fn parse_line(path: &Path, line: usize, text: &str) -> Result<Stamped, Recor
         return Err(bad(format!("shard {:?} is not I/N with I < N", shard)));
     }
     let trial = parse_record(&v).map_err(bad)?;
+    // The per-trial seed is recomputed, so an edited or corrupted record is refused
+    // instead of silently changing the tables.
+    let want = crate::rng::trial_seed(identity.seed, trial.index as u64);
+    if trial.seed != want {
+        return Err(bad(format!(
+            "trial {} has seed {}, but the experiment's seed {} gives it {want}: the record was edited or is corrupt",
+            trial.index, trial.seed, identity.seed
+        )));
+    }
     if trial.index % shard[1] != shard[0] {
         return Err(bad(format!(
             "trial {} does not belong to shard {}/{}",
@@ -229,14 +262,21 @@ pub fn read_records(
             path: path.clone(),
             source,
         };
-        let mut reader = std::io::BufReader::new(std::fs::File::open(path).map_err(io)?);
-        let (mut offset, mut buf) = (0u64, String::new());
+        let file = crate::input::open_regular(path).map_err(io)?;
+        let mut reader = std::io::BufReader::new(file);
+        let (mut offset, mut bytes) = (0u64, Vec::new());
         for line in 1.. {
-            buf.clear();
-            let len = std::io::BufRead::read_line(&mut reader, &mut buf).map_err(io)?;
+            let cap = crate::input::MAX_RECORD_BYTES;
+            let len =
+                crate::input::read_line_capped(&mut reader, &mut bytes, cap, line).map_err(io)?;
             if len == 0 {
                 break;
             }
+            let buf = std::str::from_utf8(&bytes).map_err(|e| RecordError::Parse {
+                path: path.clone(),
+                line,
+                message: format!("not UTF-8 text: {e}"),
+            })?;
             let at = (f, offset, len);
             offset += len as u64;
             if buf.trim().is_empty() {
@@ -289,7 +329,7 @@ pub fn copy_records(
     use std::io::{Read, Seek, SeekFrom};
     let mut files = paths
         .iter()
-        .map(std::fs::File::open)
+        .map(|p| crate::input::open_regular(p))
         .collect::<std::io::Result<Vec<_>>>()?;
     let mut buf = Vec::new();
     for &(f, offset, len) in at {

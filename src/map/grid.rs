@@ -255,9 +255,13 @@ impl Grid {
         u >= 0.0 && v >= 0.0 && u < self.width as f64 && v < self.height as f64
     }
 
-    /// Whether the cell containing `p` is blocked (outside counts as blocked).
+    /// Whether the cell containing `p` is blocked (outside counts as blocked, and so
+    /// does a point that is not finite: NaN is never free).
     #[inline]
     pub fn point_blocked(&self, p: &Point) -> bool {
+        if !finite(p) {
+            return true;
+        }
         let (i, j) = self.cell_of(p);
         self.blocked_at(i, j)
     }
@@ -266,7 +270,12 @@ impl Grid {
     ///
     /// A supercover traversal (Amanatides–Woo, with both side cells taken where the
     /// segment crosses a cell corner exactly), so no corner can be clipped.
+    ///
+    /// A segment with an end that is not finite is not free.
     pub fn segment_free(&self, a: &Point, b: &Point) -> bool {
+        if !(finite(a) && finite(b)) {
+            return false;
+        }
         let (ia, ja) = self.cell_of(a);
         let (ib, jb) = self.cell_of(b);
         // Same or edge-adjacent cells: the segment touches exactly these two.
@@ -277,7 +286,12 @@ impl Grid {
     }
 
     /// The first blocked cell along `a`–`b` (as its centre), if any.
+    ///
+    /// A segment with an end that is not finite is blocked there.
     pub fn first_blocked_on_segment(&self, a: &Point, b: &Point) -> Option<Point> {
+        if let Some(p) = [a, b].into_iter().find(|p| !finite(p)) {
+            return Some(*p);
+        }
         let mut hit = None;
         self.supercover(a, b, |i, j| {
             if self.blocked_at(i, j) {
@@ -361,6 +375,12 @@ impl Grid {
     pub fn blocked_count(&self) -> usize {
         self.bits.iter().map(|w| w.count_ones() as usize).sum()
     }
+}
+
+/// Whether both coordinates of `p` are finite.
+#[inline]
+fn finite(p: &Point) -> bool {
+    p.x.is_finite() && p.y.is_finite()
 }
 
 #[cfg(test)]

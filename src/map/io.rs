@@ -175,6 +175,33 @@ pub struct LoadOptions {
     /// their own). Default [`MOVINGAI_RESOLUTION`]; the plan JSON's `resolution` records it.
     #[serde(skip, default = "movingai_resolution")]
     pub movingai_resolution: f64,
+    /// Largest map accepted, in cells, checked against image and MovingAI headers before
+    /// anything is allocated. Default [`MAX_CELLS`] (the CLI's `--max-cells`).
+    #[serde(skip, default = "default_max_cells")]
+    pub max_cells: usize,
+    /// Largest text file read whole (map YAML, MovingAI `.map` beyond its cells, `.scen`),
+    /// in bytes. Default [`crate::input::MAX_FILE_BYTES`] (the CLI's `--max-file-bytes`).
+    #[serde(skip, default = "default_max_file_bytes")]
+    pub max_file_bytes: u64,
+}
+
+fn default_max_cells() -> usize {
+    MAX_CELLS
+}
+
+fn default_max_file_bytes() -> u64 {
+    crate::input::MAX_FILE_BYTES
+}
+
+impl LoadOptions {
+    /// The most bytes a map image may have: room for `max_cells` pixels in the widest
+    /// encoding map_server reads (16-bit RGBA PNG stored uncompressed, ASCII PGM), plus
+    /// headers.
+    pub fn max_image_bytes(&self) -> u64 {
+        (self.max_cells as u64)
+            .saturating_mul(8)
+            .saturating_add(1 << 20)
+    }
 }
 
 /// The default scale of a MovingAI `.map`: 0.05 m per cell, the resolution of the
@@ -191,6 +218,8 @@ impl Default for LoadOptions {
             unknown: Unknown::Blocked,
             lethal_threshold: 100,
             movingai_resolution: MOVINGAI_RESOLUTION,
+            max_cells: MAX_CELLS,
+            max_file_bytes: crate::input::MAX_FILE_BYTES,
         }
     }
 }
@@ -258,17 +287,19 @@ pub fn load_world_with(
     yaml_path: &Path,
     opts: &LoadOptions,
 ) -> Result<(OccupancyMap, MapMeta), MapError> {
-    let yaml = std::fs::read_to_string(yaml_path).map_err(|source| MapError::Io {
+    let yaml = crate::input::read_text_capped(yaml_path, opts.max_file_bytes, "--max-file-bytes")
+        .map_err(|source| MapError::Io {
         path: yaml_path.to_path_buf(),
         source,
     })?;
     let meta = parse_meta(&yaml, yaml_path)?;
     let dir = yaml_path.parent().unwrap_or_else(|| Path::new("."));
     let image_path = dir.join(&meta.image);
-    let bytes = std::fs::read(&image_path).map_err(|source| MapError::Io {
-        path: image_path.clone(),
-        source,
-    })?;
+    let bytes = crate::input::read_capped(&image_path, opts.max_image_bytes(), "--max-cells")
+        .map_err(|source| MapError::Io {
+            path: image_path.clone(),
+            source,
+        })?;
     let name = yaml_path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -316,12 +347,12 @@ fn decode(
     };
     // The header's size is checked against the cell cap before any pixel is decoded.
     let (w, h) = reader()?.into_dimensions().map_err(bad)?;
-    if (w as usize).saturating_mul(h as usize) > max_cells() {
+    if (w as usize).saturating_mul(h as usize) > opts.max_cells {
         return Err(MapError::Image {
             path: image_path.to_path_buf(),
             message: format!(
                 "{w} × {h} pixels is more than the limit of {} cells (--max-cells)",
-                max_cells()
+                opts.max_cells
             ),
         });
     }
@@ -333,12 +364,12 @@ fn decode(
             message: "empty image".into(),
         });
     }
-    if width.saturating_mul(height) > max_cells() {
+    if width.saturating_mul(height) > opts.max_cells {
         return Err(MapError::Image {
             path: image_path.to_path_buf(),
             message: format!(
                 "{width} × {height} pixels is more than the limit of {} cells (--max-cells)",
-                max_cells()
+                opts.max_cells
             ),
         });
     }
@@ -373,19 +404,6 @@ fn decode(
 /// The most cells a map may have (10⁸: a 500 m × 500 m map at 5 cm), checked before
 /// anything is allocated.
 pub const MAX_CELLS: usize = 100_000_000;
-
-static CELL_CAP: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(MAX_CELLS);
-
-/// The cell cap in force: [`MAX_CELLS`] unless raised (or lowered) by [`set_max_cells`].
-pub fn max_cells() -> usize {
-    CELL_CAP.load(std::sync::atomic::Ordering::Relaxed)
-}
-
-/// Sets the cell cap for every map read or built from now on (the CLI's `--max-cells`),
-/// for a user who has the memory for a larger map.
-pub fn set_max_cells(n: usize) {
-    CELL_CAP.store(n.max(1), std::sync::atomic::Ordering::Relaxed);
-}
 
 /// Cell sizes outside this range (metres) are refused: below 0.1 mm a robot footprint
 /// spans billions of cells, above 1 km a single cell swallows any robot.

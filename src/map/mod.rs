@@ -23,6 +23,9 @@ pub use io::{
     LoadOptions, MapError, MapMeta, Unknown, MAX_CELLS, MAX_ORIGIN, MOVINGAI_RESOLUTION,
     RESOLUTION_RANGE,
 };
-pub use io::{max_cells, origin_ok, resolution_ok, set_max_cells};
+pub use io::{origin_ok, resolution_ok};
 pub use morph::{dilate_disc, dilate_square, squared_distance_cells};
-pub use movingai::{load_movingai, load_scen, parse_movingai, parse_scen, ScenProblem};
+pub use movingai::{
+    load_movingai, load_movingai_with, load_scen, load_scen_with, parse_movingai,
+    parse_movingai_with, parse_scen, ScenProblem,
+};

@@ -5,22 +5,47 @@
 use std::path::Path;
 
 use super::grid::{Cell, OccupancyMap};
-use super::io::{max_cells, resolution_ok, MapError};
+use super::io::{resolution_ok, LoadOptions, MapError, MAX_CELLS};
 use crate::geom::Point;
 
 /// Loads a MovingAI `.map` grid: `.`, `G` and `S` are free; everything else is blocked.
 /// MovingAI maps carry no scale, so the resolution is given; the origin is (0, 0).
 pub fn load_movingai(path: &Path, resolution: f64) -> Result<OccupancyMap, MapError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MapError::Io {
-        path: path.to_path_buf(),
-        source,
+    let opts = LoadOptions {
+        movingai_resolution: resolution,
+        ..LoadOptions::default()
+    };
+    load_movingai_with(path, &opts)
+}
+
+/// [`load_movingai`] at `opts.movingai_resolution`, with its caps: the file may hold the
+/// cells of `opts.max_cells` with a newline a cell, plus `opts.max_file_bytes`.
+pub fn load_movingai_with(path: &Path, opts: &LoadOptions) -> Result<OccupancyMap, MapError> {
+    let cap = (opts.max_cells as u64)
+        .saturating_mul(2)
+        .saturating_add(opts.max_file_bytes);
+    let text = crate::input::read_text_capped(path, cap, "--max-cells").map_err(|source| {
+        MapError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
     })?;
-    parse_movingai(path, &text, resolution)
+    parse_movingai_with(path, &text, opts.movingai_resolution, opts.max_cells)
 }
 
 /// Parses the text of a MovingAI `.map` (`path` names it in errors and gives the map
-/// its name).
+/// its name), at most [`MAX_CELLS`] cells.
 pub fn parse_movingai(path: &Path, text: &str, resolution: f64) -> Result<OccupancyMap, MapError> {
+    parse_movingai_with(path, text, resolution, MAX_CELLS)
+}
+
+/// [`parse_movingai`] with a cell cap of `max_cells`.
+pub fn parse_movingai_with(
+    path: &Path,
+    text: &str,
+    resolution: f64,
+    max_cells: usize,
+) -> Result<OccupancyMap, MapError> {
     if !resolution_ok(resolution) {
         return Err(MapError::Field {
             path: path.to_path_buf(),
@@ -51,13 +76,12 @@ pub fn parse_movingai(path: &Path, text: &str, resolution: f64) -> Result<Occupa
     // Checked before allocating: the rows must be in the file, one byte per cell at least.
     let cells_n = width
         .checked_mul(height)
-        .filter(|&n| n <= max_cells())
+        .filter(|&n| n <= max_cells)
         .ok_or_else(|| {
             bad(
                 1,
                 format!(
-                    "{width} × {height} cells is more than the limit of {} (--max-cells)",
-                    max_cells()
+                    "{width} × {height} cells is more than the limit of {max_cells} (--max-cells)"
                 ),
             )
         })?;
@@ -142,10 +166,16 @@ impl ScenProblem {
 
 /// Reads a MovingAI `.scen` file.
 pub fn load_scen(path: &Path) -> Result<Vec<ScenProblem>, MapError> {
-    let text = std::fs::read_to_string(path).map_err(|source| MapError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    load_scen_with(path, &LoadOptions::default())
+}
+
+/// [`load_scen`] with its size cap, `opts.max_file_bytes`.
+pub fn load_scen_with(path: &Path, opts: &LoadOptions) -> Result<Vec<ScenProblem>, MapError> {
+    let text = crate::input::read_text_capped(path, opts.max_file_bytes, "--max-file-bytes")
+        .map_err(|source| MapError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     parse_scen(path, &text)
 }
 

@@ -618,7 +618,7 @@ impl<'w> Prepared<'w> {
         let base = if matches!(source, Source::AnyAngle | Source::TautBand) {
             round
         } else {
-            10 * round
+            crate::safety::ATTEMPTS_PER_ROUND as u64 * round
         };
         // Re-plan the whole path on fresh seed streams while the requirement fails.
         // The SE(2) search is deterministic: re-running it would give the same path.
@@ -715,7 +715,7 @@ impl<'w> Prepared<'w> {
         };
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
         let points = nudged(grid, &a.points);
-        let points = crate::geom::densify(&points, SEED_SPACING_CELLS * grid.resolution());
+        let points = crate::geom::densify(&points, SEED_SPACING_CELLS * grid.resolution())?;
         let mut rng = Rng::new(seed, 500 + k as u64);
         Ok(RawPath {
             points: splice_failing(c, points, &self.params.rrt, &mut rng)?,

@@ -62,7 +62,7 @@ pub enum SimError {
         hi: [f64; 2],
     },
     /// The planned headings do not match the points one for one, or one is not finite.
-    #[error("planned heading {index} is missing or not finite ({headings} headings for {points} points)")]
+    #[error("planned heading {index} is missing, not finite or beyond ±10⁴ rad ({headings} headings for {points} points)")]
     BadHeading {
         /// Index of the first bad heading.
         index: usize,

@@ -65,7 +65,7 @@ impl PhysicsScene {
             robot_body,
             robot_collider,
             robot: *robot,
-            index: ObstacleIndex::new(obstacles, 0.5),
+            index: ObstacleIndex::build(obstacles),
         }
     }
 

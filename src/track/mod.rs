@@ -33,6 +33,10 @@ use crate::geom::{Point, Vector};
 use crate::params::{positive, ParamError};
 use crate::robot::Robot;
 
+/// Largest planned heading accepted, in radians (±10⁴, about 1 600 turns): a heading
+/// is an angle, and beyond this the f32 physics would round it to noise or infinity.
+pub const MAX_HEADING: f64 = 1e4;
+
 /// A path to follow: its points and, optionally, the planned heading of the leg leaving
 /// each point (an SE(2) plan; see [`HeadingMode::Planned`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -67,7 +71,8 @@ impl<'a> Route<'a> {
         if h.len() != self.points.len() {
             return Some(h.len().min(self.points.len()));
         }
-        h.iter().position(|x| !x.is_finite())
+        h.iter()
+            .position(|x| !(x.is_finite() && x.abs() <= MAX_HEADING))
     }
 
     /// The route as the tracker sees it.
@@ -163,12 +168,21 @@ impl Default for Harness {
     }
 }
 
+/// Smallest control period, seconds (0.1 ms: 10 kHz, beyond any base's controller).
+pub const MIN_DT: f64 = 1e-4;
+
+/// Largest control period, seconds (0.1 s: 10 Hz, the slowest a tracker is run at).
+pub const MAX_DT: f64 = 0.1;
+
 impl Harness {
-    /// Rejects non-positive settings and steps above 0.1 s.
+    /// Rejects non-positive settings and steps outside [`MIN_DT`]–[`MAX_DT`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        positive("dt", self.dt)?;
-        if self.dt > 0.1 {
-            return Err(ParamError::new("dt", self.dt, "must be at most 0.1 s"));
+        if !(self.dt.is_finite() && (MIN_DT..=MAX_DT).contains(&self.dt)) {
+            return Err(ParamError::new(
+                "dt",
+                self.dt,
+                "must be 1e-4 to 0.1 s (a finer step only multiplies the steps of every run)",
+            ));
         }
         positive("stall_time", self.stall_time)?;
         positive("time_factor", self.time_factor)?;
