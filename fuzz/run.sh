@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(world_yaml map_image movingai_map movingai_scen path_file shard)
+[ ${#targets[@]} -gt 0 ] || targets=(world_yaml map_image movingai_map movingai_scen path_file plan_json shard journal)
 root=..
 seed() { mkdir -p "corpus/$1"; cat > "corpus/$1/$2"; }
 python3 - <<'PY'
@@ -31,10 +31,21 @@ printf 'type octile\nheight 4\nwidth 6\nmap\n@@@@@@\n@..T.@\n@.G..@\n@@@@@@\n' |
 printf 'version 1\n0\tsmall.map\t6\t4\t1\t1\t4\t2\t3.41421356\n1\tsmall.map\t6\t4\t1\t2\t4\t1\t4.5\n' | seed movingai_scen small
 printf 'x,y\n1,1\n2,2.5\n' | seed path_file plain
 printf '\xef\xbb\xbft;x;y;theta\n0;1;1;0\n1;2;2;0.1\n' | seed path_file header
+printf 'x,y,theta\n1,1,0\n2,2.5,1.5\n' | seed path_file theta
 shared=$root/../shared/maps/movingai
 if [ -d "$shared" ]; then head -20 "$shared/arena.map.scen" | seed movingai_scen arena; fi
-mkdir -p corpus/shard
+mkdir -p corpus/shard corpus/journal corpus/plan_json
 (cd "$root" && cargo run --release -q -- experiment --trials 2 --no-sim --shard 0/1 --out fuzz/corpus/shard >/dev/null 2>&1) || true
+# A journal: a finished run's records (shard 0/1), whole and cut inside its last record.
+scratch=$(mktemp -d)
+(cd "$root" && cargo run --release -q -- experiment --trials 3 --no-sim --out "$scratch/set" >/dev/null 2>&1) || true
+if [ -f "$scratch/set/trials.jsonl" ]; then
+  cp "$scratch/set/trials.jsonl" corpus/journal/whole
+  head -c -200 "$scratch/set/trials.jsonl" > corpus/journal/torn
+fi
+rm -rf "$scratch"
+(cd "$root" && cargo run --release -q -- plan --start 1,3 --goal 8,8 --seed 5 --json -) > corpus/plan_json/plan 2>/dev/null || true
+(cd "$root" && cargo run --release -q -- plan --start 1,3 --goal 8,8 --seed 5 --safety 0.05 --json -) > corpus/plan_json/safety 2>/dev/null || true
 for t in "${targets[@]}"; do
   echo "== $t for ${secs}s"
   cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" -rss_limit_mb=1024 -max_len=65536 2>&1 |

@@ -8,7 +8,9 @@
 mod checker;
 mod rects;
 
-pub use checker::{FootprintCheck, FootprintChecker};
-pub use rects::{obstacle_rects, rect_distance, ObstacleIndex, EDGE_WALL};
+pub use checker::{FootprintCheck, FootprintChecker, MIN_CHECK_STEP};
+pub use rects::{
+    obstacle_rects, rect_distance, ObstacleIndex, DEFAULT_BUCKET, EDGE_WALL, MAX_BUCKETS,
+};
 
 pub use crate::map::DistanceField;

@@ -146,10 +146,31 @@ fn read_back(
         source,
     };
     let mut reader = BufReader::new(crate::input::open_regular(path).map_err(io)?);
+    read_journal(&mut reader, path, identity, shard, indices, strict)
+}
+
+/// Reads a journal's records from `reader` (`path` names it in errors) as `--resume`
+/// does: each line a record of experiment `identity` and `shard`, its seed recomputed,
+/// the trials `indices` in order, lines at most [`crate::input::MAX_RECORD_BYTES`]; a
+/// torn last line is forgiven only when it looks like a record cut short (never with
+/// `strict`). Returns the trials, the byte length of the records kept and the bytes of a
+/// torn last line.
+pub fn read_journal(
+    reader: &mut impl std::io::BufRead,
+    path: &Path,
+    identity: &Identity,
+    shard: (usize, usize),
+    indices: &[usize],
+    strict: bool,
+) -> Result<(Vec<Trial>, u64, usize), RecordError> {
+    let io = |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let (mut trials, mut keep, mut line) = (Vec::new(), 0u64, Vec::new());
     for n in 1.. {
         let cap = crate::input::MAX_RECORD_BYTES;
-        let len = crate::input::read_line_capped(&mut reader, &mut line, cap, n).map_err(io)?;
+        let len = crate::input::read_line_capped(reader, &mut line, cap, n).map_err(io)?;
         if len == 0 {
             break;
         }

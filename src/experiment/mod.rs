@@ -20,7 +20,7 @@ pub use write::{
 };
 
 pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
-pub use journal::{Journal, Resumed};
+pub use journal::{read_journal, Journal, Resumed};
 pub use ompl::{utc_date, write_ompl_log, OmplHeader};
 pub use record::{
     copy_records, parse_line, parse_record, parse_records, read_records, trial_record, RecordAt,
