@@ -287,7 +287,7 @@ fn a_physics_run_that_cannot_run_is_counted_not_dropped() {
     assert!(t.runs.is_empty());
     assert_eq!(t.sim_errors.len(), 2, "{:?}", t.sim_errors);
     assert!(t.sim_errors[0].starts_with("raw: ") && t.sim_errors[0].contains("lookahead"));
-    assert_eq!(summary(&[t]).sim_errors, 2);
+    assert_eq!(summary(&[t][..]).unwrap().sim_errors, 2);
 }
 
 #[test]

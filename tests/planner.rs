@@ -123,7 +123,7 @@ fn smoothed_paths_are_free_and_shorter_on_paper_office() {
         );
         assert_eq!(pts.len(), 501);
     }
-    let s = summary(&trials);
+    let s = summary(&trials).unwrap();
     assert_eq!(s.collision_free, 100);
     assert!(
         s.repaired > 0,

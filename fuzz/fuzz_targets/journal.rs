@@ -18,10 +18,10 @@ fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("fuzz.partial.jsonl");
     for strict in [false, true] {
         let mut reader = std::io::Cursor::new(data);
-        if let Ok((trials, keep, torn)) =
+        if let Ok((done, keep, torn)) =
             read_journal(&mut reader, path, &identity, (0, 1), &indices, strict)
         {
-            assert!(trials.iter().enumerate().all(|(k, t)| t.index == k));
+            assert!(done <= indices.len());
             assert!(keep as usize + torn <= data.len());
             assert!(!strict || torn == 0);
         }

@@ -8,10 +8,10 @@ use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, copy_records, params_hash, read_pairs_capped, read_records, robot_record,
-    run_batch, shard_indices, tool, utc_date, world_hash, write_figures, write_ompl_log,
-    write_results, Batch, Evaluator, ExperimentConfig, Identity, Journal, OmplHeader, Resumed,
-    JOURNAL, RESULT_FILES,
+    controller_record, copy_records, find_map, params_hash, read_pairs_capped, read_records,
+    robot_record, run_batch, shard_indices, tool, utc_date, world_hash, write_figures,
+    write_ompl_log, write_results, Batch, Evaluator, ExperimentConfig, Identity, Journal, Next,
+    OmplHeader, RecordFile, ResultsWriter, Resumed, Trials, JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::{resolve_out, Access, Committed, OutLock, ResultSet, Staged};
@@ -295,10 +295,26 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     )
     .with_context(|| format!("--out {}: the trial journal", a.out.display()))?;
     report_resume(&a, &journal_file, &resumed, indices.len());
-    let mut trials = resumed.trials;
-    let todo = &indices[trials.len()..];
+    let journaled = RecordFile::new(&journal_file);
+    // The tables are written as the trials arrive (the resumed ones read back from the
+    // journal first): nothing of a trial is held once it is journaled.
+    let mut results = match &set {
+        Some(set) => Some(ResultsWriter::begin(set.dir())?),
+        None => None,
+    };
+    let mut failures = Failures::default();
+    if resumed.done > 0 {
+        journaled.each(&mut |t| {
+            failures.push(t, &limits);
+            if let Some(r) = &mut results {
+                r.push(t)?;
+            }
+            Ok(Next::More)
+        })?;
+    }
+    let todo = &indices[resumed.done..];
     let started = std::time::SystemTime::now();
-    let progress = Progress::new(indices.len(), trials.len(), a.progress_every);
+    let progress = Progress::new(indices.len(), resumed.done, a.progress_every);
     let mut sink = |chunk: &[smoothpath::experiment::Trial]| {
         let write = |e| smoothpath::experiment::ExperimentError::Write {
             path: journal_file.clone(),
@@ -306,21 +322,19 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         };
         for t in chunk {
             journal.append(t).map_err(write)?;
+            failures.push(t, &limits);
+            if let Some(r) = &mut results {
+                r.push(t)?;
+            }
         }
         journal.sync().map_err(write)
     };
-    trials.extend(run_batch(
-        &batch,
-        todo,
-        a.threads,
-        &|| progress.tick(),
-        &mut sink,
-    )?);
+    run_batch(&batch, todo, a.threads, &|| progress.tick(), &mut sink)?;
     progress.finish();
     hook::point("batch-done")?;
     // The OMPL log is staged now and appears with the result set, or not at all.
     let ompl = match &a.ompl_log {
-        Some(path) => Some(stage_ompl(path, &identity, &setup, started, &trials)?),
+        Some(path) => Some(stage_ompl(path, &identity, &setup, started, &journaled)?),
         None => None,
     };
     if let Some((i, n)) = a.shard {
@@ -335,7 +349,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
             done_file.display(),
-            trials.len()
+            indices.len()
         );
         return Ok(());
     }
@@ -350,10 +364,13 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         .seal(&set.dir().join("trials.jsonl"))
         .with_context(|| format!("--out {}: staging trials.jsonl", a.out.display()))?;
     hook::point("journal-sealed")?;
-    let md = write_results(set.dir(), &meta, &trials)?;
+    let results = results.expect("a result set is written unless sharded");
+    let written = results.finish(&meta)?;
     hook::point("tables-written")?;
-    if let Some(shown) = batch.shown(&trials)? {
-        write_figures(set.dir(), main, &robot, &shown, a.seed)?;
+    if let Some(index) = written.shown {
+        if let Some(shown) = batch.shown_at(index)? {
+            write_figures(set.dir(), main, &robot, &shown, a.seed)?;
+        }
     }
     hook::point("figures-written")?;
     let log = commit_ompl(ompl, &a.ompl_log)?;
@@ -366,10 +383,19 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     }
     drop(log);
     hook::point("committed")?;
-    print!("{md}");
+    print_file(&out.join("tables.md"))?;
     eprintln!("wrote {}", a.out.display());
-    check_sim_errors(&trials, a.keep_going)?;
-    check_limits(&trials, &limits)
+    check_sim_errors(&failures.sim_errors, a.keep_going)?;
+    check_limits(failures.broken)
+}
+
+/// Copies a file to stdout (the tables `experiment` prints, streamed, not held).
+fn print_file(path: &std::path::Path) -> Result<()> {
+    let mut f = std::fs::File::open(path).with_context(|| format!("reading {}", path.display()))?;
+    let mut out = std::io::stdout().lock();
+    std::io::copy(&mut f, &mut out).context("writing to stdout")?;
+    std::io::Write::flush(&mut out).context("writing to stdout")?;
+    Ok(())
 }
 
 /// Puts the staged OMPL log in place, keeping the file it replaces until the result
@@ -392,7 +418,7 @@ fn stage_ompl(
     identity: &Identity,
     setup: &serde_json::Value,
     started: std::time::SystemTime,
-    trials: &[smoothpath::experiment::Trial],
+    trials: &RecordFile,
 ) -> Result<Staged> {
     let since =
         |t: std::time::SystemTime| t.duration_since(std::time::UNIX_EPOCH).unwrap_or_default();
@@ -409,10 +435,7 @@ fn stage_ompl(
         steering,
         setup: &text,
         total_seconds: started.elapsed().map_or(0.0, |d| d.as_secs_f64()),
-        time_limit: trials
-            .iter()
-            .find_map(|t| t.plan.as_ref().ok()?.params.time_limit)
-            .unwrap_or(0.0),
+        time_limit: find_map(trials, |t| t.plan.as_ref().ok()?.params.time_limit)?.unwrap_or(0.0),
         date: &utc_date(since(started).as_secs()),
         host: host.trim(),
     };
@@ -434,36 +457,46 @@ fn report_resume(a: &ExperimentArgs, journal: &std::path::Path, r: &Resumed, tot
         };
         eprintln!(
             "resuming: {} of {total} trials already in {}{torn}",
-            r.trials.len(),
+            r.done,
             journal.display()
         );
     }
 }
 
-/// The smoothed runs of the trials the main pipeline reports as successes must respect
-/// the limits (raw runs are the comparison, not the product).
-fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Result<()> {
-    let broken: Vec<String> = trials
-        .iter()
-        .filter(|t| {
-            t.plan.as_ref().is_ok_and(|p| {
-                p.safety
-                    .as_ref()
-                    .map_or(p.smoothed.collision_free, |s| s.met)
-            })
-        })
-        .flat_map(|t| {
-            t.runs
-                .iter()
-                .filter(|r| r.path == "smoothed")
-                .flat_map(move |r| {
-                    let mut r = r.clone();
-                    r.path = format!("trial {} smoothed", t.index);
-                    r.violations(limits)
-                })
-        })
-        .map(|v| v.to_string())
-        .collect();
+/// What fails a finished batch: physics runs that could not run, and the broken limits
+/// of the smoothed runs the main pipeline reports as successes (raw runs are the
+/// comparison, not the product).
+#[derive(Default)]
+struct Failures {
+    sim_errors: Vec<String>,
+    broken: Vec<String>,
+}
+
+impl Failures {
+    fn push(&mut self, t: &smoothpath::experiment::Trial, limits: &Limits) {
+        let errors = t
+            .sim_errors
+            .iter()
+            .map(|e| format!("trial {}: {e}", t.index));
+        self.sim_errors.extend(errors);
+        let success = t.plan.as_ref().is_ok_and(|p| {
+            p.safety
+                .as_ref()
+                .map_or(p.smoothed.collision_free, |s| s.met)
+        });
+        if success {
+            for r in t.runs.iter().filter(|r| r.path == "smoothed") {
+                let mut r = r.clone();
+                r.path = format!("trial {} smoothed", t.index);
+                self.broken
+                    .extend(r.violations(limits).into_iter().map(|v| v.to_string()));
+            }
+        }
+    }
+}
+
+/// Broken limits fail the command with exit 3 (after the results are written).
+fn check_limits(broken: Vec<String>) -> Result<()> {
     if broken.is_empty() {
         Ok(())
     } else {
@@ -473,15 +506,7 @@ fn check_limits(trials: &[smoothpath::experiment::Trial], limits: &Limits) -> Re
 
 /// A physics run that could not run fails the command (after the results are written)
 /// unless `--keep-going` was given.
-fn check_sim_errors(trials: &[smoothpath::experiment::Trial], keep_going: bool) -> Result<()> {
-    let failed: Vec<String> = trials
-        .iter()
-        .flat_map(|t| {
-            t.sim_errors
-                .iter()
-                .map(move |e| format!("trial {}: {e}", t.index))
-        })
-        .collect();
+fn check_sim_errors(failed: &[String], keep_going: bool) -> Result<()> {
     if failed.is_empty() || keep_going {
         return Ok(());
     }
@@ -535,10 +560,10 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     let records = set.dir().join("trials.jsonl");
     smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))
         .with_context(|| format!("--out {}: writing trials.jsonl", a.out.display()))?;
-    let md = write_results(set.dir(), &meta, &trials)?;
+    write_results(set.dir(), &meta, &trials)?;
     set.commit()
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
-    print!("{md}");
+    print_file(&out.join("tables.md"))?;
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }

@@ -2,8 +2,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::Trial;
-use crate::stats::quantile;
+use super::source::{Next, Trials};
+use super::{ExperimentError, Trial};
+use crate::stats::{empty_sum, Spill};
 
 /// Aggregates of one pipeline over a set of trials.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -54,81 +55,155 @@ pub struct PipelineStats {
     pub max_tracking_error: f64,
 }
 
+/// Running [`PipelineStats`] of one pipeline: counts and sums in trial order, the
+/// quantiles' values in [`Spill`]s, so any number of trials fits in bounded memory.
+#[derive(Debug)]
+pub struct PipelineAcc {
+    name: String,
+    trials: usize,
+    successes: usize,
+    ratio_sum: f64,
+    curv: Spill,
+    max_curvature: f64,
+    planned: Spill,
+    physics: Spill,
+    /// The physics clearances of the runs without contact: the violations are the runs
+    /// with contact plus those of these below D_s − tolerance (known at the end).
+    untouched: Spill,
+    times: Spill,
+    touched: usize,
+    contacts: usize,
+    reached: usize,
+    predicted_min: f64,
+    max_gap: f64,
+    max_tracking_error: f64,
+}
+
+impl PipelineAcc {
+    /// A pipeline named `name`.
+    pub fn new(name: &str) -> Self {
+        PipelineAcc {
+            name: name.to_string(),
+            trials: 0,
+            successes: 0,
+            ratio_sum: empty_sum(),
+            curv: Spill::new(),
+            max_curvature: f64::NAN,
+            planned: Spill::new(),
+            physics: Spill::new(),
+            untouched: Spill::new(),
+            times: Spill::new(),
+            touched: 0,
+            contacts: 0,
+            reached: 0,
+            predicted_min: f64::NAN,
+            max_gap: f64::NAN,
+            max_tracking_error: f64::NAN,
+        }
+    }
+
+    /// Trials pushed so far.
+    pub fn trials(&self) -> usize {
+        self.trials
+    }
+
+    /// Adds one trial of this pipeline.
+    pub fn push(&mut self, t: &Trial) -> Result<(), ExperimentError> {
+        self.trials += 1;
+        let Ok(p) = &t.plan else {
+            return Ok(());
+        };
+        if !p
+            .safety
+            .as_ref()
+            .map_or(p.smoothed.collision_free, |s| s.met)
+        {
+            return Ok(());
+        }
+        let spill = ExperimentError::Spill;
+        self.successes += 1;
+        self.ratio_sum += p.smoothed.length / p.raw.length;
+        self.curv.push(p.smoothed.max_curvature).map_err(spill)?;
+        self.max_curvature = self.max_curvature.max(p.smoothed.max_curvature);
+        if let Some(c) = t.footprint_clearance {
+            self.planned.push(c).map_err(spill)?;
+        }
+        self.times.push(p.timing_us.total).map_err(spill)?;
+        let run = t.runs.iter().find(|r| r.path == "smoothed");
+        if let Some(r) = run {
+            self.physics.push(r.min_clearance).map_err(spill)?;
+            self.touched += (r.contacts > 0) as usize;
+            self.contacts += r.contacts;
+            if r.contacts == 0 {
+                self.untouched.push(r.min_clearance).map_err(spill)?;
+            }
+            self.reached += r.reached_goal as usize;
+            self.max_tracking_error = self.max_tracking_error.max(r.max_tracking_error);
+        }
+        if let Some(pr) = p.safety.as_ref().and_then(|s| s.prediction.as_ref()) {
+            let pred = pr.verdict.predicted_min_clearance;
+            self.predicted_min = self.predicted_min.min(pred);
+            if let Some(r) = run {
+                self.max_gap = self.max_gap.max((r.min_clearance - pred).abs());
+            }
+        }
+        Ok(())
+    }
+
+    /// The statistics of the trials pushed, judged against D_s = `clearance` with
+    /// `tolerance`.
+    pub fn finish(
+        &mut self,
+        clearance: f64,
+        tolerance: f64,
+    ) -> Result<PipelineStats, ExperimentError> {
+        let spill = ExperimentError::Spill;
+        let close = self
+            .untouched
+            .count_below(clearance - tolerance)
+            .map_err(spill)?;
+        let n = self.successes;
+        let curv = self.curv.summarise(&[0.5]).map_err(spill)?;
+        let planned = self.planned.summarise(&[0.0, 0.5]).map_err(spill)?;
+        let physics = self.physics.summarise(&[0.0, 0.05, 0.5]).map_err(spill)?;
+        let times = self.times.summarise(&[0.5, 0.9]).map_err(spill)?;
+        Ok(PipelineStats {
+            pipeline: self.name.clone(),
+            trials: self.trials,
+            successes: n,
+            success_rate: n as f64 / self.trials.max(1) as f64,
+            mean_length_ratio: self.ratio_sum / n.max(1) as f64,
+            median_max_curvature: curv.quantiles[0],
+            max_curvature: self.max_curvature,
+            planned_clearance_min: planned.quantiles[0],
+            planned_clearance_median: planned.quantiles[1],
+            physics_clearance_min: physics.quantiles[0],
+            physics_clearance_p5: physics.quantiles[1],
+            physics_clearance_median: physics.quantiles[2],
+            touched: self.touched,
+            contacts: self.contacts,
+            violations: self.touched + close,
+            reached: self.reached,
+            median_plan_us: times.quantiles[0],
+            p90_plan_us: times.quantiles[1],
+            predicted_clearance_min: self.predicted_min,
+            max_prediction_gap: self.max_gap,
+            max_tracking_error: self.max_tracking_error,
+        })
+    }
+}
+
 /// Statistics of `trials` (a pipeline's) judged against D_s = `clearance` with tolerance
 /// `tolerance`; planned clearances are the trials' recorded footprint clearances.
 pub fn pipeline_stats(
     name: &str,
-    trials: &[Trial],
+    trials: &(impl Trials + ?Sized),
     clearance: f64,
     tolerance: f64,
-) -> PipelineStats {
-    let ok: Vec<&Trial> = trials
-        .iter()
-        .filter(|t| match &t.plan {
-            Ok(p) => p
-                .safety
-                .as_ref()
-                .map_or(p.smoothed.collision_free, |s| s.met),
-            Err(_) => false,
-        })
-        .collect();
-    let plans: Vec<_> = ok.iter().filter_map(|t| t.plan.as_ref().ok()).collect();
-    let ratios: Vec<f64> = plans
-        .iter()
-        .map(|p| p.smoothed.length / p.raw.length)
-        .collect();
-    let mut curv: Vec<f64> = plans.iter().map(|p| p.smoothed.max_curvature).collect();
-    let mut planned: Vec<f64> = ok.iter().filter_map(|t| t.footprint_clearance).collect();
-    let runs: Vec<_> = ok
-        .iter()
-        .filter_map(|t| t.runs.iter().find(|r| r.path == "smoothed"))
-        .collect();
-    let mut physics: Vec<f64> = runs.iter().map(|r| r.min_clearance).collect();
-    let mut times: Vec<f64> = plans.iter().map(|p| p.timing_us.total).collect();
-    let n = ok.len();
-    let predicted: Vec<(f64, Option<f64>)> = ok
-        .iter()
-        .filter_map(|t| {
-            let p = t.plan.as_ref().ok()?.safety.as_ref()?.prediction.as_ref()?;
-            let run = t.runs.iter().find(|r| r.path == "smoothed");
-            Some((
-                p.verdict.predicted_min_clearance,
-                run.map(|r| r.min_clearance),
-            ))
-        })
-        .collect();
-    PipelineStats {
-        pipeline: name.to_string(),
-        trials: trials.len(),
-        successes: n,
-        success_rate: n as f64 / trials.len().max(1) as f64,
-        mean_length_ratio: ratios.iter().sum::<f64>() / n.max(1) as f64,
-        median_max_curvature: quantile(&mut curv, 0.5),
-        max_curvature: curv.iter().copied().fold(f64::NAN, f64::max),
-        planned_clearance_min: quantile(&mut planned, 0.0),
-        planned_clearance_median: quantile(&mut planned, 0.5),
-        physics_clearance_min: quantile(&mut physics, 0.0),
-        physics_clearance_p5: quantile(&mut physics, 0.05),
-        physics_clearance_median: quantile(&mut physics, 0.5),
-        touched: runs.iter().filter(|r| r.contacts > 0).count(),
-        contacts: runs.iter().map(|r| r.contacts).sum(),
-        violations: runs
-            .iter()
-            .filter(|r| r.contacts > 0 || r.min_clearance < clearance - tolerance)
-            .count(),
-        reached: runs.iter().filter(|r| r.reached_goal).count(),
-        median_plan_us: quantile(&mut times, 0.5),
-        p90_plan_us: quantile(&mut times, 0.9),
-        predicted_clearance_min: predicted.iter().map(|p| p.0).fold(f64::NAN, f64::min),
-        max_prediction_gap: predicted
-            .iter()
-            .filter_map(|&(pred, phys)| phys.map(|c| (c - pred).abs()))
-            .fold(f64::NAN, f64::max),
-        max_tracking_error: runs
-            .iter()
-            .map(|r| r.max_tracking_error)
-            .fold(f64::NAN, f64::max),
-    }
+) -> Result<PipelineStats, ExperimentError> {
+    let mut acc = PipelineAcc::new(name);
+    trials.each(&mut |t| acc.push(t).map(|()| Next::More))?;
+    acc.finish(clearance, tolerance)
 }
 
 /// The comparison as a Markdown table, one row per pipeline.

@@ -23,8 +23,9 @@ pub struct Journal {
 /// What resuming found in a journal.
 #[derive(Debug, Default)]
 pub struct Resumed {
-    /// The trials already done, in order (compacted: tables need no points).
-    pub trials: Vec<Trial>,
+    /// How many of the batch's trials are already done (the first ones, in order; their
+    /// records stay on disk and are read again for the tables, never held).
+    pub done: usize,
     /// Bytes of a torn last line (a kill mid-write) that were dropped.
     pub torn: usize,
 }
@@ -66,8 +67,8 @@ impl Journal {
         let mut stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
         stamp.insert("setup".into(), setup.clone());
         let keep = if resume && path.exists() {
-            let (trials, keep, torn) = read_back(path, identity, shard, indices, strict)?;
-            resumed = Resumed { trials, torn };
+            let (done, keep, torn) = read_back(path, identity, shard, indices, strict)?;
+            resumed = Resumed { done, torn };
             keep
         } else {
             0
@@ -130,7 +131,7 @@ impl Journal {
     }
 }
 
-/// Reads a journal's complete lines back; returns the trials, the byte length of the
+/// Reads a journal's complete lines back; returns how many trials, the byte length of the
 /// complete lines and the bytes of a torn last line. A torn line is forgiven only where a
 /// kill mid-write leaves one — the end of a journal (not of a finished file: `strict`),
 /// holding the start of a record — and anything else that is not a record is refused.
@@ -140,7 +141,7 @@ fn read_back(
     shard: (usize, usize),
     indices: &[usize],
     strict: bool,
-) -> Result<(Vec<Trial>, u64, usize), RecordError> {
+) -> Result<(usize, u64, usize), RecordError> {
     let io = |source| RecordError::Io {
         path: path.to_path_buf(),
         source,
@@ -153,8 +154,8 @@ fn read_back(
 /// does: each line a record of experiment `identity` and `shard`, its seed recomputed,
 /// the trials `indices` in order, lines at most [`crate::input::MAX_RECORD_BYTES`]; a
 /// torn last line is forgiven only when it looks like a record cut short (never with
-/// `strict`). Returns the trials, the byte length of the records kept and the bytes of a
-/// torn last line.
+/// `strict`). Returns how many trials it holds, the byte length of the records kept and
+/// the bytes of a torn last line.
 pub fn read_journal(
     reader: &mut impl std::io::BufRead,
     path: &Path,
@@ -162,12 +163,12 @@ pub fn read_journal(
     shard: (usize, usize),
     indices: &[usize],
     strict: bool,
-) -> Result<(Vec<Trial>, u64, usize), RecordError> {
+) -> Result<(usize, u64, usize), RecordError> {
     let io = |source| RecordError::Io {
         path: path.to_path_buf(),
         source,
     };
-    let (mut trials, mut keep, mut line) = (Vec::new(), 0u64, Vec::new());
+    let (mut done, mut keep, mut line) = (0usize, 0u64, Vec::new());
     for n in 1.. {
         let cap = crate::input::MAX_RECORD_BYTES;
         let len = crate::input::read_line_capped(reader, &mut line, cap, n).map_err(io)?;
@@ -176,7 +177,7 @@ pub fn read_journal(
         }
         if line.last() != Some(&b'\n') {
             check_torn(path, keep, &line, strict)?;
-            return Ok((trials, keep, len));
+            return Ok((done, keep, len));
         }
         let text = std::str::from_utf8(&line).map_err(|e| RecordError::Garbage {
             path: path.to_path_buf(),
@@ -210,7 +211,7 @@ pub fn read_journal(
                 format!("{}/{}", st.shard[0], st.shard[1]),
             ));
         }
-        let want = indices.get(trials.len()).copied();
+        let want = indices.get(done).copied();
         if want != Some(st.trial.index) {
             return Err(RecordError::Order {
                 path: path.to_path_buf(),
@@ -219,12 +220,10 @@ pub fn read_journal(
                 found: st.trial.index,
             });
         }
-        let mut t = st.trial;
-        t.compact();
-        trials.push(t);
+        done += 1;
         keep += len as u64;
     }
-    Ok((trials, keep, 0))
+    Ok((done, keep, 0))
 }
 
 /// A torn last line must look like the start of a record that a kill cut short.

@@ -10,13 +10,14 @@ mod journal;
 mod ompl;
 mod record;
 mod run;
+mod source;
 mod tables;
 mod write;
 
 pub use run::{max_threads, run_batch, shard_indices, Batch, Shown, CHUNK, MAX_THREADS_PER_CORE};
 pub use write::{
-    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_results, JOURNAL,
-    RESULT_FILES,
+    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_results,
+    ResultsWriter, Written, JOURNAL, RESULT_FILES,
 };
 
 pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
@@ -28,6 +29,7 @@ pub use record::{
 };
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};
+pub use source::{find_map, Baselines, Next, RecordFile, Trials, Visit};
 
 pub use tables::{
     sim_summary, sim_table_csv, sim_table_md, summary, table2_csv, table2_md, table3_csv,
@@ -84,6 +86,12 @@ pub enum ExperimentError {
         /// What is wrong.
         reason: String,
     },
+    /// A records file could not be read back.
+    #[error(transparent)]
+    Records(#[from] RecordError),
+    /// A temporary file of the tables' order statistics could not be written or read.
+    #[error("the tables' temporary files: {0}")]
+    Spill(std::io::Error),
     /// No start/goal pair could be drawn.
     #[error("trial {trial}: no start/goal pair at least {min_distance} m apart in one free component after {retries} draws")]
     NoPair {

@@ -6,7 +6,8 @@
 
 use std::io::Write;
 
-use super::{Identity, Trial};
+use super::source::{Next, Trials};
+use super::{ExperimentError, Identity, Trial};
 use crate::pipeline::PlanReport;
 use crate::sim::SimReport;
 
@@ -30,10 +31,48 @@ pub struct OmplHeader<'a> {
 }
 
 /// One planner of the log: which path of which pipeline.
-struct Planner<'a> {
+struct Planner {
     name: String,
     raw: bool,
-    trials: Vec<&'a Trial>,
+    /// The paper baseline's runs (each trial's `baseline`), not the main pipeline's.
+    baseline: bool,
+    runs: usize,
+    settings: Vec<(String, String)>,
+}
+
+/// What the planners' headers need, from one pass over the trials.
+#[derive(Default)]
+struct Sets {
+    trials: usize,
+    baselines: usize,
+    first: Option<Trial>,
+    first_baseline: Option<Trial>,
+    planned: Option<PlanReport>,
+    planned_baseline: Option<PlanReport>,
+}
+
+impl Sets {
+    fn of(trials: &(impl Trials + ?Sized)) -> Result<Sets, ExperimentError> {
+        let mut s = Sets::default();
+        let note = |first: &mut Option<Trial>, planned: &mut Option<PlanReport>, t: &Trial| {
+            if first.is_none() {
+                *first = Some(t.clone());
+            }
+            if planned.is_none() {
+                *planned = t.plan.as_ref().ok().cloned();
+            }
+        };
+        trials.each(&mut |t| {
+            s.trials += 1;
+            note(&mut s.first, &mut s.planned, t);
+            if let Some(b) = t.baseline.as_deref() {
+                s.baselines += 1;
+                note(&mut s.first_baseline, &mut s.planned_baseline, b);
+            }
+            Ok(Next::More)
+        })?;
+        Ok(s)
+    }
 }
 
 /// Run properties, in OMPL's `name TYPE` form.
@@ -133,9 +172,16 @@ fn run_values(t: &Trial, raw: bool) -> Vec<String> {
     ]
 }
 
-/// Writes the OMPL benchmark log of `trials` (compacted trials suffice).
-pub fn write_ompl_log(w: &mut dyn Write, h: &OmplHeader, trials: &[Trial]) -> std::io::Result<()> {
+/// Writes the OMPL benchmark log of `trials` (compacted trials suffice; they are read
+/// once for the headers and once per planner, never held).
+pub fn write_ompl_log(
+    w: &mut dyn Write,
+    h: &OmplHeader,
+    trials: &(impl Trials + ?Sized),
+) -> std::io::Result<()> {
     let id = h.identity;
+    let reading = |e: ExperimentError| std::io::Error::other(e.to_string());
+    let sets = Sets::of(trials).map_err(reading)?;
     let version = id.tool.split_whitespace().last().unwrap_or("0.0.0");
     writeln!(w, "smoothpath version {version}")?;
     let name: String = format!("smoothpath_{}_{}_seed{}", id.world, id.pipeline, id.seed)
@@ -162,28 +208,49 @@ pub fn write_ompl_log(w: &mut dyn Write, h: &OmplHeader, trials: &[Trial]) -> st
     writeln!(w, "{} is the random seed", id.seed)?;
     writeln!(w, "{} seconds per run", h.time_limit)?;
     writeln!(w, "0 MB per run")?;
-    writeln!(w, "{} runs per planner", trials.len())?;
+    writeln!(w, "{} runs per planner", sets.trials)?;
     writeln!(w, "{} seconds spent to collect the data", h.total_seconds)?;
     writeln!(w, "0 enum types")?;
-    let planners = planners(id, h.steering, trials);
+    let planners = planners(id, h.steering, &sets);
     writeln!(w, "{} planners", planners.len())?;
     for pl in &planners {
         writeln!(w, "{}", pl.name)?;
-        let settings = settings(&pl.trials);
-        writeln!(w, "{} common properties", settings.len())?;
-        for (k, v) in &settings {
+        writeln!(w, "{} common properties", pl.settings.len())?;
+        for (k, v) in &pl.settings {
             writeln!(w, "{k} = {v}")?;
         }
         writeln!(w, "{} properties for each run", PROPERTIES.len())?;
         for p in PROPERTIES {
             writeln!(w, "{p}")?;
         }
-        writeln!(w, "{} runs", pl.trials.len())?;
-        for t in &pl.trials {
+        writeln!(w, "{} runs", pl.runs)?;
+        let mut failed: Option<std::io::Error> = None;
+        let mut rows = |t: &Trial| {
+            let t = if pl.baseline {
+                match t.baseline.as_deref() {
+                    Some(b) => b,
+                    None => return Ok(Next::More),
+                }
+            } else {
+                t
+            };
+            let mut line = String::new();
             for v in run_values(t, pl.raw) {
-                write!(w, "{v}; ")?;
+                line.push_str(&v);
+                line.push_str("; ");
             }
-            writeln!(w)?;
+            line.push('\n');
+            Ok(match w.write_all(line.as_bytes()) {
+                Ok(()) => Next::More,
+                Err(e) => {
+                    failed = Some(e);
+                    Next::Stop
+                }
+            })
+        };
+        trials.each(&mut rows).map_err(reading)?;
+        if let Some(e) = failed {
+            return Err(e);
         }
         writeln!(w, ".")?;
     }
@@ -200,7 +267,7 @@ fn one_token(s: &str) -> String {
 }
 
 /// The main pipeline's two planners and, when it ran, the paper baseline's two.
-fn planners<'a>(id: &Identity, steering: &str, trials: &'a [Trial]) -> Vec<Planner<'a>> {
+fn planners(id: &Identity, steering: &str, sets: &Sets) -> Vec<Planner> {
     let variant = |p: &str, t: Option<&Trial>| {
         let mut name = format!("smoothpath_{p}");
         if let Some(r) = t.and_then(|t| t.plan.as_ref().ok()) {
@@ -214,33 +281,47 @@ fn planners<'a>(id: &Identity, steering: &str, trials: &'a [Trial]) -> Vec<Plann
         format!("{name}_{steering}")
     };
     let mut out = Vec::new();
-    let main: Vec<&Trial> = trials.iter().collect();
-    let base: Vec<&Trial> = trials
-        .iter()
-        .filter_map(|t| t.baseline.as_deref())
-        .collect();
-    for (pipeline, set) in [(id.pipeline.as_str(), main), ("paper", base)] {
-        if set.is_empty() {
+    let main = (
+        id.pipeline.as_str(),
+        false,
+        sets.trials,
+        &sets.first,
+        &sets.planned,
+    );
+    let base = (
+        "paper",
+        true,
+        sets.baselines,
+        &sets.first_baseline,
+        &sets.planned_baseline,
+    );
+    for (pipeline, baseline, runs, first, planned) in [main, base] {
+        if runs == 0 {
             continue;
         }
-        let name = variant(pipeline, set.first().copied());
+        let name = variant(pipeline, first.as_ref());
+        let settings = settings(planned.as_ref());
         out.push(Planner {
             name: format!("{name}_raw"),
             raw: true,
-            trials: set.clone(),
+            baseline,
+            runs,
+            settings: settings.clone(),
         });
         out.push(Planner {
             name,
             raw: false,
-            trials: set,
+            baseline,
+            runs,
+            settings,
         });
     }
     out
 }
 
 /// A planner's settings, from its first planned trial.
-fn settings(trials: &[&Trial]) -> Vec<(String, String)> {
-    let Some(p) = trials.iter().find_map(|t| t.plan.as_ref().ok()) else {
+fn settings(p: Option<&PlanReport>) -> Vec<(String, String)> {
+    let Some(p) = p else {
         return Vec::new();
     };
     let q = &p.params;

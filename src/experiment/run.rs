@@ -56,20 +56,11 @@ impl Batch<'_> {
         Ok(t)
     }
 
-    /// The trial the figures draw among `trials` (the first whose smoothing needed
-    /// repair, else the first planned), run again for its typed plan and full physics
-    /// runs: trials are deterministic, so this is the same run, also after a resume.
-    pub fn shown(&self, trials: &[Trial]) -> Result<Option<Shown>, ExperimentError> {
-        let best = trials
-            .iter()
-            .filter_map(|t| {
-                let p = t.plan.as_ref().ok()?;
-                Some((!p.smoothed.initial_collision, t.index))
-            })
-            .min();
-        let Some((_, index)) = best else {
-            return Ok(None);
-        };
+    /// The trial the figures draw (`write_results` names it: the first whose smoothing
+    /// needed repair, else the first planned), run again for its typed plan and full
+    /// physics runs: trials are deterministic, so this is the same run, also after a
+    /// resume.
+    pub fn shown_at(&self, index: usize) -> Result<Option<Shown>, ExperimentError> {
         let (_, kept) = run_trial(self.main, self.components, self.cfg, index, self.eval)?;
         Ok(kept.map(|(plan, runs)| Shown { index, plan, runs }))
     }
@@ -85,15 +76,16 @@ pub fn max_threads() -> usize {
 /// Runs the trials `indices` on `threads` workers (0 = all cores; sequential without the
 /// `parallel` feature; at most [`MAX_THREADS_PER_CORE`] × the cores), [`CHUNK`] at a
 /// time, calling `progress` after each trial and handing each chunk's full records to
-/// `sink` in trial order; returns the trials compacted. Results do not depend on the
-/// thread count.
+/// `sink` in trial order. Nothing is kept: memory holds one chunk whatever the count
+/// (the sink writes the records; the tables read them back). Results do not depend on
+/// the thread count.
 pub fn run_batch(
     batch: &Batch,
     indices: &[usize],
     threads: usize,
     progress: &(dyn Fn() + Sync),
     sink: &mut dyn FnMut(&[Trial]) -> Result<(), ExperimentError>,
-) -> Result<Vec<Trial>, ExperimentError> {
+) -> Result<(), ExperimentError> {
     if threads > max_threads() {
         return Err(ExperimentError::Config {
             name: "threads",
@@ -115,18 +107,15 @@ pub fn run_batch(
         .map_err(|e| ExperimentError::Threads(e.to_string()))?;
     #[cfg(not(feature = "parallel"))]
     let _ = threads;
-    let mut out = Vec::with_capacity(indices.len());
     for chunk in indices.chunks(CHUNK) {
         #[cfg(feature = "parallel")]
-        let mut trials = {
+        let trials = {
             use rayon::prelude::*;
             pool.install(|| chunk.par_iter().map(each).collect::<Result<Vec<_>, _>>())?
         };
         #[cfg(not(feature = "parallel"))]
-        let mut trials = chunk.iter().map(each).collect::<Result<Vec<_>, _>>()?;
+        let trials = chunk.iter().map(each).collect::<Result<Vec<_>, _>>()?;
         sink(&trials)?;
-        trials.iter_mut().for_each(Trial::compact);
-        out.append(&mut trials);
     }
-    Ok(out)
+    Ok(())
 }

@@ -4,8 +4,9 @@ use std::fmt::Write;
 
 use serde::{Deserialize, Serialize};
 
-use super::Trial;
-use crate::stats::quantile;
+use super::source::{Next, Trials};
+use super::{ExperimentError, Trial};
+use crate::stats::{empty_sum, Spill};
 
 /// Aggregate figures over the successful trials.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -28,37 +29,126 @@ pub struct Summary {
     pub sim_errors: usize,
 }
 
-/// Summary of a set of trials.
-pub fn summary(trials: &[Trial]) -> Summary {
-    let ok: Vec<_> = trials.iter().filter_map(|t| t.plan.as_ref().ok()).collect();
-    let ratios: Vec<f64> = ok
-        .iter()
-        .map(|p| p.smoothed.length / p.raw.length)
-        .collect();
-    let n = ratios.len().max(1) as f64;
-    Summary {
-        trials: trials.len(),
-        sim_errors: trials.iter().map(|t| t.sim_errors.len()).sum(),
-        planned: ok.len(),
-        collision_free: ok.iter().filter(|p| p.smoothed.collision_free).count(),
-        repaired: ok.iter().filter(|p| p.smoothed.initial_collision).count(),
-        mean_ratio: if ratios.is_empty() {
-            f64::NAN
-        } else {
-            ratios.iter().sum::<f64>() / n
-        },
-        // NaN (JSON null) when nothing was planned, never ±inf.
-        min_ratio: ratios.iter().copied().fold(f64::NAN, f64::min),
-        max_ratio: ratios.iter().copied().fold(f64::NAN, f64::max),
+/// Running totals of [`Summary`]: trials pushed in index order give exactly the figures
+/// of the whole set (sums in the same order).
+#[derive(Clone, Debug)]
+pub struct SummaryAcc {
+    trials: usize,
+    sim_errors: usize,
+    planned: usize,
+    collision_free: usize,
+    repaired: usize,
+    ratio_sum: f64,
+    min_ratio: f64,
+    max_ratio: f64,
+}
+
+impl Default for SummaryAcc {
+    fn default() -> Self {
+        SummaryAcc {
+            trials: 0,
+            sim_errors: 0,
+            planned: 0,
+            collision_free: 0,
+            repaired: 0,
+            ratio_sum: empty_sum(),
+            min_ratio: f64::NAN,
+            max_ratio: f64::NAN,
+        }
     }
 }
 
-/// Table 2 as Markdown, with the note on the paper's bold rows.
-pub fn table2_md(trials: &[Trial]) -> String {
-    let mut s = String::from(
-        "| Trial | Before optimization (px) | After optimization (px) | After / before | Collision status | Repaired |\n|---:|---:|---:|---:|---:|:---:|\n",
-    );
-    for t in trials {
+impl SummaryAcc {
+    /// Adds one trial.
+    pub fn push(&mut self, t: &Trial) {
+        self.trials += 1;
+        self.sim_errors += t.sim_errors.len();
+        if let Ok(p) = &t.plan {
+            self.planned += 1;
+            self.collision_free += p.smoothed.collision_free as usize;
+            self.repaired += p.smoothed.initial_collision as usize;
+            let r = p.smoothed.length / p.raw.length;
+            self.ratio_sum += r;
+            self.min_ratio = self.min_ratio.min(r);
+            self.max_ratio = self.max_ratio.max(r);
+        }
+    }
+
+    /// The summary of the trials pushed.
+    pub fn finish(&self) -> Summary {
+        Summary {
+            trials: self.trials,
+            sim_errors: self.sim_errors,
+            planned: self.planned,
+            collision_free: self.collision_free,
+            repaired: self.repaired,
+            mean_ratio: if self.planned == 0 {
+                f64::NAN
+            } else {
+                self.ratio_sum / self.planned as f64
+            },
+            // NaN (JSON null) when nothing was planned, never ±inf.
+            min_ratio: self.min_ratio,
+            max_ratio: self.max_ratio,
+        }
+    }
+}
+
+/// Summary of a set of trials.
+pub fn summary(trials: &(impl Trials + ?Sized)) -> Result<Summary, ExperimentError> {
+    let mut acc = SummaryAcc::default();
+    trials.each(&mut |t| {
+        acc.push(t);
+        Ok(Next::More)
+    })?;
+    Ok(acc.finish())
+}
+
+/// A table written a row at a time: its head, one row per trial (or none), its foot.
+pub trait Table {
+    /// The header line(s).
+    fn head(&self) -> &'static str;
+    /// The row(s) of one trial.
+    fn row(&self, w: &mut String, t: &Trial);
+    /// What follows the rows.
+    fn foot(&self) -> &'static str {
+        ""
+    }
+}
+
+/// `table` over `trials` as one string (the tables of a batch in memory; a large one
+/// is written a row at a time by `write_results`).
+pub fn render(
+    table: &dyn Table,
+    trials: &(impl Trials + ?Sized),
+) -> Result<String, ExperimentError> {
+    let mut s = String::from(table.head());
+    trials.each(&mut |t| {
+        table.row(&mut s, t);
+        Ok(Next::More)
+    })?;
+    s.push_str(table.foot());
+    Ok(s)
+}
+
+/// Table 2 (lengths before and after optimisation) as Markdown.
+pub struct Table2Md;
+/// Table 2 as CSV.
+pub struct Table2Csv;
+/// Table 3 (waypoints) as Markdown.
+pub struct Table3Md;
+/// Table 3 as CSV.
+pub struct Table3Csv;
+/// The physics table as Markdown.
+pub struct SimTableMd;
+/// The physics table as CSV.
+pub struct SimTableCsv;
+
+impl Table for Table2Md {
+    fn head(&self) -> &'static str {
+        "| Trial | Before optimization (px) | After optimization (px) | After / before | Collision status | Repaired |\n|---:|---:|---:|---:|---:|:---:|\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
         match &t.plan {
             Ok(p) => {
                 let bold = |x: String| {
@@ -88,20 +178,24 @@ pub fn table2_md(trials: &[Trial]) -> String {
             }
         }
     }
-    s.push_str(
+    fn foot(&self) -> &'static str {
         "\nCollision status 0 = the final path is collision-free on the inflated grid (every sample and every leg between samples). \
 Bold rows collided after the first smoothing and were repaired by mid-point insertion. \
 The paper prints 0.18, 0.20 and 0.02 px \"after optimization\" for its bold rows, which cannot be path lengths; \
-this table gives the real lengths of the repaired paths.\n",
-    );
-    s
+this table gives the real lengths of the repaired paths.\n"
+    }
 }
 
-/// Table 2 as CSV.
-pub fn table2_csv(trials: &[Trial]) -> String {
-    let mut s =
-        String::from("trial,seed,before_px,after_px,ratio,collision_status,repaired,error,pathLength,isPathValid,clearance,smoothness\n");
-    for t in trials {
+/// Table 2 as Markdown, with the note on the paper's bold rows.
+pub fn table2_md(trials: &[Trial]) -> String {
+    render(&Table2Md, trials).unwrap_or_default()
+}
+
+impl Table for Table2Csv {
+    fn head(&self) -> &'static str {
+        "trial,seed,before_px,after_px,ratio,collision_status,repaired,error,pathLength,isPathValid,clearance,smoothness\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
         let m = t.metrics();
         match &t.plan {
             Ok(p) => {
@@ -132,15 +226,18 @@ pub fn table2_csv(trials: &[Trial]) -> String {
             }
         }
     }
-    s
 }
 
-/// Table 3 as Markdown.
-pub fn table3_md(trials: &[Trial]) -> String {
-    let mut s = String::from(
-        "| Trial | Initial path | Pruned path | Post-collision control points | Repair rounds |\n|---:|---:|---:|---:|---:|\n",
-    );
-    for t in trials {
+/// Table 2 as CSV.
+pub fn table2_csv(trials: &[Trial]) -> String {
+    render(&Table2Csv, trials).unwrap_or_default()
+}
+
+impl Table for Table3Md {
+    fn head(&self) -> &'static str {
+        "| Trial | Initial path | Pruned path | Post-collision control points | Repair rounds |\n|---:|---:|---:|---:|---:|\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
         if let Ok(p) = &t.plan {
             let bold = |x: String| {
                 if p.smoothed.initial_collision {
@@ -160,14 +257,21 @@ pub fn table3_md(trials: &[Trial]) -> String {
             );
         }
     }
-    s.push_str("\nPost-collision control points are those the final spline was built from (pruned points padded to at least 4, plus inserted mid-points).\n");
-    s
+    fn foot(&self) -> &'static str {
+        "\nPost-collision control points are those the final spline was built from (pruned points padded to at least 4, plus inserted mid-points).\n"
+    }
 }
 
-/// Table 3 as CSV.
-pub fn table3_csv(trials: &[Trial]) -> String {
-    let mut s = String::from("trial,seed,initial,pruned,post_collision,repair_rounds\n");
-    for t in trials {
+/// Table 3 as Markdown.
+pub fn table3_md(trials: &[Trial]) -> String {
+    render(&Table3Md, trials).unwrap_or_default()
+}
+
+impl Table for Table3Csv {
+    fn head(&self) -> &'static str {
+        "trial,seed,initial,pruned,post_collision,repair_rounds\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
         if let Ok(p) = &t.plan {
             let _ = writeln!(
                 s,
@@ -181,7 +285,11 @@ pub fn table3_csv(trials: &[Trial]) -> String {
             );
         }
     }
-    s
+}
+
+/// Table 3 as CSV.
+pub fn table3_csv(trials: &[Trial]) -> String {
+    render(&Table3Csv, trials).unwrap_or_default()
 }
 
 /// Physics statistics of one path kind over the trials that were simulated.
@@ -223,44 +331,126 @@ pub struct SimStats {
     pub free_start_min_clearance_median: f64,
 }
 
-/// Physics statistics per path kind.
-pub fn sim_summary(trials: &[Trial]) -> Vec<SimStats> {
-    ["raw", "smoothed"]
-        .iter()
-        .map(|kind| {
-            let runs: Vec<_> = trials
-                .iter()
-                .flat_map(|t| t.runs.iter())
-                .filter(|r| r.path == *kind)
-                .collect();
-            let mut clear: Vec<f64> = runs.iter().map(|r| r.min_clearance).collect();
-            clear.sort_by(f64::total_cmp);
-            let n = runs.len().max(1) as f64;
-            let times: Vec<f64> = runs.iter().filter_map(|r| r.time_to_goal).collect();
-            let free: Vec<_> = runs.iter().filter(|r| r.start_clearance >= 0.0).collect();
-            let mut free_clear: Vec<f64> = free.iter().map(|r| r.min_clearance).collect();
-            free_clear.sort_by(f64::total_cmp);
-            SimStats {
-                start_overlaps: runs.len() - free.len(),
-                free_start_runs: free.len(),
-                free_start_touched: free.iter().filter(|r| r.contacts > 0).count(),
-                free_start_min_clearance_min: free_clear.first().copied().unwrap_or(f64::NAN),
-                free_start_min_clearance_p5: quantile(&mut free_clear, 0.05),
-                free_start_min_clearance_median: quantile(&mut free_clear, 0.5),
-                path: kind.to_string(),
-                runs: runs.len(),
-                reached: runs.iter().filter(|r| r.reached_goal).count(),
-                stalled: runs.iter().filter(|r| r.stalled).count(),
-                touched: runs.iter().filter(|r| r.contacts > 0).count(),
-                mean_contacts: runs.iter().map(|r| r.contacts as f64).sum::<f64>() / n,
-                min_clearance_min: clear.first().copied().unwrap_or(f64::NAN),
-                min_clearance_p5: quantile(&mut clear, 0.05),
-                min_clearance_median: quantile(&mut clear, 0.5),
-                min_clearance_mean: clear.iter().sum::<f64>() / n,
-                mean_time_to_goal: times.iter().sum::<f64>() / times.len().max(1) as f64,
-            }
+/// Running totals of one path kind's [`SimStats`] (clearances kept in a [`Spill`]).
+#[derive(Debug)]
+struct KindAcc {
+    kind: &'static str,
+    runs: usize,
+    reached: usize,
+    stalled: usize,
+    touched: usize,
+    contacts: f64,
+    clear: Spill,
+    times: f64,
+    timed: usize,
+    free: usize,
+    free_touched: usize,
+    free_clear: Spill,
+}
+
+impl KindAcc {
+    fn new(kind: &'static str) -> Self {
+        KindAcc {
+            kind,
+            runs: 0,
+            reached: 0,
+            stalled: 0,
+            touched: 0,
+            contacts: empty_sum(),
+            clear: Spill::new(),
+            times: empty_sum(),
+            timed: 0,
+            free: 0,
+            free_touched: 0,
+            free_clear: Spill::new(),
+        }
+    }
+
+    fn push(&mut self, r: &crate::sim::SimReport) -> std::io::Result<()> {
+        self.runs += 1;
+        self.reached += r.reached_goal as usize;
+        self.stalled += r.stalled as usize;
+        self.touched += (r.contacts > 0) as usize;
+        self.contacts += r.contacts as f64;
+        self.clear.push(r.min_clearance)?;
+        if let Some(t) = r.time_to_goal {
+            self.times += t;
+            self.timed += 1;
+        }
+        if r.start_clearance >= 0.0 {
+            self.free += 1;
+            self.free_touched += (r.contacts > 0) as usize;
+            self.free_clear.push(r.min_clearance)?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) -> std::io::Result<SimStats> {
+        let c = self.clear.summarise(&[0.05, 0.5])?;
+        let f = self.free_clear.summarise(&[0.05, 0.5])?;
+        let n = self.runs.max(1) as f64;
+        Ok(SimStats {
+            start_overlaps: self.runs - self.free,
+            free_start_runs: self.free,
+            free_start_touched: self.free_touched,
+            free_start_min_clearance_min: f.first,
+            free_start_min_clearance_p5: f.quantiles[0],
+            free_start_min_clearance_median: f.quantiles[1],
+            path: self.kind.to_string(),
+            runs: self.runs,
+            reached: self.reached,
+            stalled: self.stalled,
+            touched: self.touched,
+            mean_contacts: self.contacts / n,
+            min_clearance_min: c.first,
+            min_clearance_p5: c.quantiles[0],
+            min_clearance_median: c.quantiles[1],
+            min_clearance_mean: c.sum / n,
+            mean_time_to_goal: self.times / self.timed.max(1) as f64,
         })
-        .collect()
+    }
+}
+
+/// Running [`SimStats`] of the raw and smoothed runs, in bounded memory.
+#[derive(Debug)]
+pub struct SimAcc {
+    kinds: [KindAcc; 2],
+}
+
+impl Default for SimAcc {
+    fn default() -> Self {
+        SimAcc {
+            kinds: [KindAcc::new("raw"), KindAcc::new("smoothed")],
+        }
+    }
+}
+
+impl SimAcc {
+    /// Adds one trial's runs.
+    pub fn push(&mut self, t: &Trial) -> Result<(), ExperimentError> {
+        for k in &mut self.kinds {
+            let kind = k.kind;
+            for r in t.runs.iter().filter(|r| r.path == kind) {
+                k.push(r).map_err(ExperimentError::Spill)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The statistics per path kind.
+    pub fn finish(&mut self) -> Result<Vec<SimStats>, ExperimentError> {
+        self.kinds
+            .iter_mut()
+            .map(|k| k.finish().map_err(ExperimentError::Spill))
+            .collect()
+    }
+}
+
+/// Physics statistics per path kind.
+pub fn sim_summary(trials: &(impl Trials + ?Sized)) -> Result<Vec<SimStats>, ExperimentError> {
+    let mut acc = SimAcc::default();
+    trials.each(&mut |t| acc.push(t).map(|()| Next::More))?;
+    acc.finish()
 }
 
 fn run_cells(t: &Trial, kind: &str) -> String {
@@ -283,31 +473,37 @@ fn run_cells(t: &Trial, kind: &str) -> String {
     }
 }
 
+impl Table for SimTableMd {
+    fn head(&self) -> &'static str {
+        "| Trial | Raw contacts | Raw min clearance (m) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (m) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
+        if !t.runs.is_empty() {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} |",
+                t.index,
+                run_cells(t, "raw"),
+                run_cells(t, "smoothed")
+            );
+        }
+    }
+    fn foot(&self) -> &'static str {
+        "\nMinimum clearance is the exact distance from the 0.5 m × 0.3 m footprint to the true (uninflated) obstacles and the map edge over the whole run, negative when penetrating; a contact is a start of touching (a narrow-phase contact point at distance ≤ 0.1 mm).\n"
+    }
+}
+
 /// The physics table: contacts, minimum clearance, reached and time to goal for the raw
 /// and smoothed path of every trial.
 pub fn sim_table_md(trials: &[Trial]) -> String {
-    let mut s = String::from(
-        "| Trial | Raw contacts | Raw min clearance (m) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (m) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n",
-    );
-    for t in trials.iter().filter(|t| !t.runs.is_empty()) {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} |",
-            t.index,
-            run_cells(t, "raw"),
-            run_cells(t, "smoothed")
-        );
-    }
-    s.push_str("\nMinimum clearance is the exact distance from the 0.5 m × 0.3 m footprint to the true (uninflated) obstacles and the map edge over the whole run, negative when penetrating; a contact is a start of touching (a narrow-phase contact point at distance ≤ 0.1 mm).\n");
-    s
+    render(&SimTableMd, trials).unwrap_or_default()
 }
 
-/// The physics table as CSV.
-pub fn sim_table_csv(trials: &[Trial]) -> String {
-    let mut s = String::from(
-        "trial,seed,path,reached_goal,stalled,contacts,contact_steps,max_penetration,min_clearance,time_to_goal,duration,max_tracking_error,distance_driven\n",
-    );
-    for t in trials {
+impl Table for SimTableCsv {
+    fn head(&self) -> &'static str {
+        "trial,seed,path,reached_goal,stalled,contacts,contact_steps,max_penetration,min_clearance,time_to_goal,duration,max_tracking_error,distance_driven\n"
+    }
+    fn row(&self, s: &mut String, t: &Trial) {
         for r in &t.runs {
             let _ = writeln!(
                 s,
@@ -328,5 +524,9 @@ pub fn sim_table_csv(trials: &[Trial]) -> String {
             );
         }
     }
-    s
+}
+
+/// The physics table as CSV.
+pub fn sim_table_csv(trials: &[Trial]) -> String {
+    render(&SimTableCsv, trials).unwrap_or_default()
 }

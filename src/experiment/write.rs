@@ -1,19 +1,23 @@
 //! Writing an experiment's result set: tables (Markdown, CSV), the JSON and JSON Lines
 //! records, the pairs, and the figures of the shown trial.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::{json, Value};
 
+use super::compare::PipelineAcc;
+use super::source::{Next, Trials};
+use super::tables::{
+    SimAcc, SimTableCsv, SimTableMd, SummaryAcc, Table, Table2Csv, Table2Md, Table3Csv, Table3Md,
+};
 use super::{
-    comparison_md, pipeline_stats, sim_summary, sim_table_csv, sim_table_md, summary, table2_csv,
-    table2_md, table3_csv, table3_md, trial_record, ExperimentError, PipelineStats, Shown,
-    SimStats, Trial,
+    comparison_md, trial_record, ExperimentError, PipelineStats, Shown, SimStats, Summary, Trial,
 };
 use crate::figure::{plan_figure, sim_figure, Drawn};
 use crate::output::{write_atomic, write_atomic_with};
 use crate::pipeline::Prepared;
 use crate::robot::Robot;
+use crate::stats::Spill;
 use crate::track::{Controller, Harness};
 
 fn json_err(e: serde_json::Error) -> ExperimentError {
@@ -69,26 +73,6 @@ pub fn sim_stats_md(stats: &[SimStats]) -> String {
     }
     s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out.\n");
     s
-}
-
-/// The comparison rows (paper vs safety, or safety alone without a baseline) of a safety
-/// experiment.
-fn comparison(trials: &[Trial]) -> Option<(Vec<PipelineStats>, f64, f64)> {
-    let safety = trials
-        .iter()
-        .find_map(|t| t.plan.as_ref().ok().and_then(|p| p.safety.clone()))?;
-    let base: Vec<Trial> = trials
-        .iter()
-        .filter_map(|t| t.baseline.as_deref().cloned())
-        .collect();
-    let (d, tol) = (safety.clearance, safety.tracking_tolerance);
-    // Without a baseline (`--no-baseline`) the table has the safety row alone.
-    let mut rows = Vec::new();
-    if !base.is_empty() {
-        rows.push(pipeline_stats("paper", &base, d, tol));
-    }
-    rows.push(pipeline_stats("safety", trials, d, tol));
-    Some((rows, d, tol))
 }
 
 /// The journal an unsharded run streams its records into inside `--out`, renamed to
@@ -171,17 +155,288 @@ pub(super) fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Valu
     v
 }
 
+/// A result file written a row at a time into a temporary file beside it, renamed into
+/// place by [`Streamed::finish`] (removed when dropped unfinished).
+struct Streamed {
+    tmp: PathBuf,
+    path: PathBuf,
+    w: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl Streamed {
+    fn create(out: &Path, name: &str) -> Result<Self, ExperimentError> {
+        let path = out.join(name);
+        let tmp = out.join(format!(".{name}.tmp{}", std::process::id()));
+        let f = std::fs::File::create(&tmp).map_err(|source| ExperimentError::Write {
+            path: path.clone(),
+            source,
+        })?;
+        Ok(Streamed {
+            tmp,
+            path,
+            w: Some(std::io::BufWriter::new(f)),
+        })
+    }
+
+    fn write(&mut self, bytes: &[u8]) -> Result<(), ExperimentError> {
+        use std::io::Write;
+        let w = self.w.as_mut().expect("written before finish");
+        w.write_all(bytes).map_err(|source| ExperimentError::Write {
+            path: self.path.clone(),
+            source,
+        })
+    }
+
+    fn finish(mut self) -> Result<(), ExperimentError> {
+        let err = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| ExperimentError::Write { path, source }
+        };
+        let w = self.w.take().expect("finished once");
+        let f = w
+            .into_inner()
+            .map_err(|e| err(&self.path)(e.into_error()))?;
+        f.sync_all().map_err(err(&self.path))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(err(&self.path))
+    }
+}
+
+impl Drop for Streamed {
+    fn drop(&mut self) {
+        if self.w.is_some() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// One streamed table: its file and how its rows are made.
+struct TableFile {
+    file: Streamed,
+    table: &'static dyn Table,
+    row: String,
+}
+
+impl TableFile {
+    fn create(out: &Path, name: &str, table: &'static dyn Table) -> Result<Self, ExperimentError> {
+        let mut file = Streamed::create(out, name)?;
+        file.write(table.head().as_bytes())?;
+        Ok(TableFile {
+            file,
+            table,
+            row: String::new(),
+        })
+    }
+
+    fn push(&mut self, t: &Trial) -> Result<(), ExperimentError> {
+        self.row.clear();
+        self.table.row(&mut self.row, t);
+        self.file.write(self.row.as_bytes())
+    }
+
+    fn finish(mut self) -> Result<(), ExperimentError> {
+        self.file.write(self.table.foot().as_bytes())?;
+        self.file.finish()
+    }
+}
+
+/// `pairs.json` a pair at a time: the document serialised with an empty `pairs` array,
+/// the pairs streamed into it.
+struct PairsFile {
+    file: Streamed,
+    tail: String,
+    first: bool,
+}
+
+impl PairsFile {
+    fn create(out: &Path) -> Result<Self, ExperimentError> {
+        let mut doc = json!({"pairs": []});
+        crate::output::stamp_doc(&mut doc, "pairs");
+        let text = doc.to_string();
+        let at = text.find("\"pairs\":[]").expect("the key was just set") + "\"pairs\":[".len();
+        let mut file = Streamed::create(out, "pairs.json")?;
+        file.write(text[..at].as_bytes())?;
+        Ok(PairsFile {
+            file,
+            tail: format!("{}\n", &text[at..]),
+            first: true,
+        })
+    }
+
+    fn push(&mut self, t: &Trial) -> Result<(), ExperimentError> {
+        let pair = json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]});
+        let sep = if std::mem::take(&mut self.first) {
+            ""
+        } else {
+            ","
+        };
+        self.file.write(format!("{sep}{pair}").as_bytes())
+    }
+
+    fn finish(mut self) -> Result<(), ExperimentError> {
+        let tail = std::mem::take(&mut self.tail);
+        self.file.write(tail.as_bytes())?;
+        self.file.finish()
+    }
+}
+
+/// A result set written as its trials arrive, in index order: each trial's rows go to
+/// the table files at once and its figures into running totals (order statistics in
+/// [`Spill`]s), so a batch of any size is written in bounded memory — during the batch
+/// itself, with no second reading of the records. [`ResultsWriter::finish`] adds the
+/// summaries, `tables.md` and `experiment.json` (from `trials.jsonl`, which must then be
+/// in `out`).
+pub struct ResultsWriter {
+    out: PathBuf,
+    summary: SummaryAcc,
+    sim: SimAcc,
+    has_runs: bool,
+    /// The first safety plan's report: whether (and at which D_s) the tables compare.
+    safety: Option<crate::safety::SafetyReport>,
+    paper: PipelineAcc,
+    main: PipelineAcc,
+    optimum: Spill,
+    shown: Option<(bool, usize)>,
+    tables: Vec<TableFile>,
+    pairs: PairsFile,
+}
+
+impl ResultsWriter {
+    /// Starts the table files in `out`.
+    pub fn begin(out: &Path) -> Result<Self, ExperimentError> {
+        Ok(ResultsWriter {
+            out: out.to_path_buf(),
+            summary: SummaryAcc::default(),
+            sim: SimAcc::default(),
+            has_runs: false,
+            safety: None,
+            paper: PipelineAcc::new("paper"),
+            main: PipelineAcc::new("safety"),
+            optimum: Spill::new(),
+            shown: None,
+            tables: vec![
+                TableFile::create(out, "table2.md", &Table2Md)?,
+                TableFile::create(out, "table2.csv", &Table2Csv)?,
+                TableFile::create(out, "table3.md", &Table3Md)?,
+                TableFile::create(out, "table3.csv", &Table3Csv)?,
+                TableFile::create(out, "physics.md", &SimTableMd)?,
+                TableFile::create(out, "physics.csv", &SimTableCsv)?,
+            ],
+            pairs: PairsFile::create(out)?,
+        })
+    }
+
+    /// Adds the next trial (full or compacted).
+    pub fn push(&mut self, t: &Trial) -> Result<(), ExperimentError> {
+        self.summary.push(t);
+        self.sim.push(t)?;
+        self.has_runs |= !t.runs.is_empty();
+        self.main.push(t)?;
+        if let Some(b) = t.baseline.as_deref() {
+            self.paper.push(b)?;
+        }
+        if let Ok(p) = &t.plan {
+            if self.safety.is_none() {
+                self.safety = p.safety.clone();
+            }
+            if let Some(a) = t.any_angle {
+                let r = p.smoothed.length / a;
+                self.optimum.push(r).map_err(ExperimentError::Spill)?;
+            }
+            let key = (!p.smoothed.initial_collision, t.index);
+            self.shown = Some(self.shown.map_or(key, |s| s.min(key)));
+        }
+        for table in &mut self.tables {
+            table.push(t)?;
+        }
+        self.pairs.push(t)
+    }
+
+    /// Writes the rest of the set: `meta` (an object) is the head of `experiment.json`.
+    pub fn finish(mut self, meta: &Value) -> Result<Written, ExperimentError> {
+        let out = self.out.clone();
+        let s = self.summary.finish();
+        let stats = self.sim.finish()?;
+        let cmp = match &self.safety {
+            Some(sf) => {
+                let (d, tol) = (sf.clearance, sf.tracking_tolerance);
+                // Without a baseline (`--no-baseline`) the safety row stands alone.
+                let mut rows = Vec::new();
+                if self.paper.trials() > 0 {
+                    rows.push(self.paper.finish(d, tol)?);
+                }
+                rows.push(self.main.finish(d, tol)?);
+                Some((rows, d, tol))
+            }
+            None => None,
+        };
+        let has_runs = self.has_runs;
+        self.pairs.finish()?;
+        for table in self.tables.drain(..) {
+            let name = table
+                .file
+                .path
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned());
+            if !has_runs && name.is_some_and(|n| n.starts_with("physics")) {
+                continue; // dropped: its temporary file is removed
+            }
+            table.finish()?;
+        }
+        let head = tables_head(meta, cmp.as_ref());
+        let tail = tables_tail(&s, &mut self.optimum, &stats, has_runs)?;
+        write_tables_md(&out, &head, &tail, has_runs)?;
+        if let Some((rows, d, tol)) = &cmp {
+            let path = out.join("comparison.md");
+            write_atomic(&path, comparison_md(rows, *d, *tol).as_bytes())
+                .map_err(|source| ExperimentError::Write { path, source })?;
+        }
+        let mut json = meta.clone();
+        json["summary"] = serde_json::to_value(&s).map_err(json_err)?;
+        if has_runs {
+            json["sim_summary"] = serde_json::to_value(&stats).map_err(json_err)?;
+        }
+        if let Some((rows, _, _)) = &cmp {
+            json["comparison"] = serde_json::to_value(rows).map_err(json_err)?;
+        }
+        let Value::Object(json) = json else {
+            return Err(json_err(serde::ser::Error::custom("meta is not an object")));
+        };
+        let path = out.join("experiment.json");
+        let records = out.join("trials.jsonl");
+        write_atomic_with(&path, |w| write_experiment_json(w, &json, &records))
+            .map_err(|source| ExperimentError::Write { path, source })?;
+        Ok(Written {
+            tables: out.join("tables.md"),
+            shown: self.shown.map(|(_, i)| i),
+        })
+    }
+}
+
+/// What [`write_results`] wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Written {
+    /// `tables.md`, everything in one Markdown file (what `experiment` prints).
+    pub tables: PathBuf,
+    /// The trial the figures draw: the first whose smoothing needed repair, else the
+    /// first planned (None when nothing was planned).
+    pub shown: Option<usize>,
+}
+
 /// Writes every table and the JSON of `trials` into `out`, whose `trials.jsonl` (the
-/// trials' full records, in order) is already in place; `trials` may be compacted.
+/// trials' full records, in order) is already in place: one pass through a
+/// [`ResultsWriter`], so the trials are never held (compacted trials suffice).
 pub fn write_results(
     out: &Path,
     meta: &Value,
-    trials: &[Trial],
-) -> Result<String, ExperimentError> {
-    let s = summary(trials);
-    let has_runs = trials.iter().any(|t| !t.runs.is_empty());
-    let stats = sim_summary(trials);
-    let cmp = comparison(trials);
+    trials: &(impl Trials + ?Sized),
+) -> Result<Written, ExperimentError> {
+    let mut w = ResultsWriter::begin(out)?;
+    trials.each(&mut |t| w.push(t).map(|()| Next::More))?;
+    w.finish(meta)
+}
+
+/// `tables.md` up to Table 2: the title, command, controller and the comparison.
+fn tables_head(meta: &Value, cmp: Option<&(Vec<PipelineStats>, f64, f64)>) -> String {
     let mut md = format!(
         "# Experiment on `{}`\n\nCommand: `{}`\n\n",
         meta["world"].as_str().unwrap_or(""),
@@ -194,7 +449,7 @@ pub fn write_results(
             c["heading"].as_str().unwrap_or("?")
         ));
     }
-    if let Some((rows, d, tol)) = &cmp {
+    if let Some((rows, d, tol)) = cmp {
         let title = if rows.len() > 1 {
             "Paper pipeline vs safety pipeline"
         } else {
@@ -205,20 +460,28 @@ pub fn write_results(
             comparison_md(rows, *d, *tol)
         ));
     }
-    md.push_str(&format!(
-        "## Table 2: path length before and after optimization\n\n{}\n## Table 3: effect of path pruning\n\n{}\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
-        table2_md(trials), table3_md(trials), s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
-    ));
-    let optimum: Vec<f64> = trials
-        .iter()
-        .filter_map(|t| Some(t.plan.as_ref().ok()?.smoothed.length / t.any_angle?))
-        .collect();
+    md.push_str("## Table 2: path length before and after optimization\n\n");
+    md
+}
+
+/// `tables.md` from the summary on (the physics table itself is copied after it).
+fn tables_tail(
+    s: &Summary,
+    optimum: &mut Spill,
+    stats: &[SimStats],
+    has_runs: bool,
+) -> Result<String, ExperimentError> {
+    let mut md = format!(
+        "\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
+        s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
+    );
     if !optimum.is_empty() {
-        let mut v = optimum;
-        let q = |v: &mut Vec<f64>, x| crate::stats::quantile(v, x);
+        let q = optimum
+            .summarise(&[0.5, 0.9, 1.0])
+            .map_err(ExperimentError::Spill)?;
         md.push_str(&format!(
             "\nSmoothed length ÷ any-angle length (Theta* on the planning grid, `--optimise`): median {:.4}, p90 {:.4}, max {:.4} over {} trials.\n",
-            q(&mut v, 0.5), q(&mut v, 0.9), q(&mut v, 1.0), v.len()
+            q.quantiles[0], q.quantiles[1], q.quantiles[2], q.len
         ));
     }
     if s.sim_errors > 0 {
@@ -229,48 +492,37 @@ pub fn write_results(
     }
     if has_runs {
         md.push_str(&format!(
-            "\n## Physics: raw and smoothed paths driven by the robot in rapier2d\n\n{}\n{}",
-            sim_stats_md(&stats),
-            sim_table_md(trials)
+            "\n## Physics: raw and smoothed paths driven by the robot in rapier2d\n\n{}\n",
+            sim_stats_md(stats)
         ));
     }
-    let mut json = meta.clone();
-    json["summary"] = serde_json::to_value(&s).map_err(json_err)?;
-    if has_runs {
-        json["sim_summary"] = serde_json::to_value(&stats).map_err(json_err)?;
-    }
-    if let Some((rows, _, _)) = &cmp {
-        json["comparison"] = serde_json::to_value(rows).map_err(json_err)?;
-    }
-    let Value::Object(json) = json else {
-        return Err(json_err(serde::ser::Error::custom("meta is not an object")));
-    };
-    let mut pairs = json!({"pairs": trials.iter().map(|t| json!({"trial": t.index, "seed": t.seed, "start": [t.start.x, t.start.y], "goal": [t.goal.x, t.goal.y]})).collect::<Vec<_>>()});
-    crate::output::stamp_doc(&mut pairs, "pairs");
-    let mut files: Vec<(&str, Vec<u8>)> = vec![
-        ("tables.md", md.clone().into_bytes()),
-        ("table2.md", table2_md(trials).into_bytes()),
-        ("table2.csv", table2_csv(trials).into_bytes()),
-        ("table3.md", table3_md(trials).into_bytes()),
-        ("table3.csv", table3_csv(trials).into_bytes()),
-        ("pairs.json", format!("{pairs}\n").into_bytes()),
-    ];
-    if has_runs {
-        files.push(("physics.md", sim_table_md(trials).into_bytes()));
-        files.push(("physics.csv", sim_table_csv(trials).into_bytes()));
-    }
-    if let Some((rows, d, tol)) = &cmp {
-        files.push(("comparison.md", comparison_md(rows, *d, *tol).into_bytes()));
-    }
-    for (name, bytes) in &files {
-        let path = out.join(name);
-        write_atomic(&path, bytes).map_err(|source| ExperimentError::Write { path, source })?;
-    }
-    let path = out.join("experiment.json");
-    let records = out.join("trials.jsonl");
-    write_atomic_with(&path, |w| write_experiment_json(w, &json, &records))
-        .map_err(|source| ExperimentError::Write { path, source })?;
     Ok(md)
+}
+
+/// Assembles `tables.md` from its parts and the table files already in `out`.
+fn write_tables_md(
+    out: &Path,
+    head: &str,
+    tail: &str,
+    has_runs: bool,
+) -> Result<(), ExperimentError> {
+    let path = out.join("tables.md");
+    let copy = |w: &mut dyn std::io::Write, name: &str| -> std::io::Result<()> {
+        let mut f = std::fs::File::open(out.join(name))?;
+        std::io::copy(&mut f, w).map(|_| ())
+    };
+    write_atomic_with(&path, |w| {
+        w.write_all(head.as_bytes())?;
+        copy(w, "table2.md")?;
+        w.write_all(b"\n## Table 3: effect of path pruning\n\n")?;
+        copy(w, "table3.md")?;
+        w.write_all(tail.as_bytes())?;
+        if has_runs {
+            copy(w, "physics.md")?;
+        }
+        Ok(())
+    })
+    .map_err(|source| ExperimentError::Write { path, source })
 }
 
 /// Figure 3 (the shown trial's plan) and its physics runs into `out`.
