@@ -22,7 +22,7 @@
 //! 10. [`sim`]: the rapier2d harness: the tracker drives a rigid body; contacts and the
 //!     footprint's exact clearance are measured every step;
 //! 11. [`experiment`]: seeded, parallel, shardable trials; Tables 2 and 3, physics and
-//!     comparison tables; [`figure`] and [`bench`] on top.
+//!     comparison tables; [`figure`] and [`bench`](mod@bench) on top.
 //!
 //! ```
 //! use smoothpath::prelude::*;

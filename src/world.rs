@@ -66,8 +66,9 @@ impl World {
         }
     }
 
-    /// Wraps a hand-made map after checking it: a cell per column × row (at most
-    /// [`map::max_cells`]), a finite positive resolution and a finite origin.
+    /// Wraps a hand-made map after checking it: a cell per column × row (a map already
+    /// in memory is not capped; loaders check [`LoadOptions::max_cells`] before
+    /// allocating), a finite positive resolution and a finite origin.
     pub fn try_from_map(map: OccupancyMap) -> Result<Self, ParamError> {
         let n = map.width.checked_mul(map.height).filter(|&n| n > 0);
         if n != Some(map.cells.len()) {

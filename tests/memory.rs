@@ -33,7 +33,10 @@ fn peak_kb(trials: usize, dir: &Path) -> u64 {
     let t0 = Instant::now();
     while !reached.exists() {
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
-        assert!(t0.elapsed() < Duration::from_secs(600), "never reached the end");
+        assert!(
+            t0.elapsed() < Duration::from_secs(600),
+            "never reached the end"
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
     let status = std::fs::read_to_string(format!("/proc/{}/status", child.id())).unwrap();
@@ -65,6 +68,9 @@ fn ten_times_the_trials_take_no_more_memory() {
         large < small + 3000,
         "6000 trials peak at {large} kB against {small} kB for 600: memory grows with the count"
     );
-    assert!(large < 100_000, "peak {large} kB is over the stated 100 MB bound");
+    assert!(
+        large < 100_000,
+        "peak {large} kB is over the stated 100 MB bound"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

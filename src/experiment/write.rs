@@ -254,7 +254,7 @@ impl PairsFile {
         let text = doc.to_string();
         let at = text.find("\"pairs\":[]").expect("the key was just set") + "\"pairs\":[".len();
         let mut file = Streamed::create(out, "pairs.json")?;
-        file.write(text[..at].as_bytes())?;
+        file.write(&text.as_bytes()[..at])?;
         Ok(PairsFile {
             file,
             tail: format!("{}\n", &text[at..]),

@@ -117,7 +117,7 @@ impl Grid {
     ///
     /// # Panics
     /// When the resolution is not positive or `width / 64 × height` overflows (maps come
-    /// from checked loaders, capped at [`crate::map::max_cells`]).
+    /// from checked loaders, capped at [`crate::map::LoadOptions::max_cells`]).
     pub fn empty(width: usize, height: usize, resolution: f64, origin: Point) -> Self {
         assert!(resolution > 0.0, "resolution must be positive");
         let stride = width.div_ceil(64);

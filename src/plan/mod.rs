@@ -1,4 +1,4 @@
-//! Path planners: they see only a [`Validity`](crate::validity::Validity) checker,
+//! Path planners: they see only a [`Validity`] checker,
 //! a start, a goal and an explicit random generator.
 
 pub mod anyangle;
