@@ -97,6 +97,15 @@ fn set_trials(out: &Path) -> usize {
     counts[0]
 }
 
+/// The names of the entries of `dir` that `pick` keeps (temporary files left behind).
+fn names_in(dir: &Path, pick: impl Fn(&str) -> bool) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| pick(n))
+        .collect()
+}
+
 fn tables(out: &Path) -> Vec<(String, Vec<u8>)> {
     STABLE_TABLES
         .iter()
@@ -276,11 +285,7 @@ fn a_failed_write_leaves_no_ompl_log_and_the_old_set() {
     assert!(std::fs::read_to_string(&log)
         .unwrap()
         .contains("smoothpath"));
-    let stray: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.contains(".tmp") || n.contains(".bak"))
-        .collect();
+    let stray = names_in(&dir, |n| n.contains(".tmp") || n.contains(".bak"));
     assert!(stray.is_empty(), "{stray:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -340,11 +345,7 @@ fn plan_and_simulate_write_all_their_outputs_or_none() {
         "{}",
         stderr(&o)
     );
-    let stray: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let stray = names_in(&dir, |n| n.starts_with('.'));
     assert!(stray.is_empty(), "{stray:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
