@@ -373,6 +373,10 @@ pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
             bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
         }
     }
+    let is_builtin = smoothpath::map::BUILTIN.contains(&arg);
+    if !is_builtin && std::fs::symlink_metadata(arg).is_err() {
+        bail!("{flag} {arg}: {}", unknown_world(arg));
+    }
     let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
     if !world.frame.is_identity() {
         eprintln!(
@@ -383,6 +387,38 @@ coordinates, experiment and bench write map-frame ones (records carry map.origin
         );
     }
     Ok(world)
+}
+
+/// What to say of a `--world` that is neither a built-in name nor a file: the built-ins,
+/// and the closest of them when the name looks like a typo of one.
+fn unknown_world(arg: &str) -> String {
+    let names = smoothpath::map::BUILTIN;
+    let closest = names
+        .iter()
+        .map(|n| (edit_distance(arg, n), *n))
+        .min()
+        .filter(|(d, n)| *d <= 2.max(n.len() / 4));
+    let hint = closest.map_or(String::new(), |(_, n)| format!("did you mean `{n}`? "));
+    format!(
+        "no such file, and not a built-in world; {hint}the built-in worlds are {} (or give a map_server YAML or a MovingAI .map file)",
+        names.join(", ")
+    )
+}
+
+/// Levenshtein distance between two short names.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + (ca != *cb) as usize).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }
 
 /// Writes `bytes` to `target`, or to stdout when it is `-`.

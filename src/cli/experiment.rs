@@ -42,9 +42,11 @@ pub struct ExperimentArgs {
     /// Minimum start–goal distance of random pairs, metres.
     #[arg(long, default_value_t = ExperimentConfig::default().min_distance, allow_negative_numbers = true)]
     pub min_distance: f64,
-    /// Output folder.
-    #[arg(long, default_value = "results/paper")]
-    pub out: PathBuf,
+    /// Output folder. Default: `results/paper` for the README's main command (no flag
+    /// that changes a result), otherwise `runs/WORLD-PIPELINE-seedS-NtrialsN-HASH`, so
+    /// an exploratory run never overwrites the committed results.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Worker threads (0 = all cores; at most 4 × the cores).
     #[arg(long, default_value_t = 0, value_parser = parse_threads)]
     pub threads: usize,
@@ -177,6 +179,72 @@ fn command_line() -> String {
     format!("smoothpath {}", args.join(" "))
 }
 
+/// Flags that change no result (only how the run goes or its exit code), with whether
+/// they take a value: the README's main command may carry them and still write
+/// `results/paper`.
+const NEUTRAL_FLAGS: [(&str, bool); 6] = [
+    ("--threads", true),
+    ("--progress-every", true),
+    ("--resume", false),
+    ("--keep-going", false),
+    ("--require-clearance", true),
+    ("--max-contacts", true),
+];
+
+/// Whether this command line is the README's main command: `experiment` on the paper's
+/// world with nothing that changes a result.
+fn is_main_command() -> bool {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut it = args.iter().skip_while(|a| *a != "experiment").skip(1);
+    let before = args.iter().take_while(|a| *a != "experiment").count();
+    if before > 0 {
+        return false; // a global map flag
+    }
+    while let Some(a) = it.next() {
+        let (flag, inline) = match a.split_once('=') {
+            Some((f, v)) => (f, Some(v)),
+            None => (a.as_str(), None),
+        };
+        if flag == "--world" {
+            let v = inline.map(str::to_string).or_else(|| it.next().cloned());
+            if v.as_deref() != Some("paper_office") {
+                return false;
+            }
+            continue;
+        }
+        match NEUTRAL_FLAGS.iter().find(|(f, _)| *f == flag) {
+            Some((_, true)) if inline.is_none() => {
+                it.next();
+            }
+            Some(_) => {}
+            None => return false,
+        }
+    }
+    true
+}
+
+/// `--out` when none is given: the committed `results/paper` for the main command only;
+/// any other run gets a folder of its own, named after its world and settings, under
+/// `runs/` (ignored by git), so nothing committed is overwritten by accident.
+fn default_out(id: &Identity) -> PathBuf {
+    if is_main_command() {
+        return PathBuf::from("results/paper");
+    }
+    let world = std::path::Path::new(&id.world)
+        .file_stem()
+        .map_or_else(|| id.world.clone(), |s| s.to_string_lossy().into_owned());
+    let hash: String = id.params_hash.chars().take(8).collect();
+    let out = PathBuf::from("runs").join(format!(
+        "{world}-{}-seed{}-{}trials-{hash}",
+        id.pipeline, id.seed, id.trials
+    ));
+    eprintln!(
+        "--out not given: writing {} (results/paper is only the main command's)",
+        out.display()
+    );
+    out
+}
+
 /// Runs `experiment`.
 pub fn run(mut a: ExperimentArgs) -> Result<()> {
     a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
@@ -262,16 +330,20 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         baseline: batch.baseline.is_some(),
         physics: !a.no_sim,
     };
+    let out_arg = match a.out.clone() {
+        Some(o) => o,
+        None => default_out(&identity),
+    };
     let indices = shard_indices(cfg.count(), a.shard);
     // One writer per folder (per shard for shard runs), taken before anything in it is
     // touched; the folder a symbolic link names is the one written.
-    let out = resolve_out(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
+    let out = resolve_out(&out_arg).with_context(|| format!("--out {}", out_arg.display()))?;
     let access = a.shard.map_or(Access::Whole, |(i, n)| Access::Shard(i, n));
     let _lock =
-        OutLock::acquire(&out, access).with_context(|| format!("--out {}", a.out.display()))?;
+        OutLock::acquire(&out, access).with_context(|| format!("--out {}", out_arg.display()))?;
     hook::point("locked")?;
     let set = match a.shard {
-        None => Some(begin_set(&out, &a.out)?),
+        None => Some(begin_set(&out, &out_arg)?),
         Some(_) => None,
     };
     let (shard, done_file, journal_file) = match a.shard {
@@ -293,7 +365,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         &indices,
         a.resume,
     )
-    .with_context(|| format!("--out {}: the trial journal", a.out.display()))?;
+    .with_context(|| format!("--out {}: the trial journal", out_arg.display()))?;
     report_resume(&a, &journal_file, &resumed, indices.len());
     let journaled = RecordFile::new(&journal_file);
     // The tables are written as the trials arrive (the resumed ones read back from the
@@ -362,7 +434,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     // new set is in place: a kill or a failed write below loses none of them.
     journal
         .seal(&set.dir().join("trials.jsonl"))
-        .with_context(|| format!("--out {}: staging trials.jsonl", a.out.display()))?;
+        .with_context(|| format!("--out {}: staging trials.jsonl", out_arg.display()))?;
     hook::point("journal-sealed")?;
     let results = results.expect("a result set is written unless sharded");
     let written = results.finish(&meta)?;
@@ -379,12 +451,12 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
             l.undo();
         }
         return Err(e)
-            .with_context(|| format!("--out {}: committing the result set", a.out.display()));
+            .with_context(|| format!("--out {}: committing the result set", out_arg.display()));
     }
     drop(log);
     hook::point("committed")?;
     print_file(&out.join("tables.md"))?;
-    eprintln!("wrote {}", a.out.display());
+    eprintln!("wrote {}", out_arg.display());
     check_sim_errors(&failures.sim_errors, a.keep_going)?;
     check_limits(failures.broken)
 }

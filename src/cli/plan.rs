@@ -8,6 +8,7 @@ use clap::Args;
 use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
+use smoothpath::smooth::Fallback;
 
 use super::args::{load_world, parse_point, write_output, Outputs, PipelineArgs, SimArgs};
 
@@ -43,12 +44,22 @@ pub struct PlanArgs {
     pub sim: SimArgs,
 }
 
-/// One-paragraph human summary of a plan.
+/// The human summary of a plan: what was planned and, with `--safety`, the verdict
+/// against D_s in one line a person reads first (`SAFE` / `UNSAFE`), every clearance in
+/// millimetres and every time in milliseconds.
 pub fn summary_text(r: &PlanReport) -> String {
-    format!(
-        "{}: {} iterations, raw {:.2} m ({} pts), pruned {:.2} m ({} pts), smoothed {:.2} m ({} control pts), \
-collision_free={}, repair rounds {}, fallback {:?}, total {:.0} us",
+    let pipeline = match &r.safety {
+        Some(s) => format!("safety pipeline, D_s {:.3} m", s.clearance),
+        None => "paper pipeline".to_string(),
+    };
+    let fallback = match r.smoothed.fallback {
+        Fallback::None => String::new(),
+        f => format!(", fallback {}", name(serde_json::to_value(f))),
+    };
+    let mut text = format!(
+        "{} ({pipeline}, planner {}): {} iterations; raw {:.2} m ({} points), pruned {:.2} m ({} points), smoothed {:.2} m ({} control points); {} on the planning grid, {} repair rounds{fallback}; {:.1} ms",
         r.world,
+        name(serde_json::to_value(r.planner)),
         r.iterations,
         r.raw.length,
         r.raw.waypoints,
@@ -56,11 +67,49 @@ collision_free={}, repair rounds {}, fallback {:?}, total {:.0} us",
         r.pruned.waypoints,
         r.smoothed.length,
         r.control.count,
-        r.smoothed.collision_free,
+        if r.smoothed.collision_free { "collision-free" } else { "COLLIDING" },
         r.smoothed.repair_rounds,
-        r.smoothed.fallback,
-        r.timing_us.total
-    )
+        r.timing_us.total / 1000.0
+    );
+    if let Some(s) = &r.safety {
+        text.push('\n');
+        text.push_str(&verdict_line(s));
+    }
+    text
+}
+
+/// A unit enum by its contract name (`rrt-connect`, `tripled_polyline`), not Rust's.
+fn name(v: serde_json::Result<serde_json::Value>) -> String {
+    v.ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// `SAFE: …` / `UNSAFE: …` with the planned, proven and predicted clearances against what
+/// each must keep.
+fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
+    let mm = |m: f64| format!("{:.1} mm", m * 1000.0);
+    let mut line = format!(
+        "{}: planned footprint clearance {} (needs {}: D_s + {} tracking tolerance)",
+        if s.met { "SAFE" } else { "UNSAFE" },
+        mm(s.min_planned_clearance),
+        mm(s.required_clearance),
+        mm(s.tracking_tolerance)
+    );
+    if let Some(p) = &s.prediction {
+        line.push_str(&format!(
+            "; driven by {} (heading {}): proven {}, predicted {} (needs {}: D_s + {} margin)",
+            name(serde_json::to_value(p.controller)),
+            name(serde_json::to_value(p.heading)),
+            mm(p.verdict.proven_clearance),
+            mm(p.verdict.predicted_min_clearance),
+            mm(p.required_clearance),
+            mm(p.margin)
+        ));
+    } else {
+        line.push_str("; no driving controller was predicted");
+    }
+    line
 }
 
 /// Runs `plan`.
@@ -92,12 +141,19 @@ pub fn run(a: PlanArgs) -> Result<()> {
                 smoothpath::output::stamp_doc(&mut v, "plan");
                 write_output(json, format!("{v:#}\n").as_bytes())?;
             }
+            let verdict = if a.pipeline.safety.is_some() {
+                "NO SAFE PATH: "
+            } else {
+                ""
+            };
             return Err(e).with_context(|| {
                 format!(
-                    "planning on {} from {:?} to {:?}",
+                    "{verdict}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
                     world.name(),
-                    a.start,
-                    a.goal
+                    a.start.x,
+                    a.start.y,
+                    a.goal.x,
+                    a.goal.y
                 )
             });
         }

@@ -94,9 +94,39 @@ fn columns(names: &Option<Vec<String>>) -> Result<Option<Columns>> {
 fn read_csv(path: &Path, text: &str, cols: Option<&Columns>) -> Result<PathFile> {
     let parsed = match cols {
         Some(c) => parse_columns(text, c, true),
-        None => parse_columns(text, &Columns::default(), false),
+        None => match header_headings(text) {
+            Some((name, parsed)) => {
+                eprintln!(
+                    "{}: planned headings from its `{name}` column (radians, the heading of the leg leaving each point; --columns x,y drives without them)",
+                    path.display()
+                );
+                parsed
+            }
+            None => parse_columns(text, &Columns::default(), false),
+        },
     };
     parsed.map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
+/// A header naming x, y and a heading column (`theta`, `yaw` or `heading`): the file read
+/// with those headings. None when the file has no such header.
+fn header_headings(
+    text: &str,
+) -> Option<(
+    &'static str,
+    std::result::Result<PathFile, smoothpath::pathfile::PathFileError>,
+)> {
+    use smoothpath::pathfile::PathFileError;
+    ["theta", "yaw", "heading"].into_iter().find_map(|name| {
+        let c = Columns {
+            theta: Some(name.into()),
+            ..Columns::default()
+        };
+        match parse_columns(text, &c, true) {
+            Err(PathFileError::Header { .. } | PathFileError::NoHeader { .. }) => None,
+            parsed => Some((name, parsed)),
+        }
+    })
 }
 
 /// A path to simulate: its name, points and planned headings (if any).

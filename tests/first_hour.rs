@@ -1,0 +1,175 @@
+//! Issue 27's traps, as a new user meets them: a mistyped world name, the verdict on
+//! screen, a path file's heading column, and an exploratory `experiment` that must not
+//! overwrite the committed results. Messages are checked by their exact text.
+
+mod common;
+
+use std::process::{Command, Output};
+
+use common::fresh_dir;
+
+fn smoothpath_in(dir: &std::path::Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+#[test]
+fn a_mistyped_world_names_the_built_ins_and_the_closest() {
+    let dir = fresh_dir("typo");
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "plan",
+            "--world",
+            "paper_ofice",
+            "--start",
+            "1,3",
+            "--goal",
+            "8,8",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        text(&o.stderr),
+        "error: --world paper_ofice: no such file, and not a built-in world; did you mean \
+`paper_office`? the built-in worlds are paper_office, clutter, maze, large_office (or give a \
+map_server YAML or a MovingAI .map file)\n"
+    );
+    // Far from every name: no guess.
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "plan",
+            "--world",
+            "hospital.yaml",
+            "--start",
+            "1,3",
+            "--goal",
+            "8,8",
+        ],
+    );
+    let e = text(&o.stderr);
+    assert!(e.starts_with("error: --world hospital.yaml: no such file, and not a built-in world; the built-in worlds are"), "{e}");
+    assert!(!e.contains("did you mean"), "{e}");
+}
+
+#[test]
+fn plan_prints_the_verdict_against_the_safety_distance() {
+    let dir = fresh_dir("verdict");
+    let q = ["plan", "--start", "1,3", "--goal", "8,8", "--seed", "5"];
+    let o = smoothpath_in(&dir, &q);
+    assert!(o.status.success());
+    let out = text(&o.stdout);
+    // Everything but the time, which varies run to run.
+    let (head, time) = out.trim_end().rsplit_once("; ").unwrap();
+    assert_eq!(
+        head,
+        "paper_office (paper pipeline, planner rrt-connect): 50 iterations; raw 11.01 m (29 points), \
+pruned 9.80 m (6 points), smoothed 9.29 m (10 control points); collision-free on the planning grid, \
+1 repair rounds"
+    );
+    assert!(time.ends_with(" ms"), "{time}");
+    let mut safe = q.to_vec();
+    safe.extend(["--safety", "0.05"]);
+    let o = smoothpath_in(&dir, &safe);
+    assert!(o.status.success());
+    let out = text(&o.stdout);
+    let verdict = out.lines().nth(1).unwrap();
+    assert_eq!(
+        verdict,
+        "SAFE: planned footprint clearance 135.0 mm (needs 70.0 mm: D_s + 20.0 mm tracking tolerance); \
+driven by pure-pursuit (heading planned): proven 128.3 mm, predicted 131.2 mm (needs 55.0 mm: D_s + 5.0 mm margin)"
+    );
+    assert!(!out.contains("None") && !out.contains("Some("), "{out}");
+    // No path keeping D_s: said as such, with rounded coordinates.
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "plan",
+            "--start",
+            "0.05,0.05",
+            "--goal",
+            "8,8",
+            "--safety",
+            "0.05",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(
+        text(&o.stderr),
+        "error: NO SAFE PATH: planning on paper_office from (0.050, 0.050) to (8.000, 8.000): start \
+(0.05, 0.05) is inside an inflated obstacle\n"
+    );
+}
+
+#[test]
+fn a_heading_column_is_used_without_columns_and_said_so() {
+    let dir = fresh_dir("heading-header");
+    let csv = dir.join("p.csv");
+    std::fs::write(
+        &csv,
+        "x,y,theta\n1,3,0\n2.5,3,0\n2.5,3,1.5707963\n2.5,3.6,1.5707963\n",
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let mut a = vec!["simulate", "--path-file", "p.csv", "--json", "-"];
+        a.extend(extra);
+        let o = smoothpath_in(&dir, &a);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (v["runs"][0]["trajectory"].clone(), text(&o.stderr))
+    };
+    let (auto, said) = run(&[]);
+    let (named, _) = run(&["--columns", "x,y,theta"]);
+    let (plain, _) = run(&["--columns", "x,y"]);
+    assert_eq!(
+        auto, named,
+        "the header's headings drive as --columns x,y,theta"
+    );
+    assert_ne!(auto, plain, "without the headings the run differs");
+    assert!(
+        said.contains("p.csv: planned headings from its `theta` column (radians, the heading of the leg leaving each point; --columns x,y drives without them)"),
+        "{said}"
+    );
+}
+
+#[test]
+fn an_exploratory_experiment_never_writes_the_committed_results() {
+    let dir = fresh_dir("default-out");
+    let o = smoothpath_in(&dir, &["experiment", "--trials", "2", "--no-sim"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(!dir.join("results/paper").exists(), "wrote results/paper");
+    let runs: Vec<String> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.')) // the folder's lock file
+        .collect();
+    assert_eq!(runs.len(), 1);
+    assert!(
+        runs[0].starts_with("paper_office-paper-seed1-2trials-"),
+        "{runs:?}"
+    );
+    let said = text(&o.stderr);
+    assert!(
+        said.contains(&format!(
+            "--out not given: writing runs/{} (results/paper is only the main command's)",
+            runs[0]
+        )),
+        "{said}"
+    );
+    // The main command itself (with flags that change no result) still writes there.
+    let o = smoothpath_in(
+        &dir,
+        &["experiment", "--threads", "2", "--world", "paper_office"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(dir.join("results/paper/table2.md").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
