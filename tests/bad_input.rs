@@ -506,6 +506,24 @@ fn the_cell_cap_is_a_flag() {
 
 #[test]
 fn an_error_prints_its_cause_once() {
+    // A YAML whose image is missing: the I/O cause is printed once, not once per layer.
+    let yaml = tmpfile(
+        "lost-image.yaml",
+        "image: nosuch.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
+    );
+    let out = smoothpath(&[
+        "plan",
+        "--world",
+        yaml.to_str().unwrap(),
+        "--start",
+        "1,1",
+        "--goal",
+        "2,2",
+    ]);
+    fails_naming(&out, &["nosuch.pgm"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    // A name that is neither a file nor a built-in world says so once.
     let out = smoothpath(&[
         "plan",
         "--world",
@@ -517,5 +535,5 @@ fn an_error_prints_its_cause_once() {
     ]);
     fails_naming(&out, &["nosuch.yaml"]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(err.matches("os error 2").count(), 1, "{err}");
+    assert_eq!(err.matches("no such file").count(), 1, "{err}");
 }
