@@ -17,6 +17,11 @@ fn smoothpath(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// `plan --world WORLD --start 1,1 --goal 2,2`.
+fn plan_from_1_1(world: &str) -> std::process::Output {
+    smoothpath(&["plan", "--world", world, "--start", "1,1", "--goal", "2,2"])
+}
+
 fn tmpfile(name: &str, text: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("smoothpath-bad-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
@@ -352,15 +357,7 @@ fn absurd_sizes_are_refused_not_looped_on() {
     // make CONNECT crawl; --robot-width 1e300 the same loop.
     for res in ["1e-300", "1e30", "0", "-0.05"] {
         let yaml = yaml_with_resolution(res);
-        let out = smoothpath(&[
-            "plan",
-            "--world",
-            yaml.to_str().unwrap(),
-            "--start",
-            "1,1",
-            "--goal",
-            "2,2",
-        ]);
+        let out = plan_from_1_1(yaml.to_str().unwrap());
         fails_naming(&out, &[&format!("res-{res}.yaml"), "resolution"]);
     }
     for (flag, value) in [("--robot-width", "1e300"), ("--robot-length", "-1")] {
@@ -511,15 +508,7 @@ fn an_error_prints_its_cause_once() {
         "lost-image.yaml",
         "image: nosuch.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n",
     );
-    let out = smoothpath(&[
-        "plan",
-        "--world",
-        yaml.to_str().unwrap(),
-        "--start",
-        "1,1",
-        "--goal",
-        "2,2",
-    ]);
+    let out = plan_from_1_1(yaml.to_str().unwrap());
     fails_naming(&out, &["nosuch.pgm"]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.matches("os error 2").count(), 1, "{err}");
