@@ -104,7 +104,8 @@ driven by pure-pursuit (heading planned): proven 128.3 mm, predicted 131.2 mm (n
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(
         text(&o.stderr),
-        "error: NO SAFE PATH: planning on paper_office from (0.050, 0.050) to (8.000, 8.000): start \
+        "the start is in an obstacle (an occupied cell); nearest valid start: (0.33, 0.33), 0.40 m away\n\
+error: NO SAFE PATH: planning on paper_office from (0.050, 0.050) to (8.000, 8.000): start \
 (0.05, 0.05) is inside an inflated obstacle\n"
     );
 }
@@ -172,4 +173,60 @@ fn an_exploratory_experiment_never_writes_the_committed_results() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     assert!(dir.join("results/paper/table2.md").exists());
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The nearest free cell centre of the planning grid, by brute force over every cell.
+fn brute_nearest_free(world: &smoothpath::world::World, p: smoothpath::geom::Point) -> (f64, f64) {
+    use smoothpath::pipeline::{PipelineParams, Prepared};
+    let prepared = Prepared::new(world, PipelineParams::default()).unwrap();
+    let g = &prepared.inflated;
+    let mut best = (f64::INFINITY, (0.0, 0.0));
+    for j in 0..g.height() as i64 {
+        for i in 0..g.width() as i64 {
+            if !g.blocked_at(i, j) {
+                let c = g.cell_center(i, j);
+                let d = (c - p).norm();
+                if d < best.0 {
+                    best = (d, (c.x, c.y));
+                }
+            }
+        }
+    }
+    best.1
+}
+
+#[test]
+fn a_blocked_start_says_what_blocks_it_and_the_nearest_valid_point() {
+    use smoothpath::geom::Point;
+    let dir = fresh_dir("blocked");
+    let world = smoothpath::world::World::paper_office();
+    // In the outer wall: an obstacle.
+    let o = smoothpath_in(&dir, &["plan", "--start", "0.05,0.05", "--goal", "8,8"]);
+    assert_eq!(o.status.code(), Some(1));
+    let (x, y) = brute_nearest_free(&world, Point::new(0.05, 0.05));
+    let d = (x - 0.05f64).hypot(y - 0.05);
+    assert_eq!(
+        text(&o.stderr).lines().next().unwrap(),
+        format!("the start is in an obstacle (an occupied cell); nearest valid start: ({x:.2}, {y:.2}), {d:.2} m away")
+    );
+    // Free, but inside the margin: the exact distance to the nearest obstacle is given
+    // (paper_office's wall cells begin at x = 5.1 m at this height).
+    let o = smoothpath_in(&dir, &["plan", "--start", "1,3", "--goal", "5,5"]);
+    let first = text(&o.stderr).lines().next().unwrap().to_string();
+    assert!(
+        first.starts_with("the goal is in a free cell but within the margin the planner keeps from obstacles: the nearest obstacle is "),
+        "{first}"
+    );
+    let (x, y) = brute_nearest_free(&world, Point::new(5.0, 5.0));
+    assert!(
+        first.ends_with(&format!(
+            "nearest valid goal: ({x:.2}, {y:.2}), {:.2} m away",
+            (x - 5.0f64).hypot(y - 5.0)
+        )),
+        "{first}"
+    );
+    // The point offered is one the planner takes.
+    let start = format!("{x},{y}");
+    let o = smoothpath_in(&dir, &["plan", "--start", "1,3", "--goal", &start]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
 }

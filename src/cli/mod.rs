@@ -2,6 +2,7 @@
 
 mod args;
 mod bench;
+mod diagnose;
 mod experiment;
 mod hook;
 mod plan;

@@ -141,6 +141,9 @@ pub fn run(a: PlanArgs) -> Result<()> {
                 smoothpath::output::stamp_doc(&mut v, "plan");
                 write_output(json, format!("{v:#}\n").as_bytes())?;
             }
+            if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, &e) {
+                eprintln!("{why}");
+            }
             let verdict = if a.pipeline.safety.is_some() {
                 "NO SAFE PATH: "
             } else {

@@ -201,12 +201,25 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 let f = world.frame;
                 let plan = prepared
                     .plan(f.to_map(start), f.to_map(goal), a.seed)
+                    .inspect_err(|e| {
+                        if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, e)
+                        {
+                            eprintln!("{why}");
+                        }
+                    })
                     .with_context(|| {
                         format!(
-                            "planning on {} from {:?} to {:?}",
+                            "{}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
+                            if a.pipeline.safety.is_some() {
+                                "NO SAFE PATH: "
+                            } else {
+                                ""
+                            },
                             world.name(),
-                            start,
-                            goal
+                            start.x,
+                            start.y,
+                            goal.x,
+                            goal.y
                         )
                     })?;
                 let paths = a

@@ -1,0 +1,100 @@
+//! What to tell a person whose start or goal the planner refused: what the point is in
+//! (a wall, unknown space, only the margin the planner keeps), how far the nearest
+//! obstacle is, and the nearest point the planner would take.
+
+use smoothpath::collision::{obstacle_rects, ObstacleIndex};
+use smoothpath::geom::Point;
+use smoothpath::map::{Cell, Grid};
+use smoothpath::plan::PlanError;
+use smoothpath::world::World;
+
+/// The diagnosis of a refused start or goal (None for any other planning error).
+pub fn of_error(world: &World, planning: &Grid, e: &PlanError) -> Option<String> {
+    match e {
+        PlanError::StartBlocked(p) => Some(blocked(world, planning, "start", *p)),
+        PlanError::GoalBlocked(p) => Some(blocked(world, planning, "goal", *p)),
+        _ => None,
+    }
+}
+
+/// The diagnosis of `p` (map frame), refused as a `what` (`start`, `goal`), on the
+/// planning grid `planning`; points in it are printed in the world frame.
+pub fn blocked(world: &World, planning: &Grid, what: &str, p: Point) -> String {
+    let map = &world.map;
+    let res = map.resolution;
+    let (ci, cj) = (
+        ((p.x - map.origin.x) / res).floor(),
+        ((p.y - map.origin.y) / res).floor(),
+    );
+    let inside = ci >= 0.0 && cj >= 0.0 && (ci as usize) < map.width && (cj as usize) < map.height;
+    let cell = inside.then(|| map.cell(ci as usize, cj as usize)).flatten();
+    let place = match cell {
+        None => return format!("the {what} is outside the map"),
+        Some(Cell::Occupied) => "in an obstacle (an occupied cell)".to_string(),
+        Some(Cell::Unknown) => {
+            "in unknown space (unknown cells block; `--unknown free` lets the planner through)"
+                .to_string()
+        }
+        Some(Cell::Free) => {
+            let index = ObstacleIndex::build(obstacle_rects(&world.obstacles));
+            let reach = res * (map.width + map.height) as f64;
+            match index.nearest_point(&p, reach) {
+                Some((d, _)) => format!(
+                    "in a free cell but within the margin the planner keeps from obstacles: the nearest obstacle is {:.3} m away",
+                    d
+                ),
+                None => "in a free cell the planning grid blocks".to_string(),
+            }
+        }
+    };
+    let nearest = match nearest_free(planning, p) {
+        Some(q) => {
+            let w = world.frame.to_world(q);
+            format!(
+                "; nearest valid {what}: ({:.2}, {:.2}), {:.2} m away",
+                w.x,
+                w.y,
+                (q - p).norm()
+            )
+        }
+        None => format!("; no point of the planning grid is free for a {what}"),
+    };
+    format!("the {what} is {place}{nearest}")
+}
+
+/// The centre of the free cell of `grid` nearest to `p` (rings of cells searched outwards
+/// until no closer centre can remain), if any.
+fn nearest_free(grid: &Grid, p: Point) -> Option<Point> {
+    let (pi, pj) = grid.cell_of(&p);
+    let res = grid.resolution();
+    let reach = (grid.width() + grid.height()) as i64;
+    let mut best: Option<(f64, Point)> = None;
+    let visit = |best: &mut Option<(f64, Point)>, i: i64, j: i64| {
+        if !grid.blocked_at(i, j) {
+            let c = grid.cell_center(i, j);
+            let d = (c - p).norm();
+            if best.is_none_or(|(b, _)| d < b) {
+                *best = Some((d, c));
+            }
+        }
+    };
+    for r in 0..=reach {
+        // Every centre of ring r is at least (r − 1) cells from p.
+        if best.is_some_and(|(d, _)| d < (r as f64 - 1.0) * res) {
+            break;
+        }
+        if r == 0 {
+            visit(&mut best, pi, pj);
+            continue;
+        }
+        for i in pi - r..=pi + r {
+            visit(&mut best, i, pj - r);
+            visit(&mut best, i, pj + r);
+        }
+        for j in pj - r + 1..pj + r {
+            visit(&mut best, pi - r, j);
+            visit(&mut best, pi + r, j);
+        }
+    }
+    best.map(|(_, c)| c)
+}
