@@ -230,3 +230,48 @@ fn a_blocked_start_says_what_blocks_it_and_the_nearest_valid_point() {
     let o = smoothpath_in(&dir, &["plan", "--start", "1,3", "--goal", &start]);
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
+
+#[test]
+fn simulate_says_safe_or_unsafe_against_the_requirement_in_millimetres() {
+    let dir = fresh_dir("simulate-verdict");
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "simulate",
+            "--start",
+            "1,3",
+            "--goal",
+            "8,8",
+            "--seed",
+            "2",
+            "--require-clearance",
+            "0.02",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(3), "the raw and pruned runs touch");
+    let out = text(&o.stdout);
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines[0],
+        "path       reached  stalled  contacts contact_time (s)   clearance (mm)   time (s)  max_track (mm)"
+    );
+    assert_eq!(
+        &lines[4..],
+        [
+            "raw: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 2 contacts, stalled",
+            "pruned: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 4 contacts, reached the goal",
+            "smoothed: SAFE — least clearance 48.6 mm >= 20.0 mm required, 0 contacts, reached the goal",
+        ]
+    );
+    assert!(!out.contains("-0.0"), "{out}");
+    assert_eq!(
+        text(&o.stderr).lines().next().unwrap(),
+        "limit broken: run `raw`: min clearance 0.0 mm < required 20.0 mm"
+    );
+    // Without a requirement there is no verdict to give.
+    let o = smoothpath_in(
+        &dir,
+        &["simulate", "--start", "1,3", "--goal", "8,8", "--seed", "2"],
+    );
+    assert!(!text(&o.stdout).contains("SAFE"));
+}

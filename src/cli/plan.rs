@@ -88,7 +88,7 @@ fn name(v: serde_json::Result<serde_json::Value>) -> String {
 /// `SAFE: …` / `UNSAFE: …` with the planned, proven and predicted clearances against what
 /// each must keep.
 fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
-    let mm = |m: f64| format!("{:.1} mm", m * 1000.0);
+    let mm = |m: f64| format!("{} mm", smoothpath::sim::millimetres(m));
     let mut line = format!(
         "{}: planned footprint clearance {} (needs {}: D_s + {} tracking tolerance)",
         if s.met { "SAFE" } else { "UNSAFE" },

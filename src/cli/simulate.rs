@@ -277,7 +277,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         r.path = name.clone();
         runs.push(r);
     }
-    let table = rows(&runs);
+    let required = a
+        .limits
+        .require_clearance
+        .or(a.pipeline.safety_params()?.map(|s| s.clearance));
+    let table = rows(&runs) + &verdicts(&runs, required);
     let to_stdout = dash(&a.json) || dash(&a.telemetry);
     if to_stdout {
         eprint!("{table}");
@@ -363,30 +367,61 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-/// One human-readable row per run.
+/// One human-readable row per run (clearances in mm, never `-0.0`).
 fn rows(runs: &[SimReport]) -> String {
+    let mm = smoothpath::sim::millimetres;
     let mut s = format!(
-        "{:<9} {:>8} {:>8} {:>9} {:>14} {:>15} {:>10} {:>12}\n",
+        "{:<9} {:>8} {:>8} {:>9} {:>16} {:>16} {:>10} {:>15}\n",
         "path",
         "reached",
         "stalled",
         "contacts",
-        "contact_time_s",
-        "min_clearance_m",
-        "time_s",
-        "max_track_m"
+        "contact_time (s)",
+        "clearance (mm)",
+        "time (s)",
+        "max_track (mm)"
     );
     for r in runs {
         s.push_str(&format!(
-            "{:<9} {:>8} {:>8} {:>9} {:>14.2} {:>15.4} {:>10.2} {:>12.4}\n",
+            "{:<9} {:>8} {:>8} {:>9} {:>16.2} {:>16} {:>10.2} {:>15}\n",
             r.path,
             r.reached_goal,
             r.stalled,
             r.contacts,
             r.contact_time,
-            r.min_clearance,
+            mm(r.min_clearance),
             r.duration,
-            r.max_tracking_error
+            mm(r.max_tracking_error)
+        ));
+    }
+    s
+}
+
+/// With a clearance requirement (`--require-clearance`, else `--safety`'s D_s), one
+/// `SAFE` / `UNSAFE` line per run: its least clearance against it, contacts and arrival.
+fn verdicts(runs: &[SimReport], required: Option<f64>) -> String {
+    let Some(d) = required else {
+        return String::new();
+    };
+    let mm = smoothpath::sim::millimetres;
+    let mut s = String::new();
+    for r in runs {
+        let ok = r.min_clearance >= d && r.contacts == 0 && r.reached_goal;
+        let arrival = if r.reached_goal {
+            "reached the goal".to_string()
+        } else if r.stalled {
+            "stalled".to_string()
+        } else {
+            "did not reach the goal".to_string()
+        };
+        s.push_str(&format!(
+            "{}: {} — least clearance {} mm {} {} mm required, {} contacts, {arrival}\n",
+            r.path,
+            if ok { "SAFE" } else { "UNSAFE" },
+            mm(r.min_clearance),
+            if r.min_clearance >= d { ">=" } else { "<" },
+            mm(d),
+            r.contacts
         ));
     }
     s

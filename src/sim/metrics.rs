@@ -252,11 +252,18 @@ pub struct Limits {
     pub max_contacts: Option<usize>,
 }
 
+/// Metres as millimetres to 0.1 mm, never `-0.0` (a touching run's clearance is a few
+/// µm below zero): how clearances are shown to people.
+pub fn millimetres(m: f64) -> String {
+    let v = (m * 1e4).round() / 10.0;
+    format!("{:.1}", if v == 0.0 { 0.0 } else { v })
+}
+
 /// A run that broke a limit.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Violation {
     /// The footprint came closer than allowed.
-    #[error("run `{path}`: min clearance {value:.4} m < required {limit} m")]
+    #[error("run `{path}`: min clearance {} mm < required {} mm", millimetres(*.value), millimetres(*.limit))]
     Clearance {
         /// The run (`raw`, `smoothed`, `file`, or `trial K smoothed`).
         path: String,

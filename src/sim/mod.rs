@@ -17,7 +17,7 @@ mod metrics;
 pub mod telemetry;
 mod world;
 
-pub use metrics::{Limits, SimReport, StepTelemetry, TrajectoryPoint, Violation};
+pub use metrics::{millimetres, Limits, SimReport, StepTelemetry, TrajectoryPoint, Violation};
 pub use world::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
 
 pub use crate::collision::obstacle_rects;
