@@ -613,7 +613,7 @@ fn broken_limits_exit_3_naming_the_run_value_and_limit() {
     assert_eq!(out.status.code(), Some(3));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("`file`") && err.contains("required 10 m"),
+        err.contains("`file`") && err.contains("required 10000.0 mm"),
         "{err}"
     );
     // The same run within its limits passes.

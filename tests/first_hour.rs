@@ -275,3 +275,31 @@ fn simulate_says_safe_or_unsafe_against_the_requirement_in_millimetres() {
     );
     assert!(!text(&o.stdout).contains("SAFE"));
 }
+
+#[test]
+fn simulate_json_starts_with_its_contract_and_is_pretty_printed() {
+    let dir = fresh_dir("simulate-json");
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "simulate", "--start", "1,3", "--goal", "8,8", "--seed", "5", "--json", "-",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let version = env!("CARGO_PKG_VERSION");
+    assert!(
+        out.starts_with(&format!(
+            "{{\n  \"tool\": \"smoothpath {version}\",\n  \"version\": \"{version}\",\n  \"schema\": \"smoothpath/simulate/v1\",\n  \"world\": \"paper_office\",\n"
+        )),
+        "{}",
+        &out[..200.min(out.len())]
+    );
+    // The embedded plan keeps the plan contract's own order too.
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["plan"]["schema"], "smoothpath/plan/v1");
+    let plan_at = out
+        .find("\n  \"plan\": {\n    \"tool\"")
+        .expect("the plan starts with its tool");
+    assert!(plan_at < out.find("\n  \"runs\"").unwrap());
+}

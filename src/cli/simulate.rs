@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use serde_json::{json, Value};
+use serde_json::Value;
 
 use smoothpath::experiment::{controller_record, robot_record};
 use smoothpath::figure::{run_plots, sim_figure, Drawn};
@@ -129,6 +129,32 @@ fn header_headings(
     })
 }
 
+/// The `simulate --json` document, keys in the README's order (`tool`, `version`,
+/// `schema` first), pretty-printed like every other document.
+#[derive(serde::Serialize)]
+struct SimulateDoc<'a> {
+    tool: String,
+    version: &'static str,
+    schema: String,
+    world: &'a str,
+    world_hash: String,
+    map: &'a smoothpath::world::MapSemantics,
+    robot: Value,
+    controller: Value,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    plan: Option<PlanDoc>,
+    runs: &'a [SimReport],
+}
+
+/// The plan a run followed: planned here (the `plan --json` contract, in its order) or
+/// read from a `--path-file` plan JSON (as it was given).
+#[derive(serde::Serialize)]
+#[serde(untagged)]
+enum PlanDoc {
+    Report(Box<PlanReport>),
+    File(Value),
+}
+
 /// A path to simulate: its name, points and planned headings (if any).
 type NamedPath = (String, Vec<Point>, Option<Vec<f64>>);
 
@@ -171,7 +197,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }
     let world = load_world(&a.world)?;
-    let (plan_json, mut paths): (Option<Value>, Vec<NamedPath>) =
+    let (plan_json, mut paths): (Option<PlanDoc>, Vec<NamedPath>) =
         match (&a.path_file, a.start, a.goal) {
             (Some(f), _, _) => {
                 let cap = super::args::load_options().max_file_bytes;
@@ -188,7 +214,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     let paths = plan_paths(&text, &a.paths, f)?;
                     let v: Value = serde_json::from_str(&text)
                         .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                    (Some(v), paths)
+                    (Some(PlanDoc::File(v)), paths)
                 } else {
                     let file = read_csv(f, &text, cols.as_ref())?;
                     (None, vec![("file".to_string(), file.points, file.headings)])
@@ -250,7 +276,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     })
                     .collect();
                 let report = PlanReport::new(&plan, &prepared).into_world(&world.frame);
-                (Some(serde_json::to_value(&report)?), paths)
+                (Some(PlanDoc::Report(Box::new(report))), paths)
             }
             _ => bail!("give --start and --goal, or --path-file"),
         };
@@ -339,19 +365,19 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         outs.add(t, bytes);
     }
     if let Some(json_path) = &a.json {
-        let mut v = json!({
-            "world": world.name(),
-            "world_hash": smoothpath::map::world_hash(&world.map),
-            "map": world.semantics,
-            "robot": robot_record(&robot, &controller),
-            "controller": controller_record(&controller, &harness),
-            "runs": runs,
-        });
-        if let Some(p) = plan_json {
-            v["plan"] = p;
-        }
-        smoothpath::output::stamp_doc(&mut v, "simulate");
-        let mut bytes = serde_json::to_vec(&v)?;
+        let doc = SimulateDoc {
+            tool: format!("smoothpath {}", env!("CARGO_PKG_VERSION")),
+            version: env!("CARGO_PKG_VERSION"),
+            schema: smoothpath::output::schema("simulate"),
+            world: world.name(),
+            world_hash: smoothpath::map::world_hash(&world.map),
+            map: &world.semantics,
+            robot: robot_record(&robot, &controller),
+            controller: controller_record(&controller, &harness),
+            plan: plan_json,
+            runs: &runs,
+        };
+        let mut bytes = serde_json::to_vec_pretty(&doc)?;
         bytes.push(b'\n');
         outs.add(json_path, bytes);
     }
