@@ -10,8 +10,8 @@ use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
     controller_record, copy_records, find_map, params_hash, read_pairs_capped, read_records,
     robot_record, run_batch, shard_indices, tool, utc_date, world_hash, write_figures,
-    write_ompl_log, write_results, Batch, Evaluator, ExperimentConfig, Identity, Journal, Next,
-    OmplHeader, RecordFile, ResultsWriter, Resumed, Trials, JOURNAL, RESULT_FILES,
+    write_ompl_log, write_results, Batch, Evaluator, ExperimentConfig, ExperimentError, Identity,
+    Journal, Next, OmplHeader, RecordFile, ResultsWriter, Resumed, Trials, JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::{resolve_out, Access, Committed, OutLock, ResultSet, Staged};
@@ -370,19 +370,16 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     let journaled = RecordFile::new(&journal_file);
     // The tables are written as the trials arrive (the resumed ones read back from the
     // journal first): nothing of a trial is held once it is journaled.
-    let mut results = match &set {
-        Some(set) => Some(ResultsWriter::begin(set.dir())?),
-        None => None,
+    let mut taken = Taken {
+        results: match &set {
+            Some(set) => Some(ResultsWriter::begin(set.dir())?),
+            None => None,
+        },
+        failures: Failures::default(),
+        limits: &limits,
     };
-    let mut failures = Failures::default();
     if resumed.done > 0 {
-        journaled.each(&mut |t| {
-            failures.push(t, &limits);
-            if let Some(r) = &mut results {
-                r.push(t)?;
-            }
-            Ok(Next::More)
-        })?;
+        journaled.each(&mut |t| taken.push(t).map(|()| Next::More))?;
     }
     let todo = &indices[resumed.done..];
     let started = std::time::SystemTime::now();
@@ -394,10 +391,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         };
         for t in chunk {
             journal.append(t).map_err(write)?;
-            failures.push(t, &limits);
-            if let Some(r) = &mut results {
-                r.push(t)?;
-            }
+            taken.push(t)?;
         }
         journal.sync().map_err(write)
     };
@@ -418,6 +412,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
             return Err(e).with_context(|| format!("writing {}", done_file.display()));
         }
         drop(log);
+        if let Some(p) = &a.ompl_log {
+            eprintln!("wrote {}", p.display());
+        }
         eprintln!(
             "wrote {} ({} trials of shard {i}/{n})",
             done_file.display(),
@@ -436,6 +433,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         .seal(&set.dir().join("trials.jsonl"))
         .with_context(|| format!("--out {}: staging trials.jsonl", out_arg.display()))?;
     hook::point("journal-sealed")?;
+    let Taken {
+        results, failures, ..
+    } = taken;
     let results = results.expect("a result set is written unless sharded");
     let written = results.finish(&meta)?;
     hook::point("tables-written")?;
@@ -454,6 +454,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
             .with_context(|| format!("--out {}: committing the result set", out_arg.display()));
     }
     drop(log);
+    if let Some(p) = &a.ompl_log {
+        eprintln!("wrote {}", p.display());
+    }
     hook::point("committed")?;
     print_file(&out.join("tables.md"))?;
     eprintln!("wrote {}", out_arg.display());
@@ -471,7 +474,7 @@ fn print_file(path: &std::path::Path) -> Result<()> {
 }
 
 /// Puts the staged OMPL log in place, keeping the file it replaces until the result
-/// set is in place too.
+/// set is in place too ("wrote" is said once both are).
 fn commit_ompl(staged: Option<Staged>, path: &Option<PathBuf>) -> Result<Option<Committed>> {
     let Some(staged) = staged else {
         return Ok(None);
@@ -480,7 +483,6 @@ fn commit_ompl(staged: Option<Staged>, path: &Option<PathBuf>) -> Result<Option<
     let done = staged
         .commit_keeping()
         .with_context(|| format!("--ompl-log {}", shown.display()))?;
-    eprintln!("wrote {}", shown.display());
     Ok(Some(done))
 }
 
@@ -532,6 +534,24 @@ fn report_resume(a: &ExperimentArgs, journal: &std::path::Path, r: &Resumed, tot
             r.done,
             journal.display()
         );
+    }
+}
+
+/// Where each finished trial goes besides the journal: the result set's tables (none
+/// for a shard) and the failures that decide the exit code.
+struct Taken<'a> {
+    results: Option<ResultsWriter>,
+    failures: Failures,
+    limits: &'a Limits,
+}
+
+impl Taken<'_> {
+    fn push(&mut self, t: &smoothpath::experiment::Trial) -> Result<(), ExperimentError> {
+        self.failures.push(t, self.limits);
+        match &mut self.results {
+            Some(r) => r.push(t),
+            None => Ok(()),
+        }
     }
 }
 

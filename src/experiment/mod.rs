@@ -29,7 +29,7 @@ pub use record::{
 };
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};
-pub use source::{find_map, Baselines, Next, RecordFile, Trials, Visit};
+pub use source::{find_map, Next, RecordFile, Trials, Visit};
 
 pub use tables::{
     sim_summary, sim_table_csv, sim_table_md, summary, table2_csv, table2_md, table3_csv,

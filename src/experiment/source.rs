@@ -109,15 +109,3 @@ pub fn find_map<T>(
     })?;
     Ok(found)
 }
-
-/// Every trial's baseline (the paper pipeline's run of it), as trials of their own.
-pub struct Baselines<'a, T: ?Sized>(pub &'a T);
-
-impl<T: Trials + ?Sized> Trials for Baselines<'_, T> {
-    fn each(&self, f: &mut Visit) -> Result<(), ExperimentError> {
-        self.0.each(&mut |t| match t.baseline.as_deref() {
-            Some(b) => f(b),
-            None => Ok(Next::More),
-        })
-    }
-}

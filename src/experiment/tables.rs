@@ -114,6 +114,10 @@ pub trait Table {
     fn foot(&self) -> &'static str {
         ""
     }
+    /// Whether the table is of physics runs (a result set without any leaves it out).
+    fn physics(&self) -> bool {
+        false
+    }
 }
 
 /// `table` over `trials` as one string (the tables of a batch in memory; a large one
@@ -474,6 +478,9 @@ fn run_cells(t: &Trial, kind: &str) -> String {
 }
 
 impl Table for SimTableMd {
+    fn physics(&self) -> bool {
+        true
+    }
     fn head(&self) -> &'static str {
         "| Trial | Raw contacts | Raw min clearance (m) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (m) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n"
     }
@@ -500,6 +507,9 @@ pub fn sim_table_md(trials: &[Trial]) -> String {
 }
 
 impl Table for SimTableCsv {
+    fn physics(&self) -> bool {
+        true
+    }
     fn head(&self) -> &'static str {
         "trial,seed,path,reached_goal,stalled,contacts,contact_steps,max_penetration,min_clearance,time_to_goal,duration,max_tracking_error,distance_driven\n"
     }

@@ -372,12 +372,7 @@ impl ResultsWriter {
         let has_runs = self.has_runs;
         self.pairs.finish()?;
         for table in self.tables.drain(..) {
-            let name = table
-                .file
-                .path
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned());
-            if !has_runs && name.is_some_and(|n| n.starts_with("physics")) {
+            if table.table.physics() && !has_runs {
                 continue; // dropped: its temporary file is removed
             }
             table.finish()?;
