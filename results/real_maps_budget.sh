@@ -51,6 +51,13 @@ cargo build --release --example feasibility
     fi
   done
 } > results/feasibility_ros.md
+# `scenario` exits 1 when problems fail or the point agent touches (it does in almost
+# every problem): a run counts when it wrote its scenario.md, any other failure stops.
+scen() {
+  local out=${*: -1}
+  rm -f "$out/scenario.md"
+  $sp scenario "$@" > /dev/null || test -s "$out/scenario.md"
+}
 for s in "$maps"/movingai/*.scen; do
   m=$(basename "$s" .map.scen)
   case "$m" in
@@ -60,7 +67,7 @@ for s in "$maps"/movingai/*.scen; do
   esac
   # 10⁵ iterations: RRT-Connect rarely threads the one-cell doors of 8room and the
   # one-cell corridors of maze512 at all; at 10⁶ each failing problem costs ~12 s.
-  $sp scenario --scen "$s" "${sel[@]}" --max-iterations 100000 --out "results/movingai/$m" > /dev/null
+  scen --scen "$s" "${sel[@]}" --max-iterations 100000 --out "results/movingai/$m"
   # Path quality only: the physics of these maps is in the default run.
-  $sp scenario --scen "$s" "${sel[@]}" --max-iterations 100000 --optimise --no-sim --out "results/movingai/${m}_optimise" > /dev/null
+  scen --scen "$s" "${sel[@]}" --max-iterations 100000 --optimise --no-sim --out "results/movingai/${m}_optimise"
 done

@@ -41,6 +41,7 @@ pub mod collision;
 pub mod experiment;
 pub mod figure;
 pub mod geom;
+pub mod human;
 pub mod inflate;
 pub mod input;
 pub mod map;

@@ -184,12 +184,16 @@ pub fn unmet_reason(s: &SafetyReport) -> String {
             format!("the predicted {} run does not reach the goal", p.controller)
         }
         Some(p) => format!(
-            "the predicted {} run keeps {:.4} m < D_s + margin = {:.4} m",
-            p.controller, p.verdict.proven_clearance, p.required_clearance
+            "the predicted {} run keeps {} mm < D_s + margin = {} mm",
+            p.controller,
+            crate::human::mm(p.verdict.proven_clearance),
+            crate::human::mm(p.required_clearance)
         ),
         None => format!(
-            "the planned path keeps {:.4} m < D_s + tolerance = {:.4} m after {} re-plans",
-            s.min_planned_clearance, s.required_clearance, s.replans
+            "the planned path keeps {} mm < D_s + tolerance = {} mm after {} re-plans",
+            crate::human::mm(s.min_planned_clearance),
+            crate::human::mm(s.required_clearance),
+            s.replans
         ),
     }
 }

@@ -151,7 +151,7 @@ fn f(v: &Value, path: &[&str]) -> Option<f64> {
 
 fn med_p90(mut v: Vec<f64>) -> (String, String) {
     if v.is_empty() {
-        return ("–".into(), "–".into());
+        return (crate::human::MISSING.into(), crate::human::MISSING.into());
     }
     let m = quantile(&mut v, 0.5);
     let p = quantile(&mut v, 0.9);
@@ -164,9 +164,10 @@ pub fn summary(records: &[Value], title: &str) -> String {
         "# {title}\n\n`optimal` is the `.scen` octile optimum; `any-angle` is Theta* on the \
 planning grid (an upper bound of the true any-angle optimum, measured within 0.3 % on \
 average in tests/anyangle.rs). Ratios are median / p90 over the solved problems of a \
-bucket; plan time is `timing_us.total`.\n\n\
+bucket; plan time is `timing_us.total`; — : nothing to measure (no problem solved, \
+no any-angle path).\n\n\
 | bucket | problems | solved | any-angle ÷ optimal | raw ÷ optimal | smoothed ÷ optimal | \
-smoothed ÷ any-angle (med / p90 / min) | plan ms (med / p90) | physics: reached / contacts / min clearance m |\n\
+smoothed ÷ any-angle (med / p90 / min) | plan ms (med / p90) | physics: reached / contacts / min clearance (mm) |\n\
 |---|---|---|---|---|---|---|---|---|\n"
     );
     let mut buckets: Vec<u64> = records
@@ -226,12 +227,16 @@ fn row(label: &str, rs: &[&Value]) -> String {
             .iter()
             .filter_map(|r| r["min_clearance"].as_f64())
             .fold(f64::INFINITY, f64::min);
-        format!("{reached}/{} / {contacts} / {min:.4}", runs.len())
+        format!(
+            "{reached}/{} / {contacts} / {}",
+            runs.len(),
+            crate::human::mm(min)
+        )
     };
     format!(
         "| {label} | {} | {} | {aa_m} | {raw_m} / {raw_p} | {sm_m} / {sm_p} | {sa_m} / {sa_p} / {} | {t_m} / {t_p} | {physics} |\n",
         rs.len(),
         solved.len(),
-        if sa_min.is_finite() { format!("{sa_min:.3}") } else { "–".into() },
+        crate::human::fixed(sa_min, 3),
     )
 }

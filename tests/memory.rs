@@ -56,7 +56,7 @@ fn peak_kb(trials: usize, dir: &Path) -> u64 {
 #[test]
 fn ten_times_the_trials_take_no_more_memory() {
     if !Path::new("/proc/self/status").exists() {
-        eprintln!("SKIP: no /proc on this system to read the peak memory from");
+        common::skip("no /proc on this system to read the peak memory from");
         return;
     }
     let dir = fresh_dir("memory");

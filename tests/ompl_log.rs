@@ -60,7 +60,7 @@ fn ompls_reader_loads_the_log_with_the_trials_numbers() {
             std::env::var_os("SMOOTHPATH_REQUIRE_OMPL").is_none(),
             "SMOOTHPATH_REQUIRE_OMPL is set but `from ompl.tools import readBenchmarkLog` fails"
         );
-        eprintln!("SKIP: the OMPL Python package is not installed (pip install ompl)");
+        common::skip("the OMPL Python package is not installed (pip install ompl)");
         return;
     }
     let (out, log) = experiment("ompl-reader");

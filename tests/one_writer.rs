@@ -382,7 +382,7 @@ fn an_out_link_is_followed_and_a_mount_point_refused_before_any_trial() {
         // Refused before the journal was opened, so before any trial ran.
         assert!(!Path::new("/dev/shm/trials.partial.jsonl").exists());
     } else {
-        eprintln!("SKIP mount point case: /dev/shm is absent");
+        common::skip("mount point case: /dev/shm is absent");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

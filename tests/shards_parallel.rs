@@ -30,7 +30,7 @@ fn gnu_parallel_shards_merge_to_the_single_process_tables() {
             std::env::var_os("SMOOTHPATH_REQUIRE_PARALLEL").is_none(),
             "SMOOTHPATH_REQUIRE_PARALLEL is set but GNU parallel is not installed"
         );
-        eprintln!("SKIP: GNU parallel is not installed (apt install parallel)");
+        common::skip("GNU parallel is not installed (apt install parallel)");
         return;
     }
     let root = fresh_dir("shards-parallel");

@@ -40,8 +40,8 @@ pub fn blocked(world: &World, planning: &Grid, what: &str, p: Point) -> String {
             let reach = res * (map.width + map.height) as f64;
             match index.nearest_point(&p, reach) {
                 Some((d, _)) => format!(
-                    "in a free cell but within the margin the planner keeps from obstacles: the nearest obstacle is {:.3} m away",
-                    d
+                    "in a free cell but within the margin the planner keeps from obstacles: the nearest obstacle is {} m away",
+                    smoothpath::human::coord(d)
                 ),
                 None => "in a free cell the planning grid blocks".to_string(),
             }

@@ -458,20 +458,101 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         eprintln!("wrote {}", p.display());
     }
     hook::point("committed")?;
-    print_file(&out.join("tables.md"))?;
+    print!("{}", summary_text(&meta, &written, &out_arg));
     eprintln!("wrote {}", out_arg.display());
     check_sim_errors(&failures.sim_errors, a.keep_going)?;
     check_limits(failures.broken)
 }
 
-/// Copies a file to stdout (the tables `experiment` prints, streamed, not held).
-fn print_file(path: &std::path::Path) -> Result<()> {
-    let mut f = std::fs::File::open(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut out = std::io::stdout().lock();
-    std::io::copy(&mut f, &mut out).context("writing to stdout")?;
-    std::io::Write::flush(&mut out).context("writing to stdout")?;
-    Ok(())
+/// What `experiment` and `merge` print: a few lines a person reads at a glance — the
+/// setup, success, physics contacts and clearance, the safety verdict against D_s — and
+/// where the full tables are (they are not printed: 200 trials make ≈ 650 lines).
+fn summary_text(
+    meta: &serde_json::Value,
+    w: &smoothpath::experiment::Written,
+    out: &std::path::Path,
+) -> String {
+    use smoothpath::human::{fixed, mm};
+    let s = &w.summary;
+    let c = &meta["controller"];
+    let name = |k: &str| c[k].as_str().unwrap_or("?").to_string();
+    let pipeline = match &w.comparison {
+        Some((rows, d, _)) if rows.len() > 1 => {
+            format!("safety pipeline, D_s {} mm, beside the paper's", mm(*d))
+        }
+        Some((_, d, _)) => format!("safety pipeline, D_s {} mm", mm(*d)),
+        None => "paper pipeline".to_string(),
+    };
+    let pct = |k: usize, n: usize| 100.0 * k as f64 / n.max(1) as f64;
+    let mut text = format!(
+        "{}: {} trials ({pipeline}; controller {}, heading {})\n",
+        meta["world"].as_str().unwrap_or("?"),
+        s.trials,
+        name("steering"),
+        name("heading"),
+    );
+    text.push_str(&format!(
+        "  planned {} ({:.1} %), collision-free on the planning grid {}, repaired {}; smoothed ÷ raw length {}\n",
+        s.planned,
+        pct(s.planned, s.trials),
+        s.collision_free,
+        s.repaired,
+        fixed(s.mean_ratio, 3)
+    ));
+    if let Some(st) = w.sim.iter().find(|st| st.path == "smoothed") {
+        text.push_str(&format!(
+            "  physics (smoothed paths): reached {} of {}, {} runs touched ({} contacts per run on average), least clearance {} mm, median {} mm\n",
+            st.reached,
+            st.runs,
+            st.touched,
+            fixed(st.mean_contacts, 2),
+            mm(st.min_clearance_min),
+            mm(st.min_clearance_median)
+        ));
+    }
+    if let Some((rows, d, _)) = &w.comparison {
+        let safe = rows.last().expect("the safety row");
+        let refused = safe.trials - safe.successes;
+        let verdict = if safe.successes == 0 {
+            format!("NO SAFE PATH in any of the {} trials", safe.trials)
+        } else if safe.touched == 0 && safe.physics_clearance_min >= *d {
+            format!(
+                "SAFE: all {} accepted plans kept D_s {} mm when driven (least {} mm, predicted for the controller ≥ {} mm, 0 contacts); NO SAFE PATH in {refused} trials",
+                safe.successes,
+                mm(*d),
+                mm(safe.physics_clearance_min),
+                mm(safe.predicted_clearance_min),
+            )
+        } else {
+            format!(
+                "UNSAFE: of {} accepted plans, {} runs touched and the least clearance driven is {} mm < D_s {} mm; NO SAFE PATH in {refused} trials",
+                safe.successes,
+                safe.touched,
+                mm(safe.physics_clearance_min),
+                mm(*d)
+            )
+        };
+        text.push_str(&format!("  {verdict}\n"));
+        if rows.len() > 1 {
+            let paper = &rows[0];
+            text.push_str(&format!(
+                "  the paper's pipeline on the same trials: {} of {} runs touched, least clearance {} mm\n",
+                paper.touched,
+                paper.successes,
+                mm(paper.physics_clearance_min)
+            ));
+        }
+    }
+    text.push_str(&format!(
+        "  tables: {} (Tables 2 and 3{}{}); figures figure3.png{}\n",
+        out.join("tables.md").display(),
+        if w.comparison.is_some() { ", the comparison" } else { "" },
+        if w.sim.is_empty() { "" } else { ", physics" },
+        if w.sim.is_empty() { "" } else { ", physics.png" }
+    ));
+    text
 }
+
 
 /// Puts the staged OMPL log in place, keeping the file it replaces until the result
 /// set is in place too ("wrote" is said once both are).
@@ -652,10 +733,10 @@ pub fn merge(a: MergeArgs) -> Result<()> {
     let records = set.dir().join("trials.jsonl");
     smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))
         .with_context(|| format!("--out {}: writing trials.jsonl", a.out.display()))?;
-    write_results(set.dir(), &meta, &trials)?;
+    let written = write_results(set.dir(), &meta, &trials)?;
     set.commit()
         .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
-    print_file(&out.join("tables.md"))?;
+    print!("{}", summary_text(&meta, &written, &a.out));
     eprintln!("wrote {}", a.out.display());
     Ok(())
 }

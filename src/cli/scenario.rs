@@ -10,7 +10,8 @@ use smoothpath::map::load_scen_with;
 use smoothpath::scenario::{check_sizes, map_beside, run_problem, summary, ScenarioError};
 use smoothpath::sim::Simulation;
 
-use super::args::{load_world_as, Outputs, PipelineArgs, SimArgs};
+use super::args::{load_world_as, LimitArgs, Outputs, PipelineArgs, SimArgs};
+use super::LimitsBroken;
 
 /// The robot a scenario plans for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -54,6 +55,8 @@ pub struct ScenarioArgs {
     pub pipeline: PipelineArgs,
     #[command(flatten)]
     pub sim: SimArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 fn parse_buckets(s: &str) -> std::result::Result<(u32, u32), String> {
@@ -137,11 +140,19 @@ pub fn run(mut a: ScenarioArgs) -> Result<()> {
         serde_json::to_writer(&mut jsonl, r)?;
         jsonl.push(b'\n');
     }
+    let robot = match a.robot {
+        RobotKind::Point => "robot point (one cell)".to_string(),
+        RobotKind::Flags => format!(
+            "robot {} m × {} m",
+            smoothpath::human::coord(a.pipeline.robot_length),
+            smoothpath::human::coord(a.pipeline.robot_width)
+        ),
+    };
     let title = format!(
-        "{} at {res} m/cell, {} problems, robot {:?}",
+        "{} at {} m/cell, {} problems, {robot}",
         world.name(),
+        smoothpath::human::coord(res),
         records.len(),
-        a.robot
     );
     let md = summary(&records, &title);
     print!("{md}");
@@ -149,5 +160,66 @@ pub fn run(mut a: ScenarioArgs) -> Result<()> {
     let mut outs = Outputs::default();
     outs.add(&a.out.join("scenario.jsonl"), jsonl);
     outs.add(&a.out.join("scenario.md"), md.into_bytes());
-    outs.commit()
+    outs.commit()?;
+    verdict(&records, &a.limits.limits()?)
+}
+
+/// The scenario's end: counts on screen, and a failure exit when problems were not
+/// solved (1) or driven runs touched — exit 3 when `--require-clearance` /
+/// `--max-contacts` say what is allowed and a run broke them, else 1 for any contact.
+fn verdict(records: &[serde_json::Value], limits: &smoothpath::sim::Limits) -> Result<()> {
+    let failed: Vec<&serde_json::Value> =
+        records.iter().filter(|r| r["solved"] != true).collect();
+    let runs: Vec<(u64, smoothpath::sim::SimReport)> = records
+        .iter()
+        .filter_map(|r| Some((r["problem"].as_u64()?, r["runs"].as_array()?)))
+        .flat_map(|(k, runs)| {
+            runs.iter()
+                .filter(|run| run["path"] == "smoothed")
+                .filter_map(move |run| Some((k, serde_json::from_value(run.clone()).ok()?)))
+        })
+        .collect();
+    let touched = runs.iter().filter(|(_, r)| r.contacts > 0).count();
+    let contacts: usize = runs.iter().map(|(_, r)| r.contacts).sum();
+    let least = runs
+        .iter()
+        .map(|(_, r)| r.min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    let mut line = format!(
+        "scenario: {} of {} problems solved",
+        records.len() - failed.len(),
+        records.len()
+    );
+    if !runs.is_empty() {
+        line.push_str(&format!(
+            "; {touched} of {} driven runs touched ({contacts} contacts), least clearance {} mm",
+            runs.len(),
+            smoothpath::human::mm(least)
+        ));
+    }
+    eprintln!("{line}");
+    if let Some(first) = failed.first() {
+        bail!(
+            "{} of {} problems were not solved (first: problem {}: {})",
+            failed.len(),
+            records.len(),
+            first["problem"],
+            first["error"].as_str().unwrap_or("?")
+        );
+    }
+    if limits.min_clearance.is_some() || limits.max_contacts.is_some() {
+        let broken: Vec<String> = runs
+            .iter()
+            .filter_map(|(k, r)| r.check(limits).err().map(|v| format!("problem {k}: {v}")))
+            .collect();
+        if !broken.is_empty() {
+            return Err(LimitsBroken(broken).into());
+        }
+    } else if touched > 0 {
+        bail!(
+            "{touched} of {} driven runs touched an obstacle ({contacts} contacts); pass --max-contacts N to accept contacts",
+            runs.len()
+        );
+    }
+    Ok(())
 }

@@ -206,37 +206,44 @@ pub fn pipeline_stats(
     acc.finish(clearance, tolerance)
 }
 
-/// The comparison as a Markdown table, one row per pipeline.
+/// The comparison as a Markdown table, one row per pipeline: clearances in mm, times in
+/// ms, a value not measured as "—" (each explained below the table).
 pub fn comparison_md(stats: &[PipelineStats], clearance: f64, tolerance: f64) -> String {
+    use crate::human::{fixed, mm};
     let mut s = format!(
-        "| Pipeline | Trials | Success | Length / raw | Max curvature median / max (1/m) | Planned clearance min / median (m) | Physics clearance min / p5 / median (m) | Runs touching | Contacts | Violations (< D_s − tol = {:.3} m or contact) | Reached | Plan time median / p90 (µs) | Predicted clearance min (m) | Max \\|physics − predicted\\| (m) | Max tracking error (m) |\n|---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|\n",
-        clearance - tolerance
+        "| Pipeline | Trials | Success | Length / raw | Max curvature median / max (1/m) | Planned clearance min / median (mm) | Physics clearance min / p5 / median (mm) | Runs touching | Contacts | Violations (< D_s − tol = {} mm or contact) | Reached | Plan time median / p90 (ms) | Predicted clearance min (mm) | Max \\|physics − predicted\\| (mm) | Max tracking error (mm) |\n|---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|\n",
+        mm(clearance - tolerance)
     );
     for st in stats {
         s.push_str(&format!(
-            "| {} | {} | {} ({:.1} %) | {:.3} | {:.2} / {:.2} | {:.4} / {:.4} | {:.4} / {:.4} / {:.4} | {} | {} | {} | {} | {:.0} / {:.0} | {:.4} | {:.5} | {:.4} |\n",
+            "| {} | {} | {} ({:.1} %) | {} | {} / {} | {} / {} | {} / {} / {} | {} | {} | {} | {} | {} / {} | {} | {} | {} |\n",
             st.pipeline,
             st.trials,
             st.successes,
             100.0 * st.success_rate,
-            st.mean_length_ratio,
-            st.median_max_curvature,
-            st.max_curvature,
-            st.planned_clearance_min,
-            st.planned_clearance_median,
-            st.physics_clearance_min,
-            st.physics_clearance_p5,
-            st.physics_clearance_median,
+            fixed(st.mean_length_ratio, 3),
+            fixed(st.median_max_curvature, 2),
+            fixed(st.max_curvature, 2),
+            mm(st.planned_clearance_min),
+            mm(st.planned_clearance_median),
+            mm(st.physics_clearance_min),
+            mm(st.physics_clearance_p5),
+            mm(st.physics_clearance_median),
             st.touched,
             st.contacts,
             st.violations,
             st.reached,
-            st.median_plan_us,
-            st.p90_plan_us,
-            st.predicted_clearance_min,
-            st.max_prediction_gap,
-            st.max_tracking_error
+            fixed(st.median_plan_us / 1e3, 2),
+            fixed(st.p90_plan_us / 1e3, 2),
+            mm(st.predicted_clearance_min),
+            fixed(st.max_prediction_gap * 1e3, 2),
+            mm(st.max_tracking_error)
         ));
     }
+    s.push_str(COMPARISON_NOTES);
     s
 }
+
+/// What the comparison's less obvious cells mean.
+const COMPARISON_NOTES: &str = "\n— : not measured (the paper pipeline's plans are not verified against a predicted run; no successful trial).\n\
+Max curvature is the smoothed spline's largest curvature over its samples (1 / radius). Values in the hundreds or thousands (a radius below 1 cm) are near-cusps where repair or pruning put control points almost on top of each other: the spline nearly stops there and turns, which the holonomic robot drives as a slow turn, not a tight arc at speed.\n";

@@ -460,9 +460,9 @@ pub fn sim_summary(trials: &(impl Trials + ?Sized)) -> Result<Vec<SimStats>, Exp
 fn run_cells(t: &Trial, kind: &str) -> String {
     match t.runs.iter().find(|r| r.path == kind) {
         Some(r) => format!(
-            "{} | {:.4} | {} | {}",
+            "{} | {} | {} | {}",
             r.contacts,
-            r.min_clearance,
+            crate::human::mm(r.min_clearance),
             if r.reached_goal {
                 "yes"
             } else if r.stalled {
@@ -471,9 +471,9 @@ fn run_cells(t: &Trial, kind: &str) -> String {
                 "no"
             },
             r.time_to_goal
-                .map_or("–".to_string(), |t| format!("{t:.2}"))
+                .map_or(crate::human::MISSING.to_string(), |t| format!("{t:.2}"))
         ),
-        None => "– | – | – | –".to_string(),
+        None => ["—"; 4].join(" | "),
     }
 }
 
@@ -482,7 +482,7 @@ impl Table for SimTableMd {
         true
     }
     fn head(&self) -> &'static str {
-        "| Trial | Raw contacts | Raw min clearance (m) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (m) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n"
+        "| Trial | Raw contacts | Raw min clearance (mm) | Raw reached | Raw time to goal (s) | Smoothed contacts | Smoothed min clearance (mm) | Smoothed reached | Smoothed time to goal (s) |\n|---:|---:|---:|:---:|---:|---:|---:|:---:|---:|\n"
     }
     fn row(&self, s: &mut String, t: &Trial) {
         if !t.runs.is_empty() {

@@ -44,34 +44,35 @@ pub fn controller_record(controller: &Controller, harness: &Harness) -> Value {
     v
 }
 
-/// Markdown table of the physics statistics.
+/// Markdown table of the physics statistics (clearances in mm, "—" where no run was).
 pub fn sim_stats_md(stats: &[SimStats]) -> String {
-    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (m) | Mean time to goal (s) | Start overlaps | Free start: touched | Free start: min clearance min / p5 / median (m) |\n|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
+    use crate::human::{fixed, mm};
+    let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (mm) | Mean time to goal (s) | Start overlaps | Free start: touched | Free start: min clearance min / p5 / median (mm) |\n|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
     for st in stats {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} ({:.1} %) | {:.2} | {:.4} / {:.4} / {:.4} / {:.4} | {:.2} | {} | {} of {} ({:.1} %) | {:.4} / {:.4} / {:.4} |\n",
+            "| {} | {} | {} | {} | {} ({:.1} %) | {} | {} / {} / {} / {} | {} | {} | {} of {} ({:.1} %) | {} / {} / {} |\n",
             st.path,
             st.runs,
             st.reached,
             st.stalled,
             st.touched,
             100.0 * st.touched as f64 / st.runs.max(1) as f64,
-            st.mean_contacts,
-            st.min_clearance_min,
-            st.min_clearance_p5,
-            st.min_clearance_median,
-            st.min_clearance_mean,
-            st.mean_time_to_goal,
+            fixed(st.mean_contacts, 2),
+            mm(st.min_clearance_min),
+            mm(st.min_clearance_p5),
+            mm(st.min_clearance_median),
+            mm(st.min_clearance_mean),
+            fixed(st.mean_time_to_goal, 2),
             st.start_overlaps,
             st.free_start_touched,
             st.free_start_runs,
             100.0 * st.free_start_touched as f64 / st.free_start_runs.max(1) as f64,
-            st.free_start_min_clearance_min,
-            st.free_start_min_clearance_p5,
-            st.free_start_min_clearance_median
+            mm(st.free_start_min_clearance_min),
+            mm(st.free_start_min_clearance_p5),
+            mm(st.free_start_min_clearance_median)
         ));
     }
-    s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out.\n");
+    s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out. — : no run to measure.\n");
     s
 }
 
@@ -403,6 +404,9 @@ impl ResultsWriter {
         Ok(Written {
             tables: out.join("tables.md"),
             shown: self.shown.map(|(_, i)| i),
+            summary: s,
+            sim: if has_runs { stats } else { Vec::new() },
+            comparison: cmp,
         })
     }
 }
@@ -415,6 +419,13 @@ pub struct Written {
     /// The trial the figures draw: the first whose smoothing needed repair, else the
     /// first planned (None when nothing was planned).
     pub shown: Option<usize>,
+    /// The summary of Tables 2 and 3.
+    pub summary: Summary,
+    /// The physics statistics per path kind (empty without physics runs).
+    pub sim: Vec<SimStats>,
+    /// With the safety pipeline: the comparison rows (the paper's first when it ran),
+    /// D_s and the tracking tolerance.
+    pub comparison: Option<(Vec<PipelineStats>, f64, f64)>,
 }
 
 /// Writes every table and the JSON of `trials` into `out`, whose `trials.jsonl` (the
@@ -466,9 +477,16 @@ fn tables_tail(
     stats: &[SimStats],
     has_runs: bool,
 ) -> Result<String, ExperimentError> {
+    let r = |x: f64| crate::human::fixed(x, 3);
     let mut md = format!(
-        "\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {:.3} (min {:.3}, max {:.3}).\n",
-        s.trials, s.planned, s.collision_free, s.repaired, s.mean_ratio, s.min_ratio, s.max_ratio
+        "\n## Summary\n\n{} trials, {} planned, {} collision-free, {} repaired; after/before length ratio mean {} (min {}, max {}).\n",
+        s.trials,
+        s.planned,
+        s.collision_free,
+        s.repaired,
+        r(s.mean_ratio),
+        r(s.min_ratio),
+        r(s.max_ratio)
     );
     if !optimum.is_empty() {
         let q = optimum

@@ -545,6 +545,9 @@ impl<'w> Prepared<'w> {
             {
                 Err(e)
             }
+            // The footprint fits at no heading at an end: that, not the disc search's
+            // margin, is why no path exists.
+            Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. })) => Err(e),
             Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
                 reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
             }),

@@ -96,16 +96,16 @@ impl RawPath {
 #[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
 pub enum PlanError {
     /// The start lies outside the map.
-    #[error("start ({}, {}) is outside the map", .0.x, .0.y)]
+    #[error("start {} is outside the map", crate::human::point(.0.x, .0.y))]
     StartOutside(Point),
     /// The goal lies outside the map.
-    #[error("goal ({}, {}) is outside the map", .0.x, .0.y)]
+    #[error("goal {} is outside the map", crate::human::point(.0.x, .0.y))]
     GoalOutside(Point),
     /// The start lies in an (inflated) obstacle.
-    #[error("start ({}, {}) is inside an inflated obstacle", .0.x, .0.y)]
+    #[error("start {} is inside an inflated obstacle", crate::human::point(.0.x, .0.y))]
     StartBlocked(Point),
     /// The goal lies in an (inflated) obstacle.
-    #[error("goal ({}, {}) is inside an inflated obstacle", .0.x, .0.y)]
+    #[error("goal {} is inside an inflated obstacle", crate::human::point(.0.x, .0.y))]
     GoalBlocked(Point),
     /// No path was found within the iteration budget.
     #[error("no path found within {0} iterations (raise --max-iterations)")]
@@ -131,6 +131,32 @@ pub enum PlanError {
     /// (or the goal keeps the clearance at no heading): no searched motion of the footprint keeps the clearance.
     #[error("no motion of the footprint keeps the safety distance: the SE(2) search exhausted all {0} reachable poses")]
     Se2Exhausted(usize),
+    /// The start is free for the planner, but at none of the searched headings does the
+    /// footprint placed there keep the required clearance (the safety pipeline).
+    #[error("start {} is blocked for the footprint: at none of the {headings} headings searched does it keep the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), crate::human::mm(*.required), crate::human::mm(*.best))]
+    StartNoPose {
+        /// The start, metres (map frame).
+        point: Point,
+        /// The clearance every pose must keep, metres.
+        required: f64,
+        /// The largest clearance of a searched heading, metres.
+        best: f64,
+        /// Headings searched.
+        headings: u16,
+    },
+    /// The goal is free for the planner, but no searched heading of the footprint keeps
+    /// the required clearance there.
+    #[error("goal {} is blocked for the footprint: at none of the {headings} headings searched does it keep the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), crate::human::mm(*.required), crate::human::mm(*.best))]
+    GoalNoPose {
+        /// The goal, metres (map frame).
+        point: Point,
+        /// The clearance every pose must keep, metres.
+        required: f64,
+        /// The largest clearance of a searched heading, metres.
+        best: f64,
+        /// Headings searched.
+        headings: u16,
+    },
     /// A parameter is out of range.
     #[error("invalid parameter {name}: {value} ({reason})")]
     Param {

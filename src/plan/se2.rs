@@ -232,8 +232,28 @@ pub fn plan_se2(
             });
         }
     }
-    if !(0..params.headings).any(|k| s.clr(&[goal.x, goal.y, s.theta(k)]) >= required) {
-        return Err(PlanError::Se2Exhausted(0));
+    // An end no heading can take is refused as such, not as a search that found nothing.
+    let best_at = |p: Point| {
+        (0..params.headings)
+            .map(|k| s.clr(&[p.x, p.y, s.theta(k)]))
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    if nodes.is_empty() {
+        return Err(PlanError::StartNoPose {
+            point: start,
+            required,
+            best: best_at(start),
+            headings: params.headings,
+        });
+    }
+    let goal_best = best_at(goal);
+    if goal_best < required {
+        return Err(PlanError::GoalNoPose {
+            point: goal,
+            required,
+            best: goal_best,
+            headings: params.headings,
+        });
     }
     let mut expansions = 0;
     while let Some(Reverse((_, id))) = open.pop() {

@@ -255,8 +255,7 @@ pub struct Limits {
 /// Metres as millimetres to 0.1 mm, never `-0.0` (a touching run's clearance is a few
 /// µm below zero): how clearances are shown to people.
 pub fn millimetres(m: f64) -> String {
-    let v = (m * 1e4).round() / 10.0;
-    format!("{:.1}", if v == 0.0 { 0.0 } else { v })
+    crate::human::mm(m)
 }
 
 /// A run that broke a limit.

@@ -138,11 +138,21 @@ pub fn shared_maps() -> Option<std::path::PathBuf> {
     if std::env::var_os("SMOOTHPATH_REQUIRE_SHARED").is_some_and(|v| v == "1") {
         panic!("{} is absent but SMOOTHPATH_REQUIRE_SHARED=1", p.display());
     }
-    eprintln!(
-        "SKIP: {} is absent; third-party map checks not run",
+    skip(&format!(
+        "{} is absent; third-party map checks not run (set SMOOTHPATH_SHARED_MAPS)",
         p.display()
-    );
+    ));
     None
+}
+
+/// Says that a test skipped a check, where a person sees it: straight to the process's
+/// stderr, which libtest does not capture (it captures `eprintln!`), so `cargo test`
+/// shows every skip with the test's name and what would enable it. `.ci/run` sets the
+/// `SMOOTHPATH_REQUIRE_*` variables, under which the same tests fail instead.
+pub fn skip(why: &str) {
+    use std::io::Write;
+    let name = std::thread::current().name().unwrap_or("?").to_string();
+    let _ = writeln!(std::io::stderr().lock(), "SKIP {name}: {why}");
 }
 
 /// `[x, y]` pairs of a JSON report as points (tests read reports back; stages never do).
