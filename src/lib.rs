@@ -24,6 +24,33 @@
 //! 11. [`experiment`]: seeded, parallel, shardable trials; Tables 2 and 3, physics and
 //!     comparison tables; [`figure`] and [`bench`](mod@bench) on top.
 //!
+//! Plan a path whose footprint keeps 5 cm from every obstacle when the default
+//! controller (regulated pure pursuit) drives it, drive it in physics, and assert what a
+//! test suite asserts — the controller is configured once, in the [`verify::DriveModel`],
+//! and the simulation drives with that same one:
+//!
+//! ```
+//! use smoothpath::prelude::*;
+//!
+//! let world = World::paper_office();
+//! let robot = Robot::default(); // 0.5 m × 0.3 m
+//! let safety = SafetyParams { clearance: 0.05, ..SafetyParams::default() };
+//! let prepared =
+//!     Prepared::for_drive(&world, PipelineParams::default(), DriveModel::new(robot), safety)
+//!         .unwrap();
+//! let plan = prepared.plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 5).unwrap();
+//! let verdict = plan.safety.as_ref().unwrap();
+//! assert!(verdict.met); // proven for the driving controller, or `plan` returns an error
+//!
+//! let run = prepared.simulation().follow(&plan).unwrap(); // the plan, with its headings
+//! assert!(run.reached_goal);
+//! assert_eq!(run.contacts, 0);
+//! assert!(run.min_clearance >= 0.05);
+//! run.check(&Limits { min_clearance: Some(0.05), max_contacts: Some(0) }).unwrap();
+//! ```
+//!
+//! The paper's pipeline alone:
+//!
 //! ```
 //! use smoothpath::prelude::*;
 //!
@@ -72,7 +99,9 @@ pub mod prelude {
     pub use crate::plan::PlanError;
     pub use crate::robot::Robot;
     pub use crate::safety::SafetyParams;
-    pub use crate::sim::{SimError, SimReport, Simulation};
-    pub use crate::track::{Controller, Harness, HeadingMode, Steering, Tracker};
+    pub use crate::safety::SafetyReport;
+    pub use crate::sim::{Limits, SimError, SimReport, Simulation, Violation};
+    pub use crate::track::{Controller, Harness, HeadingMode, Route, Steering, Tracker};
+    pub use crate::verify::DriveModel;
     pub use crate::world::World;
 }

@@ -129,14 +129,13 @@ impl World {
     ///
     /// let world = World::load(dir.join("room.yaml")).unwrap();
     /// let safety = SafetyParams { clearance: 0.05, ..SafetyParams::default() };
+    /// let model = DriveModel::new(Robot::default());
     /// let prepared =
-    ///     Prepared::with_safety(&world, PipelineParams::default(), Robot::default(), safety)
-    ///         .unwrap();
+    ///     Prepared::for_drive(&world, PipelineParams::default(), model, safety).unwrap();
     /// let plan = prepared.plan(Point::new(1.0, 2.0), Point::new(5.0, 2.0), 7).unwrap();
     /// assert!(plan.safety.as_ref().unwrap().met);
     ///
-    /// let sim = Simulation::new(&world, Robot::default(), Controller::default());
-    /// let run = sim.follow_route(&plan.route()).unwrap();
+    /// let run = prepared.simulation().follow(&plan).unwrap();
     /// assert!(run.reached_goal);
     /// assert_eq!(run.contacts, 0);
     /// assert!(run.min_clearance >= 0.05);

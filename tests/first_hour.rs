@@ -303,3 +303,194 @@ fn simulate_json_starts_with_its_contract_and_is_pretty_printed() {
         .expect("the plan starts with its tool");
     assert!(plan_at < out.find("\n  \"runs\"").unwrap());
 }
+
+/// A human-facing text carries none of the machine's leftovers.
+fn assert_readable(what: &str, s: &str) {
+    for bad in ["Some(", "Point"] {
+        assert!(!s.contains(bad), "{what} shows `{bad}`:\n{s}");
+    }
+    let words = s.split(|c: char| c.is_whitespace() || "|(),;/:".contains(c));
+    for w in words {
+        let negative_zero = w.starts_with("-0") && w[1..].chars().all(|c| c == '0' || c == '.');
+        assert!(
+            !["NaN", "inf", "-inf", "None"].contains(&w) && !negative_zero,
+            "{what} shows `{w}`:\n{s}"
+        );
+    }
+}
+
+#[test]
+fn experiment_prints_a_short_summary_built_from_its_records() {
+    let dir = fresh_dir("experiment-summary");
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "experiment",
+            "--world",
+            "clutter",
+            "--trials",
+            "12",
+            "--safety",
+            "0.05",
+            "--out",
+            "set",
+        ],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let out = text(&o.stdout);
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("set/experiment.json")).unwrap()).unwrap();
+    let (s, sim) = (&v["summary"], &v["sim_summary"][1]);
+    let (paper, safe) = (&v["comparison"][0], &v["comparison"][1]);
+    assert_eq!(sim["path"], "smoothed");
+    let mm = |x: &serde_json::Value| format!("{:.1}", x.as_f64().unwrap() * 1e3);
+    let n = |x: &serde_json::Value| x.as_u64().unwrap();
+    assert_eq!(
+        n(&safe["touched"]),
+        0,
+        "the safety pipeline's runs keep D_s"
+    );
+    let want = format!(
+        "clutter: 12 trials (safety pipeline, D_s 50.0 mm, beside the paper's; controller pure-pursuit, heading planned)\n\
+\x20 planned {} ({:.1} %), collision-free on the planning grid {}, repaired {}; smoothed ÷ raw length {:.3}\n\
+\x20 physics (smoothed paths): reached {} of {}, {} runs touched ({:.2} contacts per run on average), least clearance {} mm, median {} mm\n\
+\x20 SAFE: all {} accepted plans kept D_s 50.0 mm when driven (least {} mm, predicted for the controller ≥ {} mm, 0 contacts); NO SAFE PATH in {} trials\n\
+\x20 the paper's pipeline on the same trials: {} of {} runs touched, least clearance {} mm\n\
+\x20 tables: set/tables.md (Tables 2 and 3, the comparison, physics); figures figure3.png, physics.png\n",
+        n(&s["planned"]),
+        100.0 * n(&s["planned"]) as f64 / 12.0,
+        n(&s["collision_free"]),
+        n(&s["repaired"]),
+        s["mean_ratio"].as_f64().unwrap(),
+        n(&sim["reached"]),
+        n(&sim["runs"]),
+        n(&sim["touched"]),
+        sim["mean_contacts"].as_f64().unwrap(),
+        mm(&sim["min_clearance_min"]),
+        mm(&sim["min_clearance_median"]),
+        n(&safe["successes"]),
+        mm(&safe["physics_clearance_min"]),
+        mm(&safe["predicted_clearance_min"]),
+        12 - n(&safe["successes"]),
+        n(&paper["touched"]),
+        n(&paper["successes"]),
+        mm(&paper["physics_clearance_min"]),
+    );
+    assert_eq!(out, want);
+    assert_readable("experiment's stdout", &out);
+    // The tables themselves: no NaN for the paper row's unmeasured prediction, but "—"
+    // explained under the table; clearances in mm, times in ms.
+    let cmp = std::fs::read_to_string(dir.join("set/comparison.md")).unwrap();
+    let paper_row = cmp.lines().find(|l| l.starts_with("| paper |")).unwrap();
+    assert!(paper_row.ends_with(&format!("| — | — | {} |", mm(&paper["max_tracking_error"]))));
+    assert!(cmp.contains("\n— : not measured"), "{cmp}");
+    assert!(cmp.contains("Plan time median / p90 (ms)") && !cmp.contains("µs"));
+    let tables = std::fs::read_to_string(dir.join("set/tables.md")).unwrap();
+    assert_readable(
+        "tables.md",
+        &tables.replace("Max |physics − predicted|", ""),
+    );
+    // `merge` of the same records prints the same summary (naming its own folder).
+    let o = smoothpath_in(&dir, &["merge", "--out", "merged", "set/trials.jsonl"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let merged = text(&o.stdout);
+    assert!(merged.lines().count() <= 8, "{merged}");
+    assert!(merged.contains("tables: merged/tables.md"), "{merged}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// An end the planning grid takes but the footprint cannot at any heading: a 0.46 m
+/// square cell around the start, wide enough for the 0.22 m search disc, too narrow for
+/// the 0.5 m × 0.3 m rectangle at every heading (it reaches 0.25 m ahead at 0°, and
+/// (0.25 + 0.15) / √2 = 0.28 m at 45°, past the walls at 0.23 m).
+#[test]
+fn an_end_no_footprint_heading_fits_is_refused_as_such() {
+    use smoothpath::prelude::*;
+    let world = common::world_where("cell", 4.0, 2.0, |x, y| {
+        let (dx, dy) = ((x - 1.0).abs(), (y - 1.0).abs());
+        dx.max(dy) > 0.23 && dx.max(dy) < 0.29
+    });
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    let robot = Robot::default();
+    let prepared = Prepared::for_drive(
+        &world,
+        PipelineParams::default(),
+        DriveModel::new(robot),
+        safety,
+    )
+    .unwrap();
+    // The planning grid takes the start: only the footprint refuses it.
+    assert!(!prepared.inflated.point_blocked(&Point::new(1.0, 1.0)));
+    match prepared.plan(Point::new(1.0, 1.0), Point::new(3.0, 1.0), 1) {
+        Err(PlanError::StartNoPose {
+            point,
+            required,
+            best,
+            headings,
+        }) => {
+            assert_eq!(point, Point::new(1.0, 1.0));
+            assert!((required - 0.07).abs() < 1e-12, "{required}");
+            assert!(
+                best < 0.0,
+                "the rectangle crosses the walls at every heading: {best}"
+            );
+            assert_eq!(headings, 64);
+        }
+        other => panic!("expected StartNoPose, got {other:?}"),
+    }
+    let e = prepared
+        .plan(Point::new(3.0, 1.0), Point::new(1.0, 1.0), 1)
+        .unwrap_err();
+    assert!(matches!(e, PlanError::GoalNoPose { .. }), "{e:?}");
+    assert!(
+        e.to_string().starts_with("goal (1, 1) is blocked for the footprint: at none of the 64 headings searched does it keep the required 70.0 mm (the best keeps -"),
+        "{e}"
+    );
+    assert_readable("the error", &e.to_string());
+}
+
+#[test]
+fn a_safety_pipeline_always_verifies_with_the_controller_that_drives() {
+    use smoothpath::prelude::*;
+    let world = World::paper_office();
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    let robot = Robot::default();
+    // with_safety alone: the default controller's verdict, not the planned path's alone.
+    let p = Prepared::with_safety(&world, PipelineParams::default(), robot, safety).unwrap();
+    let plan = p
+        .plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 5)
+        .unwrap();
+    let pred = plan.safety.as_ref().unwrap().prediction.as_ref().unwrap();
+    assert_eq!(pred.controller, Steering::PurePursuit);
+    // The simulation drives with that very controller; `follow(&plan)` keeps the plan's
+    // headings: the same run as the route with its headings.
+    let sim = p.simulation();
+    assert_eq!(sim.controller, Controller::default());
+    assert_eq!(sim.robot, robot);
+    let a = sim.follow(&plan).unwrap();
+    let b = sim.follow_route(&plan.route()).unwrap();
+    assert_eq!(a.min_clearance, b.min_clearance);
+    assert_eq!(a.contacts, 0);
+    // The traps are errors: verify_with on the paper pipeline, or for another robot.
+    let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
+    let e = paper.verify_with(DriveModel::new(robot)).unwrap_err();
+    assert_eq!(e.name, "verify_with");
+    let other = Robot {
+        max_speed: robot.max_speed / 2.0,
+        ..robot
+    };
+    let e = Prepared::with_safety(&world, PipelineParams::default(), robot, safety)
+        .unwrap()
+        .verify_with(DriveModel::new(other))
+        .unwrap_err();
+    assert!(
+        e.reason.contains("the driving robot must be the one"),
+        "{e}"
+    );
+}

@@ -187,3 +187,97 @@ fn resolution_and_bad_input() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--buckets"));
 }
+
+/// `scenario` is honest about failure: the point agent's physics runs touch (a one-cell
+/// square scraping walls), so the command exits 1 with the counts on screen, exactly as
+/// the records say; `--max-contacts` accepts them (exit 0) and `--require-clearance`
+/// turns them into broken limits (exit 3). Problems that cannot be solved exit 1 too.
+#[test]
+fn scenario_exits_with_failure_when_problems_fail_or_touch() {
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let scen = dir.join("movingai/arena.map.scen");
+    let run = |name: &str, extra: &[&str]| {
+        let out = tmp(name);
+        let mut args = vec![
+            "scenario",
+            "--scen",
+            scen.to_str().unwrap(),
+            "--buckets",
+            "0..3",
+            "--per-bucket",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        (smoothpath(&args), out)
+    };
+    let (o, out) = run("touch", &[]);
+    let rs = records(&out);
+    let smoothed: Vec<&Value> = rs
+        .iter()
+        .flat_map(|r| r["runs"].as_array().unwrap())
+        .filter(|r| r["path"] == "smoothed")
+        .collect();
+    let touched = smoothed.iter().filter(|r| r["contacts"] != 0).count();
+    let contacts: u64 = smoothed
+        .iter()
+        .map(|r| r["contacts"].as_u64().unwrap())
+        .sum();
+    let least = smoothed
+        .iter()
+        .map(|r| r["min_clearance"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(touched > 0, "the point agent touches on arena");
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let mm = format!("{:.1}", least * 1e3);
+    assert_eq!(
+        err,
+        format!(
+            "scenario: {n} of {n} problems solved; {touched} of {n} driven runs touched ({contacts} contacts), least clearance {} mm\n\
+error: {touched} of {n} driven runs touched an obstacle ({contacts} contacts); pass --max-contacts N to accept contacts\n",
+            if mm == "-0.0" { "0.0" } else { &mm },
+            n = rs.len()
+        )
+    );
+    let md = std::fs::read_to_string(out.join("scenario.md")).unwrap();
+    assert!(md.starts_with(&format!(
+        "# arena at 0.05 m/cell, {} problems, robot point (one cell)\n",
+        rs.len()
+    )));
+    assert!(!md.contains("Point") && !md.contains("NaN"), "{md}");
+    let (o, _) = run("accept", &["--max-contacts", "1000"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (o, _) = run("limit", &["--require-clearance", "0.05"]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("limit broken: problem "));
+    // The robot of the flags with D_s on arena's 0.05 m cells: no problem solvable here,
+    // and each end refused for what it is.
+    let (o, out) = run(
+        "flags",
+        &["--robot", "flags", "--safety", "0.05", "--no-sim"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    let rs = records(&out);
+    let solved = rs.iter().filter(|r| r["solved"] == true).count();
+    assert!(
+        err.starts_with(&format!(
+            "scenario: {solved} of {} problems solved\nerror: {} of {} problems were not solved (first: problem ",
+            rs.len(),
+            rs.len() - solved,
+            rs.len()
+        )),
+        "{err}"
+    );
+    for r in rs.iter().filter(|r| r["solved"] != true) {
+        assert!(
+            !r["error"].as_str().unwrap().contains("exhausted all 0"),
+            "{}",
+            r["error"]
+        );
+    }
+}

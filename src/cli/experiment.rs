@@ -546,13 +546,20 @@ fn summary_text(
     text.push_str(&format!(
         "  tables: {} (Tables 2 and 3{}{}); figures figure3.png{}\n",
         out.join("tables.md").display(),
-        if w.comparison.is_some() { ", the comparison" } else { "" },
+        if w.comparison.is_some() {
+            ", the comparison"
+        } else {
+            ""
+        },
         if w.sim.is_empty() { "" } else { ", physics" },
-        if w.sim.is_empty() { "" } else { ", physics.png" }
+        if w.sim.is_empty() {
+            ""
+        } else {
+            ", physics.png"
+        }
     ));
     text
 }
-
 
 /// Puts the staged OMPL log in place, keeping the file it replaces until the result
 /// set is in place too ("wrote" is said once both are).

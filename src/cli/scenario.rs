@@ -168,8 +168,7 @@ pub fn run(mut a: ScenarioArgs) -> Result<()> {
 /// solved (1) or driven runs touched — exit 3 when `--require-clearance` /
 /// `--max-contacts` say what is allowed and a run broke them, else 1 for any contact.
 fn verdict(records: &[serde_json::Value], limits: &smoothpath::sim::Limits) -> Result<()> {
-    let failed: Vec<&serde_json::Value> =
-        records.iter().filter(|r| r["solved"] != true).collect();
+    let failed: Vec<&serde_json::Value> = records.iter().filter(|r| r["solved"] != true).collect();
     let runs: Vec<(u64, smoothpath::sim::SimReport)> = records
         .iter()
         .filter_map(|r| Some((r["problem"].as_u64()?, r["runs"].as_array()?)))

@@ -118,9 +118,9 @@ pub struct Safety {
     pub robot: Robot,
     /// Footprint checker on the true obstacles.
     pub checker: FootprintChecker,
-    /// The controller whose predicted run must keep D_s + margin (None: the planned path
-    /// is judged alone, with the tracking tolerance as the stated assumption).
-    pub drive: Option<DriveModel>,
+    /// The controller whose predicted run must keep D_s + margin: always there, so a
+    /// safety plan is never accepted on the planned path alone.
+    pub drive: DriveModel,
 }
 
 /// Where a plan's raw path came from.
@@ -181,8 +181,16 @@ pub struct Plan {
     pub timing: Timing,
 }
 
+impl<'a> From<&'a Plan> for Route<'a> {
+    /// The plan as the tracker follows it ([`Plan::route`]).
+    fn from(plan: &'a Plan) -> Self {
+        plan.route()
+    }
+}
+
 impl Plan {
-    /// The smoothed path's samples, metres.
+    /// The smoothed path's samples, metres. To drive the plan, give the plan itself
+    /// (`sim.follow(&plan)`): these points alone drop the planned SE(2) headings.
     pub fn smoothed_points(&self) -> &[Point] {
         &self.smoothed.samples
     }
@@ -299,11 +307,25 @@ impl<'w> Prepared<'w> {
         })
     }
 
-    /// The safety pipeline: search on a disc inflation of the inscribed radius + D_s +
-    /// tracking tolerance, footprint checks on every edge, and smoothed paths whose
-    /// footprint keeps D_s + tolerance at every sample. The search inflation is derived
-    /// from the robot and D_s, so a disc element chosen in `params` is rejected rather
-    /// than silently replaced.
+    /// The safety pipeline for `model`'s robot and controller, configured once: search on
+    /// a disc inflation of the inscribed radius + D_s + tracking tolerance, footprint
+    /// checks on every edge, smoothed paths whose footprint keeps D_s + tolerance at every
+    /// sample, and a plan accepted only when `model`'s predicted run reaches the goal and
+    /// provably keeps D_s + margin. Drive the plan with [`Prepared::simulation`], which
+    /// uses the same robot, controller and harness.
+    pub fn for_drive(
+        world: &'w World,
+        params: PipelineParams,
+        model: DriveModel,
+        safety: SafetyParams,
+    ) -> Result<Self, ParamError> {
+        Self::with_safety(world, params, model.robot, safety)?.verify_with(model)
+    }
+
+    /// [`Prepared::for_drive`] with the default controller and harness
+    /// ([`DriveModel::new`]`(robot)`): regulated pure pursuit, as `simulate` drives by
+    /// default. The search inflation is derived from the robot and D_s, so a disc element
+    /// chosen in `params` is rejected rather than silently replaced.
     pub fn with_safety(
         world: &'w World,
         mut params: PipelineParams,
@@ -347,26 +369,45 @@ impl<'w> Prepared<'w> {
             params: safety,
             robot,
             checker: FootprintChecker::new(&world.obstacles, robot, safety.check()),
-            drive: None,
+            drive: DriveModel::new(robot),
         });
         Ok(prepared)
     }
 
-    /// Judges safety plans by the predicted run of `model`'s controller: a plan is
-    /// accepted only when that run reaches the goal and provably keeps D_s + margin.
+    /// Judges safety plans by the predicted run of `model`'s controller instead of the
+    /// default one: a plan is accepted only when that run reaches the goal and provably
+    /// keeps D_s + margin. `model`'s robot must be the one the safety checks use, and the
+    /// pipeline must be the safety pipeline (a paper pipeline has no verdict to give).
     pub fn verify_with(mut self, model: DriveModel) -> Result<Self, ParamError> {
         model.validate()?;
-        if let Some(s) = &mut self.safety {
-            if model.robot.length != s.robot.length || model.robot.width != s.robot.width {
-                return Err(ParamError::new(
-                    "robot_length",
-                    model.robot.length,
-                    "the driving robot must be the one the safety checks use",
-                ));
-            }
-            s.drive = Some(model);
+        let Some(s) = &mut self.safety else {
+            return Err(ParamError::new(
+                "verify_with",
+                "the paper pipeline",
+                "needs the safety pipeline (Prepared::with_safety or Prepared::for_drive)",
+            ));
+        };
+        if model.robot != s.robot {
+            return Err(ParamError::new(
+                "robot_length",
+                model.robot.length,
+                "the driving robot must be the one the safety checks use",
+            ));
         }
+        s.drive = model;
         Ok(self)
+    }
+
+    /// The physics simulation that drives this pipeline's plans: in the safety pipeline
+    /// with the very robot, controller and harness the verdict predicted (configured once,
+    /// so the run checked is the run driven); in the paper pipeline with the defaults.
+    pub fn simulation(&self) -> crate::sim::Simulation {
+        let model = self
+            .safety
+            .as_ref()
+            .map_or(DriveModel::new(Robot::default()), |s| s.drive);
+        crate::sim::Simulation::new(self.world, model.robot, model.controller)
+            .with_harness(model.harness)
     }
 
     /// Runs the pipeline for one query with planner seed `seed`. In the safety mode a
@@ -442,9 +483,7 @@ impl<'w> Prepared<'w> {
             }
         }
         if let Some(safety) = &self.safety {
-            let turns = safety
-                .drive
-                .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
+            let turns = safety.drive.controller.heading != HeadingMode::Fixed;
             let searched = best.as_ref().is_some_and(|p| p.source == Source::Se2Search);
             if turns && !searched && far(best.as_ref()) {
                 if let Ok(q) = self.se2_fallback(safety, start, goal, seed, &mut None) {
@@ -473,11 +512,7 @@ impl<'w> Prepared<'w> {
                 None,
             );
         };
-        let outer = if safety.drive.is_some() {
-            VERIFY_REPLANS
-        } else {
-            0
-        };
+        let outer = VERIFY_REPLANS;
         let mut timing: Option<Timing> = None;
         let primary = retry(
             outer,
@@ -503,9 +538,7 @@ impl<'w> Prepared<'w> {
         };
         // The SE(2) search's paths turn in place: a fixed-heading tracker cannot follow
         // them. For the planned-heading tracker it may also translate sideways.
-        let turns = safety
-            .drive
-            .is_some_and(|m| m.controller.heading != HeadingMode::Fixed);
+        let turns = safety.drive.controller.heading != HeadingMode::Fixed;
         if !turns
             || !matches!(
                 primary_err,
@@ -545,9 +578,16 @@ impl<'w> Prepared<'w> {
             {
                 Err(e)
             }
-            // The footprint fits at no heading at an end: that, not the disc search's
-            // margin, is why no path exists.
-            Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. })) => Err(e),
+            // The footprint fits at no heading at an end: that is why no path exists
+            // (unless the end is already refused by the planning grid, which says more).
+            Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. }))
+                if !matches!(
+                    primary_err,
+                    PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
+                ) =>
+            {
+                Err(e)
+            }
             Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
                 reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
             }),
@@ -644,7 +684,7 @@ impl<'w> Prepared<'w> {
         };
         // The SE(2) search proved its own path driven with turns in place; the heading
         // window (a tracker that turns early or late) is left to the predicted run.
-        let planned_ok = (source == Source::Se2Search && safety.drive.is_some())
+        let planned_ok = source == Source::Se2Search
             || (safety.checker.failing_samples(samples).is_empty()
                 && min >= safety.params.required() - 1e-9);
         let check_us = micros(t_check);
@@ -660,7 +700,8 @@ impl<'w> Prepared<'w> {
             search_radius: safety.params.search_radius(&safety.robot),
             prediction: None,
         };
-        if let (true, Some(model)) = (planned_ok, &safety.drive) {
+        if planned_ok {
+            let model = &safety.drive;
             let required = safety.params.clearance + model.margin;
             let t_verify = Instant::now();
             let verdict =
@@ -747,9 +788,7 @@ impl<'w> Prepared<'w> {
             (Source::Se2Search, Some(s)) => plan_se2(
                 &s.checker,
                 &Se2Params {
-                    sideways: s
-                        .drive
-                        .is_some_and(|m| m.controller.heading == HeadingMode::Planned),
+                    sideways: s.drive.controller.heading == HeadingMode::Planned,
                     taut: p.optimise,
                     ..se2_stage(attempt / 10)
                 },

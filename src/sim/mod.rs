@@ -116,9 +116,11 @@ impl Simulation {
         self.obstacles.len()
     }
 
-    /// Drives the robot along `path` with the configured controller.
-    pub fn follow(&self, path: &[Point]) -> Result<SimReport, SimError> {
-        self.follow_route(&Route::new(path))
+    /// Drives the robot along `path` with the configured controller: a plan (`&plan`,
+    /// keeping its planned SE(2) headings), a [`Route`], or bare points (`&[Point]`,
+    /// `&Vec<Point>`: the heading follows the controller's mode).
+    pub fn follow<'a>(&self, path: impl Into<Route<'a>>) -> Result<SimReport, SimError> {
+        self.follow_route(&path.into())
     }
 
     /// [`Simulation::follow`] along a route that may carry planned headings.

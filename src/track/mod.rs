@@ -47,6 +47,30 @@ pub struct Route<'a> {
     pub headings: Option<&'a [f64]>,
 }
 
+impl<'a> From<&'a [Point]> for Route<'a> {
+    fn from(points: &'a [Point]) -> Self {
+        Route::new(points)
+    }
+}
+
+impl<'a> From<&'a Vec<Point>> for Route<'a> {
+    fn from(points: &'a Vec<Point>) -> Self {
+        Route::new(points)
+    }
+}
+
+impl<'a, const N: usize> From<&'a [Point; N]> for Route<'a> {
+    fn from(points: &'a [Point; N]) -> Self {
+        Route::new(points)
+    }
+}
+
+impl<'a> From<&Route<'a>> for Route<'a> {
+    fn from(route: &Route<'a>) -> Self {
+        *route
+    }
+}
+
 impl<'a> Route<'a> {
     /// A route without planned headings.
     pub fn new(points: &'a [Point]) -> Self {
@@ -81,12 +105,6 @@ impl<'a> Route<'a> {
             Some(h) => TrackPath::with_headings(self.points, h),
             None => TrackPath::new(self.points),
         }
-    }
-}
-
-impl<'a> From<&'a [Point]> for Route<'a> {
-    fn from(points: &'a [Point]) -> Self {
-        Route::new(points)
     }
 }
 
