@@ -441,7 +441,7 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     hook::point("tables-written")?;
     if let Some(index) = written.shown {
         if let Some(shown) = batch.shown_at(index)? {
-            write_figures(set.dir(), main, &robot, &shown, a.seed)?;
+            write_figures(set.dir(), main, &robot, &controller, &shown, a.seed)?;
         }
     }
     hook::point("figures-written")?;

@@ -171,7 +171,12 @@ pub fn run(a: PlanArgs) -> Result<()> {
     }
     let mut outs = Outputs::default();
     if let Some(png) = &a.png {
-        let title = format!("{}: plan, seed {}", world.name(), a.seed);
+        let title = format!(
+            "{}: {}, plan, seed {}",
+            world.name(),
+            prepared.describe(),
+            a.seed
+        );
         let fig = plan_figure(&world.map, &prepared.inflated, &plan, title).whole_map(a.whole_map);
         outs.add(png, fig.png_bytes()?);
     }

@@ -7,7 +7,7 @@ use clap::Args;
 use serde_json::Value;
 
 use smoothpath::experiment::{controller_record, robot_record};
-use smoothpath::figure::{run_plots, sim_figure, Drawn};
+use smoothpath::figure::{run_plots, sim_figure, Drawn, Requirement};
 use smoothpath::geom::Point;
 use smoothpath::pathfile::{parse_columns, Columns, PathFile};
 use smoothpath::pipeline::PlanReport;
@@ -197,6 +197,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }
     let world = load_world(&a.world)?;
+    // What was driven, for the figures' titles.
+    let mut what = match &a.path_file {
+        Some(f) => format!("path file {}", f.display()),
+        None => String::new(),
+    };
     let (plan_json, mut paths): (Option<PlanDoc>, Vec<NamedPath>) =
         match (&a.path_file, a.start, a.goal) {
             (Some(f), _, _) => {
@@ -276,6 +281,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     })
                     .collect();
                 let report = PlanReport::new(&plan, &prepared).into_world(&world.frame);
+                what = format!("{}, seed {}", prepared.describe(), a.seed);
                 (Some(PlanDoc::Report(Box::new(report))), paths)
             }
             _ => bail!("give --start and --goal, or --path-file"),
@@ -330,9 +336,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             &runs.iter().collect::<Vec<_>>(),
             1.0,
             format!(
-                "{}: {} driven in rapier2d",
+                "{}: {what}, driven in rapier2d by {}",
                 world.name(),
-                steering_name(&controller)
+                controller.describe()
             ),
         )
         .whole_map(a.whole_map);
@@ -340,9 +346,17 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     }
     if let Some(plot) = &a.plot {
         let pts: Vec<&[Point]> = paths.iter().map(|(_, p, _)| p.as_slice()).collect();
-        let d = a.pipeline.safety_params()?.map(|s| s.clearance);
-        let title = format!("{}: runs by {}", world.name(), steering_name(&controller));
-        let img = run_plots(&runs.iter().collect::<Vec<_>>(), &pts, d, &title)?;
+        let title = format!(
+            "{}: {what}, driven by {}",
+            world.name(),
+            controller.describe()
+        );
+        let requirement = match (a.limits.require_clearance, a.pipeline.safety) {
+            (Some(d), _) => Some(Requirement::Required(d)),
+            (None, Some(d)) => Some(Requirement::Safety(d)),
+            (None, None) => None,
+        };
+        let img = run_plots(&runs.iter().collect::<Vec<_>>(), &pts, requirement, &title)?;
         let mut bytes = Vec::new();
         img.write_to(
             &mut std::io::Cursor::new(&mut bytes),
@@ -451,12 +465,4 @@ fn verdicts(runs: &[SimReport], required: Option<f64>) -> String {
         ));
     }
     s
-}
-
-/// The steering's name as the JSON writes it (`pure-pursuit`, `tangent`).
-fn steering_name(c: &smoothpath::track::Controller) -> String {
-    serde_json::to_value(c.steering)
-        .ok()
-        .and_then(|v| v.as_str().map(str::to_string))
-        .unwrap_or_else(|| "controller".into())
 }

@@ -543,6 +543,7 @@ pub fn write_figures(
     out: &Path,
     prepared: &Prepared,
     robot: &Robot,
+    controller: &Controller,
     shown: &Shown,
     seed: u64,
 ) -> Result<(), ExperimentError> {
@@ -553,8 +554,9 @@ pub fn write_figures(
     };
     let world = prepared.world;
     let title = format!(
-        "{}: trial {} (seed {})",
+        "{}, {}: trial {} (seed {})",
         world.name(),
+        prepared.describe(),
         shown.index,
         crate::rng::trial_seed(seed, shown.index as u64)
     );
@@ -582,7 +584,7 @@ pub fn write_figures(
                 &paths,
                 &runs,
                 1.0,
-                format!("{title}, driven in rapier2d"),
+                format!("{title}, driven in rapier2d by {}", controller.describe()),
             ),
         )?;
     }

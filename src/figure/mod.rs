@@ -5,7 +5,7 @@
 
 mod plot;
 
-pub use plot::run_plots;
+pub use plot::{run_plots, Requirement};
 
 use std::path::Path;
 
@@ -31,10 +31,10 @@ pub mod colour {
     pub const SMOOTHED: Rgb = (0, 158, 115);
     /// The first smoothing, before repair.
     pub const FIRST_SMOOTHING: Rgb = (230, 159, 0);
-    /// Start tree.
-    pub const START_TREE: Rgb = (245, 205, 170);
+    /// Start tree (light enough to stay behind the paths, dark enough to see on white).
+    pub const START_TREE: Rgb = (232, 150, 90);
     /// Goal tree.
-    pub const GOAL_TREE: Rgb = (180, 210, 240);
+    pub const GOAL_TREE: Rgb = (110, 165, 225);
     /// Contacts.
     pub const CONTACT: Rgb = (220, 0, 0);
     /// Robot footprints.
@@ -80,6 +80,7 @@ enum Key {
     Dashed(colour::Rgb, u32),
     Dot(colour::Rgb),
     Box(colour::Rgb, bool),
+    Thick(colour::Rgb),
 }
 
 /// One element to draw, in world coordinates (the map's frame).
@@ -185,11 +186,16 @@ impl<'a> Figure<'a> {
         self.key(label, Key::Box(c, filled));
     }
 
-    /// A highlighted footprint (the minimum-clearance pose).
+    /// A highlighted footprint (the minimum-clearance pose): three times as thick.
     pub fn pose(&mut self, corners: [Point; 4], c: colour::Rgb, label: &str) {
         self.extent.extend_from_slice(&corners);
-        self.marks.push(Mark::Outline(corners.to_vec(), c, 2));
-        self.key(label, Key::Box(c, false));
+        self.marks.push(Mark::Outline(corners.to_vec(), c, 3));
+        self.key(label, Key::Thick(c));
+    }
+
+    /// The legend's labels, in order (what a reader can look up).
+    pub fn labels(&self) -> Vec<&str> {
+        self.legend.iter().map(|(l, _)| l.as_str()).collect()
     }
 
     /// A round marker.
@@ -323,8 +329,9 @@ impl<'a> Figure<'a> {
         for m in &self.marks {
             draw_mark(&mut chart, m)?;
         }
-        scale_bar(&mut chart, region, &self.marks)?;
-        legend(&side, &self.legend)?;
+        // The scale bar sits in the legend column, so it never covers the map.
+        let per_metre = w as f64 / (x1 - x0);
+        legend(&side, &self.legend, (x1 - x0, per_metre))?;
         root.present()?;
         Ok(())
     }
@@ -413,78 +420,8 @@ fn nice_length(span: f64) -> f64 {
         .unwrap_or(k)
 }
 
-/// A black bar of a round length in the lower-left corner, labelled in metres.
-fn scale_bar(
-    chart: &mut Chart,
-    (x0, x1, y0, y1): (f64, f64, f64, f64),
-    marks: &[Mark],
-) -> Result<(), Box<dyn std::error::Error>> {
-    let len = nice_length(x1 - x0);
-    let (w, h) = (x1 - x0, y1 - y0);
-    // The corner that hides the fewest drawn points (bottom left when tied).
-    let corners = [
-        (x0 + 0.04 * w, y0 + 0.05 * h),
-        (x1 - 0.04 * w - len, y0 + 0.05 * h),
-        (x0 + 0.04 * w, y1 - 0.075 * h),
-        (x1 - 0.04 * w - len, y1 - 0.075 * h),
-    ];
-    let boxed = |(bx, by): (f64, f64)| {
-        [
-            (bx - 0.02 * w, by - 0.035 * h),
-            (bx + len + 0.02 * w, by + 0.06 * h),
-        ]
-    };
-    let hidden = |c: (f64, f64)| {
-        let [(a, b), (c, d)] = boxed(c);
-        mark_points(marks)
-            .filter(|p| p.x >= a && p.x <= c && p.y >= b && p.y <= d)
-            .count()
-    };
-    let (bx, by) = corners
-        .into_iter()
-        .min_by_key(|&c| hidden(c))
-        .unwrap_or(corners[0]);
-    let back = boxed((bx, by));
-    chart.draw_series(std::iter::once(Rectangle::new(back, WHITE.filled())))?;
-    chart.draw_series(std::iter::once(Rectangle::new(
-        back,
-        style((120, 120, 120), 1),
-    )))?;
-    chart.draw_series(std::iter::once(PathElement::new(
-        vec![(bx, by), (bx + len, by)],
-        style((0, 0, 0), 3),
-    )))?;
-    let label = if len >= 1.0 {
-        format!("{len} m")
-    } else {
-        format!("{} cm", len * 100.0)
-    };
-    chart.draw_series(std::iter::once(Text::new(
-        label,
-        (bx, by + 0.045 * (y1 - y0)),
-        ("sans-serif", 12 * SS),
-    )))?;
-    Ok(())
-}
-
-/// Every point a mark draws through (polyline vertices, segment ends, dots).
-fn mark_points(marks: &[Mark]) -> impl Iterator<Item = &Point> {
-    marks
-        .iter()
-        .flat_map(|m| -> Box<dyn Iterator<Item = &Point>> {
-            match m {
-                Mark::Line(v, ..)
-                | Mark::Dashed(v, ..)
-                | Mark::Outline(v, ..)
-                | Mark::Filled(v, _) => Box::new(v.iter()),
-                Mark::Segments(v, _) => Box::new(v.iter().flatten()),
-                Mark::Dot(p, ..) => Box::new(std::iter::once(p)),
-            }
-        })
-}
-
 /// The title centred in its band, at 17 px or smaller until it fits between the margins.
-fn title(
+pub(crate) fn title(
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
     text: &str,
     margin: u32,
@@ -506,10 +443,57 @@ fn title(
     Ok(())
 }
 
-/// The legend column: a sample of each entry's line or marker and its label.
+/// A black bar of a round length (1, 2 or 5 × 10ᵏ m, at most `room` pixels at
+/// `per_metre` drawn pixels a metre) at `(x, y)` of `area`, labelled in metres.
+fn scale_bar(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    (x, y): (i32, i32),
+    (span, per_metre): (f64, f64),
+    room: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let mut len = nice_length(span);
+    // The next smaller round length (5 → 2 → 1 → 0.5 …) until the bar fits its room.
+    while len * per_metre > room && len > 1e-3 {
+        let k = 10f64.powf(len.log10().floor());
+        let lead = (len / k).round();
+        len = if lead > 2.5 {
+            2.0 * k
+        } else if lead > 1.5 {
+            k
+        } else {
+            0.5 * k
+        };
+    }
+    let px = (len * per_metre).round() as i32;
+    area.draw(&PathElement::new(
+        vec![(x, y), (x + px, y)],
+        style((0, 0, 0), 3),
+    ))?;
+    for end in [x, x + px] {
+        area.draw(&PathElement::new(
+            vec![(end, y - 5 * SS as i32), (end, y + 5 * SS as i32)],
+            style((0, 0, 0), 1),
+        ))?;
+    }
+    let label = if len >= 1.0 {
+        format!("scale: {len} m")
+    } else {
+        format!("scale: {} cm", len * 100.0)
+    };
+    area.draw(&Text::new(
+        label,
+        (x, y - 22 * SS as i32),
+        ("sans-serif", 12 * SS),
+    ))?;
+    Ok(())
+}
+
+/// The legend column: a sample of each entry's line or marker and its label, then the
+/// scale bar for the map's `(span, per_metre)`.
 fn legend(
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
     entries: &[(String, Key)],
+    scale: (f64, f64),
 ) -> Result<(), Box<dyn std::error::Error>> {
     let (x, mut y) = (8 * SS as i32, 52 * SS as i32);
     area.draw(&Text::new(
@@ -539,6 +523,13 @@ fn legend(
                     style((0, 0, 0), 1),
                 ))?;
             }
+            Key::Thick(c) => {
+                let r = [
+                    (x + 6 * SS as i32, y - 6 * SS as i32),
+                    (x + 24 * SS as i32, y + 6 * SS as i32),
+                ];
+                area.draw(&Rectangle::new(r, style(*c, 3)))?;
+            }
             Key::Box(c, filled) => {
                 let r = [
                     (x + 6 * SS as i32, y - 6 * SS as i32),
@@ -558,6 +549,8 @@ fn legend(
         ))?;
         y += 22 * SS as i32;
     }
+    let room = (LEGEND_W - 40) as f64 * SS as f64;
+    scale_bar(area, (x + 6 * SS as i32, y + 30 * SS as i32), scale, room)?;
     Ok(())
 }
 
@@ -604,10 +597,10 @@ pub struct Drawn<'p> {
     pub label: String,
 }
 
-/// Physics runs over their planned paths: each run's driven track in its own colour
-/// (its planned path dashed in the same colour), footprints every `every` seconds,
-/// footprints in contact filled red, and each run's minimum-clearance pose in magenta
-/// with its value.
+/// Physics runs over their planned paths, each run in its own colour throughout: its
+/// driven track, its planned path dashed, its footprints every `every` seconds (thin), its
+/// minimum-clearance pose (thick, labelled with the value) and where it ended; footprints
+/// in contact are filled red whatever the run.
 pub fn sim_figure<'a>(
     map: &'a OccupancyMap,
     robot: &crate::robot::Robot,
@@ -633,41 +626,39 @@ pub fn sim_figure<'a>(
             } else if i % stride == 0 {
                 f.footprint(
                     corners,
-                    colour::FOOTPRINT,
+                    c,
                     false,
-                    &format!("footprint every {every} s"),
+                    &format!("{}: footprint every {every} s", run.path),
                 );
             }
         }
         let centres: Vec<Point> = traj.iter().map(|s| Point::new(s[1], s[2])).collect();
         let plural = if run.contacts == 1 { "" } else { "s" };
+        let how = if run.reached_goal {
+            "reached the goal"
+        } else {
+            "stopped at the dot"
+        };
         let label = format!(
-            "{}: {} contact{plural}, min {:.3} m",
-            run.path,
-            run.contacts,
-            // No "-0.000": a touch is 0 to the shown digits.
-            if run.min_clearance.abs() < 5e-4 {
-                0.0
-            } else {
-                run.min_clearance
-            }
+            "{}: driven, {} contact{plural}, {how}",
+            run.path, run.contacts
         );
         // Earlier runs wider, so a run that a later one retraces still shows.
         let w = WIDTH + 2 * (runs.len() - 1 - k) as u32;
         f.path(&centres, c, w, &label);
         if let Some(end) = centres.last() {
-            let how = if run.reached_goal {
-                "reached"
-            } else {
-                "stopped"
-            };
-            f.dot(*end, c, 5, &format!("{}: {how} here", run.path));
+            // Under the track's own legend entry (the label says where it ended).
+            f.dot(*end, c, 5, &label);
         }
         let p = run.min_clearance_pose;
         f.pose(
             robot.corners(p[0], p[1], p[2]),
-            colour::MIN_CLEARANCE,
-            "min-clearance pose",
+            c,
+            &format!(
+                "{}: min clearance {} mm here",
+                run.path,
+                crate::human::mm(run.min_clearance)
+            ),
         );
     }
     f

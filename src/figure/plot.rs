@@ -24,6 +24,15 @@ fn curvature_profile(pts: &[Point]) -> Vec<(f64, f64)> {
 
 type Series = (String, colour::Rgb, Vec<(f64, f64)>);
 
+/// Height of the title band, output pixels.
+const TITLE_BAND: u32 = 40;
+
+/// The lowest and highest y of `series` (0 and 0 when empty).
+fn extent(series: &[Series]) -> (f64, f64) {
+    let all = || series.iter().flat_map(|s| s.2.iter().map(|p| p.1));
+    (all().fold(0.0, f64::min), all().fold(0.0, f64::max))
+}
+
 /// How one panel is drawn: its names, an optional dashed horizontal reference line, an
 /// optional cap of the y axis, and stems for sparse polylines.
 struct Panel<'a> {
@@ -32,7 +41,78 @@ struct Panel<'a> {
     y_desc: &'a str,
     reference: Option<(f64, &'a str)>,
     y_cap: Option<f64>,
+    /// A fixed y range: lines leave the panel where they leave the range.
+    y_range: Option<(f64, f64)>,
     stems: bool,
+    legend: bool,
+}
+
+/// The clearance a plot marks: D_s of the safety pipeline (`--safety`) or the limit the
+/// runs are asserted against (`--require-clearance`), metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Requirement {
+    /// `--safety D`.
+    Safety(f64),
+    /// `--require-clearance D`.
+    Required(f64),
+}
+
+impl Requirement {
+    fn metres(self) -> f64 {
+        match self {
+            Requirement::Safety(d) | Requirement::Required(d) => d,
+        }
+    }
+
+    fn label(self) -> String {
+        match self {
+            Requirement::Safety(d) => format!("D_s = {} mm (--safety)", crate::human::mm(d)),
+            Requirement::Required(d) => {
+                format!("required {} mm (--require-clearance)", crate::human::mm(d))
+            }
+        }
+    }
+}
+
+/// Colour of the requirement line (a red no run uses).
+const REQUIREMENT: colour::Rgb = (200, 0, 0);
+
+/// The pieces of `pts` inside `lo..=hi`, cut where the line crosses a bound (at the
+/// crossing point), so a zoomed panel shows where a run leaves the band.
+fn inside(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    let within = |y: f64| y >= lo && y <= hi;
+    for (k, &(x, y)) in pts.iter().enumerate() {
+        if k > 0 {
+            let (px, py) = pts[k - 1];
+            if within(py) != within(y) {
+                let bound = if within(py) {
+                    if y > hi {
+                        hi
+                    } else {
+                        lo
+                    }
+                } else if py > hi {
+                    hi
+                } else {
+                    lo
+                };
+                let t = (bound - py) / (y - py);
+                cur.push((px + t * (x - px), bound));
+                if within(py) {
+                    out.push(std::mem::take(&mut cur));
+                }
+            }
+        }
+        if within(y) {
+            cur.push((x, y));
+        }
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
 }
 
 /// One panel of `series`.
@@ -47,7 +127,9 @@ fn panel(
         y_desc,
         reference,
         y_cap,
+        y_range,
         stems,
+        legend,
     } = *p;
     let all = || series.iter().flat_map(|s| s.2.iter());
     let x1 = all().map(|p| p.0).fold(0.0, f64::max).max(1e-3);
@@ -61,12 +143,13 @@ fn panel(
         y1 = y1.min(cap);
     }
     let pad = 0.08 * (y1 - y0).max(1e-3);
+    let (lo, hi) = y_range.unwrap_or((y0 - pad, y1 + pad));
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 15 * SS))
         .margin(10 * SS)
         .set_label_area_size(LabelAreaPosition::Left, 62 * SS)
         .set_label_area_size(LabelAreaPosition::Bottom, 40 * SS)
-        .build_cartesian_2d(0.0..x1, (y0 - pad)..(y1 + pad))?;
+        .build_cartesian_2d(0.0..x1, lo..hi)?;
     chart
         .configure_mesh()
         .light_line_style(RGBColor(235, 235, 235))
@@ -76,13 +159,20 @@ fn panel(
         .label_style(("sans-serif", 12 * SS))
         .axis_desc_style(("sans-serif", 13 * SS))
         .draw()?;
-    let cap = y1 + pad;
+    let cap = hi;
     let n = series.len() as u32;
     for (k, (label, c, pts)) in series.iter().enumerate() {
         let clipped: Vec<(f64, f64)> = pts.iter().map(|&(x, y)| (x, y.min(cap))).collect();
         // Earlier runs wider, so a run that a later one retraces still shows.
         let st = style(*c, 2 + n.saturating_sub(1 + k as u32));
-        let drawn = if stems && clipped.len() < 60 {
+        let drawn = if y_range.is_some() {
+            let pieces = inside(pts, lo, hi);
+            let mut drawn = chart.draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?;
+            for piece in pieces {
+                drawn = chart.draw_series(std::iter::once(PathElement::new(piece, st)))?;
+            }
+            drawn
+        } else if stems && clipped.len() < 60 {
             // A polyline's curvature lives at its corners: stems, not a line between them.
             chart.draw_series(
                 clipped
@@ -102,7 +192,7 @@ fn panel(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], st));
     }
     if let Some((r, label)) = reference {
-        let st = style((0, 0, 0), 1);
+        let st = style(REQUIREMENT, 2);
         chart
             .draw_series(std::iter::once(DashedPathElement::new(
                 vec![(0.0, r), (x1, r)],
@@ -114,6 +204,15 @@ fn panel(
             .legend(move |(x, y)| {
                 DashedPathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], 4 * SS, 3 * SS, st)
             });
+        // Labelled on the line itself too, at its left end.
+        chart.draw_series(std::iter::once(Text::new(
+            label.to_string(),
+            (0.01 * x1, r + 0.04 * (hi - lo)),
+            ("sans-serif", 12 * SS).into_font().color(&rgb(REQUIREMENT)),
+        )))?;
+    }
+    if !legend {
+        return Ok(());
     }
     chart
         .configure_series_labels()
@@ -126,19 +225,21 @@ fn panel(
     Ok(())
 }
 
-/// Draws the three panels for `runs`; a polyline's curvature (under 60 vertices) is
-/// drawn as stems at its corners (with their telemetry) over the paths they followed
-/// (`paths[k]` for `runs[k]`); `clearance` marks D_s on the clearance panel (0 = contact
-/// when none is given). Curvature is capped at 8 1/m: a polyline's corners are
-/// arbitrarily sharp.
+/// Draws the panels for `runs`: footprint clearance (in mm) zoomed on the band that
+/// matters — from the deepest penetration (or 0) to four times the requirement — with
+/// the requirement drawn and labelled, and beside it the full range; the speed profile;
+/// the curvature of the followed paths. A polyline's curvature (under 60 vertices) is
+/// drawn as stems at its corners over the paths they followed (`paths[k]` for
+/// `runs[k]`), capped at 8 1/m: a polyline's corners are arbitrarily sharp. Without a
+/// requirement the marked line is contact (0 mm).
 pub fn run_plots(
     runs: &[&SimReport],
     paths: &[&[Point]],
-    clearance: Option<f64>,
+    requirement: Option<Requirement>,
     title: &str,
 ) -> std::io::Result<RgbImage> {
     font();
-    let (w, h) = (900u32, 1050u32);
+    let (w, h) = (900u32, 1090u32);
     let (sw, sh) = (w * SS, h * SS);
     let mut buf = vec![255u8; (sw * sh * 3) as usize];
     let colour_of = |k: usize| colour::RUNS[k % colour::RUNS.len()];
@@ -160,7 +261,7 @@ pub fn run_plots(
         times(r)
             .into_iter()
             .zip(&r.telemetry)
-            .map(|(t, s)| (t, s.clearance))
+            .map(|(t, s)| (t, 1e3 * s.clearance))
             .collect()
     });
     let speed = per_run(&|r| {
@@ -181,24 +282,52 @@ pub fn run_plots(
     let result = (|| -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::with_buffer(&mut buf, (sw, sh)).into_drawing_area();
         root.fill(&WHITE)?;
-        let root = root.titled(
-            title,
-            ("sans-serif", 17 * SS).into_font().color(&rgb((0, 0, 0))),
-        )?;
-        let areas = root.split_evenly((3, 1));
-        let reference = match clearance {
-            Some(d) => (d, "D_s"),
-            None => (0.0, "contact (0 m)"),
+        let (head, body) = root.split_vertically(TITLE_BAND * SS);
+        super::title(&head, title, 12 * SS)?;
+        let areas = body.split_evenly((3, 1));
+        let (r, label) = match requirement {
+            Some(q) => (1e3 * q.metres(), q.label()),
+            None => (0.0, "contact (0 mm)".to_string()),
         };
+        let (lowest, _) = extent(&clear);
+        let top = if r > 0.0 {
+            (4.0 * r).max(r + 20.0)
+        } else {
+            200.0
+        };
+        let bottom = lowest.clamp(-top, 0.0);
+        let pad = 0.05 * (top - bottom);
+        let (zoom, full) = areas[0].split_horizontally(sw * 68 / 100);
+        let zoom_title = format!(
+            "Footprint clearance, the band that matters ({} to {} mm)",
+            crate::human::fixed(bottom, 0),
+            crate::human::fixed(top, 0)
+        );
         panel(
-            &areas[0],
+            &zoom,
             &Panel {
-                title: "Footprint clearance to the obstacles",
+                title: &zoom_title,
                 x_desc: "t (s)",
-                y_desc: "clearance (m)",
-                reference: Some(reference),
+                y_desc: "clearance (mm)",
+                reference: Some((r, &label)),
                 y_cap: None,
+                y_range: Some((bottom - pad, top)),
                 stems: false,
+                legend: true,
+            },
+            &clear,
+        )?;
+        panel(
+            &full,
+            &Panel {
+                title: "Full range",
+                x_desc: "t (s)",
+                y_desc: "clearance (mm)",
+                reference: Some((r, "")),
+                y_cap: None,
+                y_range: None,
+                stems: false,
+                legend: false,
             },
             &clear,
         )?;
@@ -210,7 +339,9 @@ pub fn run_plots(
                 y_desc: "speed (m/s)",
                 reference: None,
                 y_cap: None,
+                y_range: None,
                 stems: false,
+                legend: true,
             },
             &speed,
         )?;
@@ -222,7 +353,9 @@ pub fn run_plots(
                 y_desc: "curvature (1/m)",
                 reference: None,
                 y_cap: Some(8.0),
+                y_range: None,
                 stems: true,
+                legend: true,
             },
             &curv,
         )?;

@@ -398,6 +398,18 @@ impl<'w> Prepared<'w> {
         Ok(self)
     }
 
+    /// The pipeline in words, for titles and summaries (`paper pipeline`, `safety
+    /// pipeline, D_s 50.0 mm`).
+    pub fn describe(&self) -> String {
+        match &self.safety {
+            None => "paper pipeline".to_string(),
+            Some(s) => format!(
+                "safety pipeline, D_s {} mm",
+                crate::human::mm(s.params.clearance)
+            ),
+        }
+    }
+
     /// The physics simulation that drives this pipeline's plans: in the safety pipeline
     /// with the very robot, controller and harness the verdict predicted (configured once,
     /// so the run checked is the run driven); in the paper pipeline with the defaults.

@@ -141,6 +141,11 @@ impl Default for Controller {
 }
 
 impl Controller {
+    /// The controller in words, for titles and summaries (`pure-pursuit, heading planned`).
+    pub fn describe(&self) -> String {
+        format!("{}, heading {}", self.steering, self.heading)
+    }
+
     /// Rejects non-positive gains and distances and an empty alignment band.
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("lookahead", self.lookahead)?;
