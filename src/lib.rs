@@ -65,6 +65,7 @@
 pub mod band;
 pub mod bench;
 pub mod collision;
+pub mod ends;
 pub mod experiment;
 pub mod figure;
 pub mod geom;

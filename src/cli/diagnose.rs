@@ -3,8 +3,10 @@
 //! obstacle is, and the nearest point the planner would take.
 
 use smoothpath::collision::{obstacle_rects, ObstacleIndex};
+use smoothpath::figure::Figure;
 use smoothpath::geom::Point;
 use smoothpath::map::{Cell, Grid};
+use smoothpath::pipeline::Prepared;
 use smoothpath::plan::PlanError;
 use smoothpath::world::World;
 
@@ -97,4 +99,68 @@ fn nearest_free(grid: &Grid, p: Point) -> Option<Point> {
         }
     }
     best.map(|(_, c)| c)
+}
+
+/// The map a failed query is drawn on (`--png` of a failed `plan` or `simulate`): the
+/// planning margin, the start and goal (map frame), a red cross on each end the planner
+/// refused, and the reason in the title.
+pub fn failure_figure<'a>(
+    world: &'a World,
+    prepared: &'a Prepared,
+    (start, goal): (Point, Point),
+    e: &PlanError,
+) -> Figure<'a> {
+    let refused = match e {
+        PlanError::StartBlocked(_) | PlanError::StartOutside(_) | PlanError::StartNoPose { .. } => {
+            [true, false]
+        }
+        PlanError::GoalBlocked(_) | PlanError::GoalOutside(_) | PlanError::GoalNoPose { .. } => {
+            [false, true]
+        }
+        _ => [false, false],
+    };
+    let title = format!(
+        "{}: {}, no path: {}",
+        world.name(),
+        prepared.describe(),
+        short_reason(e)
+    );
+    let mut f = Figure::new(&world.map, Some(&prepared.inflated), title);
+    f.dot(start, (255, 255, 255), 6, "start");
+    f.dot(goal, (0, 0, 0), 6, "goal");
+    let size = 0.15_f64.max(4.0 * world.resolution());
+    for (k, (p, what)) in [(start, "start"), (goal, "goal")].into_iter().enumerate() {
+        if refused[k] {
+            f.cross(
+                p,
+                (220, 0, 0),
+                size,
+                &format!("{what} refused (see the message)"),
+            );
+            let grid_refused = matches!(e, PlanError::StartBlocked(_) | PlanError::GoalBlocked(_));
+            if let Some(q) = nearest_free(&prepared.inflated, p).filter(|_| grid_refused) {
+                f.dot(q, (0, 158, 115), 5, &format!("nearest valid {what}"));
+            }
+        }
+    }
+    f.swatch((250, 222, 185), "inflation margin");
+    f
+}
+
+/// A failure in a few words, for a figure's title (the message says the rest).
+fn short_reason(e: &PlanError) -> &'static str {
+    match e {
+        PlanError::StartOutside(_) => "the start is outside the map",
+        PlanError::GoalOutside(_) => "the goal is outside the map",
+        PlanError::StartBlocked(_) => "the start is blocked",
+        PlanError::GoalBlocked(_) => "the goal is blocked",
+        PlanError::StartNoPose { .. } => "the footprint fits the start at no heading",
+        PlanError::GoalNoPose { .. } => "the footprint fits the goal at no heading",
+        PlanError::NoPath(_) | PlanError::TimeLimit { .. } | PlanError::NodeBudget(_) => {
+            "the planning budget ran out"
+        }
+        PlanError::Se2Budget(_) | PlanError::Se2Exhausted(_) => "the SE(2) search found none",
+        PlanError::Unsafe { .. } => "no path keeps the safety distance",
+        PlanError::Param { .. } => "a parameter is out of range",
+    }
 }

@@ -5,6 +5,7 @@ mod bench;
 mod diagnose;
 mod experiment;
 mod hook;
+mod map;
 mod plan;
 mod progress;
 mod scenario;
@@ -56,6 +57,10 @@ enum Command {
     /// Run a MovingAI `.scen` benchmark: each problem planned (and driven), lengths
     /// against the octile optimum and the any-angle length.
     Scenario(scenario::ScenarioArgs),
+    /// Show a world before planning: its extent, resolution and origin, and with --png
+    /// where a start or goal may lie (obstacles, unknown, the planner's margin, and with
+    /// --safety where the footprint keeps D at some heading).
+    Map(map::MapArgs),
     /// Regenerate the built-in worlds (YAML + PNG) into a folder.
     Worlds(WorldsArgs),
 }
@@ -99,6 +104,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Scenario(a) => scenario::run(a),
         Command::Merge(a) => experiment::merge(a),
+        Command::Map(a) => map::run(a),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {
                 let map = smoothpath::map::builtin(name).expect("built-in world");

@@ -144,6 +144,14 @@ pub fn run(a: PlanArgs) -> Result<()> {
             if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, &e) {
                 eprintln!("{why}");
             }
+            // The picture a person needs most now: where the ends are, and which was refused.
+            if let Some(png) = &a.png {
+                let ends = (frame.to_map(a.start), frame.to_map(a.goal));
+                let fig = super::diagnose::failure_figure(&world, &prepared, ends, &e)
+                    .whole_map(a.whole_map);
+                write_output(png, &fig.png_bytes()?)?;
+                eprintln!("wrote {} (the failed query)", png.display());
+            }
             let verdict = if a.pipeline.safety.is_some() {
                 "NO SAFE PATH: "
             } else {

@@ -230,29 +230,34 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                     .pipeline
                     .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
                 let f = world.frame;
-                let plan = prepared
-                    .plan(f.to_map(start), f.to_map(goal), a.seed)
-                    .inspect_err(|e| {
-                        if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, e)
-                        {
-                            eprintln!("{why}");
-                        }
-                    })
-                    .with_context(|| {
-                        format!(
-                            "{}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
-                            if a.pipeline.safety.is_some() {
-                                "NO SAFE PATH: "
-                            } else {
-                                ""
-                            },
-                            world.name(),
-                            start.x,
-                            start.y,
-                            goal.x,
-                            goal.y
-                        )
-                    })?;
+                let ends = (f.to_map(start), f.to_map(goal));
+                let planned = prepared.plan(ends.0, ends.1, a.seed);
+                if let Err(e) = &planned {
+                    if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, e) {
+                        eprintln!("{why}");
+                    }
+                    if let Some(png) = &a.png {
+                        let fig = super::diagnose::failure_figure(&world, &prepared, ends, e)
+                            .whole_map(a.whole_map);
+                        super::args::write_output(png, &fig.png_bytes()?)?;
+                        eprintln!("wrote {} (the failed query)", png.display());
+                    }
+                }
+                let plan = planned.with_context(|| {
+                    format!(
+                        "{}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
+                        if a.pipeline.safety.is_some() {
+                            "NO SAFE PATH: "
+                        } else {
+                            ""
+                        },
+                        world.name(),
+                        start.x,
+                        start.y,
+                        goal.x,
+                        goal.y
+                    )
+                })?;
                 let paths = a
                     .paths
                     .iter()

@@ -81,6 +81,7 @@ enum Key {
     Dot(colour::Rgb),
     Box(colour::Rgb, bool),
     Thick(colour::Rgb),
+    Swatch(colour::Rgb),
 }
 
 /// One element to draw, in world coordinates (the map's frame).
@@ -104,6 +105,24 @@ pub struct Figure<'a> {
     /// Points that the crop must contain (paths, footprints), not trees.
     extent: Vec<Point>,
     full: bool,
+    /// Draw each cell by its class as an end of a query (the `map` command) instead of
+    /// by its occupancy.
+    ends: Option<&'a crate::ends::Ends<'a>>,
+    /// Thin grid lines at round metre intervals over the map.
+    grid: bool,
+}
+
+/// The colour of each class of [`crate::ends::EndClass`].
+pub fn end_colour(c: crate::ends::EndClass) -> colour::Rgb {
+    use crate::ends::EndClass;
+    match c {
+        EndClass::Obstacle => (0, 0, 0),
+        EndClass::Unknown | EndClass::Outside => (150, 150, 150),
+        EndClass::Margin => (250, 222, 185),
+        EndClass::FootprintOnly => (196, 228, 178),
+        EndClass::NoHeading => (240, 175, 205),
+        EndClass::Valid => (255, 255, 255),
+    }
 }
 
 /// Width of a final path or driven track, output pixels.
@@ -125,7 +144,18 @@ impl<'a> Figure<'a> {
             legend: Vec::new(),
             extent: Vec::new(),
             full: false,
+            ends: None,
+            grid: false,
         }
+    }
+
+    /// Draws every cell by its class as a start or goal (sampled at the cell centre), with
+    /// a legend entry per class present, the whole map and grid lines.
+    pub fn with_ends(mut self, ends: &'a crate::ends::Ends<'a>) -> Self {
+        self.ends = Some(ends);
+        self.full = true;
+        self.grid = true;
+        self
     }
 
     /// Shows the whole map instead of cropping to the drawing.
@@ -198,6 +228,27 @@ impl<'a> Figure<'a> {
         self.legend.iter().map(|(l, _)| l.as_str()).collect()
     }
 
+    /// A legend entry of its own: a filled box of colour `c`.
+    pub fn swatch(&mut self, c: colour::Rgb, label: &str) {
+        self.key(label, Key::Swatch(c));
+    }
+
+    /// A cross marking a refused point (a rejected start or goal).
+    pub fn cross(&mut self, p: Point, c: colour::Rgb, size: f64, label: &str) {
+        self.extent.push(p);
+        let (a, b) = (
+            Point::new(p.x - size, p.y - size),
+            Point::new(p.x + size, p.y + size),
+        );
+        let (d, e) = (
+            Point::new(p.x - size, p.y + size),
+            Point::new(p.x + size, p.y - size),
+        );
+        self.marks.push(Mark::Line(vec![a, b], c, 3));
+        self.marks.push(Mark::Line(vec![d, e], c, 3));
+        self.key(label, Key::Line(c, 3));
+    }
+
     /// A round marker.
     pub fn dot(&mut self, p: Point, c: colour::Rgb, r: u32, label: &str) {
         self.extent.push(p);
@@ -238,6 +289,9 @@ impl<'a> Figure<'a> {
     /// The map cells of the region, resampled to `w × h` pixels (RGB).
     fn raster(&self, (x0, x1, y0, y1): (f64, f64, f64, f64), w: u32, h: u32) -> Vec<u8> {
         let m = self.map;
+        if let Some(ends) = self.ends {
+            return ends_raster(ends, (x0, x1, y0, y1), w, h);
+        }
         let mut buf = Vec::with_capacity((w * h * 3) as usize);
         for v in 0..h {
             let y = y1 - (v as f64 + 0.5) / h as f64 * (y1 - y0);
@@ -266,6 +320,14 @@ impl<'a> Figure<'a> {
 
     /// Renders the figure.
     pub fn render(&self) -> std::io::Result<RgbImage> {
+        self.render_with_panel().map(|(img, _, _)| img)
+    }
+
+    /// Renders the figure, with where the map panel lies in it: output pixels
+    /// `[left, top, right, bottom]` (right and bottom exclusive) showing the region
+    /// `[x0, x1] × [y0, y1]` metres, for callers that annotate or read the picture.
+    #[allow(clippy::type_complexity)]
+    pub fn render_with_panel(&self) -> std::io::Result<(RgbImage, [u32; 4], [f64; 4])> {
         font();
         let region = self.region();
         let (x0, x1, y0, y1) = region;
@@ -280,16 +342,13 @@ impl<'a> Figure<'a> {
         let h = ph as u32 + bottom + top + 2 * margin;
         let (sw, sh) = (w * SS, h * SS);
         let mut buf = vec![255u8; (sw * sh * 3) as usize];
-        self.draw(&mut buf, (sw, sh), region, (left, bottom, top, margin))
+        let panel = self
+            .draw(&mut buf, (sw, sh), region, (left, bottom, top, margin))
             .map_err(|e| std::io::Error::other(e.to_string()))?;
         let big = RgbImage::from_raw(sw, sh, buf)
             .ok_or_else(|| std::io::Error::other("figure buffer size"))?;
-        Ok(image::imageops::resize(
-            &big,
-            w,
-            h,
-            image::imageops::FilterType::Triangle,
-        ))
+        let img = image::imageops::resize(&big, w, h, image::imageops::FilterType::Triangle);
+        Ok((img, panel, [x0, x1, y0, y1]))
     }
 
     fn draw(
@@ -298,7 +357,7 @@ impl<'a> Figure<'a> {
         size: (u32, u32),
         region: (f64, f64, f64, f64),
         (left, bottom, top, margin): (u32, u32, u32, u32),
-    ) -> Result<(), Box<dyn std::error::Error>> {
+    ) -> Result<[u32; 4], Box<dyn std::error::Error>> {
         let (x0, x1, y0, y1) = region;
         let root = BitMapBackend::with_buffer(buf, size).into_drawing_area();
         root.fill(&WHITE)?;
@@ -326,14 +385,19 @@ impl<'a> Figure<'a> {
         {
             chart.draw_series(std::iter::once(map))?;
         }
+        if self.grid {
+            grid_lines(&mut chart, region)?;
+        }
         for m in &self.marks {
             draw_mark(&mut chart, m)?;
         }
         // The scale bar sits in the legend column, so it never covers the map.
         let per_metre = w as f64 / (x1 - x0);
         legend(&side, &self.legend, (x1 - x0, per_metre))?;
+        let (xs, ys) = chart.plotting_area().get_pixel_range();
         root.present()?;
-        Ok(())
+        let out = |v: i32| (v.max(0) as u32) / SS;
+        Ok([out(xs.start), out(ys.start), out(xs.end), out(ys.end)])
     }
 
     /// The figure encoded as PNG.
@@ -349,6 +413,52 @@ impl<'a> Figure<'a> {
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
         crate::output::write_atomic(path, &self.png_bytes()?)
     }
+}
+
+/// The end classes of the region's cells (each judged at its centre), resampled to
+/// `w × h` pixels like the map.
+fn ends_raster(
+    ends: &crate::ends::Ends,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+    w: u32,
+    h: u32,
+) -> Vec<u8> {
+    let mut buf = Vec::with_capacity((w * h * 3) as usize);
+    for v in 0..h {
+        let y = y1 - (v as f64 + 0.5) / h as f64 * (y1 - y0);
+        for u in 0..w {
+            let x = x0 + (u as f64 + 0.5) / w as f64 * (x1 - x0);
+            let c = end_colour(ends.cell_class_at(Point::new(x, y)));
+            buf.extend_from_slice(&[c.0, c.1, c.2]);
+        }
+    }
+    buf
+}
+
+/// Thin grey lines at a round metre interval (about eight across the region).
+fn grid_lines(
+    chart: &mut Chart,
+    (x0, x1, y0, y1): (f64, f64, f64, f64),
+) -> Result<(), Box<dyn std::error::Error>> {
+    let step = nice_length((x1 - x0).max(y1 - y0) * 5.0 / 8.0);
+    let st = style((170, 170, 200), 1);
+    let mut x = (x0 / step).ceil() * step;
+    while x <= x1 {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x, y0), (x, y1)],
+            st,
+        )))?;
+        x += step;
+    }
+    let mut y = (y0 / step).ceil() * step;
+    while y <= y1 {
+        chart.draw_series(std::iter::once(PathElement::new(
+            vec![(x0, y), (x1, y)],
+            st,
+        )))?;
+        y += step;
+    }
+    Ok(())
 }
 
 type Chart<'a, 'b> =
@@ -522,6 +632,14 @@ fn legend(
                     5 * SS,
                     style((0, 0, 0), 1),
                 ))?;
+            }
+            Key::Swatch(c) => {
+                let r = [
+                    (x + 6 * SS as i32, y - 6 * SS as i32),
+                    (x + 24 * SS as i32, y + 6 * SS as i32),
+                ];
+                area.draw(&Rectangle::new(r, rgb(*c).filled()))?;
+                area.draw(&Rectangle::new(r, style((90, 90, 90), 1)))?;
             }
             Key::Thick(c) => {
                 let r = [

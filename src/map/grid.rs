@@ -31,6 +31,17 @@ pub struct OccupancyMap {
 }
 
 impl OccupancyMap {
+    /// The cell containing the point `p` (metres, the map's frame); `None` outside the
+    /// map or for a point that is not finite.
+    pub fn cell_at(&self, p: &Point) -> Option<Cell> {
+        let i = ((p.x - self.origin.x) / self.resolution).floor();
+        let j = ((p.y - self.origin.y) / self.resolution).floor();
+        if !(i >= 0.0 && j >= 0.0) {
+            return None;
+        }
+        self.cell(i as usize, j as usize)
+    }
+
     /// The cell in column `i`, row `j` (row 0 at the bottom); `None` outside the map.
     pub fn cell(&self, i: usize, j: usize) -> Option<Cell> {
         (i < self.width && j < self.height).then(|| self.cells[j * self.width + i])
