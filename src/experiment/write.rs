@@ -462,7 +462,9 @@ fn tables_head(meta: &Value, cmp: Option<&(Vec<PipelineStats>, f64, f64)>) -> St
             "Safety pipeline"
         };
         md.push_str(&format!(
-            "## {title} (D_s = {d} m, tracking tolerance {tol} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
+            "## {title} (D_s = {} m, tracking tolerance {} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
+            crate::human::coord(*d),
+            crate::human::coord(*tol),
             comparison_md(rows, *d, *tol)
         ));
     }
