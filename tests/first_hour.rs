@@ -261,6 +261,7 @@ fn simulate_says_safe_or_unsafe_against_the_requirement_in_millimetres() {
             "raw: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 2 contacts, stalled",
             "pruned: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 4 contacts, reached the goal",
             "smoothed: SAFE — least clearance 48.6 mm >= 20.0 mm required, 0 contacts, reached the goal",
+            "paper_office: paper pipeline, seed 2; driven in rapier2d by pure-pursuit, heading planned; required clearance 20.0 mm",
         ]
     );
     assert!(!out.contains("-0.0"), "{out}");
@@ -274,6 +275,24 @@ fn simulate_says_safe_or_unsafe_against_the_requirement_in_millimetres() {
         &["simulate", "--start", "1,3", "--goal", "8,8", "--seed", "2"],
     );
     assert!(!text(&o.stdout).contains("SAFE"));
+    // The safety pipeline: the plan's own verdict too, and the setup last.
+    let o = smoothpath_in(
+        &dir,
+        &[
+            "simulate", "--start", "1,3", "--goal", "8,8", "--seed", "2", "--safety", "0.05",
+        ],
+    );
+    let out = text(&o.stdout);
+    let lines: Vec<&str> = out.lines().collect();
+    let n = lines.len();
+    assert!(
+        lines[n - 2].starts_with("plan: SAFE: planned footprint clearance "),
+        "{out}"
+    );
+    assert_eq!(
+        lines[n - 1],
+        "paper_office: safety pipeline, D_s 50.0 mm, seed 2; driven in rapier2d by pure-pursuit, heading planned; required clearance 50.0 mm"
+    );
 }
 
 #[test]

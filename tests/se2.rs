@@ -119,7 +119,8 @@ fn a_door_narrower_than_the_footprint_plus_twice_the_requirement_is_proven_close
         matches!(r, Err(PlanError::Se2Exhausted(n)) if n > 1000),
         "{r:?}"
     );
-    // A goal that keeps the requirement at no heading is refused at once.
+    // A goal that keeps the requirement at no heading is refused at once, as such: its
+    // best heading (across the door) keeps (0.40 − 0.30) / 2 = 0.05 m each side.
     let r = plan_se2(
         &c,
         &Se2Params::default(),
@@ -128,7 +129,11 @@ fn a_door_narrower_than_the_footprint_plus_twice_the_requirement_is_proven_close
         Point::new(2.7, 1.5),
         bounds,
     );
-    assert!(matches!(r, Err(PlanError::Se2Exhausted(0))), "{r:?}");
+    assert!(
+        matches!(r, Err(PlanError::GoalNoPose { best, headings: 64, .. })
+            if (best - 0.05).abs() < 1e-9),
+        "{r:?}"
+    );
 }
 
 #[test]

@@ -87,7 +87,7 @@ fn name(v: serde_json::Result<serde_json::Value>) -> String {
 
 /// `SAFE: …` / `UNSAFE: …` with the planned, proven and predicted clearances against what
 /// each must keep.
-fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
+pub(super) fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
     let mm = |m: f64| format!("{} mm", smoothpath::sim::millimetres(m));
     let mut line = format!(
         "{}: planned footprint clearance {} (needs {}: D_s + {} tracking tolerance)",

@@ -318,7 +318,23 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         .limits
         .require_clearance
         .or(a.pipeline.safety_params()?.map(|s| s.clearance));
-    let table = rows(&runs) + &verdicts(&runs, required);
+    let mut table = rows(&runs) + &verdicts(&runs, required);
+    // The plan's own verdict (proven and predicted for the driving controller), then what
+    // was driven, by whom, against what.
+    if let Some(PlanDoc::Report(r)) = &plan_json {
+        if let Some(s) = &r.safety {
+            table.push_str(&format!("plan: {}\n", super::plan::verdict_line(s)));
+        }
+    }
+    table.push_str(&format!(
+        "{}: {what}; driven in rapier2d by {}{}\n",
+        world.name(),
+        controller.describe(),
+        required.map_or(String::new(), |d| format!(
+            "; required clearance {} mm",
+            smoothpath::sim::millimetres(d)
+        ))
+    ));
     let to_stdout = dash(&a.json) || dash(&a.telemetry);
     if to_stdout {
         eprint!("{table}");
