@@ -49,7 +49,10 @@ pub struct PlanArgs {
 /// millimetres and every time in milliseconds.
 pub fn summary_text(r: &PlanReport) -> String {
     let pipeline = match &r.safety {
-        Some(s) => format!("safety pipeline, D_s {:.3} m", s.clearance),
+        Some(s) => format!(
+            "safety pipeline, D_s {} mm",
+            smoothpath::sim::millimetres(s.clearance)
+        ),
         None => "paper pipeline".to_string(),
     };
     let fallback = match r.smoothed.fallback {

@@ -660,10 +660,21 @@ fn legend(
                 }
             }
         }
+        // 12 px, or smaller until the label fits the column.
+        let room = (LEGEND_W - 46) * SS;
+        let mut size = 12 * SS;
+        while size > 8 * SS
+            && area
+                .estimate_text_size(label, &("sans-serif", size).into_text_style(area))?
+                .0
+                > room
+        {
+            size -= SS;
+        }
         area.draw(&Text::new(
             label.clone(),
             (x + 38 * SS as i32, y - 7 * SS as i32),
-            ("sans-serif", 12 * SS),
+            ("sans-serif", size),
         ))?;
         y += 22 * SS as i32;
     }
@@ -757,10 +768,7 @@ pub fn sim_figure<'a>(
         } else {
             "stopped at the dot"
         };
-        let label = format!(
-            "{}: driven, {} contact{plural}, {how}",
-            run.path, run.contacts
-        );
+        let label = format!("{}: {} contact{plural}, {how}", run.path, run.contacts);
         // Earlier runs wider, so a run that a later one retraces still shows.
         let w = WIDTH + 2 * (runs.len() - 1 - k) as u32;
         f.path(&centres, c, w, &label);

@@ -233,10 +233,11 @@ pub fn plan_se2(
         }
     }
     // An end no heading can take is refused as such, not as a search that found nothing.
+    // Finite (f64::MIN at worst), so the error survives a JSON record and is read back.
     let best_at = |p: Point| {
         (0..params.headings)
             .map(|k| s.clr(&[p.x, p.y, s.theta(k)]))
-            .fold(f64::NEG_INFINITY, f64::max)
+            .fold(f64::MIN, f64::max)
     };
     if nodes.is_empty() {
         return Err(PlanError::StartNoPose {
