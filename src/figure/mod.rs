@@ -442,22 +442,15 @@ fn grid_lines(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let step = nice_length((x1 - x0).max(y1 - y0) * 5.0 / 8.0);
     let st = style((170, 170, 200), 1);
-    let mut x = (x0 / step).ceil() * step;
-    while x <= x1 {
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(x, y0), (x, y1)],
-            st,
-        )))?;
-        x += step;
-    }
-    let mut y = (y0 / step).ceil() * step;
-    while y <= y1 {
-        chart.draw_series(std::iter::once(PathElement::new(
-            vec![(x0, y), (x1, y)],
-            st,
-        )))?;
-        y += step;
-    }
+    let ticks = |lo: f64, hi: f64| {
+        let first = (lo / step).ceil() as i64;
+        (first..)
+            .map(move |k| k as f64 * step)
+            .take_while(move |v| *v <= hi)
+    };
+    let vertical = ticks(x0, x1).map(|x| vec![(x, y0), (x, y1)]);
+    let horizontal = ticks(y0, y1).map(|y| vec![(x0, y), (x1, y)]);
+    chart.draw_series(vertical.chain(horizontal).map(|l| PathElement::new(l, st)))?;
     Ok(())
 }
 
