@@ -1,0 +1,414 @@
+//! The paper's pipeline and the safety rounds: one pass of inflate → plan → prune →
+//! smooth → repair (`plan_once`), re-planned until the verdict holds, with the SE(2)
+//! search as the fallback.
+
+use super::optimise::band_seed;
+use super::timing::{accumulate, micros, with_timing};
+use super::{
+    retry, Plan, Prepared, Safety, Source, Timing, DEFAULT_SHORTCUT_ROUNDS, VERIFY_REPLANS,
+};
+use std::time::Instant;
+
+use crate::geom::Point;
+use crate::map::Grid;
+use crate::plan::anyangle::AnyAngle;
+use crate::plan::{plan_se2, PlanError, Planner, RrtConnect, Se2Params};
+use crate::prune::{prune, Pruned};
+use crate::rng::Rng;
+use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyReport};
+use crate::shortcut::shortcut;
+use crate::smooth::{follow_polyline, repair};
+use crate::track::HeadingMode;
+use crate::validity::{collisions, Checker};
+use crate::verify::verify_route;
+
+impl<'w> Prepared<'w> {
+    /// [`Self::plan`] without the optimisation mode's seed.
+    pub(super) fn plan_standard(
+        &self,
+        start: Point,
+        goal: Point,
+        seed: u64,
+    ) -> Result<Plan, PlanError> {
+        let Some(safety) = &self.safety else {
+            return self.plan_once(
+                &self.inflated,
+                start,
+                goal,
+                seed,
+                0,
+                Source::RrtConnect,
+                None,
+            );
+        };
+        let outer = VERIFY_REPLANS;
+        let mut timing: Option<Timing> = None;
+        let primary = retry(
+            outer,
+            |round| {
+                let r =
+                    self.safety_round(safety, start, goal, seed, round, Source::RrtConnect, None);
+                if let Ok(p) = &r {
+                    accumulate(&mut timing, &p.timing);
+                }
+                r
+            },
+            |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met),
+            |_| {},
+        );
+        let primary_err = match primary {
+            Ok((best, _)) if best.safety.as_ref().is_some_and(|s| s.met) => {
+                return Ok(with_timing(best, timing));
+            }
+            Ok((best, _)) => PlanError::Unsafe {
+                reason: unmet_reason(best.safety.as_ref().expect("safety report")),
+            },
+            Err(e) => e,
+        };
+        // The SE(2) search's paths turn in place: a fixed-heading tracker cannot follow
+        // them. For the planned-heading tracker it may also translate sideways.
+        let turns = safety.drive.controller.heading != HeadingMode::Fixed;
+        if !turns
+            || !matches!(
+                primary_err,
+                PlanError::NoPath(_)
+                    | PlanError::TimeLimit { .. }
+                    | PlanError::NodeBudget(_)
+                    | PlanError::Unsafe { .. }
+                    | PlanError::StartBlocked(_)
+                    | PlanError::GoalBlocked(_)
+            )
+        {
+            return Err(primary_err);
+        }
+        // The disc search or the spline could not meet the requirement: search with the
+        // heading, then smooth and verify that path the same way.
+        let fallback = self.se2_fallback(safety, start, goal, seed, &mut timing);
+        match fallback {
+            Ok(p) => {
+                accumulate(&mut timing, &p.timing);
+                let s = p.safety.as_ref().expect("safety report");
+                if s.met {
+                    return Ok(with_timing(p, timing));
+                }
+                Err(PlanError::Unsafe {
+                    reason: format!(
+                        "{}; the SE(2) fallback's path: {}",
+                        bare(&primary_err),
+                        unmet_reason(s)
+                    ),
+                })
+            }
+            Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
+                if matches!(
+                    primary_err,
+                    PlanError::NoPath(_) | PlanError::TimeLimit { .. }
+                ) =>
+            {
+                Err(e)
+            }
+            // The footprint fits at no heading at an end: that is why no path exists
+            // (unless the end is already refused by the planning grid, which says more).
+            Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. }))
+                if !matches!(
+                    primary_err,
+                    PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
+                ) =>
+            {
+                Err(e)
+            }
+            Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
+                reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
+            }),
+            Err(_) => Err(primary_err),
+        }
+    }
+
+    /// The SE(2) fallback: the default search, then a coarser one when the first runs out
+    /// of expansions or its plan fails the check (`round` names the stage, see
+    /// `se2_stage`). A search that is set aside adds its time to `timing`.
+    pub(super) fn se2_fallback(
+        &self,
+        safety: &Safety,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        timing: &mut Option<Timing>,
+    ) -> Result<Plan, PlanError> {
+        let t_fine = Instant::now();
+        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search, None);
+        let fine_us = micros(t_fine);
+        let unmet = |r: &Result<Plan, PlanError>| match r {
+            Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
+            Err(e) => matches!(e, PlanError::Se2Budget(_)),
+        };
+        if unmet(&fallback) {
+            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search, None);
+            // The coarse lattice finding nothing proves nothing: then the fine search's
+            // "gave up" stands.
+            let coarse_exhausted = matches!(coarse, Err(PlanError::Se2Exhausted(_)));
+            if coarse.is_ok() || (fallback.is_err() && !coarse_exhausted) {
+                match &fallback {
+                    Ok(p) => accumulate(timing, &p.timing),
+                    // The search that gave up still took its time.
+                    Err(_) => accumulate(
+                        timing,
+                        &Timing {
+                            plan: fine_us,
+                            total: fine_us,
+                            ..Timing::default()
+                        },
+                    ),
+                }
+                fallback = coarse;
+            }
+        }
+        fallback
+    }
+
+    /// One round of the safety pipeline: its re-plans until the planned path keeps
+    /// D_s + tolerance, then the verdict (and, with a drive model, the predicted run).
+    ///
+    /// `path` is the planning grid's Theta* path, which the taut band starts from.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn safety_round(
+        &self,
+        safety: &Safety,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        round: u64,
+        source: Source,
+        path: Option<&AnyAngle>,
+    ) -> Result<Plan, PlanError> {
+        let v = SafeValidity {
+            grid: &self.inflated,
+            footprint: &safety.checker,
+        };
+        let mut timing: Option<Timing> = None;
+        // The any-angle seed has no re-plans: its attempt number names the seed grid.
+        let base = if matches!(source, Source::AnyAngle | Source::TautBand) {
+            round
+        } else {
+            crate::safety::ATTEMPTS_PER_ROUND as u64 * round
+        };
+        // Re-plan the whole path on fresh seed streams while the requirement fails.
+        // The SE(2) search is deterministic: re-running it would give the same path.
+        let replans = match source {
+            Source::RrtConnect => safety.params.replans,
+            Source::Se2Search | Source::AnyAngle | Source::TautBand => 0,
+        };
+        let (mut best, replans) = retry(
+            replans,
+            |attempt| self.plan_once(&v, start, goal, seed, base + attempt, source, path),
+            |p: &Plan| p.smoothed.collision_free,
+            |p: &Plan| accumulate(&mut timing, &p.timing),
+        )?;
+        best.timing = timing.unwrap_or_default();
+        let t_check = Instant::now();
+        let samples = &best.smoothed.samples;
+        let min = match &best.smoothed.headings {
+            Some(h) => safety.checker.min_clearance_planned(samples, h),
+            None => safety.checker.min_clearance(samples),
+        };
+        // The SE(2) search proved its own path driven with turns in place; the heading
+        // window (a tracker that turns early or late) is left to the predicted run.
+        let planned_ok = source == Source::Se2Search
+            || (safety.checker.failing_samples(samples).is_empty()
+                && min >= safety.params.required() - 1e-9);
+        let check_us = micros(t_check);
+        best.timing.smooth += check_us;
+        best.timing.total += check_us;
+        let mut report = SafetyReport {
+            clearance: safety.params.clearance,
+            tracking_tolerance: safety.params.tracking_tolerance,
+            required_clearance: safety.params.required(),
+            min_planned_clearance: min,
+            met: planned_ok,
+            replans,
+            search_radius: safety.params.search_radius(&safety.robot),
+            prediction: None,
+        };
+        if planned_ok {
+            let model = &safety.drive;
+            let required = safety.params.clearance + model.margin;
+            let t_verify = Instant::now();
+            let verdict =
+                verify_route(&safety.checker, model, &best.route(), required).map_err(|e| {
+                    PlanError::Unsafe {
+                        reason: e.to_string(),
+                    }
+                })?;
+            best.timing.verify = micros(t_verify);
+            best.timing.total += best.timing.verify;
+            report.met = verdict.holds(required);
+            report.prediction = Some(PredictionReport {
+                controller: model.controller.steering,
+                heading: model.controller.heading,
+                margin: model.margin,
+                required_clearance: required,
+                verdict,
+                round: round as usize,
+            });
+        }
+        best.safety = Some(report);
+        Ok(best)
+    }
+
+    /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
+    /// stream (0 for the first attempt); `path` is the taut band's Theta* path.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn plan_once<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        start: Point,
+        goal: Point,
+        seed: u64,
+        attempt: u64,
+        source: Source,
+        path: Option<&AnyAngle>,
+    ) -> Result<Plan, PlanError> {
+        let p = &self.params;
+        let t0 = Instant::now();
+        let raw = match (source, &self.safety) {
+            (Source::Se2Search, Some(s)) => plan_se2(
+                &s.checker,
+                &Se2Params {
+                    sideways: s.drive.controller.heading == HeadingMode::Planned,
+                    taut: p.optimise,
+                    ..se2_stage(attempt / 10)
+                },
+                s.params.required(),
+                start,
+                goal,
+                c.bounds(),
+            )?,
+            (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
+            (Source::TautBand, Some(s)) => {
+                let path = path.ok_or(PlanError::NoPath(0))?;
+                band_seed(&self.inflated, s, start, goal, attempt, path)?
+            }
+            // The footprint sources need the safety pipeline's checker: asked of a paper
+            // pipeline they are a caller's mistake, said as such, never a silent RRT-Connect.
+            (Source::Se2Search | Source::TautBand, None) => {
+                return Err(PlanError::Param {
+                    name: "source".into(),
+                    value: source.to_string(),
+                    reason: "needs the safety pipeline".into(),
+                })
+            }
+            (Source::RrtConnect, _) => {
+                let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
+                RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
+            }
+        };
+        let plan_us = micros(t0);
+        let ts = Instant::now();
+        // A shortcut would drop the planned headings' vertices. The optimisation mode
+        // shortcuts its RRT-Connect fallback whether or not the stage was asked for.
+        let shortcut = p
+            .shortcut
+            .or(p.optimise.then_some(DEFAULT_SHORTCUT_ROUNDS))
+            .filter(|_| raw.headings.is_none() && matches!(source, Source::RrtConnect))
+            .map(|rounds| {
+                let mut rng = Rng::new(seed, 2 + 1000 * attempt);
+                shortcut(c, &raw.points, rounds, &mut rng)
+            });
+        let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
+        let base = shortcut.as_deref().unwrap_or(&raw.points);
+        let t1 = Instant::now();
+        // The SE(2) path's vertices are where it turns in place, each proven: keep them all.
+        let pruned = match source {
+            Source::Se2Search | Source::TautBand => Pruned {
+                points: base.to_vec(),
+                indices: (0..base.len()).collect(),
+                threshold: 0.0,
+                collision_splits: 0,
+            },
+            Source::RrtConnect | Source::AnyAngle => prune(base, &p.prune, Some(c)),
+        };
+        let prune_us = micros(t1);
+        let t2 = Instant::now();
+        // A path planned with headings is followed as planned (its legs and turns are
+        // proven); a spline would lose the headings.
+        let smoothed = match &raw.headings {
+            Some(h) => follow_polyline(c, &pruned.points, Some(h), &p.smooth, 0.01, None),
+            None => {
+                let first = repair(
+                    c,
+                    base,
+                    &pruned.points,
+                    &pruned.indices,
+                    &p.smooth,
+                    &p.repair,
+                );
+                // Proven polylines (the SE(2) search's, the any-angle seed's) are followed as
+                // they are when no spline of them passes.
+                if source != Source::RrtConnect && !first.collision_free {
+                    follow_polyline(c, &pruned.points, None, &p.smooth, 0.01, Some(first))
+                } else {
+                    first
+                }
+            }
+        };
+        let smooth_us = micros(t2);
+        let max_curvature = p
+            .smooth
+            .times()
+            .iter()
+            .map(|&t| smoothed.spline.curvature(t).abs())
+            .fold(0.0, f64::max);
+        let collision_free = collisions(&self.inflated, &smoothed.samples).is_empty();
+        Ok(Plan {
+            seed,
+            start,
+            goal,
+            source,
+            raw,
+            shortcut,
+            pruned,
+            smoothed,
+            max_curvature,
+            collision_free,
+            safety: None,
+            timing: Timing {
+                inflate: self.inflate_us,
+                plan: plan_us,
+                prune: prune_us,
+                smooth: smooth_us,
+                total: plan_us + shortcut_us + prune_us + smooth_us,
+                shortcut: shortcut_us,
+                verify: 0.0,
+            },
+        })
+    }
+}
+
+/// An error's message without the "no path keeps the safety distance" lead when it is
+/// one, so that a wrapped reason does not say it twice.
+pub(super) fn bare(e: &PlanError) -> String {
+    match e {
+        PlanError::Unsafe { reason } => reason.clone(),
+        other => other.to_string(),
+    }
+}
+
+/// The SE(2) fallback's searches in order: the default, then [`Se2Params::coarse`].
+pub(super) fn se2_stage(stage: u64) -> Se2Params {
+    if stage == 0 {
+        Se2Params::default()
+    } else {
+        Se2Params::coarse()
+    }
+}
+
+/// Both ends in free cells of `grid` (the seed grid is stricter than the planning grid).
+pub(super) fn check_free(grid: &Grid, start: Point, goal: Point) -> Result<(), PlanError> {
+    if grid.point_blocked(&start) {
+        return Err(PlanError::StartBlocked(start));
+    }
+    if grid.point_blocked(&goal) {
+        return Err(PlanError::GoalBlocked(goal));
+    }
+    Ok(())
+}
