@@ -75,7 +75,9 @@ impl<'w> Prepared<'w> {
             passing.extend(seeded);
         }
         let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
-        let mut best = passing.into_iter().find(|p| len(p) <= 1.02 * shortest);
+        let mut best = passing
+            .into_iter()
+            .find(|p| len(p) <= SEED_TIE_RATIO * shortest);
         let mut err = None;
         if far(best.as_ref()) {
             match self.plan_standard(start, goal, seed) {
@@ -144,6 +146,12 @@ impl<'w> Prepared<'w> {
         })
     }
 }
+
+/// Passing seeds within this ratio of the shortest count as equally short, and the first
+/// of them in the order of [`Prepared::seed_grids`] wins (a few centimetres of length buy
+/// a grown margin). The same 2 % as [`DETOUR_RATIO`], a different comparison: seed against
+/// seed, not plan against the any-angle length.
+const SEED_TIE_RATIO: f64 = 1.02;
 
 /// Spacing of the optimisation mode's seed points, cells: RDP prunes them back to the
 /// corners, while the repair's raw-waypoint fallback gets a dense polyline to hug.
