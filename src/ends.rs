@@ -111,13 +111,10 @@ impl<'a> Ends<'a> {
     /// The class of the map cell containing `p`, judged at the cell's centre (what the
     /// `map` figure draws and [`Ends::census`] counts); `Outside` off the map.
     pub fn cell_class_at(&self, p: Point) -> EndClass {
-        let m = self.map;
-        let i = ((p.x - m.origin.x) / m.resolution).floor();
-        let j = ((p.y - m.origin.y) / m.resolution).floor();
-        if !(i >= 0.0 && j >= 0.0 && i < m.width as f64 && j < m.height as f64) {
-            return EndClass::Outside;
+        match self.map.index_of(&p) {
+            Some(k) => self.cells()[k],
+            None => EndClass::Outside,
         }
-        self.cells()[j as usize * m.width + i as usize]
     }
 
     /// How many map cells fall in each class (judged at their centres), in

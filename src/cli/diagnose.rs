@@ -24,12 +24,7 @@ pub fn of_error(world: &World, planning: &Grid, e: &PlanError) -> Option<String>
 pub fn blocked(world: &World, planning: &Grid, what: &str, p: Point) -> String {
     let map = &world.map;
     let res = map.resolution;
-    let (ci, cj) = (
-        ((p.x - map.origin.x) / res).floor(),
-        ((p.y - map.origin.y) / res).floor(),
-    );
-    let inside = ci >= 0.0 && cj >= 0.0 && (ci as usize) < map.width && (cj as usize) < map.height;
-    let cell = inside.then(|| map.cell(ci as usize, cj as usize)).flatten();
+    let cell = map.cell_at(&p);
     let place = match cell {
         None => return format!("the {what} is outside the map"),
         Some(Cell::Occupied) => "in an obstacle (an occupied cell)".to_string(),
@@ -99,6 +94,20 @@ fn nearest_free(grid: &Grid, p: Point) -> Option<Point> {
         }
     }
     best.map(|(_, c)| c)
+}
+
+/// Writes `png` with the failed query drawn ([`failure_figure`]) and says so.
+pub fn write_failure_png(
+    png: &std::path::Path,
+    whole_map: bool,
+    (world, prepared): (&World, &Prepared),
+    ends: (Point, Point),
+    e: &PlanError,
+) -> anyhow::Result<()> {
+    let fig = failure_figure(world, prepared, ends, e).whole_map(whole_map);
+    super::args::write_output(png, &fig.png_bytes()?)?;
+    eprintln!("wrote {} (the failed query)", png.display());
+    Ok(())
 }
 
 /// The map a failed query is drawn on (`--png` of a failed `plan` or `simulate`): the

@@ -38,9 +38,8 @@ pub struct MapArgs {
 /// Runs `map`.
 pub fn run(a: MapArgs) -> Result<()> {
     let world = load_world(&a.world)?;
-    let prepared = a
-        .pipeline
-        .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+    let drive = a.sim.drive_model(&a.pipeline)?;
+    let prepared = a.pipeline.prepare(&world, drive)?;
     let m = &world.map;
     let pivot = world.frame.pivot;
     println!(
@@ -58,7 +57,7 @@ pub fn run(a: MapArgs) -> Result<()> {
         coord(world.frame.yaw),
     );
     let mut ends = Ends::new(m, &prepared.inflated);
-    let turns = a.sim.drive_model(&a.pipeline)?.controller.heading != HeadingMode::Fixed;
+    let turns = drive.controller.heading != HeadingMode::Fixed;
     if let (Some(s), true) = (&prepared.safety, turns) {
         ends = ends.with_footprint(&s.checker, Se2Params::default().headings);
     }

@@ -150,10 +150,8 @@ pub fn run(a: PlanArgs) -> Result<()> {
             // The picture a person needs most now: where the ends are, and which was refused.
             if let Some(png) = &a.png {
                 let ends = (frame.to_map(a.start), frame.to_map(a.goal));
-                let fig = super::diagnose::failure_figure(&world, &prepared, ends, &e)
-                    .whole_map(a.whole_map);
-                write_output(png, &fig.png_bytes()?)?;
-                eprintln!("wrote {} (the failed query)", png.display());
+                let on = (&world, &prepared);
+                super::diagnose::write_failure_png(png, a.whole_map, on, ends, &e)?;
             }
             let verdict = if a.pipeline.safety.is_some() {
                 "NO SAFE PATH: "

@@ -237,10 +237,8 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                         eprintln!("{why}");
                     }
                     if let Some(png) = &a.png {
-                        let fig = super::diagnose::failure_figure(&world, &prepared, ends, e)
-                            .whole_map(a.whole_map);
-                        super::args::write_output(png, &fig.png_bytes()?)?;
-                        eprintln!("wrote {} (the failed query)", png.display());
+                        let on = (&world, &prepared);
+                        super::diagnose::write_failure_png(png, a.whole_map, on, ends, e)?;
                     }
                 }
                 let plan = planned.with_context(|| {

@@ -27,10 +27,12 @@ type Series = (String, colour::Rgb, Vec<(f64, f64)>);
 /// Height of the title band, output pixels.
 const TITLE_BAND: u32 = 40;
 
-/// The lowest and highest y of `series` (0 and 0 when empty).
-fn extent(series: &[Series]) -> (f64, f64) {
-    let all = || series.iter().flat_map(|s| s.2.iter().map(|p| p.1));
-    (all().fold(0.0, f64::min), all().fold(0.0, f64::max))
+/// The lowest y of `series`, or 0 when none is lower.
+fn lowest(series: &[Series]) -> f64 {
+    series
+        .iter()
+        .flat_map(|s| s.2.iter().map(|p| p.1))
+        .fold(0.0, f64::min)
 }
 
 /// How one panel is drawn: its names, an optional dashed horizontal reference line, an
@@ -289,7 +291,7 @@ pub fn run_plots(
             Some(q) => (1e3 * q.metres(), q.label()),
             None => (0.0, "contact (0 mm)".to_string()),
         };
-        let (lowest, _) = extent(&clear);
+        let lowest = lowest(&clear);
         let top = if r > 0.0 {
             (4.0 * r).max(r + 20.0)
         } else {

@@ -34,12 +34,16 @@ impl OccupancyMap {
     /// The cell containing the point `p` (metres, the map's frame); `None` outside the
     /// map or for a point that is not finite.
     pub fn cell_at(&self, p: &Point) -> Option<Cell> {
+        self.index_of(p).and_then(|k| self.cells.get(k).copied())
+    }
+
+    /// The row-major index (`j · width + i`) of the cell containing `p`; `None` outside
+    /// the map or for a point that is not finite.
+    pub fn index_of(&self, p: &Point) -> Option<usize> {
         let i = ((p.x - self.origin.x) / self.resolution).floor();
         let j = ((p.y - self.origin.y) / self.resolution).floor();
-        if !(i >= 0.0 && j >= 0.0) {
-            return None;
-        }
-        self.cell(i as usize, j as usize)
+        let inside = i >= 0.0 && j >= 0.0 && i < self.width as f64 && j < self.height as f64;
+        inside.then(|| j as usize * self.width + i as usize)
     }
 
     /// The cell in column `i`, row `j` (row 0 at the bottom); `None` outside the map.
