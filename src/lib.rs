@@ -81,6 +81,8 @@ pub mod plan;
 pub mod prune;
 pub mod rng;
 pub mod robot;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod safety;
 pub mod scenario;
 pub mod shortcut;

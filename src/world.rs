@@ -36,6 +36,10 @@ pub struct MapSemantics {
     /// The YAML's origin yaw, radians (written when not 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub origin_yaw: f64,
+    /// The frame the map was published in (`header.frame_id` of a bag's
+    /// `nav_msgs/msg/OccupancyGrid`; absent for a file or built-in map, which is `map`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub frame_id: Option<String>,
 }
 
 fn is_zero(x: &f64) -> bool {
@@ -49,6 +53,7 @@ impl Default for MapSemantics {
             options: LoadOptions::default(),
             path: None,
             origin_yaw: 0.0,
+            frame_id: None,
         }
     }
 }
@@ -165,6 +170,7 @@ impl World {
             options: *opts,
             path: Some(path.display().to_string()),
             origin_yaw: yaw,
+            frame_id: None,
         };
         Ok(w)
     }

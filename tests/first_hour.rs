@@ -40,7 +40,7 @@ fn a_mistyped_world_names_the_built_ins_and_the_closest() {
         text(&o.stderr),
         "error: --world paper_ofice: no such file, and not a built-in world; did you mean \
 `paper_office`? the built-in worlds are paper_office, clutter, maze, large_office (or give a \
-map_server YAML or a MovingAI .map file)\n"
+map_server YAML, a MovingAI .map file or a ROS 2 bag)\n"
     );
     // Far from every name: no guess.
     let o = smoothpath_in(

@@ -358,6 +358,14 @@ pub fn set_resolution_flag(r: Option<f64>) {
     let _ = RESOLUTION_FLAG.set(r);
 }
 
+/// The global `--map-topic`: where a bag given as a world keeps its occupancy grid.
+static MAP_TOPIC: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Records the global `--map-topic` (once, before any map is read).
+pub fn set_map_topic(topic: String) {
+    let _ = MAP_TOPIC.set(topic);
+}
+
 /// Loads `--world` (a built-in name or a YAML / MovingAI path) with the global
 /// map-reading flags.
 pub fn load_world(arg: &str) -> Result<World> {
@@ -373,11 +381,25 @@ pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
             bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
         }
     }
+    let path = std::path::Path::new(arg);
+    if smoothpath::ros::is_bag(path) {
+        let topic = MAP_TOPIC.get().map_or("/map", String::as_str);
+        let world = smoothpath::ros::load_map(path, topic, &opts)
+            .with_context(|| format!("{flag} {arg} (--map-topic {topic})"))?;
+        warn_rotated(&world, flag, arg);
+        return Ok(world);
+    }
     let is_builtin = smoothpath::map::BUILTIN.contains(&arg);
     if !is_builtin && std::fs::symlink_metadata(arg).is_err() {
         bail!("{flag} {arg}: {}", unknown_world(arg));
     }
     let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
+    warn_rotated(&world, flag, arg);
+    Ok(world)
+}
+
+/// Says, on stderr, that a rotated map is planned in its own frame.
+fn warn_rotated(world: &World, flag: &str, arg: &str) {
     if !world.frame.is_identity() {
         eprintln!(
             "warning: {flag} {arg}: origin yaw {} rad: planned and simulated in the map's own \
@@ -386,7 +408,6 @@ coordinates, experiment and bench write map-frame ones (records carry map.origin
             world.frame.yaw
         );
     }
-    Ok(world)
 }
 
 /// What to say of a `--world` that is neither a built-in name nor a file: the built-ins,
@@ -400,7 +421,7 @@ fn unknown_world(arg: &str) -> String {
         .filter(|(d, n)| *d <= 2.max(n.len() / 4));
     let hint = closest.map_or(String::new(), |(_, n)| format!("did you mean `{n}`? "));
     format!(
-        "no such file, and not a built-in world; {hint}the built-in worlds are {} (or give a map_server YAML or a MovingAI .map file)",
+        "no such file, and not a built-in world; {hint}the built-in worlds are {} (or give a map_server YAML, a MovingAI .map file or a ROS 2 bag)",
         names.join(", ")
     )
 }
@@ -461,6 +482,22 @@ impl Outputs {
         }
         done.finish();
         Ok(())
+    }
+}
+
+/// The name of the bag written into `dir`: the folder's own name (rosbag2 names its
+/// MCAP file `NAME_0.mcap`).
+pub fn bag_name(dir: &std::path::Path) -> String {
+    dir.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty() && s != "." && s != "..")
+        .unwrap_or_else(|| "bag".into())
+}
+
+/// Adds a bag's files (inside `dir`) to the outputs, written with the others or not at all.
+pub fn add_bag(outs: &mut Outputs, dir: &std::path::Path, bag: smoothpath::ros::Bag) {
+    for (name, bytes) in bag.files {
+        outs.add(&dir.join(name), bytes);
     }
 }
 

@@ -39,6 +39,10 @@ pub struct Cli {
     /// a YAML map states its own, and the flag is refused with one).
     #[arg(long, global = true, allow_negative_numbers = true)]
     resolution: Option<f64>,
+    /// The topic of a `--world` ROS 2 bag (a folder with `metadata.yaml`, or a `.mcap`
+    /// file) that holds the map, as `nav_msgs/msg/OccupancyGrid` (the last message is used).
+    #[arg(long, global = true, default_value = "/map")]
+    map_topic: String,
 }
 
 #[derive(Subcommand, Debug)]
@@ -97,6 +101,7 @@ pub fn run(cli: Cli) -> Result<()> {
         max_file_bytes: cli.max_file_bytes,
     });
     args::set_resolution_flag(cli.resolution);
+    args::set_map_topic(cli.map_topic);
     match cli.command {
         Command::Plan(a) => plan::run(a),
         Command::Experiment(a) => experiment::run(a),

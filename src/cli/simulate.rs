@@ -1,5 +1,6 @@
 //! `smoothpath simulate`.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
@@ -11,6 +12,7 @@ use smoothpath::figure::{run_plots, sim_figure, Drawn, Requirement};
 use smoothpath::geom::Point;
 use smoothpath::pathfile::{parse_columns, Columns, PathFile};
 use smoothpath::pipeline::PlanReport;
+use smoothpath::ros::bag::PlannedPath;
 use smoothpath::sim::{telemetry, Route, SimReport, Simulation};
 
 use super::args::{load_world, parse_point, LimitArgs, Outputs, PipelineArgs, SimArgs};
@@ -31,10 +33,24 @@ pub struct SimulateArgs {
     /// Planner seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Follow this path instead of planning: CSV (`x,y` per line, metres, optional header)
-    /// or a plan JSON (its paths are chosen with --paths).
+    /// Follow this path instead of planning: CSV (`x,y` per line, metres, optional header),
+    /// a plan JSON (its paths are chosen with --paths), or a ROS 2 bag (a folder with
+    /// `metadata.yaml`, or a `.mcap` file) whose `nav_msgs/msg/Path` on --topic is driven.
     #[arg(long, required_unless_present = "start")]
     pub path_file: Option<PathBuf>,
+    /// The path topic of a bag --path-file (`nav_msgs/msg/Path`, e.g. Nav2's `/plan`).
+    #[arg(long, default_value = "/plan")]
+    pub topic: String,
+    /// Which message of --topic to drive: its index (0 is the first), `last`, or `all`
+    /// (each message its own run, named TOPIC_INDEX, with its header stamp).
+    #[arg(long, default_value = "last")]
+    pub message: smoothpath::ros::Select,
+    /// Write the runs as a ROS 2 bag into this folder (`metadata.yaml` + one MCAP file,
+    /// for `ros2 bag play` and Foxglove): /map, /plan/NAME, /clock, /tf (map →
+    /// NAME/base_link) and per run /NAME/odom, /NAME/footprint, /NAME/clearance,
+    /// /NAME/contacts.
+    #[arg(long)]
+    pub bag: Option<PathBuf>,
     /// Columns of a CSV path file, by header name: X,Y or X,Y,THETA (THETA: the planned
     /// heading of the leg leaving each point, radians). Default: `x`,`y` by header, or the
     /// first two columns of a file without one.
@@ -177,6 +193,47 @@ fn check_kinds(kinds: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// The paths of a bag `--path-file`: the messages `select` picks on `topic`, each in the
+/// map's frame (checked), named after the topic (`plan`, or `plan_3` with `all`).
+fn bag_paths(
+    f: &Path,
+    topic: &str,
+    select: smoothpath::ros::Select,
+    world: &smoothpath::world::World,
+    stamps: &mut HashMap<String, f64>,
+) -> Result<Vec<NamedPath>> {
+    let cap = super::args::load_options().max_file_bytes;
+    let (found, count) = smoothpath::ros::load_paths(f, topic, select, cap)
+        .with_context(|| format!("--path-file {} (--topic {topic})", f.display()))?;
+    let frame = smoothpath::ros::map_frame(world);
+    let base = smoothpath::ros::bag::topic_name(topic);
+    let mut out = Vec::new();
+    for p in found {
+        if p.frame_id != frame {
+            bail!(
+                "--path-file {} --topic {topic} message {}: the path is in frame `{}` but the map is in `{frame}`; smoothpath does not transform between frames (record the path in the map's frame, or give the map it was planned on)",
+                f.display(),
+                p.index,
+                p.frame_id
+            );
+        }
+        let name = match select {
+            smoothpath::ros::Select::All => format!("{base}_{}", p.index),
+            _ => base.clone(),
+        };
+        let stamp = p.stamp.sec as f64 + p.stamp.nanosec as f64 * 1e-9;
+        eprintln!(
+            "{}: {topic} message {} of {count} (stamp {stamp:.3} s): {} poses, their orientations as planned headings",
+            f.display(),
+            p.index,
+            p.points.len()
+        );
+        stamps.insert(name.clone(), stamp);
+        out.push((name, p.points, Some(p.headings)));
+    }
+    Ok(out)
+}
+
 /// Whether an output flag names stdout.
 fn dash(p: &Option<PathBuf>) -> bool {
     p.as_deref().is_some_and(|p| p.as_os_str() == "-")
@@ -202,8 +259,22 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         Some(f) => format!("path file {}", f.display()),
         None => String::new(),
     };
+    // The header stamps (seconds) of the bag messages driven, by run name.
+    let mut stamps: HashMap<String, f64> = HashMap::new();
     let (plan_json, mut paths): (Option<PlanDoc>, Vec<NamedPath>) =
         match (&a.path_file, a.start, a.goal) {
+            (Some(f), _, _) if smoothpath::ros::is_bag(f) => {
+                if cols.is_some() {
+                    bail!(
+                        "--columns applies to a CSV --path-file; {} is a bag",
+                        f.display()
+                    );
+                }
+                (
+                    None,
+                    bag_paths(f, &a.topic, a.message, &world, &mut stamps)?,
+                )
+            }
             (Some(f), _, _) => {
                 let cap = super::args::load_options().max_file_bytes;
                 let text = smoothpath::input::read_text_capped(f, cap, "--max-file-bytes")
@@ -310,6 +381,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             .follow_route(&route)
             .with_context(|| format!("simulating the {name} path"))?;
         r.path = name.clone();
+        r.stamp = stamps.get(name).copied();
         runs.push(r);
     }
     let required = a
@@ -396,6 +468,26 @@ pub fn run(a: SimulateArgs) -> Result<()> {
             telemetry::csv(&runs).into_bytes()
         };
         outs.add(t, bytes);
+    }
+    if let Some(dir) = &a.bag {
+        let world_paths: Vec<PlannedPath> = paths
+            .iter()
+            .map(|(name, p, h)| PlannedPath {
+                name,
+                points: p.iter().map(|q| world.frame.to_world(*q)).collect(),
+                headings: h
+                    .as_ref()
+                    .map(|h| h.iter().map(|t| world.frame.heading_to_world(*t)).collect()),
+            })
+            .collect();
+        let bag = smoothpath::ros::bag::simulation_bag(
+            &super::args::bag_name(dir),
+            &world,
+            &robot,
+            &world_paths,
+            &runs,
+        )?;
+        super::args::add_bag(&mut outs, dir, bag);
     }
     if let Some(json_path) = &a.json {
         let doc = SimulateDoc {

@@ -13,6 +13,10 @@ pub type TrajectoryPoint = [f64; 4];
 pub struct SimReport {
     /// Which path was followed (`raw`, `pruned`, `smoothed`, `file`); set by the caller.
     pub path: String,
+    /// The `header.stamp` of the ROS 2 bag message whose path this run drove, seconds
+    /// (absent for any other path); set by the caller.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stamp: Option<f64>,
     /// Start, metres.
     pub start: [f64; 2],
     /// Goal, metres.
@@ -238,6 +242,7 @@ impl Recorder {
             trajectory: Some(self.traj),
             contact_flags: self.flags,
             telemetry: self.steps,
+            stamp: None,
         }
     }
 }
