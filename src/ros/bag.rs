@@ -121,7 +121,19 @@ impl BagWriter {
         time_ns: u64,
         m: &T,
     ) -> Result<(), BagError> {
-        let data = cdr::encode(m);
+        self.write_cdr(topic, msg_type, latched, time_ns, &cdr::encode(m))
+    }
+
+    /// Writes an already serialized message (the 4-byte CDR header and body) as is: for
+    /// passing messages through, and for tests that need a malformed one.
+    pub fn write_cdr(
+        &mut self,
+        topic: &str,
+        msg_type: &'static str,
+        latched: bool,
+        time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), BagError> {
         let t = self.topic(topic, msg_type, latched)?;
         let header = mcap::records::MessageHeader {
             channel_id: t.id,
@@ -133,7 +145,7 @@ impl BagWriter {
         self.first = self.first.min(time_ns);
         self.last = self.last.max(time_ns);
         self.mcap
-            .write_to_known_channel(&header, &data)
+            .write_to_known_channel(&header, data)
             .map_err(werr)
     }
 

@@ -8,7 +8,7 @@
 //! CDR; the message layouts and their schema texts are in [`msg`], stated once.
 
 pub mod bag;
-mod cdr;
+pub mod cdr;
 pub mod msg;
 mod read;
 
@@ -129,12 +129,19 @@ fn bag_name(path: &Path) -> String {
 /// receive time. The topic must exist and carry that type.
 fn visit_topic(
     bag: &Path,
+    mcap_bytes: Option<&[u8]>,
     topic: &str,
     expected: &'static str,
     max_bytes: u64,
     mut visit: impl FnMut(usize, u64, &[u8]) -> Result<(), BagError>,
 ) -> Result<usize, BagError> {
-    let files = read::bag_files(bag, max_bytes)?;
+    let files = match mcap_bytes {
+        Some(b) => vec![read::Input::Bytes(bag, b)],
+        None => read::bag_files(bag, max_bytes)?
+            .into_iter()
+            .map(read::Input::File)
+            .collect(),
+    };
     let cap = usize::try_from(max_bytes).unwrap_or(usize::MAX);
     let mut seen = Vec::new();
     let mut count = 0;
@@ -201,9 +208,30 @@ fn wrong_type(bag: &Path, topic: &str, found: &str, expected: &'static str) -> B
 /// (`0.05f32` → 0.05), the value map_server read from its YAML, so a bag's map and the
 /// YAML it came from give the same world.
 pub fn load_map(bag: &Path, topic: &str, opts: &LoadOptions) -> Result<World, BagError> {
+    map_of(bag, None, topic, opts)
+}
+
+/// [`load_map`] of one MCAP file's bytes in memory, `name` standing for the file in
+/// errors and as the world's name.
+pub fn map_from_mcap(
+    name: &Path,
+    bytes: &[u8],
+    topic: &str,
+    opts: &LoadOptions,
+) -> Result<World, BagError> {
+    map_of(name, Some(bytes), topic, opts)
+}
+
+fn map_of(
+    bag: &Path,
+    bytes: Option<&[u8]>,
+    topic: &str,
+    opts: &LoadOptions,
+) -> Result<World, BagError> {
     let mut last: Option<(usize, Vec<u8>)> = None;
     visit_topic(
         bag,
+        bytes,
         topic,
         OCCUPANCY_GRID,
         opts.max_file_bytes,
@@ -355,8 +383,30 @@ pub fn load_paths(
     select: Select,
     max_bytes: u64,
 ) -> Result<(Vec<BagPath>, usize), BagError> {
+    paths_of(bag, None, topic, select, max_bytes)
+}
+
+/// [`load_paths`] of one MCAP file's bytes in memory, `name` standing for the file in
+/// errors.
+pub fn paths_from_mcap(
+    name: &Path,
+    bytes: &[u8],
+    topic: &str,
+    select: Select,
+    max_bytes: u64,
+) -> Result<(Vec<BagPath>, usize), BagError> {
+    paths_of(name, Some(bytes), topic, select, max_bytes)
+}
+
+fn paths_of(
+    bag: &Path,
+    bytes: Option<&[u8]>,
+    topic: &str,
+    select: Select,
+    max_bytes: u64,
+) -> Result<(Vec<BagPath>, usize), BagError> {
     let mut picked: Vec<(usize, u64, Vec<u8>)> = Vec::new();
-    let count = visit_topic(bag, topic, PATH, max_bytes, |i, t, data| {
+    let count = visit_topic(bag, bytes, topic, PATH, max_bytes, |i, t, data| {
         match select {
             Select::Index(n) if n != i => return Ok(()),
             Select::Last => picked.clear(),

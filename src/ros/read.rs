@@ -109,22 +109,42 @@ pub struct Message<'a> {
     pub data: &'a [u8],
 }
 
-/// Calls `visit` with every message of every file of the bag, in file order. Records,
-/// chunks and decompressed chunks longer than `max_record` bytes are refused.
+/// Where the MCAP bytes come from: a bag's file, or bytes in memory (named for errors).
+pub enum Input<'a> {
+    /// An MCAP file, opened only if it is a regular file.
+    File(PathBuf),
+    /// MCAP bytes, and the name errors give them.
+    Bytes(&'a Path, &'a [u8]),
+}
+
+/// Calls `visit` with every message of every input, in order. Records, chunks and
+/// decompressed chunks longer than `max_record` bytes are refused.
 pub fn for_each_message(
-    files: &[PathBuf],
+    inputs: &[Input<'_>],
     max_record: usize,
     mut visit: impl FnMut(Message<'_>) -> Result<(), BagError>,
     channels_seen: &mut Vec<ChannelInfo>,
 ) -> Result<(), BagError> {
-    for file in files {
-        read_file(file, max_record, &mut visit, channels_seen)?;
+    for input in inputs {
+        match input {
+            Input::File(file) => {
+                let f = crate::input::open_regular(file).map_err(|source| BagError::Io {
+                    path: file.to_path_buf(),
+                    source,
+                })?;
+                read_stream(file, f, max_record, &mut visit, channels_seen)?;
+            }
+            Input::Bytes(name, bytes) => {
+                read_stream(name, *bytes, max_record, &mut visit, channels_seen)?;
+            }
+        }
     }
     Ok(())
 }
 
-fn read_file(
+fn read_stream(
     file: &Path,
+    mut f: impl Read,
     max_record: usize,
     visit: &mut impl FnMut(Message<'_>) -> Result<(), BagError>,
     channels_seen: &mut Vec<ChannelInfo>,
@@ -137,7 +157,6 @@ fn read_file(
         path: file.to_path_buf(),
         message: e.to_string(),
     };
-    let mut f = crate::input::open_regular(file).map_err(io)?;
     let opts = LinearReaderOptions::default()
         .with_record_length_limit(max_record)
         .with_validate_chunk_crcs(true)
