@@ -93,7 +93,7 @@ impl Quaternion {
         if (n - 1.0).abs() > 1e-3 || self.x.abs() > 1e-6 * n || self.y.abs() > 1e-6 * n {
             return None;
         }
-        Some(2.0 * self.z.atan2(self.w)).map(crate::geom::wrap_angle)
+        Some(crate::geom::wrap_angle(2.0 * self.z.atan2(self.w)))
     }
 }
 
