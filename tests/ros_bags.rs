@@ -521,3 +521,95 @@ fn a_path_in_another_frame_is_refused() {
         "{e}"
     );
 }
+
+/// What `rosbags` reads from a bag (`tests/fixtures/ros/summary.py`).
+fn summary(bag: &Path) -> Value {
+    let script = fixtures().join("summary.py");
+    serde_json::from_str(&python(&[script.to_str().unwrap(), bag.to_str().unwrap()])).unwrap()
+}
+
+#[test]
+fn plan_and_experiment_write_bags_rosbags_reads_as_their_records() {
+    if !python_bags() {
+        return;
+    }
+    let d = committed_room("ros-plan-exp");
+    // plan --bag: the map and the three paths, as the plan JSON states them.
+    let j = d.join("plan.json");
+    ok(run(
+        &d,
+        &[
+            "plan",
+            "--world",
+            "room.yaml",
+            "--start",
+            "0,1.5",
+            "--goal",
+            "4.2,1.5",
+            "--safety",
+            "0.05",
+            "--bag",
+            "pb",
+            "--json",
+            j.to_str().unwrap(),
+        ],
+    ));
+    let (plan, s) = (json(&j), summary(&d.join("pb")));
+    assert_eq!(s["counts"]["/map"], 1);
+    for k in ["raw", "pruned", "smoothed"] {
+        let got = &s["paths"][format!("/plan/{k}")][0];
+        let want = plan[k]["points"].as_array().unwrap();
+        assert_eq!(got.as_array().unwrap().len(), want.len(), "{k}");
+        for (g, w) in got.as_array().unwrap().iter().zip(want) {
+            for i in 0..2 {
+                assert!((g[i].as_f64().unwrap() - w[i].as_f64().unwrap()).abs() < 1e-12);
+            }
+        }
+    }
+    // experiment --bag: the shown trial (the first whose smoothing needed repair, else the
+    // first planned), one /tf per physics step of each of its runs, a marker per contact.
+    let out = d.join("ex");
+    ok(run(
+        &d,
+        &[
+            "experiment",
+            "--world",
+            "room.yaml",
+            "--trials",
+            "4",
+            "--out",
+            out.to_str().unwrap(),
+            "--bag",
+            "eb",
+        ],
+    ));
+    let trials: Vec<Value> = std::fs::read_to_string(out.join("trials.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let repaired = trials.iter().find(|t| {
+        t["smoothed"]["repair_rounds"]
+            .as_u64()
+            .is_some_and(|r| r > 0)
+    });
+    let shown = repaired
+        .or_else(|| trials.iter().find(|t| t["solved"] == Value::Bool(true)))
+        .unwrap();
+    let s = summary(&d.join("eb"));
+    for r in shown["runs"].as_array().unwrap() {
+        let name = r["path"].as_str().unwrap();
+        assert_eq!(
+            s["tf"][format!("{name}/base_link")].as_u64().unwrap(),
+            r["steps"].as_u64().unwrap() + 1,
+            "{name}"
+        );
+        let markers = s["markers"][format!("/{name}/contacts")]
+            .as_u64()
+            .unwrap_or(0);
+        assert_eq!(markers, r["contacts"].as_u64().unwrap(), "{name}");
+    }
+    let raw = &s["paths"]["/plan/raw"][0];
+    let want = shown["raw"]["points"].as_array().unwrap();
+    assert_eq!(raw.as_array().unwrap().len(), want.len());
+}

@@ -64,6 +64,11 @@ pub struct ExperimentArgs {
     /// half the time; the tables then show the safety pipeline alone).
     #[arg(long, requires = "safety")]
     pub no_baseline: bool,
+    /// Write the shown trial (the one figure3.png draws) as a ROS 2 bag into this folder:
+    /// /map, /plan/raw, /plan/pruned, /plan/smoothed and, with physics, its runs (/clock,
+    /// /tf, /NAME/odom, /NAME/footprint, /NAME/clearance, /NAME/contacts).
+    #[arg(long, conflicts_with = "shard")]
+    pub bag: Option<PathBuf>,
     /// Also write the batch as an OMPL benchmark log (`ompl_benchmark_statistics.py
     /// FILE` turns it into Planner Arena's database).
     #[arg(long, value_name = "FILE.log")]
@@ -253,6 +258,9 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
     let drive = a.sim.drive_model(&a.pipeline)?;
     let limits = a.limits.limits()?;
+    if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
+        bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
+    }
     if !(a.min_distance.is_finite() && a.min_distance >= 0.0) {
         bail!(
             "--min-distance must be a non-negative number of metres, got {}",
@@ -439,10 +447,17 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
     let results = results.expect("a result set is written unless sharded");
     let written = results.finish(&meta)?;
     hook::point("tables-written")?;
+    let mut bag = None;
     if let Some(index) = written.shown {
         if let Some(shown) = batch.shown_at(index)? {
             write_figures(set.dir(), main, &robot, &controller, &shown, a.seed)?;
+            if let Some(dir) = &a.bag {
+                bag = Some(shown_bag(&world, &robot, &shown, dir)?);
+            }
         }
+    }
+    if a.bag.is_some() && bag.is_none() {
+        eprintln!("warning: --bag: no trial was planned, so there is no shown trial to write");
     }
     hook::point("figures-written")?;
     let log = commit_ompl(ompl, &a.ompl_log)?;
@@ -458,10 +473,32 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
         eprintln!("wrote {}", p.display());
     }
     hook::point("committed")?;
+    if let (Some(dir), Some(b)) = (&a.bag, bag) {
+        let mut outs = super::args::Outputs::default();
+        super::args::add_bag(&mut outs, dir, b);
+        outs.commit()?;
+        eprintln!("wrote {}", dir.display());
+    }
     print!("{}", summary_text(&meta, &written, &out_arg));
     eprintln!("wrote {}", out_arg.display());
     check_sim_errors(&failures.sim_errors, a.keep_going)?;
     check_limits(failures.broken)
+}
+
+/// The bag of the shown trial: its plan's paths and its physics runs, in the world frame.
+fn shown_bag(
+    world: &smoothpath::world::World,
+    robot: &smoothpath::robot::Robot,
+    shown: &smoothpath::experiment::Shown,
+    dir: &std::path::Path,
+) -> Result<smoothpath::ros::Bag> {
+    let paths = smoothpath::ros::bag::PlannedPath::of_plan(world, &shown.plan);
+    let mut runs = shown.runs.clone();
+    runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
+    let name = super::args::bag_name(dir);
+    Ok(smoothpath::ros::bag::simulation_bag(
+        &name, world, robot, &paths, &runs,
+    )?)
 }
 
 /// What `experiment` and `merge` print: a few lines a person reads at a glance — the

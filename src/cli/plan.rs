@@ -37,6 +37,10 @@ pub struct PlanArgs {
     /// Draw the whole map in the PNG instead of cropping it to the paths.
     #[arg(long)]
     pub whole_map: bool,
+    /// Write the map and the raw, pruned and smoothed paths as a ROS 2 bag into this
+    /// folder (/map, /plan/raw, /plan/pruned, /plan/smoothed), for RViz and Foxglove.
+    #[arg(long)]
+    pub bag: Option<PathBuf>,
     #[command(flatten)]
     pub pipeline: PipelineArgs,
     /// The controller a --safety plan is verified for.
@@ -117,6 +121,9 @@ pub(super) fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
 
 /// Runs `plan`.
 pub fn run(a: PlanArgs) -> Result<()> {
+    if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
+        anyhow::bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
+    }
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
     let world = load_world(&a.world)?;
@@ -193,6 +200,18 @@ pub fn run(a: PlanArgs) -> Result<()> {
         let mut bytes = serde_json::to_vec_pretty(&report)?;
         bytes.push(b'\n');
         outs.add(json, bytes);
+    }
+    if let Some(dir) = &a.bag {
+        let paths = smoothpath::ros::bag::PlannedPath::of_plan(&world, &plan);
+        let name = super::args::bag_name(dir);
+        let bag = smoothpath::ros::bag::simulation_bag(
+            &name,
+            &world,
+            &a.sim.to_config(&a.pipeline)?.0,
+            &paths,
+            &[],
+        )?;
+        super::args::add_bag(&mut outs, dir, bag);
     }
     outs.commit()
 }

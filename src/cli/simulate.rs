@@ -250,6 +250,9 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if cols.is_some() && a.path_file.is_none() {
         bail!("--columns applies to a CSV --path-file");
     }
+    if dash(&a.bag) {
+        bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
+    }
     if dash(&a.json) && dash(&a.telemetry) {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }

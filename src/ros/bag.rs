@@ -263,6 +263,48 @@ pub struct PlannedPath<'a> {
     pub headings: Option<Vec<f64>>,
 }
 
+impl<'a> PlannedPath<'a> {
+    /// A map-frame path of `world` (as planned or driven), turned into the world frame.
+    pub fn from_map_frame(
+        name: &'a str,
+        world: &World,
+        points: &[Point],
+        headings: Option<&[f64]>,
+    ) -> Self {
+        let f = world.frame;
+        PlannedPath {
+            name,
+            points: points.iter().map(|p| f.to_world(*p)).collect(),
+            headings: headings.map(|h| h.iter().map(|t| f.heading_to_world(*t)).collect()),
+        }
+    }
+
+    /// The raw, pruned and smoothed paths of a plan made on `world` (the smoothed one as
+    /// its samples, the path the tracker follows).
+    pub fn of_plan(world: &World, plan: &crate::pipeline::Plan) -> Vec<PlannedPath<'static>> {
+        let pruned_headings = plan
+            .raw
+            .headings
+            .as_deref()
+            .filter(|h| h.len() == plan.pruned.points.len());
+        vec![
+            PlannedPath::from_map_frame(
+                "raw",
+                world,
+                &plan.raw.points,
+                plan.raw.headings.as_deref(),
+            ),
+            PlannedPath::from_map_frame("pruned", world, &plan.pruned.points, pruned_headings),
+            PlannedPath::from_map_frame(
+                "smoothed",
+                world,
+                &plan.smoothed.samples,
+                plan.smoothed.headings.as_deref(),
+            ),
+        ]
+    }
+}
+
 /// The bag of a simulation: `/map` (latched), `/plan/NAME` per path, `/clock`, and per
 /// step of each run `/tf` (`map` → `NAME/base_link`), `/NAME/odom`, `/NAME/footprint`,
 /// `/NAME/clearance` and, at each contact start, `/NAME/contacts` (the footprint outline
