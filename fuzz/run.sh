@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(world_yaml map_image movingai_map movingai_scen path_file plan_json shard journal)
+[ ${#targets[@]} -gt 0 ] || targets=(world_yaml map_image movingai_map movingai_scen path_file plan_json shard journal bag_mcap ros_message)
 root=..
 seed() { mkdir -p "corpus/$1"; cat > "corpus/$1/$2"; }
 python3 - <<'PY'
@@ -46,6 +46,25 @@ fi
 rm -rf "$scratch"
 (cd "$root" && cargo run --release -q -- plan --start 1,3 --goal 8,8 --seed 5 --json -) > corpus/plan_json/plan 2>/dev/null || true
 (cd "$root" && cargo run --release -q -- plan --start 1,3 --goal 8,8 --seed 5 --safety 0.05 --json -) > corpus/plan_json/safety 2>/dev/null || true
+# Bags: the rosbags-made fixture and one of ours (`plan --bag`, zstd chunks); each
+# message of the fixture on its own for the message target (1 byte of kind, then CDR).
+mkdir -p corpus/bag_mcap corpus/ros_message
+cp "$root/tests/fixtures/ros/room/bag/bag.mcap" corpus/bag_mcap/rosbags_room
+scratch=$(mktemp -d)
+bin="$(cd "$root" && pwd)/target/release/smoothpath"
+(cd "$root/tests/fixtures/ros/room" && "$bin" plan --world bag --start 0,1.5 --goal 4.2,1.5 \
+  --bag "$scratch/ours" >/dev/null 2>&1) || true
+[ -f "$scratch/ours/ours_0.mcap" ] && cp "$scratch/ours/ours_0.mcap" corpus/bag_mcap/ours
+rm -rf "$scratch"
+python3 - "$root/tests/fixtures/ros/room/bag/bag.mcap" <<'PY' || true
+import sys
+from mcap.reader import make_reader
+with open(sys.argv[1], 'rb') as f:
+    for k, (s, c, m) in enumerate(make_reader(f).iter_messages()):
+        kind = {'nav_msgs/msg/OccupancyGrid': b'\x00', 'nav_msgs/msg/Path': b'\x01'}.get(s.name)
+        if kind:
+            open(f'corpus/ros_message/{k}', 'wb').write(kind + m.data)
+PY
 for t in "${targets[@]}"; do
   echo "== $t for ${secs}s"
   cargo +nightly fuzz run "$t" "corpus/$t" -- -max_total_time="$secs" -rss_limit_mb=1024 -max_len=65536 2>&1 |

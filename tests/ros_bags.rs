@@ -373,6 +373,14 @@ fn malformed_bags_are_refused_naming_file_topic_and_message() {
         &[&["--max-file-bytes", "4000"][..], &plan[..], &["bag"]].concat(),
     );
     assert!(e.contains("not a readable MCAP file"), "{e}");
+    // A record longer than its chunk (what fuzz/bag_mcap found mcap's own chunk reader
+    // overflowing on; the committed file is that fuzzer input).
+    let overflow = fixtures().join("chunk_record_overflow.mcap");
+    let e = err_of(&d, &[&plan[..], &[overflow.to_str().unwrap()]].concat());
+    assert!(
+        e.ends_with("not a readable MCAP file: a record of 13828 bytes is longer than the 8399 bytes left in its chunk\n"),
+        "{e}"
+    );
     // Truncated inside a chunk.
     let full = std::fs::read(d.join("bag/bag.mcap")).unwrap();
     std::fs::write(d.join("bag/bag.mcap"), &full[..full.len() / 2]).unwrap();

@@ -258,6 +258,17 @@ fn map_of(
     grid_world(grid, bag, opts).map_err(err)
 }
 
+/// The world of one serialized `nav_msgs/msg/OccupancyGrid` (CDR with its 4-byte
+/// header, as a bag or a subscription delivers it), named after `name`.
+pub fn world_from_grid_cdr(name: &Path, data: &[u8], opts: &LoadOptions) -> Result<World, String> {
+    grid_world(cdr::decode(data)?, name, opts)
+}
+
+/// The path of one serialized `nav_msgs/msg/Path` (CDR with its 4-byte header).
+pub fn path_from_cdr(data: &[u8]) -> Result<BagPath, String> {
+    decode_path(data, 0, 0)
+}
+
 fn grid_world(grid: msg::OccupancyGrid, bag: &Path, opts: &LoadOptions) -> Result<World, String> {
     let (w, h) = (grid.info.width as usize, grid.info.height as usize);
     let cells = w.saturating_mul(h);

@@ -157,13 +157,12 @@ fn read_stream(
         path: file.to_path_buf(),
         message: e.to_string(),
     };
+    // Chunks come out whole (capped like every record) and are opened by `chunk_records`.
     let opts = LinearReaderOptions::default()
         .with_record_length_limit(max_record)
-        .with_validate_chunk_crcs(true)
-        .with_prevalidate_chunk_crcs(true);
+        .with_emit_chunks(true);
     let mut reader = LinearReader::new_with_options(opts);
-    let mut schemas: HashMap<u16, String> = HashMap::new();
-    let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
+    let mut state = State::default();
     while let Some(event) = reader.next_event() {
         match event.map_err(bad)? {
             LinearReadEvent::ReadRequest(n) => {
@@ -172,41 +171,159 @@ fn read_stream(
                 reader.notify_read(got);
             }
             LinearReadEvent::Record { data, opcode } => {
-                match mcap::parse_record(opcode, data).map_err(bad)? {
-                    Record::Schema { header, .. } => {
-                        schemas.insert(header.id, header.name);
+                let done = if opcode == mcap::records::op::CHUNK {
+                    match mcap::parse_record(opcode, data).map_err(bad)? {
+                        Record::Chunk { header, data } => open_chunk(&header, &data, max_record)
+                            .map_err(Inner::Bad)
+                            .and_then(|body| {
+                                for_chunk_record(&body, |op, rec| {
+                                    state.record(op, rec, visit, channels_seen)
+                                })
+                            }),
+                        _ => Err(Inner::Bad("a chunk opcode without a chunk".into())),
                     }
-                    Record::Channel(c) => {
-                        let info = ChannelInfo {
-                            topic: c.topic,
-                            msg_type: schemas.get(&c.schema_id).cloned().unwrap_or_default(),
-                            encoding: c.message_encoding,
-                        };
-                        if !channels_seen.iter().any(|s| s.topic == info.topic) {
-                            channels_seen.push(info.clone());
-                        }
-                        channels.insert(c.id, info);
-                    }
-                    Record::Message { header, data } => {
-                        let Some(channel) = channels.get(&header.channel_id) else {
-                            return Err(BagError::Mcap {
-                                path: file.to_path_buf(),
-                                message: format!(
-                                    "message {} names channel {}, which no channel record declared before it",
-                                    header.sequence, header.channel_id
-                                ),
-                            });
-                        };
-                        visit(Message {
-                            channel,
-                            log_time: header.log_time,
-                            data: &data,
-                        })?;
-                    }
-                    _ => {}
-                }
+                } else {
+                    state.record(opcode, data, visit, channels_seen)
+                };
+                done.map_err(|e| match e {
+                    Inner::Bag(e) => e,
+                    Inner::Bad(message) => BagError::Mcap {
+                        path: file.to_path_buf(),
+                        message,
+                    },
+                })?;
             }
         }
+    }
+    Ok(())
+}
+
+/// The schemas and channels of one MCAP file, as its records declare them.
+#[derive(Default)]
+struct State {
+    schemas: HashMap<u16, String>,
+    channels: HashMap<u16, ChannelInfo>,
+}
+
+/// A failure inside a record: the visitor's own error, or a malformed record.
+enum Inner {
+    Bag(BagError),
+    Bad(String),
+}
+
+impl State {
+    /// Takes in one record outside or inside a chunk: schemas and channels are noted,
+    /// messages handed to `visit`, everything else skipped.
+    fn record(
+        &mut self,
+        opcode: u8,
+        data: &[u8],
+        visit: &mut impl FnMut(Message<'_>) -> Result<(), BagError>,
+        channels_seen: &mut Vec<ChannelInfo>,
+    ) -> Result<(), Inner> {
+        match mcap::parse_record(opcode, data).map_err(|e| Inner::Bad(e.to_string()))? {
+            Record::Schema { header, .. } => {
+                self.schemas.insert(header.id, header.name);
+            }
+            Record::Channel(c) => {
+                let info = ChannelInfo {
+                    topic: c.topic,
+                    msg_type: self.schemas.get(&c.schema_id).cloned().unwrap_or_default(),
+                    encoding: c.message_encoding,
+                };
+                if !channels_seen.iter().any(|s| s.topic == info.topic) {
+                    channels_seen.push(info.clone());
+                }
+                self.channels.insert(c.id, info);
+            }
+            Record::Message { header, data } => {
+                let Some(channel) = self.channels.get(&header.channel_id) else {
+                    return Err(Inner::Bad(format!(
+                        "message {} names channel {}, which no channel record declared before it",
+                        header.sequence, header.channel_id
+                    )));
+                };
+                let m = Message {
+                    channel,
+                    log_time: header.log_time,
+                    data: &data,
+                };
+                visit(m).map_err(Inner::Bag)?;
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+}
+
+/// The records of a chunk, decompressed: at most `uncompressed_size` bytes, itself at
+/// most `max_record`, checked against the chunk's CRC when it has one.
+fn open_chunk(
+    header: &mcap::records::ChunkHeader,
+    data: &[u8],
+    max_record: usize,
+) -> Result<Vec<u8>, String> {
+    let size = usize::try_from(header.uncompressed_size)
+        .ok()
+        .filter(|&n| n <= max_record)
+        .ok_or_else(|| {
+            format!(
+                "a chunk of {} bytes uncompressed is more than the limit of {max_record} (--max-file-bytes)",
+                header.uncompressed_size
+            )
+        })?;
+    let body = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd chunk: {e}"))?,
+        "lz4" => {
+            let mut out = Vec::new();
+            let d = lz4::Decoder::new(data).map_err(|e| format!("lz4 chunk: {e}"))?;
+            d.take(size as u64 + 1)
+                .read_to_end(&mut out)
+                .map_err(|e| format!("lz4 chunk: {e}"))?;
+            out
+        }
+        other => return Err(format!("chunk compression `{other}` is not zstd or lz4")),
+    };
+    if body.len() != size {
+        return Err(format!(
+            "a chunk states {size} bytes uncompressed but holds {}",
+            body.len()
+        ));
+    }
+    if header.uncompressed_crc != 0 && crc32fast::hash(&body) != header.uncompressed_crc {
+        return Err("a chunk's CRC does not match its records".into());
+    }
+    Ok(body)
+}
+
+/// Calls `each` with the opcode and body of every record of a chunk, each length checked
+/// against what the chunk holds.
+fn for_chunk_record(
+    body: &[u8],
+    mut each: impl FnMut(u8, &[u8]) -> Result<(), Inner>,
+) -> Result<(), Inner> {
+    let mut rest = body;
+    while !rest.is_empty() {
+        let Some((head, tail)) = rest.split_first_chunk::<9>() else {
+            return Err(Inner::Bad(format!(
+                "a chunk ends inside a record header ({} bytes left)",
+                rest.len()
+            )));
+        };
+        let len = u64::from_le_bytes(head[1..].try_into().expect("8 bytes"));
+        let len = usize::try_from(len)
+            .ok()
+            .filter(|&n| n <= tail.len())
+            .ok_or_else(|| {
+                Inner::Bad(format!(
+                    "a record of {len} bytes is longer than the {} bytes left in its chunk",
+                    tail.len()
+                ))
+            })?;
+        let (rec, next) = tail.split_at(len);
+        each(head[0], rec)?;
+        rest = next;
     }
     Ok(())
 }
