@@ -11,6 +11,7 @@ pub mod bag;
 pub mod cdr;
 pub mod msg;
 mod read;
+mod records;
 
 use std::path::{Path, PathBuf};
 

@@ -7,9 +7,9 @@ use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use mcap::records::Record;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use super::records::{self, Rec};
 use super::BagError;
 
 /// The MCAP files of a bag: those `metadata.yaml` lists (a folder), or the file itself.
@@ -171,19 +171,27 @@ fn read_stream(
                 reader.notify_read(got);
             }
             LinearReadEvent::Record { data, opcode } => {
-                let done = if opcode == mcap::records::op::CHUNK {
-                    match mcap::parse_record(opcode, data).map_err(bad)? {
-                        Record::Chunk { header, data } => open_chunk(&header, &data, max_record)
-                            .map_err(Inner::Bad)
-                            .and_then(|body| {
-                                for_chunk_record(&body, |op, rec| {
-                                    state.record(op, rec, visit, channels_seen)
-                                })
-                            }),
-                        _ => Err(Inner::Bad("a chunk opcode without a chunk".into())),
-                    }
-                } else {
-                    state.record(opcode, data, visit, channels_seen)
+                let done = match records::parse(opcode, data) {
+                    Ok(Rec::Chunk {
+                        uncompressed_size,
+                        uncompressed_crc,
+                        compression,
+                        data,
+                    }) => open_chunk(
+                        uncompressed_size,
+                        uncompressed_crc,
+                        compression,
+                        data,
+                        max_record,
+                    )
+                    .map_err(Inner::Bad)
+                    .and_then(|body| {
+                        for_chunk_record(&body, |op, rec| {
+                            state.record(op, rec, visit, channels_seen)
+                        })
+                    }),
+                    Ok(_) => state.record(opcode, data, visit, channels_seen),
+                    Err(m) => Err(Inner::Bad(m)),
                 };
                 done.map_err(|e| match e {
                     Inner::Bag(e) => e,
@@ -221,36 +229,48 @@ impl State {
         visit: &mut impl FnMut(Message<'_>) -> Result<(), BagError>,
         channels_seen: &mut Vec<ChannelInfo>,
     ) -> Result<(), Inner> {
-        match mcap::parse_record(opcode, data).map_err(|e| Inner::Bad(e.to_string()))? {
-            Record::Schema { header, .. } => {
-                self.schemas.insert(header.id, header.name);
+        match records::parse(opcode, data).map_err(Inner::Bad)? {
+            Rec::Schema { id, name } => {
+                self.schemas.insert(id, name.to_string());
             }
-            Record::Channel(c) => {
+            Rec::Channel {
+                id,
+                schema_id,
+                topic,
+                encoding,
+            } => {
                 let info = ChannelInfo {
-                    topic: c.topic,
-                    msg_type: self.schemas.get(&c.schema_id).cloned().unwrap_or_default(),
-                    encoding: c.message_encoding,
+                    topic: topic.to_string(),
+                    msg_type: self.schemas.get(&schema_id).cloned().unwrap_or_default(),
+                    encoding: encoding.to_string(),
                 };
                 if !channels_seen.iter().any(|s| s.topic == info.topic) {
                     channels_seen.push(info.clone());
                 }
-                self.channels.insert(c.id, info);
+                self.channels.insert(id, info);
             }
-            Record::Message { header, data } => {
-                let Some(channel) = self.channels.get(&header.channel_id) else {
+            Rec::Message {
+                channel_id,
+                sequence,
+                log_time,
+                data,
+            } => {
+                let Some(channel) = self.channels.get(&channel_id) else {
                     return Err(Inner::Bad(format!(
-                        "message {} names channel {}, which no channel record declared before it",
-                        header.sequence, header.channel_id
+                        "message {sequence} names channel {channel_id}, which no channel record declared before it"
                     )));
                 };
-                let m = Message {
+                visit(Message {
                     channel,
-                    log_time: header.log_time,
-                    data: &data,
-                };
-                visit(m).map_err(Inner::Bag)?;
+                    log_time,
+                    data,
+                })
+                .map_err(Inner::Bag)?;
             }
-            _ => {}
+            Rec::Chunk { .. } => {
+                return Err(Inner::Bad("a chunk inside a chunk".into()));
+            }
+            Rec::Other => {}
         }
         Ok(())
     }
@@ -259,20 +279,22 @@ impl State {
 /// The records of a chunk, decompressed: at most `uncompressed_size` bytes, itself at
 /// most `max_record`, checked against the chunk's CRC when it has one.
 fn open_chunk(
-    header: &mcap::records::ChunkHeader,
+    uncompressed_size: u64,
+    crc: u32,
+    compression: &str,
     data: &[u8],
     max_record: usize,
 ) -> Result<Vec<u8>, String> {
-    let size = usize::try_from(header.uncompressed_size)
+    let size = usize::try_from(uncompressed_size)
         .ok()
         .filter(|&n| n <= max_record)
         .ok_or_else(|| {
             format!(
                 "a chunk of {} bytes uncompressed is more than the limit of {max_record} (--max-file-bytes)",
-                header.uncompressed_size
+                uncompressed_size
             )
         })?;
-    let body = match header.compression.as_str() {
+    let body = match compression {
         "" => data.to_vec(),
         "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("zstd chunk: {e}"))?,
         "lz4" => {
@@ -291,7 +313,7 @@ fn open_chunk(
             body.len()
         ));
     }
-    if header.uncompressed_crc != 0 && crc32fast::hash(&body) != header.uncompressed_crc {
+    if crc != 0 && crc32fast::hash(&body) != crc {
         return Err("a chunk's CRC does not match its records".into());
     }
     Ok(body)
