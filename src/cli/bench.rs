@@ -98,7 +98,8 @@ pub struct BenchOptimumArgs {
 /// Flags of `bench plan`.
 #[derive(Args, Debug)]
 pub struct BenchPlanArgs {
-    /// World: a built-in name or a ROS map_server YAML file.
+    /// World: a built-in name, a ROS map_server YAML file, a MovingAI `.map` or a ROS 2
+    /// bag (its map on --map-topic).
     #[arg(long, default_value = "paper_office")]
     world: String,
     /// Pairs file, the format `experiment --pairs` reads.

@@ -27,7 +27,8 @@ use super::LimitsBroken;
 /// Flags of `experiment`.
 #[derive(Args, Debug)]
 pub struct ExperimentArgs {
-    /// World: a built-in name or a ROS map_server YAML file.
+    /// World: a built-in name, a ROS map_server YAML file, a MovingAI `.map` or a ROS 2
+    /// bag (its map on --map-topic).
     #[arg(long, default_value = "paper_office")]
     pub world: String,
     /// Number of random trials (the paper runs 10; 1 to 10 000 000).

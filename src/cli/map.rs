@@ -19,7 +19,7 @@ use super::args::{load_world, Outputs, PipelineArgs, SimArgs};
 #[derive(Args, Debug)]
 pub struct MapArgs {
     /// World: a built-in name (paper_office, clutter, maze, large_office), a ROS
-    /// map_server YAML file or a MovingAI `.map`.
+    /// map_server YAML file, a MovingAI `.map` or a ROS 2 bag (its map on --map-topic).
     #[arg(long, default_value = "paper_office")]
     pub world: String,
     /// Draw the map with metre axes and grid: obstacles, unknown, the inflation margin the

@@ -15,8 +15,8 @@ use super::args::{load_world, parse_point, write_output, Outputs, PipelineArgs, 
 /// Flags of `plan`.
 #[derive(Args, Debug)]
 pub struct PlanArgs {
-    /// World: a built-in name (paper_office, clutter, maze, large_office) or a ROS
-    /// map_server YAML file.
+    /// World: a built-in name (paper_office, clutter, maze, large_office), a ROS
+    /// map_server YAML file, a MovingAI `.map` or a ROS 2 bag (its map on --map-topic).
     #[arg(long, default_value = "paper_office")]
     pub world: String,
     /// Start X,Y in metres (world frame).

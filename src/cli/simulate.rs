@@ -21,7 +21,8 @@ use super::LimitsBroken;
 /// Flags of `simulate`.
 #[derive(Args, Debug)]
 pub struct SimulateArgs {
-    /// World: a built-in name or a ROS map_server YAML file.
+    /// World: a built-in name, a ROS map_server YAML file, a MovingAI `.map` or a ROS 2
+    /// bag (its map on --map-topic).
     #[arg(long, default_value = "paper_office")]
     pub world: String,
     /// Start X,Y in metres (plan first, then simulate).
