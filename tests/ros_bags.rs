@@ -325,6 +325,23 @@ fn a_bag_we_write_reads_back_as_the_map_and_paths_we_drove() {
     let (a, b) = (json(&j), json(&p));
     assert_eq!(a["world_hash"], b["world_hash"]);
     assert_eq!(a["runs"][0]["trajectory"], b["runs"][0]["trajectory"]);
+    // Same input, same bytes: the bag written again into another folder.
+    ok(run(
+        &d,
+        &[
+            "simulate",
+            "--world",
+            "bag",
+            "--path-file",
+            "plan_0.csv",
+            "--bag",
+            "again",
+        ],
+    ));
+    assert_eq!(
+        std::fs::read(d.join("out/out_0.mcap")).unwrap(),
+        std::fs::read(d.join("again/again_0.mcap")).unwrap()
+    );
 }
 
 fn err_of(d: &Path, args: &[&str]) -> String {
@@ -379,6 +396,14 @@ fn malformed_bags_are_refused_naming_file_topic_and_message() {
     let e = err_of(&d, &[&plan[..], &[overflow.to_str().unwrap()]].concat());
     assert!(
         e.ends_with("not a readable MCAP file: a record of 13828 bytes is longer than the 8399 bytes left in its chunk\n"),
+        "{e}"
+    );
+    // A chunk whose compression string claims 1.7 GB (the fuzzer input on which mcap's
+    // record parser allocated it): refused by its length, nothing allocated.
+    let claim = fixtures().join("string_length_claim.mcap");
+    let e = err_of(&d, &[&plan[..], &[claim.to_str().unwrap()]].concat());
+    assert!(
+        e.ends_with("not a readable MCAP file: chunk compression: 1717986918 bytes stated, 10557 left in the record\n"),
         "{e}"
     );
     // Truncated inside a chunk.
