@@ -402,7 +402,8 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
             journal.append(t).map_err(write)?;
             taken.push(t)?;
         }
-        journal.sync().map_err(write)
+        journal.sync().map_err(write)?;
+        hook::point("chunk-journaled").map_err(write)
     };
     run_batch(&batch, todo, a.threads, &|| progress.tick(), &mut sink)?;
     progress.finish();
