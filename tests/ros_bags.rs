@@ -31,6 +31,11 @@ fn run(dir: &Path, args: &[&str]) -> Output {
         .unwrap()
 }
 
+/// `run` of a command line split at spaces (file names here have none; relative to `dir`).
+fn cmd(dir: &Path, line: &str) -> Output {
+    run(dir, &line.split_whitespace().collect::<Vec<_>>())
+}
+
 fn ok(o: Output) -> Output {
     assert!(
         o.status.success(),
@@ -105,21 +110,10 @@ fn committed_room(name: &str) -> PathBuf {
 /// `simulate` of each bag path equals `simulate` of its CSV, step for step; `--message
 /// all` drives both messages with their stamps.
 fn bag_reads_as_yaml_and_csv(d: &Path) {
-    let q = ["--start", "0,1.5", "--goal", "4.2,1.5", "--safety", "0.05"];
-    let a = d.join("a.json");
-    let b = d.join("b.json");
-    let mut args = vec!["plan", "--world", "bag", "--json", a.to_str().unwrap()];
-    args.extend_from_slice(&q);
-    ok(run(d, &args));
-    let mut args = vec![
-        "plan",
-        "--world",
-        "room.yaml",
-        "--json",
-        b.to_str().unwrap(),
-    ];
-    args.extend_from_slice(&q);
-    ok(run(d, &args));
+    let q = "--start 0,1.5 --goal 4.2,1.5 --safety 0.05";
+    ok(cmd(d, &format!("plan --world bag --json a.json {q}")));
+    ok(cmd(d, &format!("plan --world room.yaml --json b.json {q}")));
+    let (a, b) = (d.join("a.json"), d.join("b.json"));
     let (a, b) = (json(&a), json(&b));
     assert_eq!(a["world_hash"], b["world_hash"], "the same cells");
     assert_eq!(a["resolution"], b["resolution"]);
@@ -131,35 +125,15 @@ fn bag_reads_as_yaml_and_csv(d: &Path) {
     assert_eq!(a["map"]["mode"], "occupancy_grid");
 
     for i in ["0", "1"] {
-        let s = d.join(format!("s{i}.json"));
-        let c = d.join(format!("c{i}.json"));
-        ok(run(
+        ok(cmd(
             d,
-            &[
-                "simulate",
-                "--world",
-                "bag",
-                "--path-file",
-                "bag",
-                "--message",
-                i,
-                "--json",
-                s.to_str().unwrap(),
-            ],
+            &format!("simulate --world bag --path-file bag --message {i} --json s{i}.json"),
         ));
-        let csv = format!("plan_{i}.csv");
-        ok(run(
+        ok(cmd(
             d,
-            &[
-                "simulate",
-                "--world",
-                "room.yaml",
-                "--path-file",
-                &csv,
-                "--json",
-                c.to_str().unwrap(),
-            ],
+            &format!("simulate --world room.yaml --path-file plan_{i}.csv --json c{i}.json"),
         ));
+        let (s, c) = (d.join(format!("s{i}.json")), d.join(format!("c{i}.json")));
         let (s, c) = (json(&s), json(&c));
         let (rs, rc) = (&s["runs"][0], &c["runs"][0]);
         assert_eq!(rs["path"], "plan");
@@ -179,21 +153,11 @@ fn bag_reads_as_yaml_and_csv(d: &Path) {
         );
         assert_eq!(rs["reached_goal"], Value::Bool(true));
     }
-    let all = d.join("all.json");
-    let o = ok(run(
+    let o = ok(cmd(
         d,
-        &[
-            "simulate",
-            "--world",
-            "bag",
-            "--path-file",
-            "bag",
-            "--message",
-            "all",
-            "--json",
-            all.to_str().unwrap(),
-        ],
+        "simulate --world bag --path-file bag --message all --json all.json",
     ));
+    let all = d.join("all.json");
     let runs = json(&all)["runs"].as_array().unwrap().clone();
     let names: Vec<_> = runs.iter().map(|r| r["path"].as_str().unwrap()).collect();
     assert_eq!(names, ["plan_0", "plan_1"]);
@@ -291,52 +255,23 @@ fn bags_we_write_decode_in_rosbags_and_mcap_as_the_runs_json() {
 #[test]
 fn a_bag_we_write_reads_back_as_the_map_and_paths_we_drove() {
     let d = committed_room("ros-roundtrip");
-    let j = d.join("p.json");
-    ok(run(
+    ok(cmd(
         &d,
-        &[
-            "simulate",
-            "--world",
-            "bag",
-            "--path-file",
-            "plan_0.csv",
-            "--bag",
-            "out",
-            "--json",
-            j.to_str().unwrap(),
-        ],
+        "simulate --world bag --path-file plan_0.csv --bag out --json p.json",
     ));
     // Our bag as a world is the same map (the PGM's hash), and its /plan/file the path.
-    let p = d.join("q.json");
-    ok(run(
+    ok(cmd(
         &d,
-        &[
-            "simulate",
-            "--world",
-            "out",
-            "--path-file",
-            "out",
-            "--topic",
-            "/plan/file",
-            "--json",
-            p.to_str().unwrap(),
-        ],
+        "simulate --world out --path-file out --topic /plan/file --json q.json",
     ));
+    let (j, p) = (d.join("p.json"), d.join("q.json"));
     let (a, b) = (json(&j), json(&p));
     assert_eq!(a["world_hash"], b["world_hash"]);
     assert_eq!(a["runs"][0]["trajectory"], b["runs"][0]["trajectory"]);
     // Same input, same bytes: the bag written again into another folder.
-    ok(run(
+    ok(cmd(
         &d,
-        &[
-            "simulate",
-            "--world",
-            "bag",
-            "--path-file",
-            "plan_0.csv",
-            "--bag",
-            "again",
-        ],
+        "simulate --world bag --path-file plan_0.csv --bag again",
     ));
     assert_eq!(
         std::fs::read(d.join("out/out_0.mcap")).unwrap(),
