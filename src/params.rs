@@ -1,12 +1,14 @@
 //! Parameter checking shared by every stage: one typed error naming the parameter, the
-//! value and the reason, so the library rejects bad input itself and the command line
-//! only maps the name to its flag (`max_speed` → `--max-speed`).
+//! value and the reason, so the library rejects bad input itself and only the command line
+//! maps the name to a flag — when one sets it (`max_speed` → `--max-speed`; `se2_step` has
+//! none, and is named as a parameter).
 
 /// A parameter outside its range, or an inconsistent combination.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("invalid parameter {name} = {value}: {reason}")]
 pub struct ParamError {
-    /// Parameter name (the field name; the CLI flag is the same with `-` for `_`).
+    /// Parameter name: the field name of the library's parameter struct. Not every
+    /// parameter has a command-line flag; the CLI looks the name up among its flags.
     pub name: &'static str,
     /// The value given, as text.
     pub value: String,
@@ -32,7 +34,9 @@ impl ParamError {
         }
     }
 
-    /// The command-line flag of the parameter.
+    /// The name spelt as a command-line flag (`--max-speed`), whether or not the
+    /// command line has that flag: the CLI only uses it after finding the flag among its
+    /// own (`se2_step` would read `--se2-step`, which no command has).
     pub fn flag(&self) -> String {
         format!("--{}", self.name.replace('_', "-"))
     }

@@ -16,9 +16,35 @@ use smoothpath::track::{Controller, Harness, HeadingMode, Steering};
 use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
-/// A library parameter error as a flag error: `--max-speed must be …, got -1`.
+/// A library parameter error in the words of the command line: the flag that sets the
+/// parameter when one does (`--max-speed must be …, got -1`), else the parameter's own
+/// name, since pointing at a flag no command has (`--se2-step`) would send the user to
+/// `--help` for nothing.
 pub fn flag_error(e: ParamError) -> anyhow::Error {
-    anyhow!("{} {}, got {}", e.flag(), e.reason, e.value)
+    match flag_for(e.name) {
+        Some(flag) => anyhow!("{flag} {}, got {}", e.reason, e.value),
+        None => anyhow!(
+            "parameter {} (not a flag: set from the other flags or fixed) {}, got {}",
+            e.name,
+            e.reason,
+            e.value
+        ),
+    }
+}
+
+/// The flag of a library parameter, if some subcommand (or the top level) has a long
+/// flag of that name with `-` for `_`. Looked up in clap's own command tree, so a renamed
+/// or removed flag can never be suggested.
+pub fn flag_for(name: &str) -> Option<String> {
+    let long = name.replace('_', "-");
+    let cmd = <super::Cli as clap::CommandFactory>::command();
+    has_long(&cmd, &long).then(|| format!("--{long}"))
+}
+
+/// Whether `cmd` or any of its subcommands has the long flag `long`.
+fn has_long(cmd: &clap::Command, long: &str) -> bool {
+    cmd.get_arguments().any(|a| a.get_long() == Some(long))
+        || cmd.get_subcommands().any(|c| has_long(c, long))
 }
 
 /// Parses `X,Y` in metres (negative values allowed).
@@ -310,18 +336,17 @@ impl PipelineArgs {
         }
     }
 
-    /// Checked safety parameters, if --safety is given.
+    /// Checked safety parameters, if --safety is given. The safety flags are checked
+    /// without it too: `--tracking-tolerance nan` on a paper run is still garbage, and
+    /// accepting it would say it was used.
     pub fn safety_params(&self) -> Result<Option<SafetyParams>> {
-        let Some(d) = self.safety else {
-            return Ok(None);
-        };
         let sp = SafetyParams {
-            clearance: d,
+            clearance: self.safety.unwrap_or_default(),
             tracking_tolerance: self.tracking_tolerance,
             ..SafetyParams::default()
         };
         sp.validate().map_err(flag_error)?;
-        Ok(Some(sp))
+        Ok(self.safety.is_some().then_some(sp))
     }
 
     /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety
@@ -738,5 +763,36 @@ impl LimitArgs {
             min_clearance: self.require_clearance,
             max_contacts: self.max_contacts,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parameters_map_to_flags_only_where_one_exists() {
+        assert_eq!(flag_for("max_speed").as_deref(), Some("--max-speed"));
+        assert_eq!(flag_for("robot_width").as_deref(), Some("--robot-width"));
+        // A global flag, declared on the top level only.
+        assert_eq!(flag_for("max_cells").as_deref(), Some("--max-cells"));
+        // Parameters no command sets.
+        for name in [
+            "se2_step",
+            "heading_window",
+            "creep_speed",
+            "replans",
+            "control",
+        ] {
+            assert_eq!(flag_for(name), None, "{name}");
+        }
+        let e = flag_error(ParamError::new("se2_step", -1.0, "must be positive"));
+        assert_eq!(
+            e.to_string(),
+            "parameter se2_step (not a flag: set from the other flags or fixed) must be \
+             positive, got -1"
+        );
+        let e = flag_error(ParamError::new("max_speed", -1.0, "must be positive"));
+        assert_eq!(e.to_string(), "--max-speed must be positive, got -1");
     }
 }
