@@ -1,5 +1,13 @@
 //! `kill -9` at any moment of an experiment leaves its output folder holding the old
 //! result set or the new one, never a mix; the next run clears what a killed one left.
+//!
+//! Both outcomes are asserted at named moments held by the binary's test hook (killed
+//! while its figures are written: the old set; killed just after the commit: the new
+//! one), so the test never depends on timing. Kills at moments spread over a run's
+//! measured length add moments between those points; each must leave one whole set,
+//! whichever it is.
+
+mod common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -100,7 +108,20 @@ fn kill_at_random_moments_leaves_the_old_set_or_the_new() {
         seen.insert(if m == n { "new" } else { "old" });
         prev = m;
     }
-    eprintln!("sets seen after kills: {seen:?}");
+    eprintln!("sets seen after timed kills: {seen:?}");
+    // The two outcomes, each at a moment the hook holds the run: SIGKILL before the swap
+    // keeps the old set, after it the new one.
+    for (point, n, want) in [("figures-written", 50, prev), ("committed", 51, 51)] {
+        let (mut child, _, _) =
+            common::paused(experiment(&n.to_string(), &out), point, &root, point);
+        let _ = child.kill();
+        child.wait().unwrap();
+        assert_eq!(
+            set_trials(&out),
+            want,
+            "killed at {point} of a {n}-trial run over a {prev}-trial set"
+        );
+    }
     // A complete run clears the staging folders the killed runs left beside the set.
     let done = experiment("5", &out).status().unwrap();
     assert!(done.success());

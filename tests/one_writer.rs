@@ -8,11 +8,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
-use std::time::{Duration, Instant};
 
-use common::{fresh_dir, STABLE_TABLES};
+use common::{fresh_dir, paused, STABLE_TABLES};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_smoothpath"))
@@ -36,34 +35,6 @@ fn run(mut c: Command) -> Output {
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Starts `c` paused at the hook `point`; returns the child, its PID as the hook wrote
-/// it, and the file whose creation releases it.
-fn paused(mut c: Command, point: &str, dir: &Path, tag: &str) -> (Child, u32, PathBuf) {
-    let release = dir.join(format!("release-{tag}"));
-    let reached = dir.join(format!("release-{tag}.reached"));
-    c.env(
-        "SMOOTHPATH_TEST_HOOK",
-        format!("{point}:pause={}", release.display()),
-    )
-    .stderr(Stdio::piped());
-    let mut child = c.spawn().unwrap();
-    let t0 = Instant::now();
-    while !reached.exists() {
-        if let Some(status) = child.try_wait().unwrap() {
-            panic!("{tag} ended ({status}) before reaching {point}");
-        }
-        assert!(t0.elapsed() < Duration::from_secs(120), "{tag}: {point}");
-        std::thread::sleep(Duration::from_millis(10));
-    }
-    let pid = std::fs::read_to_string(&reached)
-        .unwrap()
-        .trim()
-        .parse()
-        .unwrap();
-    assert_eq!(pid, child.id());
-    (child, pid, release)
 }
 
 /// Releases a paused run and returns how it ended.

@@ -6,9 +6,8 @@ mod common;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
-use common::{fresh_dir, smoothpath, STABLE_TABLES};
+use common::{fresh_dir, paused, smoothpath, STABLE_TABLES};
 
 /// Every result file whose bytes carry no timing (the command is the same here).
 fn tables_of_a_run() -> Vec<&'static str> {
@@ -60,31 +59,17 @@ fn tables(out: &Path) -> Vec<(String, Vec<u8>)> {
 fn resume_after_kill_gives_the_uninterrupted_tables() {
     let root = fresh_dir("resume");
     let out = root.join("set");
-    // The run to interrupt: killed once its journal holds a chunk of trials.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-        .args(args(&out))
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+    // The run to interrupt: held by the test hook right after its first chunk of trials
+    // was journaled and synced, then killed (SIGKILL) there, so the journal holds exactly
+    // that chunk whatever the machine's speed.
+    let mut run = Command::new(env!("CARGO_BIN_EXE_smoothpath"));
+    run.args(args(&out)).stdout(Stdio::null());
+    let (mut child, _, _) = paused(run, "chunk-journaled", &root, "resume");
     let journal = out.join("trials.partial.jsonl");
-    let t0 = Instant::now();
-    while lines(&journal) < 64 {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run ended before any trial reached its journal"
-        );
-        assert!(t0.elapsed() < Duration::from_secs(300), "no trial in 300 s");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "the run finished before the kill; raise TRIALS"
-    );
     child.kill().unwrap();
     child.wait().unwrap();
     let kept = lines(&journal);
-    assert!((64..300).contains(&kept), "{kept} trials in the journal");
+    assert_eq!(kept, 64, "trials in the journal after the first chunk");
     // A kill mid-write leaves a torn line; resume drops it.
     let mut bytes = std::fs::read(&journal).unwrap();
     bytes.extend_from_slice(b"{\"trial\": 99, \"ok\": tr");

@@ -168,6 +168,43 @@ pub fn smoothpath(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Starts `c` paused at the hook `point`; returns the child, its PID as the hook wrote
+/// it, and the file whose creation releases it (`src/cli/hook.rs`: the binary's test
+/// hook, so a test acts at a named moment of the run instead of after a sleep).
+pub fn paused(
+    mut c: std::process::Command,
+    point: &str,
+    dir: &std::path::Path,
+    tag: &str,
+) -> (std::process::Child, u32, std::path::PathBuf) {
+    let release = dir.join(format!("release-{tag}"));
+    let reached = dir.join(format!("release-{tag}.reached"));
+    c.env(
+        "SMOOTHPATH_TEST_HOOK",
+        format!("{point}:pause={}", release.display()),
+    )
+    .stderr(std::process::Stdio::piped());
+    let mut child = c.spawn().unwrap();
+    let t0 = std::time::Instant::now();
+    while !reached.exists() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("{tag} ended ({status}) before reaching {point}");
+        }
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(120),
+            "{tag}: {point}"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let pid = std::fs::read_to_string(&reached)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    assert_eq!(pid, child.id());
+    (child, pid, release)
+}
+
 /// An empty folder of this test process, named by `name`.
 pub fn fresh_dir(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("smoothpath-{name}-{}", std::process::id()));
