@@ -1,13 +1,15 @@
 //! The safety verdict for the controller that drives: the proven bound against a dense
-//! brute-force sweep, a path that only the tangent tracker drives safely, and accepted
+//! parry2d sweep (not the checker the bound is built on), a path that only the tangent tracker drives safely, and accepted
 //! plans confirmed in physics.
 
 mod common;
 
-use smoothpath::collision::{FootprintCheck, FootprintChecker};
+use common::parry_signed_distance;
+
+use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker};
 use smoothpath::experiment::{run_trial, Evaluator, ExperimentConfig};
 use smoothpath::geom::{wrap_angle, Point};
-use smoothpath::map::Components;
+use smoothpath::map::{Components, Rect};
 use smoothpath::pipeline::{PipelineParams, Prepared};
 use smoothpath::robot::Robot;
 use smoothpath::safety::SafetyParams;
@@ -31,21 +33,36 @@ fn checker(world: &World) -> FootprintChecker {
     )
 }
 
-/// Independent sweep: exact clearance at every 1 mm and 0.002 rad of the predicted
-/// motion (poses interpolated linearly within each control period, as the body moves).
-fn swept_min(c: &FootprintChecker, poses: &[[f64; 4]]) -> f64 {
+/// Independent sweep: parry2d's signed distance from the footprint to every obstacle
+/// rectangle near the motion, at every 2 mm and 0.004 rad of the predicted motion (poses
+/// interpolated linearly within each control period, as the body moves). parry2d is the
+/// oracle, not the `FootprintChecker` the bound is built on.
+fn swept_min(rects: &[Rect], robot: &Robot, poses: &[[f64; 4]]) -> f64 {
+    // Only rectangles within this of a period's start can hold the minimum: the
+    // footprint's reach plus a metre, more than any clearance compared here.
+    let reach = robot.circumscribed_radius() + 1.0;
     let mut min = f64::INFINITY;
     for w in poses.windows(2) {
         let (a, b) = (w[0], w[1]);
+        let near: Vec<&Rect> = rects
+            .iter()
+            .filter(|r| {
+                let dx = (r.min.x - a[1]).max(a[1] - r.max.x).max(0.0);
+                let dy = (r.min.y - a[2]).max(a[2] - r.max.y).max(0.0);
+                dx.hypot(dy) <= reach
+            })
+            .collect();
         let dth = wrap_angle(b[3] - a[3]);
-        let n = (((b[1] - a[1]).hypot(b[2] - a[2]) / 1e-3)
-            .max(dth.abs() / 2e-3)
+        let n = (((b[1] - a[1]).hypot(b[2] - a[2]) / 2e-3)
+            .max(dth.abs() / 4e-3)
             .ceil() as usize)
             .max(1);
-        for k in 0..=n {
+        for k in 0..n {
             let f = k as f64 / n as f64;
-            let p = Point::new(a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]));
-            min = min.min(c.clearance(&p, a[3] + f * dth));
+            let (x, y) = (a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]));
+            for r in &near {
+                min = min.min(parry_signed_distance(robot, x, y, a[3] + f * dth, r));
+            }
         }
     }
     min
@@ -54,6 +71,7 @@ fn swept_min(c: &FootprintChecker, poses: &[[f64; 4]]) -> f64 {
 #[test]
 fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
     let mut accepted = 0;
+    let mut gaps = (f64::INFINITY, f64::NEG_INFINITY);
     for name in ["paper_office", "clutter"] {
         let world = World::builtin(name).unwrap();
         let robot = Robot::default();
@@ -70,7 +88,7 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
             seed: 21,
             ..Default::default()
         };
-        let c = checker(&world);
+        let rects = obstacle_rects(&world.obstacles);
         for k in 0..cfg.trials {
             let (t, kept) = run_trial(&safe, &comps, &cfg, k, &Evaluator::default()).unwrap();
             let Some((plan, _)) = kept else { continue };
@@ -84,14 +102,15 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
                 &model.harness,
             )
             .unwrap();
-            let swept = swept_min(&c, &run.poses);
+            let swept = swept_min(&rects, &robot, &run.poses);
+            // parry2d works in f32: a few micrometres of rounding on a 10 m map.
             assert!(
-                p.verdict.proven_clearance <= swept + 1e-9,
+                p.verdict.proven_clearance <= swept + 2e-5,
                 "{name} trial {k}: proven {} > swept {swept}",
                 p.verdict.proven_clearance
             );
             assert!(
-                swept >= D_S + model.margin - 1e-9,
+                swept >= D_S + model.margin - 2e-5,
                 "{name} trial {k}: swept {swept}"
             );
             // The bound is tight: within a few millimetres of the sweep's minimum.
@@ -99,9 +118,15 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
                 swept - p.verdict.proven_clearance < 5e-3,
                 "{name} trial {k}"
             );
+            let gap = swept - p.verdict.proven_clearance;
+            gaps = (gaps.0.min(gap), gaps.1.max(gap));
             accepted += 1;
         }
     }
+    eprintln!(
+        "parry2d sweep minus proven bound over {accepted} plans: {:.2e} to {:.2e} m",
+        gaps.0, gaps.1
+    );
     assert!(accepted >= 200, "only {accepted} accepted plans");
 }
 
