@@ -99,7 +99,11 @@ impl<'w> Prepared<'w> {
         }
         match best {
             Some(p) => Ok(charged(p, t)),
-            None => Err(err.unwrap_or(PlanError::NoPath(0))),
+            // No plan means RRT-Connect ran (nothing was near enough to skip it) and
+            // failed, so `err` holds its cause; the seeds' own failures are not kept.
+            None => Err(err.unwrap_or(PlanError::NoSeedPath {
+                grid: self.seed_grids.len(),
+            })),
         }
     }
 
@@ -112,7 +116,11 @@ impl<'w> Prepared<'w> {
         k: usize,
         seed: u64,
     ) -> Result<RawPath, PlanError> {
-        let grown = self.seed_grids.get(k).ok_or(PlanError::NoPath(0))?;
+        let grown = self.seed_grids.get(k).ok_or_else(|| PlanError::Param {
+            name: "attempt".into(),
+            value: k.to_string(),
+            reason: format!("selects a seed grid; there are {}", self.seed_grids.len()),
+        })?;
         check_free(&self.inflated, start, goal)?;
         // An end within the margin of an obstacle: the margin is lifted around it (within
         // the margin + 1 cells, where the planning grid is free) so the seed can leave.
@@ -134,7 +142,7 @@ impl<'w> Prepared<'w> {
         } else {
             grown
         };
-        let a = theta_star(grid, start, goal).ok_or(PlanError::NoPath(0))?;
+        let a = theta_star(grid, start, goal).ok_or(PlanError::NoSeedPath { grid: k })?;
         let points = nudged(grid, &a.points);
         let points = crate::geom::densify(&points, SEED_SPACING_CELLS * grid.resolution())?;
         let mut rng = Rng::new(seed, 500 + k as u64);
@@ -232,7 +240,11 @@ pub(super) fn band_seed(
 ) -> Result<RawPath, PlanError> {
     let extra = *BAND_EXTRA
         .get(attempt as usize)
-        .ok_or(PlanError::NoPath(0))?;
+        .ok_or_else(|| PlanError::Param {
+            name: "attempt".into(),
+            value: attempt.to_string(),
+            reason: format!("selects a band margin; there are {}", BAND_EXTRA.len()),
+        })?;
     check_free(grid, start, goal)?;
     let target = safety.params.search_radius(&safety.robot) + extra;
     let checker = &safety.checker;
@@ -364,4 +376,82 @@ pub(super) fn ends_clear(checker: &FootprintChecker, points: &[Point], span: f64
     let tail = within(&rev);
     checker.failing_samples(&points[..head]).is_empty()
         && checker.failing_samples(&rev[..tail]).is_empty()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::map::{Cell, OccupancyMap};
+    use crate::pipeline::PipelineParams;
+    use crate::world::World;
+
+    /// 4 m × 2 m at 0.05 m/cell, a wall at x = 2 m with a gap of `gap` metres (0: none).
+    fn walled(gap: f64) -> World {
+        let (w, h, res) = (80, 40, 0.05);
+        let cells = (0..w * h)
+            .map(|c| {
+                let (i, j) = (c % w, c / w);
+                let y = (j as f64 + 0.5) * res;
+                let in_gap = (y - 1.0).abs() < gap / 2.0;
+                if (39..41).contains(&i) && !in_gap {
+                    Cell::Occupied
+                } else {
+                    Cell::Free
+                }
+            })
+            .collect();
+        World::from_map(OccupancyMap {
+            name: "walled".into(),
+            width: w,
+            height: h,
+            resolution: res,
+            origin: Point::origin(),
+            cells,
+        })
+    }
+
+    fn optimising(world: &World) -> Prepared<'_> {
+        let params = PipelineParams {
+            optimise: true,
+            ..PipelineParams::default()
+        };
+        Prepared::new(world, params).unwrap()
+    }
+
+    #[test]
+    fn unconnected_ends_are_no_seed_path_not_a_budget() {
+        let world = walled(0.0);
+        let p = optimising(&world);
+        let (a, b) = (Point::new(0.5, 1.0), Point::new(3.5, 1.0));
+        for k in 0..p.seed_grids.len() {
+            let e = p.any_angle_seed(&p.inflated, a, b, k, 1).unwrap_err();
+            assert_eq!(e, PlanError::NoSeedPath { grid: k });
+            assert_eq!(e.termination(), crate::plan::Termination::Failed);
+        }
+        let past = p.seed_grids.len();
+        let e = p.any_angle_seed(&p.inflated, a, b, past, 1).unwrap_err();
+        assert!(
+            matches!(e, PlanError::Param { ref name, .. } if name == "attempt"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_gap_wider_than_the_margins_gives_a_seed_through_it() {
+        let world = walled(1.0);
+        let p = optimising(&world);
+        let (a, b) = (Point::new(0.5, 0.3), Point::new(3.5, 0.3));
+        let raw = p.any_angle_seed(&p.inflated, a, b, 0, 1).unwrap();
+        let (first, last) = (raw.points[0], *raw.points.last().unwrap());
+        assert!((first - a).norm() < 1e-9 && (last - b).norm() < 1e-9);
+        // It crosses the wall inside the gap (0.5 m to 1.5 m).
+        let crossing = raw
+            .points
+            .windows(2)
+            .find(|w| (w[0].x - 2.0) * (w[1].x - 2.0) <= 0.0)
+            .unwrap();
+        let f = (2.0 - crossing[0].x) / (crossing[1].x - crossing[0].x);
+        let y = crossing[0].y + f * (crossing[1].y - crossing[0].y);
+        assert!((0.5..1.5).contains(&y), "crosses x = 2 m at y = {y}");
+    }
 }

@@ -285,7 +285,11 @@ impl<'w> Prepared<'w> {
             )?,
             (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
             (Source::TautBand, Some(s)) => {
-                let path = path.ok_or(PlanError::NoPath(0))?;
+                let path = path.ok_or_else(|| PlanError::Param {
+                    name: "source".into(),
+                    value: source.to_string(),
+                    reason: "needs the any-angle path it pulls taut".into(),
+                })?;
                 band_seed(&self.inflated, s, start, goal, attempt, path)?
             }
             // The footprint sources need the safety pipeline's checker: asked of a paper

@@ -124,6 +124,14 @@ pub enum PlanError {
         "no path found before a tree reached {0} nodes (raise --max-nodes, or use a larger --step)"
     )]
     NodeBudget(usize),
+    /// The optimiser's any-angle seed found no path: Theta* searched the whole seed grid
+    /// `grid` (the planning grid, its obstacles grown by that grid's margin) and the start
+    /// and goal are not connected there. Not a budget: raising one changes nothing.
+    #[error("no seed path: Theta* found the start and goal unconnected on seed grid {grid} (the planning grid with a margin)")]
+    NoSeedPath {
+        /// Index of the seed grid (`Prepared::seed_grids`).
+        grid: usize,
+    },
     /// The SE(2) search (the safety fallback) ran out of expansions.
     #[error("no path found: the SE(2) search (the safety fallback) gave up after {0} expansions")]
     Se2Budget(usize),
