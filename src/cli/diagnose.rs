@@ -169,6 +169,7 @@ fn short_reason(e: &PlanError) -> &'static str {
             "the planning budget ran out"
         }
         PlanError::Se2Budget(_) | PlanError::Se2Exhausted(_) => "the SE(2) search found none",
+        PlanError::NoSeedPath { .. } => "the seed grid connects no path",
         PlanError::Unsafe { .. } => "no path keeps the safety distance",
         PlanError::Param { .. } => "a parameter is out of range",
     }
