@@ -362,65 +362,69 @@ impl PipelineArgs {
     }
 }
 
-/// The global `--unknown` / `--lethal-threshold` of this invocation.
-static LOAD_OPTIONS: std::sync::OnceLock<smoothpath::map::LoadOptions> = std::sync::OnceLock::new();
-
-/// Records the global map-reading flags (once, before any map is read).
-pub fn set_load_options(opts: smoothpath::map::LoadOptions) {
-    let _ = LOAD_OPTIONS.set(opts);
+/// How this invocation reads its inputs: the global flags `--unknown`,
+/// `--lethal-threshold`, `--resolution`, `--max-cells`, `--max-file-bytes` and
+/// `--map-topic`, converted once and handed to the subcommand as a value (no process-wide
+/// state: two invocations in one process cannot see each other's flags).
+#[derive(Clone, Debug)]
+pub struct Inputs {
+    /// The map-reading options and input caps.
+    pub options: smoothpath::map::LoadOptions,
+    /// `--resolution` when given: refused for maps that state their own scale.
+    resolution: Option<f64>,
+    /// Where a bag given as a world keeps its occupancy grid.
+    map_topic: String,
 }
 
-/// The global map-reading flags and input caps of this invocation.
-pub fn load_options() -> smoothpath::map::LoadOptions {
-    LOAD_OPTIONS.get().copied().unwrap_or_default()
-}
-
-/// The global `--resolution`, when given.
-static RESOLUTION_FLAG: std::sync::OnceLock<Option<f64>> = std::sync::OnceLock::new();
-
-/// Records the global `--resolution` (once, before any map is read).
-pub fn set_resolution_flag(r: Option<f64>) {
-    let _ = RESOLUTION_FLAG.set(r);
-}
-
-/// The global `--map-topic`: where a bag given as a world keeps its occupancy grid.
-static MAP_TOPIC: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-
-/// Records the global `--map-topic` (once, before any map is read).
-pub fn set_map_topic(topic: String) {
-    let _ = MAP_TOPIC.set(topic);
-}
-
-/// Loads `--world` (a built-in name or a YAML / MovingAI path) with the global
-/// map-reading flags.
-pub fn load_world(arg: &str) -> Result<World> {
-    load_world_as(arg, "--world")
-}
-
-/// [`load_world`] for a map named by `flag`. `--resolution` is refused unless the map is
-/// a MovingAI `.map` (the others state their own scale).
-pub fn load_world_as(arg: &str, flag: &str) -> Result<World> {
-    let opts = load_options();
-    if let Some(Some(r)) = RESOLUTION_FLAG.get() {
-        if !arg.ends_with(".map") {
-            bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
+impl Inputs {
+    /// The inputs of `options`, the `--resolution` given (if any) and `--map-topic`.
+    pub fn new(
+        options: smoothpath::map::LoadOptions,
+        resolution: Option<f64>,
+        map_topic: String,
+    ) -> Self {
+        Inputs {
+            options,
+            resolution,
+            map_topic,
         }
     }
-    let path = std::path::Path::new(arg);
-    if smoothpath::ros::is_bag(path) {
-        let topic = MAP_TOPIC.get().map_or("/map", String::as_str);
-        let world = smoothpath::ros::load_map(path, topic, &opts)
-            .with_context(|| format!("{flag} {arg} (--map-topic {topic})"))?;
+
+    /// The cap on a text input read whole (`--max-file-bytes`).
+    pub fn max_file_bytes(&self) -> u64 {
+        self.options.max_file_bytes
+    }
+
+    /// Loads `--world` (a built-in name, a YAML / MovingAI path or a ROS 2 bag).
+    pub fn load_world(&self, arg: &str) -> Result<World> {
+        self.load_world_as(arg, "--world")
+    }
+
+    /// [`Inputs::load_world`] for a map named by `flag`. `--resolution` is refused unless
+    /// the map is a MovingAI `.map` (the others state their own scale).
+    pub fn load_world_as(&self, arg: &str, flag: &str) -> Result<World> {
+        let opts = self.options;
+        if let Some(r) = self.resolution {
+            if !arg.ends_with(".map") {
+                bail!("--resolution {r} applies to MovingAI .map files; {flag} {arg} states its own scale");
+            }
+        }
+        let path = std::path::Path::new(arg);
+        if smoothpath::ros::is_bag(path) {
+            let topic = self.map_topic.as_str();
+            let world = smoothpath::ros::load_map(path, topic, &opts)
+                .with_context(|| format!("{flag} {arg} (--map-topic {topic})"))?;
+            warn_rotated(&world, flag, arg);
+            return Ok(world);
+        }
+        let is_builtin = smoothpath::map::BUILTIN.contains(&arg);
+        if !is_builtin && std::fs::symlink_metadata(arg).is_err() {
+            bail!("{flag} {arg}: {}", unknown_world(arg));
+        }
+        let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
         warn_rotated(&world, flag, arg);
-        return Ok(world);
+        Ok(world)
     }
-    let is_builtin = smoothpath::map::BUILTIN.contains(&arg);
-    if !is_builtin && std::fs::symlink_metadata(arg).is_err() {
-        bail!("{flag} {arg}: {}", unknown_world(arg));
-    }
-    let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
-    warn_rotated(&world, flag, arg);
-    Ok(world)
 }
 
 /// Says, on stderr, that a rotated map is planned in its own frame.

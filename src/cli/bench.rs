@@ -11,7 +11,7 @@ use smoothpath::sim::Simulation;
 use smoothpath::verify::DriveModel;
 use smoothpath::world::World;
 
-use super::args::{load_world, write_output, BudgetDefaults, PipelineArgs, SimArgs};
+use super::args::{write_output, BudgetDefaults, Inputs, PipelineArgs, SimArgs};
 
 /// Benchmarks.
 #[derive(Args, Debug)]
@@ -145,12 +145,12 @@ fn prototype(sim: &SimArgs, pipeline: &PipelineArgs) -> Result<Simulation> {
 }
 
 /// Runs `bench`.
-pub fn run(a: BenchArgs) -> Result<()> {
+pub fn run(a: BenchArgs, inputs: &Inputs) -> Result<()> {
     match a.what {
         BenchCommand::Plan(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
-            let world = load_world(&a.world)?;
-            let pairs = read_pairs_capped(&a.pairs, super::args::load_options().max_file_bytes)
+            let world = inputs.load_world(&a.world)?;
+            let pairs = read_pairs_capped(&a.pairs, inputs.max_file_bytes())
                 .with_context(|| format!("--pairs {}", a.pairs.display()))?;
             let prepared = a
                 .pipeline
@@ -192,7 +192,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         }
         BenchCommand::Optimum(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
-            let world = load_world(&a.world)?;
+            let world = inputs.load_world(&a.world)?;
             let drive = a.sim.drive_model(&a.pipeline)?;
             let mut variants = Vec::new();
             for v in &a.variants {

@@ -19,7 +19,7 @@ use smoothpath::pipeline::Prepared;
 use smoothpath::safety::SafetyParams;
 use smoothpath::sim::{Limits, Simulation};
 
-use super::args::{flag_error, load_world, BudgetDefaults, LimitArgs, PipelineArgs, SimArgs};
+use super::args::{flag_error, BudgetDefaults, Inputs, LimitArgs, PipelineArgs, SimArgs};
 use super::hook;
 use super::progress::Progress;
 use super::LimitsBroken;
@@ -252,7 +252,7 @@ fn default_out(id: &Identity) -> PathBuf {
 }
 
 /// Runs `experiment`.
-pub fn run(mut a: ExperimentArgs) -> Result<()> {
+pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
     a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
     let params = a.pipeline.to_params()?;
     let safety = a.pipeline.safety_params()?;
@@ -268,10 +268,10 @@ pub fn run(mut a: ExperimentArgs) -> Result<()> {
             a.min_distance
         );
     }
-    let world = load_world(&a.world)?;
+    let world = inputs.load_world(&a.world)?;
     let pairs = match &a.pairs {
         Some(p) => Some(
-            read_pairs_capped(p, super::args::load_options().max_file_bytes)
+            read_pairs_capped(p, inputs.max_file_bytes())
                 .with_context(|| format!("--pairs {}", p.display()))?,
         ),
         None => None,

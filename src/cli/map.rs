@@ -13,7 +13,7 @@ use smoothpath::human::coord;
 use smoothpath::plan::Se2Params;
 use smoothpath::track::HeadingMode;
 
-use super::args::{load_world, Outputs, PipelineArgs, SimArgs};
+use super::args::{Inputs, Outputs, PipelineArgs, SimArgs};
 
 /// Flags of `map`.
 #[derive(Args, Debug)]
@@ -36,8 +36,8 @@ pub struct MapArgs {
 }
 
 /// Runs `map`.
-pub fn run(a: MapArgs) -> Result<()> {
-    let world = load_world(&a.world)?;
+pub fn run(a: MapArgs, inputs: &Inputs) -> Result<()> {
+    let world = inputs.load_world(&a.world)?;
     let drive = a.sim.drive_model(&a.pipeline)?;
     let prepared = a.pipeline.prepare(&world, drive)?;
     let m = &world.map;

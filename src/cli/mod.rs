@@ -91,7 +91,7 @@ impl std::error::Error for LimitsBroken {}
 
 /// Runs the parsed command.
 pub fn run(cli: Cli) -> Result<()> {
-    args::set_load_options(smoothpath::map::LoadOptions {
+    let options = smoothpath::map::LoadOptions {
         unknown: cli.unknown,
         lethal_threshold: cli.lethal_threshold,
         movingai_resolution: cli
@@ -99,17 +99,16 @@ pub fn run(cli: Cli) -> Result<()> {
             .unwrap_or(smoothpath::map::MOVINGAI_RESOLUTION),
         max_cells: cli.max_cells,
         max_file_bytes: cli.max_file_bytes,
-    });
-    args::set_resolution_flag(cli.resolution);
-    args::set_map_topic(cli.map_topic);
+    };
+    let inputs = &args::Inputs::new(options, cli.resolution, cli.map_topic);
     match cli.command {
-        Command::Plan(a) => plan::run(a),
-        Command::Experiment(a) => experiment::run(a),
-        Command::Simulate(a) => simulate::run(a),
-        Command::Bench(a) => bench::run(a),
-        Command::Scenario(a) => scenario::run(a),
+        Command::Plan(a) => plan::run(a, inputs),
+        Command::Experiment(a) => experiment::run(a, inputs),
+        Command::Simulate(a) => simulate::run(a, inputs),
+        Command::Bench(a) => bench::run(a, inputs),
+        Command::Scenario(a) => scenario::run(a, inputs),
         Command::Merge(a) => experiment::merge(a),
-        Command::Map(a) => map::run(a),
+        Command::Map(a) => map::run(a, inputs),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {
                 let map = smoothpath::map::builtin(name).expect("built-in world");

@@ -10,7 +10,7 @@ use smoothpath::geom::Point;
 use smoothpath::pipeline::PlanReport;
 use smoothpath::smooth::Fallback;
 
-use super::args::{load_world, parse_point, write_output, Outputs, PipelineArgs, SimArgs};
+use super::args::{parse_point, write_output, Inputs, Outputs, PipelineArgs, SimArgs};
 
 /// Flags of `plan`.
 #[derive(Args, Debug)]
@@ -120,13 +120,13 @@ pub(super) fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
 }
 
 /// Runs `plan`.
-pub fn run(a: PlanArgs) -> Result<()> {
+pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
     if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
         anyhow::bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
     }
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
-    let world = load_world(&a.world)?;
+    let world = inputs.load_world(&a.world)?;
     let prepared = a
         .pipeline
         .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;

@@ -10,7 +10,7 @@ use smoothpath::map::load_scen_with;
 use smoothpath::scenario::{check_sizes, map_beside, run_problem, summary, ScenarioError};
 use smoothpath::sim::Simulation;
 
-use super::args::{load_world_as, LimitArgs, Outputs, PipelineArgs, SimArgs};
+use super::args::{Inputs, LimitArgs, Outputs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
 
 /// The robot a scenario plans for.
@@ -73,9 +73,9 @@ fn parse_buckets(s: &str) -> std::result::Result<(u32, u32), String> {
 }
 
 /// Runs `scenario`.
-pub fn run(mut a: ScenarioArgs) -> Result<()> {
+pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
     let scen_arg = format!("--scen {}", a.scen.display());
-    let problems = load_scen_with(&a.scen, &super::args::load_options())
+    let problems = load_scen_with(&a.scen, &inputs.options)
         .map_err(ScenarioError::from)
         .context(scen_arg.clone())?;
     let map_path = match &a.map {
@@ -91,7 +91,7 @@ pub fn run(mut a: ScenarioArgs) -> Result<()> {
     if !map_str.ends_with(".map") {
         bail!("{flag} {map_str}: expected a MovingAI .map file");
     }
-    let world = load_world_as(&map_str, flag)?;
+    let world = inputs.load_world_as(&map_str, flag)?;
     check_sizes(
         &a.scen,
         &map_path,

@@ -15,7 +15,7 @@ use smoothpath::pipeline::PlanReport;
 use smoothpath::ros::bag::PlannedPath;
 use smoothpath::sim::{telemetry, Route, SimReport, Simulation};
 
-use super::args::{load_world, parse_point, LimitArgs, Outputs, PipelineArgs, SimArgs};
+use super::args::{parse_point, Inputs, LimitArgs, Outputs, PipelineArgs, SimArgs};
 use super::LimitsBroken;
 
 /// Flags of `simulate`.
@@ -195,15 +195,16 @@ fn check_kinds(kinds: &[String]) -> Result<()> {
 }
 
 /// The paths of a bag `--path-file`: the messages `select` picks on `topic`, each in the
-/// map's frame (checked), named after the topic (`plan`, or `plan_3` with `all`).
+/// map's frame (checked), named after the topic (`plan`, or `plan_3` with `all`); `cap`
+/// bounds what is read whole (`--max-file-bytes`).
 fn bag_paths(
     f: &Path,
     topic: &str,
     select: smoothpath::ros::Select,
     world: &smoothpath::world::World,
     stamps: &mut HashMap<String, f64>,
+    cap: u64,
 ) -> Result<Vec<NamedPath>> {
-    let cap = super::args::load_options().max_file_bytes;
     let (found, count) = smoothpath::ros::load_paths(f, topic, select, cap)
         .with_context(|| format!("--path-file {} (--topic {topic})", f.display()))?;
     let frame = smoothpath::ros::map_frame(world);
@@ -241,7 +242,7 @@ fn dash(p: &Option<PathBuf>) -> bool {
 }
 
 /// Runs `simulate`.
-pub fn run(a: SimulateArgs) -> Result<()> {
+pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
     a.pipeline.to_params()?;
     a.pipeline.safety_params()?;
     let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
@@ -257,7 +258,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if dash(&a.json) && dash(&a.telemetry) {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }
-    let world = load_world(&a.world)?;
+    let world = inputs.load_world(&a.world)?;
     // What was driven, for the figures' titles.
     let mut what = match &a.path_file {
         Some(f) => format!("path file {}", f.display()),
@@ -276,11 +277,18 @@ pub fn run(a: SimulateArgs) -> Result<()> {
                 }
                 (
                     None,
-                    bag_paths(f, &a.topic, a.message, &world, &mut stamps)?,
+                    bag_paths(
+                        f,
+                        &a.topic,
+                        a.message,
+                        &world,
+                        &mut stamps,
+                        inputs.max_file_bytes(),
+                    )?,
                 )
             }
             (Some(f), _, _) => {
-                let cap = super::args::load_options().max_file_bytes;
+                let cap = inputs.max_file_bytes();
                 let text = smoothpath::input::read_text_capped(f, cap, "--max-file-bytes")
                     .with_context(|| format!("--path-file {}", f.display()))?;
                 if text.trim_start().starts_with('{') {
