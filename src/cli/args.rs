@@ -352,11 +352,45 @@ impl PipelineArgs {
     /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety
     /// whose plans must survive `drive`'s predicted run.
     pub fn prepare<'w>(&self, world: &'w World, drive: DriveModel) -> Result<Prepared<'w>> {
-        let params = self.to_params()?;
-        match self.safety_params()? {
-            Some(sp) => Prepared::with_safety(world, params, drive.robot, sp)
-                .and_then(|p| p.verify_with(drive)),
-            None => Prepared::new(world, params),
+        self.config_for(drive)?.prepare(world)
+    }
+
+    /// The pipeline these flags and `sim`'s controller flags ask for, converted and
+    /// checked once: before any world is read, so a bad flag costs no map load.
+    pub fn config(&self, sim: &SimArgs) -> Result<PipelineConfig> {
+        self.config_for(sim.drive_model(self)?)
+    }
+
+    /// [`PipelineArgs::config`] for a given drive model.
+    fn config_for(&self, drive: DriveModel) -> Result<PipelineConfig> {
+        Ok(PipelineConfig {
+            params: self.to_params()?,
+            safety: self.safety_params()?,
+            drive,
+        })
+    }
+}
+
+/// Checked pipeline parameters of one invocation: what `--safety` and the pipeline,
+/// robot and controller flags ask for.
+#[derive(Clone, Copy, Debug)]
+pub struct PipelineConfig {
+    /// The pipeline's stage parameters.
+    pub params: PipelineParams,
+    /// The safety requirement, with `--safety`.
+    pub safety: Option<SafetyParams>,
+    /// The robot, controller and harness that drive (and that a safety plan is
+    /// verified for).
+    pub drive: DriveModel,
+}
+
+impl PipelineConfig {
+    /// Prepares `world` for the paper's pipeline, or the safety pipeline whose plans must
+    /// survive the drive model's predicted run.
+    pub fn prepare<'w>(&self, world: &'w World) -> Result<Prepared<'w>> {
+        match self.safety {
+            Some(sp) => Prepared::for_drive(world, self.params, self.drive, sp),
+            None => Prepared::new(world, self.params),
         }
         .map_err(flag_error)
     }

@@ -37,9 +37,10 @@ pub struct MapArgs {
 
 /// Runs `map`.
 pub fn run(a: MapArgs, inputs: &Inputs) -> Result<()> {
+    let config = a.pipeline.config(&a.sim)?;
     let world = inputs.load_world(&a.world)?;
-    let drive = a.sim.drive_model(&a.pipeline)?;
-    let prepared = a.pipeline.prepare(&world, drive)?;
+    let prepared = config.prepare(&world)?;
+    let drive = config.drive;
     let m = &world.map;
     let pivot = world.frame.pivot;
     println!(

@@ -124,12 +124,9 @@ pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
     if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
         anyhow::bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
     }
-    a.pipeline.to_params()?;
-    a.pipeline.safety_params()?;
+    let config = a.pipeline.config(&a.sim)?;
     let world = inputs.load_world(&a.world)?;
-    let prepared = a
-        .pipeline
-        .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+    let prepared = config.prepare(&world)?;
     let frame = world.frame;
     let plan = match prepared.plan(frame.to_map(a.start), frame.to_map(a.goal), a.seed) {
         Ok(plan) => plan,
@@ -204,13 +201,8 @@ pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
     if let Some(dir) = &a.bag {
         let paths = smoothpath::ros::bag::PlannedPath::of_plan(&world, &plan);
         let name = super::args::bag_name(dir);
-        let bag = smoothpath::ros::bag::simulation_bag(
-            &name,
-            &world,
-            &a.sim.to_config(&a.pipeline)?.0,
-            &paths,
-            &[],
-        )?;
+        let bag =
+            smoothpath::ros::bag::simulation_bag(&name, &world, &config.drive.robot, &paths, &[])?;
         super::args::add_bag(&mut outs, dir, bag);
     }
     outs.commit()

@@ -122,15 +122,12 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
         }
         .into());
     }
-    let prepared = a
-        .pipeline
-        .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
-    let sim = if a.no_sim {
-        None
-    } else {
-        let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
-        Some(Simulation::new(&world, robot, controller).with_harness(harness))
-    };
+    let config = a.pipeline.config(&a.sim)?;
+    let prepared = config.prepare(&world)?;
+    let drive = config.drive;
+    let sim = (!a.no_sim).then(|| {
+        Simulation::new(&world, drive.robot, drive.controller).with_harness(drive.harness)
+    });
     let records: Vec<serde_json::Value> = picked
         .par_iter()
         .map(|&(k, p)| run_problem(&prepared, sim.as_ref(), p, k, a.seed))

@@ -243,9 +243,13 @@ fn dash(p: &Option<PathBuf>) -> bool {
 
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
-    a.pipeline.to_params()?;
-    a.pipeline.safety_params()?;
-    let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
+    let config = a.pipeline.config(&a.sim)?;
+    let smoothpath::verify::DriveModel {
+        robot,
+        controller,
+        harness,
+        ..
+    } = config.drive;
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
     let cols = columns(&a.columns)?;
@@ -309,9 +313,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
                 }
             }
             (None, Some(start), Some(goal)) => {
-                let prepared = a
-                    .pipeline
-                    .prepare(&world, a.sim.drive_model(&a.pipeline)?)?;
+                let prepared = config.prepare(&world)?;
                 let f = world.frame;
                 let ends = (f.to_map(start), f.to_map(goal));
                 let planned = prepared.plan(ends.0, ends.1, a.seed);
@@ -399,7 +401,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
     let required = a
         .limits
         .require_clearance
-        .or(a.pipeline.safety_params()?.map(|s| s.clearance));
+        .or(config.safety.map(|s| s.clearance));
     let mut table = rows(&runs) + &verdicts(&runs, required);
     // The plan's own verdict (proven and predicted for the driving controller), then what
     // was driven, by whom, against what.
