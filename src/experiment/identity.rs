@@ -43,10 +43,7 @@ impl Identity {
     }
 }
 
-/// The tool name and version recorded in identities.
-pub fn tool() -> String {
-    format!("smoothpath {}", env!("CARGO_PKG_VERSION"))
-}
+pub use crate::output::tool;
 
 pub use crate::map::{fnv1a, world_hash};
 

@@ -18,14 +18,16 @@ pub fn schema(kind: &str) -> String {
     format!("smoothpath/{kind}/v{SCHEMA_VERSION}")
 }
 
+/// The tool name and version every document and identity records (`smoothpath 0.1.0`).
+pub fn tool() -> String {
+    format!("smoothpath {}", env!("CARGO_PKG_VERSION"))
+}
+
 /// Adds `tool`, `version` and `schema` to a JSON object, so any file says which tool
 /// wrote it and which contract it follows.
 pub fn stamp_doc(v: &mut serde_json::Value, kind: &str) {
     if let Some(m) = v.as_object_mut() {
-        m.insert(
-            "tool".into(),
-            format!("smoothpath {}", env!("CARGO_PKG_VERSION")).into(),
-        );
+        m.insert("tool".into(), tool().into());
         m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
         m.insert("schema".into(), schema(kind).into());
     }

@@ -231,7 +231,7 @@ impl PlanReport {
         let smoothed = PathReport::new(&plan.smoothed.samples, res);
         let rep = &plan.smoothed;
         PlanReport {
-            tool: crate::experiment::tool(),
+            tool: crate::output::tool(),
             version: env!("CARGO_PKG_VERSION").into(),
             schema: crate::output::schema("plan"),
             world: prepared.world.name().to_string(),

@@ -14,11 +14,11 @@
 //! ```
 
 mod metrics;
+mod scene;
 pub mod telemetry;
-mod world;
 
 pub use metrics::{millimetres, Limits, SimReport, StepTelemetry, TrajectoryPoint, Violation};
-pub use world::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
+pub use scene::{BodyState, PhysicsScene, CONTACT_TOLERANCE};
 
 pub use crate::collision::obstacle_rects;
 pub use crate::robot::Robot;

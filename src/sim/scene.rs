@@ -1,4 +1,4 @@
-//! The rapier2d world: the only file that touches rapier (f32 types stay in here).
+//! The rapier2d scene (bodies, colliders, the step): the only file that touches rapier (f32 types stay in here).
 
 use rapier2d::prelude::*;
 
