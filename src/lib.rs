@@ -63,10 +63,13 @@
 #![warn(missing_docs)]
 
 pub mod band;
+#[cfg(feature = "batch")]
 pub mod bench;
 pub mod collision;
 pub mod ends;
+#[cfg(feature = "batch")]
 pub mod experiment;
+#[cfg(feature = "figures")]
 pub mod figure;
 pub mod geom;
 pub mod human;
@@ -84,6 +87,7 @@ pub mod robot;
 #[cfg(feature = "ros")]
 pub mod ros;
 pub mod safety;
+#[cfg(feature = "batch")]
 pub mod scenario;
 pub mod shortcut;
 pub mod sim;
@@ -103,7 +107,9 @@ pub mod prelude {
     pub use crate::robot::Robot;
     pub use crate::safety::SafetyParams;
     pub use crate::safety::SafetyReport;
-    pub use crate::sim::{Limits, SimError, SimReport, Simulation, Violation};
+    #[cfg(feature = "sim")]
+    pub use crate::sim::Simulation;
+    pub use crate::sim::{Limits, SimError, SimReport, Violation};
     pub use crate::track::{Controller, Harness, HeadingMode, Route, Steering, Tracker};
     pub use crate::verify::DriveModel;
     pub use crate::world::World;

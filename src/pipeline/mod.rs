@@ -359,6 +359,7 @@ impl<'w> Prepared<'w> {
         }
     }
 
+    #[cfg(feature = "sim")]
     /// The physics simulation that drives this pipeline's plans: in the safety pipeline
     /// with the very robot, controller and harness the verdict predicted (configured once,
     /// so the run checked is the run driven); in the paper pipeline with the defaults.

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::geom::Point;
+#[cfg(feature = "sim")]
 use crate::track::{Outcome, State as BodyState};
 
 /// One trajectory sample: `[t, x, y, theta]`.
@@ -113,6 +114,7 @@ pub struct StepTelemetry {
     pub progress: f64,
 }
 
+#[cfg(feature = "sim")]
 pub(crate) struct Recorder {
     dt: f64,
     traj: Vec<TrajectoryPoint>,
@@ -129,6 +131,7 @@ pub(crate) struct Recorder {
     driven: f64,
 }
 
+#[cfg(feature = "sim")]
 impl Recorder {
     pub(crate) fn new(dt: f64) -> Self {
         Recorder {
