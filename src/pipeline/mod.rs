@@ -343,6 +343,15 @@ impl<'w> Prepared<'w> {
                 "the driving robot must be the one the safety checks use",
             ));
         }
+        // The footprint checks hold every tangent heading within `heading_window` of a
+        // point; a tracker previewing farther turns to headings no check looked at.
+        if model.controller.heading_preview > s.params.heading_window {
+            return Err(ParamError::new(
+                "heading_preview",
+                model.controller.heading_preview,
+                "must be at most the safety checks' heading_window, which covers every heading the tracker previews",
+            ));
+        }
         s.drive = model;
         Ok(self)
     }
@@ -379,5 +388,32 @@ impl<'w> Prepared<'w> {
             return self.plan_optimised(start, goal, seed);
         }
         self.plan_standard(start, goal, seed)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tracker_previewing_beyond_the_checked_window_is_refused() {
+        let world = World::paper_office();
+        let robot = Robot::default();
+        let safety = SafetyParams::default();
+        let make = |preview: f64| {
+            let mut model = DriveModel::new(robot);
+            model.controller.heading_preview = preview;
+            Prepared::for_drive(&world, PipelineParams::default(), model, safety).map(|_| ())
+        };
+        assert_eq!(make(safety.heading_window), Ok(()));
+        let e = make(safety.heading_window + 0.01).unwrap_err();
+        assert_eq!(e.name, "heading_preview");
+        let wider = SafetyParams {
+            heading_window: 0.2,
+            ..safety
+        };
+        let mut model = DriveModel::new(robot);
+        model.controller.heading_preview = 0.15;
+        assert!(Prepared::for_drive(&world, PipelineParams::default(), model, wider).is_ok());
     }
 }
