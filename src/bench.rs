@@ -66,7 +66,7 @@ pub fn plan(
     pairs: &[(Point, Point)],
     repeat: usize,
 ) -> Result<(String, Value), BenchError> {
-    let world = prepared.world;
+    let world: &World = &prepared.world;
     let mut text = String::new();
     let (mut plan, mut prune, mut smooth, mut total) = (vec![], vec![], vec![], vec![]);
     let mut post = vec![];
@@ -381,7 +381,7 @@ pub fn scaling(
 }
 
 /// One pipeline variant of [`optimum`]: a name and its prepared world.
-pub type Variant<'w> = (&'static str, Prepared<'w>);
+pub type Variant = (&'static str, Prepared);
 
 /// Path quality against the any-angle length: every variant plans the same `pairs`
 /// (pair k with seed k); a variant's smoothed length is divided by Theta* on its own

@@ -1,5 +1,7 @@
 //! Flags shared by several subcommands, converted once into checked library configs.
 
+use std::sync::Arc;
+
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 
@@ -351,7 +353,7 @@ impl PipelineArgs {
 
     /// Prepares `world` for the paper's pipeline, or the safety pipeline with --safety
     /// whose plans must survive `drive`'s predicted run.
-    pub fn prepare<'w>(&self, world: &'w World, drive: DriveModel) -> Result<Prepared<'w>> {
+    pub fn prepare(&self, world: &Arc<World>, drive: DriveModel) -> Result<Prepared> {
         self.config_for(drive)?.prepare(world)
     }
 
@@ -387,7 +389,7 @@ pub struct PipelineConfig {
 impl PipelineConfig {
     /// Prepares `world` for the paper's pipeline, or the safety pipeline whose plans must
     /// survive the drive model's predicted run.
-    pub fn prepare<'w>(&self, world: &'w World) -> Result<Prepared<'w>> {
+    pub fn prepare(&self, world: &Arc<World>) -> Result<Prepared> {
         match self.safety {
             Some(sp) => Prepared::for_drive(world, self.params, self.drive, sp),
             None => Prepared::new(world, self.params),
@@ -429,14 +431,15 @@ impl Inputs {
         self.options.max_file_bytes
     }
 
-    /// Loads `--world` (a built-in name, a YAML / MovingAI path or a ROS 2 bag).
-    pub fn load_world(&self, arg: &str) -> Result<World> {
+    /// Loads `--world` (a built-in name, a YAML / MovingAI path or a ROS 2 bag), shared:
+    /// every pipeline prepared on it holds the one copy.
+    pub fn load_world(&self, arg: &str) -> Result<Arc<World>> {
         self.load_world_as(arg, "--world")
     }
 
     /// [`Inputs::load_world`] for a map named by `flag`. `--resolution` is refused unless
     /// the map is a MovingAI `.map` (the others state their own scale).
-    pub fn load_world_as(&self, arg: &str, flag: &str) -> Result<World> {
+    pub fn load_world_as(&self, arg: &str, flag: &str) -> Result<Arc<World>> {
         let opts = self.options;
         if let Some(r) = self.resolution {
             if !arg.ends_with(".map") {
@@ -449,7 +452,7 @@ impl Inputs {
             let world = smoothpath::ros::load_map(path, topic, &opts)
                 .with_context(|| format!("{flag} {arg} (--map-topic {topic})"))?;
             warn_rotated(&world, flag, arg);
-            return Ok(world);
+            return Ok(Arc::new(world));
         }
         let is_builtin = smoothpath::map::BUILTIN.contains(&arg);
         if !is_builtin && std::fs::symlink_metadata(arg).is_err() {
@@ -457,7 +460,7 @@ impl Inputs {
         }
         let world = World::resolve_with(arg, &opts).with_context(|| format!("{flag} {arg}"))?;
         warn_rotated(&world, flag, arg);
-        Ok(world)
+        Ok(Arc::new(world))
     }
 }
 

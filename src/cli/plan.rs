@@ -154,7 +154,7 @@ pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
             // The picture a person needs most now: where the ends are, and which was refused.
             if let Some(png) = &a.png {
                 let ends = (frame.to_map(a.start), frame.to_map(a.goal));
-                let on = (&world, &prepared);
+                let on = (&*world, &prepared);
                 super::diagnose::write_failure_png(png, a.whole_map, on, ends, &e)?;
             }
             let verdict = if a.pipeline.safety.is_some() {

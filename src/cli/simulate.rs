@@ -322,7 +322,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
                         eprintln!("{why}");
                     }
                     if let Some(png) = &a.png {
-                        let on = (&world, &prepared);
+                        let on = (&*world, &prepared);
                         super::diagnose::write_failure_png(png, a.whole_map, on, ends, e)?;
                     }
                 }

@@ -11,9 +11,9 @@ use crate::sim::SimReport;
 #[derive(Clone, Copy)]
 pub struct Batch<'a> {
     /// The pipeline whose trials are reported.
-    pub main: &'a Prepared<'a>,
+    pub main: &'a Prepared,
     /// The paper's pipeline, run on the same trials for comparison.
-    pub baseline: Option<&'a Prepared<'a>>,
+    pub baseline: Option<&'a Prepared>,
     /// Free components of the pair-drawing grid (the paper's).
     pub components: &'a Components,
     /// Trials, seed, pairs.

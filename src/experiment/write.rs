@@ -554,7 +554,7 @@ pub fn write_figures(
         fig.save(&path)
             .map_err(|source| ExperimentError::Write { path, source })
     };
-    let world = prepared.world;
+    let world: &crate::world::World = &prepared.world;
     let title = format!(
         "{}, {}: trial {} (seed {})",
         world.name(),

@@ -35,6 +35,7 @@ use crate::track::Route;
 
 use crate::verify::DriveModel;
 use crate::world::World;
+use std::sync::Arc;
 
 /// Every parameter of the pipeline; `Default` is the paper's.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -88,11 +89,44 @@ impl PipelineParams {
     }
 }
 
-/// A world with its obstacles inflated once, ready for many queries.
+/// A world a [`Prepared`] can be built on: shared (`Arc<World>`, `&Arc<World>`: no copy),
+/// moved in (`World`) or copied once (`&World`, for a caller that keeps its own).
+pub trait SharedWorld {
+    /// The world as a shared handle.
+    fn shared(self) -> Arc<World>;
+}
+
+impl SharedWorld for Arc<World> {
+    fn shared(self) -> Arc<World> {
+        self
+    }
+}
+
+impl SharedWorld for &Arc<World> {
+    fn shared(self) -> Arc<World> {
+        Arc::clone(self)
+    }
+}
+
+impl SharedWorld for World {
+    fn shared(self) -> Arc<World> {
+        Arc::new(self)
+    }
+}
+
+impl SharedWorld for &World {
+    fn shared(self) -> Arc<World> {
+        Arc::new(self.clone())
+    }
+}
+
+/// A world with its obstacles inflated once, ready for many queries. It shares its
+/// world (`Arc`), so it is `'static + Send + Sync`: a long-lived service, a thread pool or
+/// a Python object can hold it with no borrow to keep alive.
 #[derive(Clone, Debug)]
-pub struct Prepared<'w> {
+pub struct Prepared {
     /// The world.
-    pub world: &'w World,
+    pub world: Arc<World>,
     /// Content hash of the world's map (`map::world_hash`), once per preparation.
     pub world_hash: String,
     /// Parameters.
@@ -211,9 +245,13 @@ impl Plan {
     }
 }
 
-impl<'w> Prepared<'w> {
+impl Prepared {
     /// Inflates the world's obstacles once (the paper's pipeline).
-    pub fn new(world: &'w World, params: PipelineParams) -> Result<Self, ParamError> {
+    ///
+    /// `world` is shared, not copied, when given as an `Arc<World>` (or moved in as a
+    /// `World`); a `&World` is copied once (see [`SharedWorld`]).
+    pub fn new(world: impl SharedWorld, params: PipelineParams) -> Result<Self, ParamError> {
+        let world = world.shared();
         params.validate()?;
         // A step far below the cell size only multiplies CONNECT's collision checks (a
         // 1e-300 m step never advances at all).
@@ -245,8 +283,8 @@ impl<'w> Prepared<'w> {
             false => Vec::new(),
         };
         Ok(Prepared {
-            world,
             world_hash: crate::map::world_hash(&world.map),
+            world,
             params,
             inflated,
             inflation,
@@ -263,7 +301,7 @@ impl<'w> Prepared<'w> {
     /// provably keeps D_s + margin. Drive the plan with [`Prepared::simulation`], which
     /// uses the same robot, controller and harness.
     pub fn for_drive(
-        world: &'w World,
+        world: impl SharedWorld,
         params: PipelineParams,
         model: DriveModel,
         safety: SafetyParams,
@@ -276,7 +314,7 @@ impl<'w> Prepared<'w> {
     /// default. The search inflation is derived from the robot and D_s, so a disc element
     /// chosen in `params` is rejected rather than silently replaced.
     pub fn with_safety(
-        world: &'w World,
+        world: impl SharedWorld,
         mut params: PipelineParams,
         robot: Robot,
         safety: SafetyParams,
@@ -299,8 +337,8 @@ impl<'w> Prepared<'w> {
         if params.optimise {
             // Wider margins next: the rectangle turning at a corner of the seed reaches out
             // to its circumscribed radius, beyond the inscribed disc of the planning grid.
-            let extra =
-                (robot.circumscribed_radius() - robot.inscribed_radius()) / world.resolution();
+            let extra = (robot.circumscribed_radius() - robot.inscribed_radius())
+                / prepared.world.resolution();
             let mut m = OPTIMISE_MARGIN_CELLS;
             for cells in [extra / 2.0, extra, 2.0 * extra] {
                 // Distinct growths only: on a fine grid the halves round to the same cell.
@@ -317,7 +355,7 @@ impl<'w> Prepared<'w> {
         prepared.safety = Some(Safety {
             params: safety,
             robot,
-            checker: FootprintChecker::new(&world.obstacles, robot, safety.check()),
+            checker: FootprintChecker::new(&prepared.world.obstacles, robot, safety.check()),
             drive: DriveModel::new(robot),
         });
         Ok(prepared)
@@ -377,7 +415,7 @@ impl<'w> Prepared<'w> {
             .safety
             .as_ref()
             .map_or(DriveModel::new(Robot::default()), |s| s.drive);
-        crate::sim::Simulation::new(self.world, model.robot, model.controller)
+        crate::sim::Simulation::new(&self.world, model.robot, model.controller)
             .with_harness(model.harness)
     }
 
@@ -394,6 +432,31 @@ impl<'w> Prepared<'w> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_prepared_world_is_owned_shared_and_sendable() {
+        fn service_ready<T: Send + Sync + 'static>(_: &T) {}
+        let world = Arc::new(World::paper_office());
+        let p = Prepared::new(&world, PipelineParams::default()).unwrap();
+        service_ready(&p);
+        // Shared, not copied: the map lives once however many pipelines hold it.
+        assert!(Arc::ptr_eq(&p.world, &world));
+        let q = Prepared::new(Arc::clone(&world), PipelineParams::default()).unwrap();
+        assert_eq!(Arc::strong_count(&world), 3);
+        // Planned from another thread, with the world dropped here first.
+        drop(world);
+        let plan = std::thread::spawn(move || {
+            q.plan(
+                crate::geom::Point::new(1.0, 3.0),
+                crate::geom::Point::new(8.0, 8.0),
+                5,
+            )
+        })
+        .join()
+        .unwrap()
+        .unwrap();
+        assert!(plan.collision_free);
+    }
 
     #[test]
     fn a_tracker_previewing_beyond_the_checked_window_is_refused() {

@@ -15,7 +15,7 @@ use crate::rng::Rng;
 use crate::track::HeadingMode;
 use crate::validity::{collisions, Checker};
 
-impl<'w> Prepared<'w> {
+impl Prepared {
     /// The optimisation mode: in the safety mode first the taut band (kept when it passes
     /// within [`DETOUR_RATIO`]), then the any-angle seeds, then, when none passes or the best
     /// is more than [`DETOUR_RATIO`] times the planning grid's any-angle length (a margin
@@ -410,7 +410,7 @@ mod tests {
         })
     }
 
-    fn optimising(world: &World) -> Prepared<'_> {
+    fn optimising(world: &World) -> Prepared {
         let params = PipelineParams {
             optimise: true,
             ..PipelineParams::default()

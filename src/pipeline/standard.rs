@@ -22,7 +22,7 @@ use crate::track::HeadingMode;
 use crate::validity::{collisions, Checker};
 use crate::verify::verify_route;
 
-impl<'w> Prepared<'w> {
+impl Prepared {
     /// [`Self::plan`] without the optimisation mode's seed.
     pub(super) fn plan_standard(
         &self,
