@@ -107,12 +107,15 @@ pub struct Stamped {
 }
 
 /// A trial as one JSON object: its plan in the `plan --json` contract (or `error`), plus
-/// `trial`, `ok`, `seed`, (on failure `error` and the typed `failure`), `start`, `goal`, `runs`, `footprint_clearance` and, when
+/// `trial`, `ok`, `seed`, (on failure `solved: false`, `termination`, `error` and the typed
+/// `failure`, as `plan --json` writes them), `start`, `goal`, `runs`, `footprint_clearance` and, when
 /// compared, the paper pipeline's record under `paper`.
 pub fn trial_record(t: &Trial) -> Value {
     let mut v = match &t.plan {
         Ok(p) => serde_json::to_value(p).unwrap_or(Value::Null),
-        Err(e) => json!({"error": e.to_string(), "failure": e}),
+        // The failure shape of `plan --json` and scenario records: one for all three.
+        Err(e) => json!({"solved": false, "termination": e.termination(),
+                         "error": e.to_string(), "failure": e}),
     };
     if let Value::Object(m) = &mut v {
         m.insert("trial".into(), json!(t.index));
