@@ -62,6 +62,8 @@ impl Prepared {
             }
             Ok((best, _)) => PlanError::Unsafe {
                 reason: unmet_reason(best.safety.as_ref().expect("safety report")),
+                primary: None,
+                fallback: None,
             },
             Err(e) => e,
         };
@@ -97,6 +99,8 @@ impl Prepared {
                         bare(&primary_err),
                         unmet_reason(s)
                     ),
+                    primary: Some(Box::new(primary_err)),
+                    fallback: None,
                 })
             }
             Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
@@ -119,6 +123,8 @@ impl Prepared {
             }
             Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
                 reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
+                primary: Some(Box::new(primary_err)),
+                fallback: Some(Box::new(e)),
             }),
             Err(_) => Err(primary_err),
         }
@@ -237,6 +243,8 @@ impl Prepared {
                 verify_route(&safety.checker, model, &best.route(), required).map_err(|e| {
                     PlanError::Unsafe {
                         reason: e.to_string(),
+                        primary: None,
+                        fallback: None,
                     }
                 })?;
             best.timing.verify = micros(t_verify);
@@ -392,7 +400,7 @@ impl Prepared {
 /// one, so that a wrapped reason does not say it twice.
 pub(super) fn bare(e: &PlanError) -> String {
     match e {
-        PlanError::Unsafe { reason } => reason.clone(),
+        PlanError::Unsafe { reason, .. } => reason.clone(),
         other => other.to_string(),
     }
 }

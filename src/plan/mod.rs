@@ -179,8 +179,17 @@ pub enum PlanError {
     /// or no path found within the re-plans keeps it everywhere.
     #[error("no path keeps the safety distance: {reason}")]
     Unsafe {
-        /// Which requirement failed, and by how much.
+        /// Which requirement failed, and by how much (both causes, in words).
         reason: String,
+        /// Why the disc-based rounds failed, when the SE(2) fallback was tried after
+        /// them: the primary cause, as its own error.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        #[source]
+        primary: Option<Box<PlanError>>,
+        /// Why the SE(2) fallback failed, when it failed with an error of its own (its
+        /// path falling short of the requirement is said in `reason`).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        fallback: Option<Box<PlanError>>,
     },
 }
 
@@ -259,4 +268,28 @@ pub(crate) fn check_endpoints<V: Validity + ?Sized>(
         return Err(PlanError::GoalBlocked(goal));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod failure_tests {
+    use super::*;
+
+    #[test]
+    fn an_unsafe_record_without_causes_still_reads() {
+        // Journals written before the causes were kept (only `reason`).
+        let old: PlanError =
+            serde_json::from_str(r#"{"kind":"unsafe","detail":{"reason":"r"}}"#).unwrap();
+        let want = PlanError::Unsafe {
+            reason: "r".into(),
+            primary: None,
+            fallback: None,
+        };
+        assert_eq!(old, want);
+        assert!(std::error::Error::source(&old).is_none());
+        // And no cause is written when there is none: the record is as it was.
+        assert_eq!(
+            serde_json::to_string(&want).unwrap(),
+            r#"{"kind":"unsafe","detail":{"reason":"r"}}"#
+        );
+    }
 }
