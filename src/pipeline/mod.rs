@@ -89,6 +89,15 @@ impl PipelineParams {
     }
 }
 
+/// One planning query inside the pipeline: the ends (metres, map frame) and the planner
+/// seed, passed as one value through the rounds and passes that all need the three.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Query {
+    pub start: Point,
+    pub goal: Point,
+    pub seed: u64,
+}
+
 /// A world a [`Prepared`] can be built on: shared (`Arc<World>`, `&Arc<World>`: no copy),
 /// moved in (`World`) or copied once (`&World`, for a caller that keeps its own).
 pub trait SharedWorld {

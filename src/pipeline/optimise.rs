@@ -3,7 +3,7 @@
 
 use super::standard::check_free;
 use super::timing::charged;
-use super::{Plan, Prepared, Safety, Source, DETOUR_RATIO, OPTIMISE_MARGIN_CELLS};
+use super::{Plan, Prepared, Query, Safety, Source, DETOUR_RATIO, OPTIMISE_MARGIN_CELLS};
 use std::time::Instant;
 
 use crate::collision::FootprintChecker;
@@ -28,6 +28,7 @@ impl Prepared {
         goal: Point,
         seed: u64,
     ) -> Result<Plan, PlanError> {
+        let q = Query { start, goal, seed };
         let t = Instant::now();
         let len = |p: &Plan| crate::geom::path_length(&p.smoothed.samples);
         let met = |p: &Plan| p.safety.as_ref().is_some_and(|s| s.met);
@@ -40,7 +41,7 @@ impl Prepared {
             for k in 0..BAND_EXTRA.len() as u64 {
                 let Some(path) = shortest() else { break };
                 let band = Source::TautBand;
-                let r = self.safety_round(safety, start, goal, seed, k, band, Some(path));
+                let r = self.safety_round(safety, q, k, band, Some(path));
                 if let Some(p) = r.ok().filter(met) {
                     passing.push(p);
                     break;
@@ -64,11 +65,11 @@ impl Prepared {
         for k in 0..self.seed_grids.len() as u64 {
             let seeded = match &self.safety {
                 None => self
-                    .plan_once(&self.inflated, start, goal, seed, k, Source::AnyAngle, None)
+                    .plan_once(&self.inflated, q, k, Source::AnyAngle, None)
                     .ok()
                     .filter(|p| p.collision_free),
                 Some(safety) => self
-                    .safety_round(safety, start, goal, seed, k, Source::AnyAngle, None)
+                    .safety_round(safety, q, k, Source::AnyAngle, None)
                     .ok()
                     .filter(met),
             };

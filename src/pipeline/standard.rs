@@ -5,7 +5,7 @@
 use super::optimise::band_seed;
 use super::timing::{accumulate, micros, with_timing};
 use super::{
-    retry, Plan, Prepared, Safety, Source, Timing, DEFAULT_SHORTCUT_ROUNDS, VERIFY_REPLANS,
+    retry, Plan, Prepared, Query, Safety, Source, Timing, DEFAULT_SHORTCUT_ROUNDS, VERIFY_REPLANS,
 };
 use std::time::Instant;
 
@@ -30,24 +30,16 @@ impl Prepared {
         goal: Point,
         seed: u64,
     ) -> Result<Plan, PlanError> {
+        let q = Query { start, goal, seed };
         let Some(safety) = &self.safety else {
-            return self.plan_once(
-                &self.inflated,
-                start,
-                goal,
-                seed,
-                0,
-                Source::RrtConnect,
-                None,
-            );
+            return self.plan_once(&self.inflated, q, 0, Source::RrtConnect, None);
         };
         let outer = VERIFY_REPLANS;
         let mut timing: Option<Timing> = None;
         let primary = retry(
             outer,
             |round| {
-                let r =
-                    self.safety_round(safety, start, goal, seed, round, Source::RrtConnect, None);
+                let r = self.safety_round(safety, q, round, Source::RrtConnect, None);
                 if let Ok(p) = &r {
                     accumulate(&mut timing, &p.timing);
                 }
@@ -141,15 +133,16 @@ impl Prepared {
         seed: u64,
         timing: &mut Option<Timing>,
     ) -> Result<Plan, PlanError> {
+        let q = Query { start, goal, seed };
         let t_fine = Instant::now();
-        let mut fallback = self.safety_round(safety, start, goal, seed, 0, Source::Se2Search, None);
+        let mut fallback = self.safety_round(safety, q, 0, Source::Se2Search, None);
         let fine_us = micros(t_fine);
         let unmet = |r: &Result<Plan, PlanError>| match r {
             Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
             Err(e) => matches!(e, PlanError::Se2Budget(_)),
         };
         if unmet(&fallback) {
-            let coarse = self.safety_round(safety, start, goal, seed, 1, Source::Se2Search, None);
+            let coarse = self.safety_round(safety, q, 1, Source::Se2Search, None);
             // The coarse lattice finding nothing proves nothing: then the fine search's
             // "gave up" stands.
             let coarse_exhausted = matches!(coarse, Err(PlanError::Se2Exhausted(_)));
@@ -176,13 +169,10 @@ impl Prepared {
     /// D_s + tolerance, then the verdict (and, with a drive model, the predicted run).
     ///
     /// `path` is the planning grid's Theta* path, which the taut band starts from.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn safety_round(
         &self,
         safety: &Safety,
-        start: Point,
-        goal: Point,
-        seed: u64,
+        q: Query,
         round: u64,
         source: Source,
         path: Option<&AnyAngle>,
@@ -206,7 +196,7 @@ impl Prepared {
         };
         let (mut best, replans) = retry(
             replans,
-            |attempt| self.plan_once(&v, start, goal, seed, base + attempt, source, path),
+            |attempt| self.plan_once(&v, q, base + attempt, source, path),
             |p: &Plan| p.smoothed.collision_free,
             |p: &Plan| accumulate(&mut timing, &p.timing),
         )?;
@@ -265,17 +255,15 @@ impl Prepared {
 
     /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
     /// stream (0 for the first attempt); `path` is the taut band's Theta* path.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn plan_once<C: Checker + ?Sized>(
         &self,
         c: &C,
-        start: Point,
-        goal: Point,
-        seed: u64,
+        q: Query,
         attempt: u64,
         source: Source,
         path: Option<&AnyAngle>,
     ) -> Result<Plan, PlanError> {
+        let Query { start, goal, seed } = q;
         let p = &self.params;
         let t0 = Instant::now();
         let raw = match (source, &self.safety) {
