@@ -1,0 +1,324 @@
+//! `smoothpath.Robot` and `smoothpath.Controller` (with `PurePursuit` and `Tangent` as
+//! its two steering laws): the robot's footprint and limits, and how it is driven.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use serde_json::{Map, Value};
+
+use smoothpath::robot::Robot;
+use smoothpath::track::{Controller, Harness};
+use smoothpath::verify::DriveModel;
+
+use crate::errors;
+
+/// The robot: a centred rectangle `length` × `width` metres (0.5 × 0.3, the paper's)
+/// with its limits: `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s.
+#[pyclass(module = "smoothpath", name = "Robot", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyRobot {
+    pub robot: Robot,
+}
+
+#[pymethods]
+impl PyRobot {
+    #[new]
+    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0))]
+    fn new(
+        py: Python<'_>,
+        length: f64,
+        width: f64,
+        max_speed: f64,
+        max_accel: f64,
+        max_turn_rate: f64,
+    ) -> PyResult<Self> {
+        let robot = Robot {
+            length,
+            width,
+            max_speed,
+            max_accel,
+            max_turn_rate,
+        };
+        robot.validate().map_err(|e| errors::param(py, &e))?;
+        Ok(PyRobot { robot })
+    }
+
+    /// Length along the heading, metres.
+    #[getter]
+    fn length(&self) -> f64 {
+        self.robot.length
+    }
+    /// Width across the heading, metres.
+    #[getter]
+    fn width(&self) -> f64 {
+        self.robot.width
+    }
+    /// Speed limit, m/s.
+    #[getter]
+    fn max_speed(&self) -> f64 {
+        self.robot.max_speed
+    }
+    /// Acceleration limit, m/s².
+    #[getter]
+    fn max_accel(&self) -> f64 {
+        self.robot.max_accel
+    }
+    /// Turn-rate limit, rad/s.
+    #[getter]
+    fn max_turn_rate(&self) -> f64 {
+        self.robot.max_turn_rate
+    }
+    /// Radius of the inscribed circle, metres.
+    #[getter]
+    fn inscribed_radius(&self) -> f64 {
+        self.robot.inscribed_radius()
+    }
+    /// Radius of the circumscribed circle, metres.
+    #[getter]
+    fn circumscribed_radius(&self) -> f64 {
+        self.robot.circumscribed_radius()
+    }
+
+    /// The footprint's corners at pose `(x, y, theta)` (metres, radians) as a `(4, 2)`
+    /// array, counter-clockwise.
+    #[pyo3(signature = (x = 0.0, y = 0.0, theta = 0.0))]
+    fn corners<'py>(
+        &self,
+        py: Python<'py>,
+        x: f64,
+        y: f64,
+        theta: f64,
+    ) -> Bound<'py, numpy::PyArray2<f64>> {
+        let c = self.robot.corners(x, y, theta);
+        let flat: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y]).collect();
+        crate::arrays::rows2(py, flat, 2)
+    }
+
+    /// The robot as the records' `robot` object.
+    fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        errors::to_py(py, &self.robot)
+    }
+
+    fn __repr__(&self) -> String {
+        let r = &self.robot;
+        format!(
+            "Robot(length={}, width={}, max_speed={}, max_accel={}, max_turn_rate={})",
+            r.length, r.width, r.max_speed, r.max_accel, r.max_turn_rate
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let r = slf.get().robot;
+        let args = (r.length, r.width, r.max_speed, r.max_accel, r.max_turn_rate);
+        PyTuple::new(
+            py,
+            [
+                py.get_type::<PyRobot>().into_any(),
+                args.into_pyobject(py)?.into_any(),
+            ],
+        )
+    }
+}
+
+/// Keyword arguments of the harness (step and time limit) and the verdict's margin,
+/// beside the tracker's own fields.
+const HARNESS_KEYS: [&str; 5] = [
+    "dt",
+    "stall_time",
+    "time_factor",
+    "time_margin",
+    "prediction_margin",
+];
+
+/// How the robot is driven: the tracker (steering law, heading mode and the regulated
+/// pure pursuit parameters under their Nav2 names), the control step and time limits,
+/// and the margin the safety verdict must prove beyond D_s.
+#[pyclass(module = "smoothpath", name = "Controller", frozen, eq)]
+#[derive(Clone, PartialEq)]
+pub struct PyController {
+    pub controller: Controller,
+    pub harness: Harness,
+    pub margin: f64,
+}
+
+impl Default for PyController {
+    fn default() -> Self {
+        let m = DriveModel::new(Robot::default());
+        PyController {
+            controller: m.controller,
+            harness: m.harness,
+            margin: m.margin,
+        }
+    }
+}
+
+impl PyController {
+    /// The drive model of this controller on `robot`, checked.
+    pub fn model(&self, py: Python<'_>, robot: Robot) -> PyResult<DriveModel> {
+        let m = DriveModel {
+            robot,
+            controller: self.controller,
+            harness: self.harness,
+            margin: self.margin,
+        };
+        m.validate().map_err(|e| errors::param(py, &e))?;
+        Ok(m)
+    }
+
+    fn fields(&self) -> Map<String, Value> {
+        let mut m = match serde_json::to_value(self.controller) {
+            Ok(Value::Object(m)) => m,
+            _ => Map::new(),
+        };
+        let h = &self.harness;
+        for (k, v) in HARNESS_KEYS.iter().zip([
+            h.dt,
+            h.stall_time,
+            h.time_factor,
+            h.time_margin,
+            self.margin,
+        ]) {
+            m.insert(k.to_string(), Value::from(v));
+        }
+        m
+    }
+
+    /// A controller from the defaults with `kwargs` replacing fields by name; an unknown
+    /// name or a value of the wrong kind is a `ParamError` naming it.
+    pub fn from_kwargs(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let base = PyController::default();
+        let mut fields = base.fields();
+        if let Some(kw) = kwargs {
+            let json = py.import("json")?;
+            for (k, v) in kw.iter() {
+                let key: String = k.extract()?;
+                if !fields.contains_key(&key) {
+                    let mut known: Vec<&String> = fields.keys().collect();
+                    known.sort();
+                    let known = known
+                        .iter()
+                        .map(|s| s.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ");
+                    return Err(errors::param_msg(
+                        py,
+                        &key,
+                        "given",
+                        &format!("not a controller parameter; they are {known}"),
+                    ));
+                }
+                let text: String = json
+                    .call_method1("dumps", (&v,))
+                    .and_then(|t| t.extract())
+                    .map_err(|_| {
+                        errors::param_msg(
+                            py,
+                            &key,
+                            v.repr().map(|r| r.to_string()).unwrap_or_default(),
+                            "must be a number, a bool or a name",
+                        )
+                    })?;
+                let value: Value = serde_json::from_str(&text)
+                    .map_err(|e| errors::param_msg(py, &key, &text, &e.to_string()))?;
+                fields.insert(key, value);
+            }
+        }
+        let num = |k: &str| fields.get(k).and_then(Value::as_f64);
+        let mut harness = Harness::default();
+        let mut margin = base.margin;
+        for (k, slot) in HARNESS_KEYS.iter().zip([
+            &mut harness.dt,
+            &mut harness.stall_time,
+            &mut harness.time_factor,
+            &mut harness.time_margin,
+            &mut margin,
+        ]) {
+            *slot = num(k).ok_or_else(|| {
+                errors::param_msg(py, k, fields[*k].to_string(), "must be a number")
+            })?;
+        }
+        let mut tracker = fields.clone();
+        for k in HARNESS_KEYS {
+            tracker.remove(k);
+        }
+        let controller: Controller = serde_json::from_value(Value::Object(tracker)).map_err(|e| {
+            errors::param_msg(py, "controller", e.to_string(), "a parameter has a value of the wrong kind (steering: \"pure-pursuit\" | \"tangent\"; heading: \"planned\" | \"tangent\" | \"fixed\")")
+        })?;
+        controller.validate().map_err(|e| errors::param(py, &e))?;
+        harness.validate().map_err(|e| errors::param(py, &e))?;
+        if !(margin.is_finite() && margin >= 0.0) {
+            return Err(errors::param_msg(
+                py,
+                "prediction_margin",
+                margin,
+                "must be a finite distance ≥ 0",
+            ));
+        }
+        Ok(PyController {
+            controller,
+            harness,
+            margin,
+        })
+    }
+}
+
+#[pymethods]
+impl PyController {
+    /// `Controller(**params)`: the default regulated pure pursuit with any field replaced
+    /// by name (`lookahead_dist` is `lookahead`; `heading="tangent"`, `steering="tangent"`,
+    /// `min_lookahead_dist=0.2`, `dt=0.02`, …; `Controller().to_dict()` lists them all).
+    #[new]
+    #[pyo3(signature = (**kwargs))]
+    fn new(py: Python<'_>, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        Self::from_kwargs(py, kwargs)
+    }
+
+    /// Steering law: `"pure-pursuit"` or `"tangent"`.
+    #[getter]
+    fn steering(&self) -> PyResult<String> {
+        Ok(self.fields()["steering"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string())
+    }
+
+    /// Heading mode: `"planned"`, `"tangent"` or `"fixed"`.
+    #[getter]
+    fn heading(&self) -> PyResult<String> {
+        Ok(self.fields()["heading"]
+            .as_str()
+            .unwrap_or_default()
+            .to_string())
+    }
+
+    /// Every parameter by name (what the constructor takes).
+    fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        errors::to_py(py, &Value::Object(self.fields()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Controller(steering={:?}, heading={:?}, dt={})",
+            self.fields()["steering"].as_str().unwrap_or_default(),
+            self.fields()["heading"].as_str().unwrap_or_default(),
+            self.harness.dt
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let text = serde_json::to_string(&Value::Object(slf.get().fields()))
+            .map_err(|e| errors::param_msg(py, "controller", e, "cannot be written"))?;
+        let ctor = py.get_type::<PyController>().getattr("_from_json")?;
+        PyTuple::new(py, [ctor.into_any(), PyTuple::new(py, [text])?.into_any()])
+    }
+
+    #[staticmethod]
+    fn _from_json(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let kw: Bound<'_, PyDict> = py
+            .import("json")?
+            .call_method1("loads", (text,))?
+            .cast_into()?;
+        Self::from_kwargs(py, Some(&kw))
+    }
+}
