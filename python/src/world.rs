@@ -137,7 +137,7 @@ impl PyWorld {
     #[pyo3(signature = (occupancy, resolution, origin = (0.0, 0.0, 0.0), *, name = "array", unknown = "blocked", lethal_threshold = 100))]
     fn from_array(
         py: Python<'_>,
-        occupancy: PyArrayLike2<'_, i64, AllowTypeChange>,
+        occupancy: &Bound<'_, PyAny>,
         resolution: f64,
         origin: (f64, f64, f64),
         name: &str,
@@ -145,7 +145,15 @@ impl PyWorld {
         lethal_threshold: i64,
     ) -> PyResult<Self> {
         let opts = options(py, unknown, lethal_threshold, None)?;
-        let a = occupancy.as_array();
+        // A boolean array blocks where True (1 would be below any lethal threshold).
+        let is_bool = occupancy
+            .getattr("dtype")
+            .and_then(|d| d.getattr("kind"))
+            .is_ok_and(|k| k.extract::<String>().is_ok_and(|k| k == "b"));
+        let ints: PyArrayLike2<'_, i64, AllowTypeChange> = occupancy.extract().map_err(|_| {
+            errors::param_msg(py, "occupancy", "the array given", "must be a 2-D array of integers −1–100 or of booleans")
+        })?;
+        let a = ints.as_array().mapv(|v| if is_bool && v != 0 { 100 } else { v });
         let (h, w) = a.dim();
         let mut cells = Vec::with_capacity(h * w);
         for ((j, i), &v) in a.indexed_iter() {

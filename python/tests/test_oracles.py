@@ -1,0 +1,165 @@
+"""The package against oracles it does not contain: shapely's geometry for the footprint
+clearance of returned trajectories, the CLI's `plan --json` and `experiment` records for
+the same query and seed, and the records of 1 and 2 threads."""
+
+from __future__ import annotations
+
+import json
+import math
+import multiprocessing
+import pickle
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import Polygon, box
+from shapely.strtree import STRtree
+
+import smoothpath as sp
+from conftest import canonical, records, untimed
+
+
+def obstacle_tree(world: sp.World):
+    """The blocked cells of `world` as shapely boxes (world frame, yaw 0) and the map's
+    outline, from `to_array()` alone."""
+    a = world.to_array()
+    ox, oy, yaw = world.origin
+    assert yaw == 0.0
+    r = world.resolution
+    rows, cols = np.nonzero(a != 0)
+    boxes = [box(ox + i * r, oy + j * r, ox + (i + 1) * r, oy + (j + 1) * r) for j, i in zip(rows, cols)]
+    outline = box(ox, oy, ox + world.width * r, oy + world.height * r)
+    return STRtree(boxes), boxes, outline
+
+
+def footprint(robot: sp.Robot, x: float, y: float, theta: float) -> Polygon:
+    c, s = math.cos(theta), math.sin(theta)
+    hl, hw = robot.length / 2, robot.width / 2
+    return Polygon([(x + c * u - s * v, y + s * u + c * v) for u, v in [(hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)]])
+
+
+def clearance(tree, boxes, outline, poly: Polygon) -> float:
+    """Distance of the footprint to the nearest blocked cell and to the map edge
+    (negative when it overlaps a cell, as the library's signed clearance)."""
+    near = tree.query_nearest(poly, return_distance=True)
+    d = float(near[1][0]) if len(near[1]) else math.inf
+    edge = outline.exterior.distance(poly) if outline.contains(poly) else 0.0
+    return min(d, edge)
+
+
+@pytest.mark.parametrize("world_name,start,goal,seed", [
+    ("paper_office", (1.0, 3.0), (8.0, 8.0), 5),
+    ("clutter", (1.0, 1.0), (9.0, 9.0), 2),
+    ("maze", (1.0, 1.0), (9.0, 9.0), 3),
+])
+def test_trajectory_clearance_against_shapely(world_name, start, goal, seed):
+    world = sp.World.builtin(world_name)
+    planner = sp.Planner(world, safety=0.05)
+    plan = planner.plan(start, goal, seed=seed)
+    run = planner.simulation().follow(plan)
+    tree, boxes, outline = obstacle_tree(world)
+    robot = planner.robot
+    traj = run.trajectory
+    # Every 5th pose and the last: none is closer than the run's minimum; the pose the run
+    # reports as its minimum has shapely's distance equal to it.
+    seen = [clearance(tree, boxes, outline, footprint(robot, *traj[k, 1:4])) for k in list(range(0, len(traj), 5)) + [len(traj) - 1]]
+    # The trajectory is stored as simulated (f32 poses); 1e-6 covers their rounding.
+    assert min(seen) >= run.min_clearance - 1e-6
+    x, y, th = run.to_dict()["min_clearance_pose"]
+    at_min = clearance(tree, boxes, outline, footprint(robot, x, y, th))
+    assert abs(at_min - run.min_clearance) < 5e-6, (at_min, run.min_clearance)
+    assert run.min_clearance >= 0.05 and run.contacts == 0
+
+
+@pytest.mark.parametrize("args", [
+    ("--world", "paper_office", "--start", "1,3", "--goal", "8,8", "--seed", "5"),
+    ("--world", "paper_office", "--start", "1,3", "--goal", "8,8", "--seed", "5", "--safety", "0.05"),
+    ("--world", "clutter", "--start", "1,1", "--goal", "9,9", "--seed", "7", "--safety", "0.05", "--optimise"),
+    ("--world", "maze", "--start", "1,1", "--goal", "9,9", "--seed", "2", "--shortcut", "--rdp-tolerance", "0.05"),
+])
+def test_plan_to_dict_is_the_cli_record(cli, args):
+    a = dict(zip(args[::2], args[1::2])) if "--shortcut" not in args else None
+    kw: dict = {}
+    flags = list(args)
+    world = sp.World.builtin(flags[flags.index("--world") + 1])
+    start = tuple(float(v) for v in flags[flags.index("--start") + 1].split(","))
+    goal = tuple(float(v) for v in flags[flags.index("--goal") + 1].split(","))
+    seed = int(flags[flags.index("--seed") + 1])
+    safety = float(flags[flags.index("--safety") + 1]) if "--safety" in flags else None
+    if "--shortcut" in flags:
+        kw["shortcut"] = True
+    if "--rdp-tolerance" in flags:
+        kw["rdp_tolerance"] = float(flags[flags.index("--rdp-tolerance") + 1])
+    plan = sp.Planner(world, safety=safety, optimise="--optimise" in flags, **kw).plan(start, goal, seed=seed)
+    ours = plan.to_dict()
+    theirs = json.loads(cli("plan", *args, "--json", "-"))
+    assert canonical(ours) == canonical(theirs)
+    # And the JSON text itself, timing aside, byte for byte.
+    text = json.loads(plan.to_json())
+    assert json.dumps(untimed(text), sort_keys=True) == json.dumps(untimed(theirs), sort_keys=True)
+    del a
+
+
+def test_plan_on_a_map_file_is_the_cli_record(cli, maps):
+    path = str(maps / "ros" / "turtlebot3_world.yaml")
+    world = sp.World.load(path)
+    plan = sp.Planner(world, safety=0.05).plan((-1.5, -0.5), (1.5, 0.5), seed=3)
+    theirs = json.loads(cli("plan", "--world", path, "--start=-1.5,-0.5", "--goal", "1.5,0.5", "--seed", "3", "--safety", "0.05", "--json", "-"))
+    assert canonical(plan.to_dict()) == canonical(theirs)
+
+
+def test_experiment_records_are_the_cli_records(cli, tmp_path):
+    out = tmp_path / "cli"
+    cli("experiment", "--world", "clutter", "--trials", "8", "--seed", "4", "--safety", "0.05", "--out", str(out))
+    theirs = records(out / "trials.jsonl")
+    ours = sp.experiment(sp.World.builtin("clutter"), trials=8, seed=4, safety=0.05)
+    assert [canonical(r) for r in ours] == [canonical(r) for r in theirs]
+
+
+def test_one_and_two_threads_give_the_same_records():
+    w = sp.World.builtin("maze")
+    one = sp.experiment(w, trials=12, seed=9, safety=0.05, threads=1)
+    two = sp.experiment(w, trials=12, seed=9, safety=0.05, threads=2)
+    assert [canonical(r) for r in one] == [canonical(r) for r in two]
+
+
+def test_pickle_round_trips():
+    w = sp.World.load  # noqa: F841 (the loader is exercised in test_api)
+    world = sp.World.builtin("clutter")
+    robot = sp.Robot(length=0.6, width=0.35, max_speed=0.4)
+    ctrl = sp.PurePursuit(lookahead_dist=0.45, heading="tangent")
+    planner = sp.Planner(world, robot=robot, controller=ctrl, safety=0.05)
+    plan = planner.plan((1.0, 1.0), (9.0, 9.0), seed=4)
+    run = planner.simulation().follow(plan)
+    for obj in [world, robot, ctrl, plan, run]:
+        again = pickle.loads(pickle.dumps(obj))
+        assert type(again) is type(obj)
+    w2 = pickle.loads(pickle.dumps(world))
+    assert w2.world_hash == world.world_hash and w2.semantics == world.semantics
+    assert pickle.loads(pickle.dumps(robot)) == robot and pickle.loads(pickle.dumps(ctrl)) == ctrl
+    p2 = pickle.loads(pickle.dumps(plan))
+    assert p2.to_json() == plan.to_json() and np.array_equal(p2.smoothed, plan.smoothed)
+    r2 = pickle.loads(pickle.dumps(run))
+    assert np.array_equal(r2.trajectory, run.trajectory)  # exact, not the JSON's 1e-6
+    assert r2.to_dict() == run.to_dict()
+    assert all(np.array_equal(r2.telemetry[k], v) for k, v in run.telemetry.items())
+    # A pickled plan drives the same run.
+    assert np.array_equal(planner.simulation().follow(p2).trajectory, run.trajectory)
+    # A world loaded from a file keeps its reading semantics.
+
+
+def _plan_in_child(args):
+    world, robot, seed = args
+    plan = sp.Planner(world, robot=robot, safety=0.05).plan((1.0, 1.0), (9.0, 9.0), seed=seed)
+    return plan
+
+
+def test_objects_cross_process_boundaries():
+    world = sp.World.builtin("clutter")
+    robot = sp.Robot()
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(2) as pool:
+        plans = pool.map(_plan_in_child, [(world, robot, s) for s in (1, 2)])
+    here = [_plan_in_child((world, robot, s)) for s in (1, 2)]
+    assert [canonical(p.to_dict()) for p in plans] == [canonical(p.to_dict()) for p in here]
+    del shapely
