@@ -153,7 +153,12 @@ pub fn experiment(
         physics: simulate,
     };
     let id_value = serde_json::to_value(&identity).map_err(|e| errors::batch(py, e))?;
-    let stamp = stamp(Some(&id_value), (0, 1));
+    // What `experiment` journals with every record: the identity, the shard and the
+    // setup `merge` puts back into the tables' header.
+    let setup = json!({"robot": robot_record(&robot, &drive.controller),
+        "controller": controller_record(&drive.controller, &drive.harness), "safety": c.safety});
+    let mut stamp = stamp(Some(&id_value), (0, 1));
+    stamp.insert("setup".into(), setup.clone());
     let total = cfg.count();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let callback_error: Mutex<Option<PyErr>> = Mutex::new(None);
@@ -229,8 +234,6 @@ pub fn experiment(
         text.push('\n');
         smoothpath::output::write_atomic(&records, text.as_bytes())
             .map_err(|e| errors::batch(py, format!("{}: {e}", records.display())))?;
-        let setup = json!({"robot": robot_record(&robot, &drive.controller),
-            "controller": controller_record(&drive.controller, &drive.harness), "safety": c.safety});
         let mut meta = json!({"world": w_name(&world.world), "seed": seed, "command": "smoothpath.experiment (Python)",
             "world_hash": identity.world_hash, "map": world.world.semantics, "experiment": identity});
         smoothpath::output::stamp_doc(&mut meta, "experiment");

@@ -53,7 +53,7 @@ def test_load_map_server_yaml_and_movingai(maps):
 def test_load_a_ros2_bag(cli, tmp_path):
     # A bag written by `plan --bag`; its /map is the built-in world's grid.
     bag = tmp_path / "bag"
-    cli("plan", "--world", "clutter", "--start", "1,1", "--goal", "9,9", "--bag", str(bag))
+    cli("plan", "--world", "clutter", "--start", "6.9,1.6", "--goal", "3.2,9.5", "--bag", str(bag))
     w = sp.World.load(bag)
     assert w.semantics["mode"] == "occupancy_grid"
     assert np.array_equal(w.to_array(), sp.World.builtin("clutter").to_array())
@@ -136,8 +136,8 @@ def test_experiment_records_and_result_set(tmp_path):
     assert on_disk == recs
     meta = json.loads((tmp_path / "set" / "experiment.json").read_text())
     assert meta["experiment"]["trials"] == 6 and meta["summary"]
-    paper = sp.experiment(w, trials=2, simulate=False, pairs=[((1.0, 1.0), (9.0, 9.0)), ((1.0, 9.0), (9.0, 1.0))])
-    assert [r["start"] for r in paper] == [[1.0, 1.0], [1.0, 9.0]]
+    paper = sp.experiment(w, trials=2, simulate=False, pairs=[((6.9, 1.6), (3.2, 9.5)), ((5.6, 4.6), (2.4, 7.1))])
+    assert [r["start"] for r in paper] == [[6.9, 1.6], [5.6, 4.6]]
     assert all(not r.get("runs") for r in paper)
 
 

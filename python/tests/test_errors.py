@@ -157,18 +157,26 @@ def test_planning_failures_are_typed():
         planner.plan((math.nan, 3.0), (8.0, 8.0))
 
 
-def test_unsafe_names_both_causes(maps):
-    # The committed hospital trial whose refusal names the primary and fallback causes
-    # (tests/failure_shape.rs): a tight budget makes both rounds fail.
-    w = sp.World.builtin("maze")
-    planner = sp.Planner(w, safety=0.3, max_iterations=200)
-    with pytest.raises(sp.PlanError) as e:
-        planner.plan((1.0, 1.0), (9.0, 9.0), seed=1)
+def test_unsafe_names_both_causes(cli, maps, tmp_path):
+    # Trial 11 of the committed results/real_maps/hospital set (tests/failure_shape.rs):
+    # the disc-based rounds fail, then the SE(2) fallback's budget runs out.
+    path = str(maps / "ros" / "hospital.yaml")
+    start, goal, seed = (7.773244305905911, 10.25796407145818), (-13.118607922610199, 16.647491928640395), 453629437536120477
+    with pytest.raises(sp.Unsafe) as e:
+        sp.Planner(sp.World.load(path), safety=0.05).plan(start, goal, seed=seed)
     err = e.value
-    if isinstance(err, sp.Unsafe):
-        assert err.reason and (err.primary is None or isinstance(err.primary, sp.PlanError))
-    else:
-        assert isinstance(err, (sp.BlockedEnd, sp.NoPath)), type(err)
+    assert isinstance(err.primary, sp.Unsafe) and err.primary.reason
+    assert isinstance(err.fallback, sp.BudgetExhausted) and err.fallback.budget == "expansions"
+    assert err.fallback.expansions > 0 and err.termination == "failed"
+    assert str(err) == f"no path keeps the safety distance: {err.primary.reason}; the SE(2) fallback: {err.fallback}"
+    # The same failure record as `plan --json` writes.
+    out = tmp_path / "plan.json"
+    try:
+        cli("plan", "--world", path, "--start", f"{start[0]},{start[1]}", f"--goal={goal[0]},{goal[1]}", "--seed", str(seed), "--safety", "0.05", "--json", str(out))
+    except AssertionError:
+        pass  # exit 1, with its record written
+    record = __import__("json").loads(out.read_text())
+    assert record["failure"] == err.failure and record["error"] == str(err)
 
 
 def test_limits_broken_lists_every_limit():

@@ -11,7 +11,6 @@ import pickle
 
 import numpy as np
 import pytest
-import shapely
 from shapely.geometry import Polygon, box
 from shapely.strtree import STRtree
 
@@ -49,8 +48,8 @@ def clearance(tree, boxes, outline, poly: Polygon) -> float:
 
 @pytest.mark.parametrize("world_name,start,goal,seed", [
     ("paper_office", (1.0, 3.0), (8.0, 8.0), 5),
-    ("clutter", (1.0, 1.0), (9.0, 9.0), 2),
-    ("maze", (1.0, 1.0), (9.0, 9.0), 3),
+    ("clutter", (6.9, 1.6), (3.2, 9.5), 2),
+    ("maze", (9.5, 6.8), (5.4, 7.2), 3),
 ])
 def test_trajectory_clearance_against_shapely(world_name, start, goal, seed):
     world = sp.World.builtin(world_name)
@@ -74,11 +73,10 @@ def test_trajectory_clearance_against_shapely(world_name, start, goal, seed):
 @pytest.mark.parametrize("args", [
     ("--world", "paper_office", "--start", "1,3", "--goal", "8,8", "--seed", "5"),
     ("--world", "paper_office", "--start", "1,3", "--goal", "8,8", "--seed", "5", "--safety", "0.05"),
-    ("--world", "clutter", "--start", "1,1", "--goal", "9,9", "--seed", "7", "--safety", "0.05", "--optimise"),
-    ("--world", "maze", "--start", "1,1", "--goal", "9,9", "--seed", "2", "--shortcut", "--rdp-tolerance", "0.05"),
+    ("--world", "clutter", "--start", "6.9,1.6", "--goal", "3.2,9.5", "--seed", "7", "--safety", "0.05", "--optimise"),
+    ("--world", "maze", "--start", "9.5,6.8", "--goal", "5.4,7.2", "--seed", "2", "--shortcut", "--rdp-tolerance", "0.05"),
 ])
 def test_plan_to_dict_is_the_cli_record(cli, args):
-    a = dict(zip(args[::2], args[1::2])) if "--shortcut" not in args else None
     kw: dict = {}
     flags = list(args)
     world = sp.World.builtin(flags[flags.index("--world") + 1])
@@ -97,7 +95,6 @@ def test_plan_to_dict_is_the_cli_record(cli, args):
     # And the JSON text itself, timing aside, byte for byte.
     text = json.loads(plan.to_json())
     assert json.dumps(untimed(text), sort_keys=True) == json.dumps(untimed(theirs), sort_keys=True)
-    del a
 
 
 def test_plan_on_a_map_file_is_the_cli_record(cli, maps):
@@ -124,12 +121,11 @@ def test_one_and_two_threads_give_the_same_records():
 
 
 def test_pickle_round_trips():
-    w = sp.World.load  # noqa: F841 (the loader is exercised in test_api)
     world = sp.World.builtin("clutter")
     robot = sp.Robot(length=0.6, width=0.35, max_speed=0.4)
     ctrl = sp.PurePursuit(lookahead_dist=0.45, heading="tangent")
     planner = sp.Planner(world, robot=robot, controller=ctrl, safety=0.05)
-    plan = planner.plan((1.0, 1.0), (9.0, 9.0), seed=4)
+    plan = planner.plan((6.9, 1.6), (3.2, 9.5), seed=4)
     run = planner.simulation().follow(plan)
     for obj in [world, robot, ctrl, plan, run]:
         again = pickle.loads(pickle.dumps(obj))
@@ -145,12 +141,11 @@ def test_pickle_round_trips():
     assert all(np.array_equal(r2.telemetry[k], v) for k, v in run.telemetry.items())
     # A pickled plan drives the same run.
     assert np.array_equal(planner.simulation().follow(p2).trajectory, run.trajectory)
-    # A world loaded from a file keeps its reading semantics.
 
 
 def _plan_in_child(args):
     world, robot, seed = args
-    plan = sp.Planner(world, robot=robot, safety=0.05).plan((1.0, 1.0), (9.0, 9.0), seed=seed)
+    plan = sp.Planner(world, robot=robot, safety=0.05).plan((6.9, 1.6), (3.2, 9.5), seed=seed)
     return plan
 
 
@@ -162,4 +157,3 @@ def test_objects_cross_process_boundaries():
         plans = pool.map(_plan_in_child, [(world, robot, s) for s in (1, 2)])
     here = [_plan_in_child((world, robot, s)) for s in (1, 2)]
     assert [canonical(p.to_dict()) for p in plans] == [canonical(p.to_dict()) for p in here]
-    del shapely
