@@ -1,7 +1,7 @@
 """Type stubs of the native module (metres, radians, seconds; world frame)."""
 
 from os import PathLike
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -9,9 +9,10 @@ import numpy.typing as npt
 __version__: str
 PIPELINE_PARAMS: List[str]
 
-Float2 = Tuple[float, float]
-ArrayF = npt.NDArray[np.float64]
+_Float2 = Tuple[float, float]
+_ArrayF = npt.NDArray[np.float64]
 
+@final
 class World:
     """A planning and simulation world (metres; map_server / REP 103 frames)."""
 
@@ -30,7 +31,7 @@ class World:
     def from_array(
         occupancy: npt.ArrayLike,
         resolution: float,
-        origin: Tuple[float, float, float] = (0.0, 0.0, 0.0),
+        origin: Tuple[float, float, float] = ...,
         *,
         name: str = "array",
         unknown: str = "blocked",
@@ -52,18 +53,19 @@ class World:
     @property
     def semantics(self) -> Dict[str, Any]: ...
 
+@final
 class Robot:
     """A centred rectangle length × width metres with its speed, acceleration and
     turn-rate limits."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         length: float = 0.5,
         width: float = 0.3,
         max_speed: float = 0.5,
         max_accel: float = 1.0,
         max_turn_rate: float = 2.0,
-    ) -> None: ...
+    ) -> Robot: ...
     @property
     def length(self) -> float: ...
     @property
@@ -78,34 +80,36 @@ class Robot:
     def inscribed_radius(self) -> float: ...
     @property
     def circumscribed_radius(self) -> float: ...
-    def corners(self, x: float = 0.0, y: float = 0.0, theta: float = 0.0) -> ArrayF: ...
+    def corners(self, x: float = 0.0, y: float = 0.0, theta: float = 0.0) -> _ArrayF: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class Controller:
     """The tracker, the control step and time limits, and the verdict's margin."""
 
-    def __init__(self, **params: Any) -> None: ...
+    def __new__(cls, **params: Any) -> Controller: ...
     @property
     def steering(self) -> str: ...
     @property
     def heading(self) -> str: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class Plan:
     """One plan; `to_dict()` is the `smoothpath plan --json` record."""
 
     @property
-    def raw(self) -> ArrayF: ...
+    def raw(self) -> _ArrayF: ...
     @property
-    def shortcut(self) -> Optional[ArrayF]: ...
+    def shortcut(self) -> Optional[_ArrayF]: ...
     @property
-    def pruned(self) -> ArrayF: ...
+    def pruned(self) -> _ArrayF: ...
     @property
-    def smoothed(self) -> ArrayF: ...
+    def smoothed(self) -> _ArrayF: ...
     @property
-    def control(self) -> ArrayF: ...
+    def control(self) -> _ArrayF: ...
     @property
-    def headings(self) -> Optional[ArrayF]: ...
+    def headings(self) -> Optional[_ArrayF]: ...
     @property
     def safety(self) -> Optional[Dict[str, Any]]: ...
     @property
@@ -117,9 +121,9 @@ class Plan:
     @property
     def seed(self) -> int: ...
     @property
-    def start(self) -> Float2: ...
+    def start(self) -> _Float2: ...
     @property
-    def goal(self) -> Float2: ...
+    def goal(self) -> _Float2: ...
     @property
     def planner(self) -> str: ...
     @property
@@ -127,12 +131,13 @@ class Plan:
     def to_dict(self) -> Dict[str, Any]: ...
     def to_json(self) -> str: ...
 
+@final
 class Planner:
     """A pipeline prepared on a world: the paper's, or with `safety` the safety
     pipeline whose plans are proven for the controller that drives."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         world: World,
         *,
         robot: Optional[Robot] = None,
@@ -140,8 +145,8 @@ class Planner:
         controller: Optional[Controller] = None,
         optimise: bool = False,
         **params: Any,
-    ) -> None: ...
-    def plan(self, start: Float2, goal: Float2, seed: int = 0) -> Plan: ...
+    ) -> Planner: ...
+    def plan(self, start: _Float2, goal: _Float2, seed: int = 0) -> Plan: ...
     def simulation(self) -> Simulation: ...
     @property
     def world(self) -> World: ...
@@ -152,6 +157,7 @@ class Planner:
     @property
     def safety(self) -> Optional[float]: ...
 
+@final
 class Run:
     """One physics run."""
 
@@ -172,20 +178,21 @@ class Run:
     @property
     def max_tracking_error(self) -> float: ...
     @property
-    def trajectory(self) -> ArrayF: ...
+    def trajectory(self) -> _ArrayF: ...
     @property
-    def telemetry(self) -> Dict[str, ArrayF]: ...
+    def telemetry(self) -> Dict[str, _ArrayF]: ...
     def check(
         self, min_clearance: Optional[float] = None, max_contacts: Optional[int] = None
     ) -> None: ...
     def to_dict(self) -> Dict[str, Any]: ...
 
+@final
 class Simulation:
     """A world, a robot and a controller, ready to drive paths in rapier2d."""
 
-    def __init__(
-        self, world: World, robot: Optional[Robot] = None, controller: Optional[Controller] = None
-    ) -> None: ...
+    def __new__(
+        cls, world: World, robot: Optional[Robot] = None, controller: Optional[Controller] = None
+    ) -> Simulation: ...
     def follow(self, path: Union[Plan, npt.ArrayLike]) -> Run: ...
     @property
     def robot(self) -> Robot: ...
@@ -204,10 +211,12 @@ def experiment(
     threads: int = 0,
     simulate: bool = True,
     baseline: bool = True,
-    pairs: Optional[Sequence[Tuple[Float2, Float2]]] = None,
+    pairs: Optional[Sequence[Tuple[_Float2, _Float2]]] = None,
     min_distance: float = 3.0,
     trajectories: bool = False,
     out: Optional[Union[str, "PathLike[str]"]] = None,
     progress: Optional[Callable[[int, int], Any]] = None,
     **params: Any,
 ) -> List[Dict[str, Any]]: ...
+
+def _panic_for_test(detach: bool) -> None: ...

@@ -24,7 +24,9 @@ fn fmt_point(p: [f64; 2]) -> String {
 #[pyfunction]
 fn _panic_for_test(py: Python<'_>, detach: bool) -> PyResult<()> {
     if detach {
-        errors::detached(py, "_panic_for_test", || panic!("a test panic without the GIL"))
+        errors::detached(py, "_panic_for_test", || {
+            panic!("a test panic without the GIL")
+        })
     } else {
         errors::guard(py, "_panic_for_test", || panic!("a test panic"))
     }

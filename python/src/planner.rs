@@ -1,6 +1,8 @@
 //! `smoothpath.Planner` and `smoothpath.Plan`: the paper's pipeline or the safety
 //! pipeline prepared once on a world, planning queries with the GIL released.
 
+use std::sync::{Arc, OnceLock};
+
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -8,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use smoothpath::geom::Point;
 use smoothpath::inflate::Shape;
-use smoothpath::pipeline::{PipelineParams, PlanReport, Prepared};
+use smoothpath::pipeline::{PipelineParams, Plan, PlanReport, Prepared};
 use smoothpath::safety::SafetyParams;
 use smoothpath::smooth::MidpointRule;
 use smoothpath::verify::DriveModel;
@@ -243,7 +245,7 @@ impl Config {
 /// `tracking_tolerance`, …), with `plan`'s defaults.
 #[pyclass(module = "smoothpath", name = "Planner", frozen)]
 pub struct PyPlanner {
-    prepared: Prepared,
+    prepared: Arc<Prepared>,
     robot: PyRobot,
     controller: PyController,
 }
@@ -272,7 +274,7 @@ impl PyPlanner {
         )?;
         let prepared = cfg.prepare(py, world)?;
         Ok(PyPlanner {
-            prepared,
+            prepared: Arc::new(prepared),
             robot: PyRobot {
                 robot: cfg.drive.robot,
             },
@@ -298,18 +300,12 @@ impl PyPlanner {
             frame.to_map(Point::new(goal.0, goal.1)),
         );
         let prepared = &self.prepared;
-        let done = errors::detached(py, "Planner.plan", || {
-            prepared.plan(s, g, seed).map(|plan| {
-                let report = PlanReport::new(&plan, prepared).into_world(&frame);
-                let route = plan.route();
-                Route {
-                    points: route.points.iter().map(|p| [p.x, p.y]).collect(),
-                    headings: route.headings.map(<[f64]>::to_vec),
-                }
-                .with(report)
-            })
-        })?;
-        done.map_err(|e| errors::plan(py, &e))
+        let done = errors::detached(py, "Planner.plan", || prepared.plan(s, g, seed))?;
+        let plan = done.map_err(|e| errors::plan(py, &e))?;
+        Ok(PyPlan {
+            route: Route::of(&plan),
+            report: Report::Lazy(plan, Arc::clone(&self.prepared), OnceLock::new()),
+        })
     }
 
     /// The physics simulation that drives this planner's plans with the very robot and
@@ -366,12 +362,21 @@ struct Route {
 }
 
 impl Route {
-    fn with(self, report: PlanReport) -> PyPlan {
-        PyPlan {
-            report,
-            route: self,
+    fn of(plan: &Plan) -> Self {
+        let route = plan.route();
+        Route {
+            points: route.points.iter().map(|p| [p.x, p.y]).collect(),
+            headings: route.headings.map(<[f64]>::to_vec),
         }
     }
+}
+
+/// A plan's report: built on first use from the plan and its pipeline (a caller that
+/// only drives the plan does not pay for it: ~30 µs on a 501-sample plan, a fifth of a
+/// 150-µs plan), or as unpickled.
+enum Report {
+    Lazy(Plan, Arc<Prepared>, OnceLock<PlanReport>),
+    Ready(PlanReport),
 }
 
 #[derive(Serialize, Deserialize)]
@@ -385,11 +390,19 @@ struct PlanState {
 /// the `smoothpath plan --json` record.
 #[pyclass(module = "smoothpath", name = "Plan", frozen)]
 pub struct PyPlan {
-    report: PlanReport,
+    report: Report,
     route: Route,
 }
 
 impl PyPlan {
+    fn report(&self) -> &PlanReport {
+        match &self.report {
+            Report::Lazy(plan, prepared, cell) => cell
+                .get_or_init(|| PlanReport::new(plan, prepared).into_world(&prepared.world.frame)),
+            Report::Ready(r) => r,
+        }
+    }
+
     /// The smoothed samples and their planned headings in the map frame.
     pub fn route(&self) -> (Vec<Point>, Option<Vec<f64>>) {
         (
@@ -408,12 +421,12 @@ impl PyPlan {
     /// The planner's path (RRT-Connect, or the SE(2) search's), `(N, 2)`, metres.
     #[getter]
     fn raw<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        arrays::pairs(py, &self.report.raw.points)
+        arrays::pairs(py, &self.report().raw.points)
     }
     /// After the optional shortcut stage (None when it did not run), `(N, 2)`, metres.
     #[getter]
     fn shortcut<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-        self.report
+        self.report()
             .shortcut
             .as_ref()
             .map(|s| arrays::pairs(py, &s.points))
@@ -421,23 +434,23 @@ impl PyPlan {
     /// After pruning, `(N, 2)`, metres.
     #[getter]
     fn pruned<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        arrays::pairs(py, &self.report.pruned.points)
+        arrays::pairs(py, &self.report().pruned.points)
     }
     /// The smoothed (and repaired) samples, `(N, 2)`, metres.
     #[getter]
     fn smoothed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        arrays::pairs(py, &self.report.smoothed.points)
+        arrays::pairs(py, &self.report().smoothed.points)
     }
     /// The spline's final control points, `(N, 2)`, metres.
     #[getter]
     fn control<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        arrays::pairs(py, &self.report.control.points)
+        arrays::pairs(py, &self.report().control.points)
     }
     /// Planned heading of the leg leaving each smoothed sample, radians (an SE(2) plan
     /// for the planned-heading tracker), or None.
     #[getter]
     fn headings<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
-        self.report
+        self.report()
             .smoothed
             .headings
             .as_ref()
@@ -447,7 +460,7 @@ impl PyPlan {
     /// clearances in metres, `met`), or None in the paper's pipeline.
     #[getter]
     fn safety(&self, py: Python<'_>) -> PyResult<Option<Py<PyAny>>> {
-        self.report
+        self.report()
             .safety
             .as_ref()
             .map(|s| errors::to_py(py, s))
@@ -457,7 +470,7 @@ impl PyPlan {
     /// `verify`, `total`).
     #[getter]
     fn timing(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let t = &self.report.timing_us;
+        let t = &self.report().timing_us;
         let d = PyDict::new(py);
         for (k, v) in [
             ("inflate", t.inflate),
@@ -475,32 +488,32 @@ impl PyPlan {
     /// Smoothed length, metres.
     #[getter]
     fn length(&self) -> f64 {
-        self.report.smoothed.length
+        self.report().smoothed.length
     }
     /// Every smoothed sample and leg is free on the planning grid.
     #[getter]
     fn collision_free(&self) -> bool {
-        self.report.smoothed.collision_free
+        self.report().smoothed.collision_free
     }
     /// The planner seed.
     #[getter]
     fn seed(&self) -> u64 {
-        self.report.seed
+        self.report().seed
     }
     /// Start `(x, y)`, metres.
     #[getter]
     fn start(&self) -> (f64, f64) {
-        (self.report.start[0], self.report.start[1])
+        (self.report().start[0], self.report().start[1])
     }
     /// Goal `(x, y)`, metres.
     #[getter]
     fn goal(&self) -> (f64, f64) {
-        (self.report.goal[0], self.report.goal[1])
+        (self.report().goal[0], self.report().goal[1])
     }
     /// `rrt-connect`, `se2-search` or another planner's contract name.
     #[getter]
     fn planner(&self) -> String {
-        serde_json::to_value(self.report.planner)
+        serde_json::to_value(self.report().planner)
             .ok()
             .and_then(|v| v.as_str().map(str::to_string))
             .unwrap_or_default()
@@ -508,23 +521,24 @@ impl PyPlan {
     /// RRT-Connect iterations (or SE(2) expansions).
     #[getter]
     fn iterations(&self) -> usize {
-        self.report.iterations
+        self.report().iterations
     }
 
     /// The `smoothpath plan --json` record as a dict.
     fn to_dict(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        errors::to_py(py, &self.report)
+        errors::to_py(py, self.report())
     }
 
     /// The `smoothpath plan --json` record, byte for byte (pretty-printed, newline-ended).
     fn to_json(&self, py: Python<'_>) -> PyResult<String> {
-        let mut s = serde_json::to_string_pretty(&self.report).map_err(|e| errors::batch(py, e))?;
+        let mut s =
+            serde_json::to_string_pretty(self.report()).map_err(|e| errors::batch(py, e))?;
         s.push('\n');
         Ok(s)
     }
 
     fn __repr__(&self) -> String {
-        let r = &self.report;
+        let r = self.report();
         format!(
             "Plan({} → {} on {:?}, {:.3} m, {} smoothed samples{})",
             crate::fmt_point(r.start),
@@ -543,7 +557,7 @@ impl PyPlan {
         let py = slf.py();
         let me = slf.get();
         let state = PlanState {
-            report: me.report.clone(),
+            report: me.report().clone(),
             route: me.route.clone(),
         };
         let text = serde_json::to_string(&state).map_err(|e| errors::batch(py, e))?;
@@ -556,7 +570,7 @@ impl PyPlan {
         let s: PlanState = serde_json::from_str(text)
             .map_err(|e| errors::batch(py, format!("a pickled Plan: {e}")))?;
         Ok(PyPlan {
-            report: s.report,
+            report: Report::Ready(s.report),
             route: s.route,
         })
     }

@@ -151,9 +151,16 @@ impl PyWorld {
             .and_then(|d| d.getattr("kind"))
             .is_ok_and(|k| k.extract::<String>().is_ok_and(|k| k == "b"));
         let ints: PyArrayLike2<'_, i64, AllowTypeChange> = occupancy.extract().map_err(|_| {
-            errors::param_msg(py, "occupancy", "the array given", "must be a 2-D array of integers −1–100 or of booleans")
+            errors::param_msg(
+                py,
+                "occupancy",
+                "the array given",
+                "must be a 2-D array of integers −1–100 or of booleans",
+            )
         })?;
-        let a = ints.as_array().mapv(|v| if is_bool && v != 0 { 100 } else { v });
+        let a = ints
+            .as_array()
+            .mapv(|v| if is_bool && v != 0 { 100 } else { v });
         let (h, w) = a.dim();
         let mut cells = Vec::with_capacity(h * w);
         for ((j, i), &v) in a.indexed_iter() {
