@@ -34,11 +34,27 @@ use crate::world::PyWorld;
 /// result set: `trials.jsonl`, the tables and `experiment.json`. Budgets are
 /// `experiment`'s (the paper's k on the built-in worlds, no time limit).
 #[pyfunction]
-#[pyo3(signature = (world, *, trials = 10, seed = 1, safety = None, robot = None, controller = None, optimise = false, threads = 0, simulate = true, baseline = true, pairs = None, min_distance = 3.0, trajectories = false, out = None, progress = None, **params))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (world, **options))]
 pub fn experiment(
     py: Python<'_>,
     world: &PyWorld,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<Py<PyAny>>> {
+    // The keywords are taken by name (the stub lists them with their types); what is
+    // left are the pipeline's parameters, which `Config` checks.
+    let kw = match options {
+        Some(d) => d.copy()?,
+        None => PyDict::new(py),
+    };
+    let o = Options::take(py, &kw)?;
+    run(py, world, o, Some(&kw))
+}
+
+/// Start–goal pairs as given: `((x, y), (x, y))`, metres.
+type Pairs = Vec<((f64, f64), (f64, f64))>;
+
+/// The keywords of `experiment` beside the pipeline's.
+struct Options {
     trials: usize,
     seed: u64,
     safety: Option<f64>,
@@ -48,13 +64,80 @@ pub fn experiment(
     threads: usize,
     simulate: bool,
     baseline: bool,
-    pairs: Option<Vec<((f64, f64), (f64, f64))>>,
+    pairs: Option<Pairs>,
     min_distance: f64,
     trajectories: bool,
     out: Option<PathBuf>,
     progress: Option<Py<PyAny>>,
+}
+
+/// Removes `key` from `kw` and converts it (absent or None: `default`).
+fn take<'py, T: for<'a> FromPyObject<'a, 'py>>(
+    py: Python<'py>,
+    kw: &Bound<'py, PyDict>,
+    key: &str,
+    default: T,
+) -> PyResult<T> {
+    let Some(v) = kw.get_item(key)? else {
+        return Ok(default);
+    };
+    kw.del_item(key)?;
+    if v.is_none() {
+        return Ok(default);
+    }
+    v.extract::<T>().map_err(|_| {
+        errors::param_msg(
+            py,
+            key,
+            v.repr().map(|r| r.to_string()).unwrap_or_default(),
+            "has the wrong type",
+        )
+    })
+}
+
+impl Options {
+    fn take(py: Python<'_>, kw: &Bound<'_, PyDict>) -> PyResult<Self> {
+        Ok(Options {
+            trials: take(py, kw, "trials", 10)?,
+            seed: take(py, kw, "seed", 1)?,
+            safety: take(py, kw, "safety", None)?,
+            robot: take(py, kw, "robot", None)?,
+            controller: take(py, kw, "controller", None)?,
+            optimise: take(py, kw, "optimise", false)?,
+            threads: take(py, kw, "threads", 0)?,
+            simulate: take(py, kw, "simulate", true)?,
+            baseline: take(py, kw, "baseline", true)?,
+            pairs: take(py, kw, "pairs", None)?,
+            min_distance: take(py, kw, "min_distance", 3.0)?,
+            trajectories: take(py, kw, "trajectories", false)?,
+            out: take(py, kw, "out", None)?,
+            progress: take(py, kw, "progress", None)?,
+        })
+    }
+}
+
+fn run(
+    py: Python<'_>,
+    world: &PyWorld,
+    o: Options,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<Vec<Py<PyAny>>> {
+    let Options {
+        trials,
+        seed,
+        safety,
+        robot,
+        controller,
+        optimise,
+        threads,
+        simulate,
+        baseline,
+        pairs,
+        min_distance,
+        trajectories,
+        out,
+        progress,
+    } = o;
     let budget = Budget::reproducible(&world.world);
     let c = Config::new(
         py,

@@ -154,7 +154,7 @@ impl Config {
         }
         p.rrt.max_iterations = get(py, kw, "max_iterations")?.unwrap_or(budget.max_iterations);
         p.rrt.time_limit = match get::<f64>(py, kw, "time_limit")? {
-            Some(t) if t == 0.0 => None,
+            Some(0.0) => None,
             Some(t) => Some(t),
             None => budget.time_limit,
         };
@@ -304,7 +304,7 @@ impl PyPlanner {
         let plan = done.map_err(|e| errors::plan(py, &e))?;
         Ok(PyPlan {
             route: Route::of(&plan),
-            report: Report::Lazy(plan, Arc::clone(&self.prepared), OnceLock::new()),
+            report: Report::Lazy(Box::new(plan), Arc::clone(&self.prepared), OnceLock::new()),
         })
     }
 
@@ -375,7 +375,7 @@ impl Route {
 /// only drives the plan does not pay for it: ~30 µs on a 501-sample plan, a fifth of a
 /// 150-µs plan), or as unpickled.
 enum Report {
-    Lazy(Plan, Arc<Prepared>, OnceLock<PlanReport>),
+    Lazy(Box<Plan>, Arc<Prepared>, OnceLock<PlanReport>),
     Ready(PlanReport),
 }
 

@@ -32,16 +32,20 @@ fn options(
     lethal_threshold: i64,
     resolution: Option<f64>,
 ) -> PyResult<LoadOptions> {
-    let mut o = LoadOptions::default();
-    o.unknown = unknown.parse::<Unknown>().map_err(|_| {
+    let unknown = unknown.parse::<Unknown>().map_err(|_| {
         errors::param_msg(py, "unknown", unknown, "must be \"blocked\" or \"free\"")
     })?;
-    o.lethal_threshold = u8::try_from(lethal_threshold)
+    let lethal_threshold = u8::try_from(lethal_threshold)
         .ok()
         .filter(|t| (1..=100).contains(t))
         .ok_or_else(|| {
             errors::param_msg(py, "lethal_threshold", lethal_threshold, "must be 1–100")
         })?;
+    let mut o = LoadOptions {
+        unknown,
+        lethal_threshold,
+        ..LoadOptions::default()
+    };
     if let Some(r) = resolution {
         if !map::resolution_ok(r) {
             return Err(errors::param_msg(
