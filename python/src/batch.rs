@@ -2,6 +2,7 @@
 //! runs them (the same records), with a progress callback and an optional result set.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use pyo3::prelude::*;
@@ -116,68 +117,85 @@ impl Options {
     }
 }
 
-fn run(
+/// Everything a batch needs, prepared and checked before any trial runs.
+struct Setup {
+    paper: Prepared,
+    safe: Option<Prepared>,
+    components: Components,
+    cfg: ExperimentConfig,
+    eval: Evaluator,
+    baseline: bool,
+    identity: Identity,
+    /// The journal's `setup` (robot, controller, safety): what `merge` puts back into the
+    /// tables' header.
+    setup: Value,
+}
+
+impl Setup {
+    fn batch(&self) -> Batch<'_> {
+        Batch {
+            main: self.safe.as_ref().unwrap_or(&self.paper),
+            baseline: self
+                .safe
+                .as_ref()
+                .filter(|_| self.baseline)
+                .map(|_| &self.paper),
+            components: &self.components,
+            cfg: &self.cfg,
+            eval: &self.eval,
+        }
+    }
+
+    /// What `experiment` journals with every record: the identity, the shard and the setup.
+    fn stamp(&self, py: Python<'_>) -> PyResult<serde_json::Map<String, Value>> {
+        let id = serde_json::to_value(&self.identity).map_err(|e| errors::batch(py, e))?;
+        let mut stamp = stamp(Some(&id), (0, 1));
+        stamp.insert("setup".into(), self.setup.clone());
+        Ok(stamp)
+    }
+}
+
+/// The pipelines, pairs and measurements of `o` on `world`, as `experiment` builds them.
+fn setup(
     py: Python<'_>,
     world: &PyWorld,
-    o: Options,
+    o: &Options,
     params: Option<&Bound<'_, PyDict>>,
-) -> PyResult<Vec<Py<PyAny>>> {
-    let Options {
-        trials,
-        seed,
-        safety,
-        robot,
-        controller,
-        optimise,
-        threads,
-        simulate,
-        baseline,
-        pairs,
-        min_distance,
-        trajectories,
-        out,
-        progress,
-    } = o;
+) -> PyResult<Setup> {
     let budget = Budget::reproducible(&world.world);
     let c = Config::new(
         py,
-        robot.as_ref(),
-        controller.as_ref(),
-        safety,
-        optimise,
+        o.robot.as_ref(),
+        o.controller.as_ref(),
+        o.safety,
+        o.optimise,
         params,
         budget,
     )?;
-    if !(min_distance.is_finite() && min_distance >= 0.0) {
+    if !(o.min_distance.is_finite() && o.min_distance >= 0.0) {
         return Err(errors::param_msg(
             py,
             "min_distance",
-            min_distance,
+            o.min_distance,
             "must be a non-negative number of metres",
         ));
     }
     let w = &world.world;
     let frame = w.frame;
+    let to_map = |p: (f64, f64)| frame.to_map(Point::new(p.0, p.1));
     let cfg = ExperimentConfig {
-        trials,
-        seed,
-        pairs: pairs.map(|ps| {
-            ps.into_iter()
-                .map(|(s, g)| {
-                    (
-                        frame.to_map(Point::new(s.0, s.1)),
-                        frame.to_map(Point::new(g.0, g.1)),
-                    )
-                })
-                .collect()
-        }),
-        min_distance,
-        trajectories,
+        trials: o.trials,
+        seed: o.seed,
+        pairs: o
+            .pairs
+            .as_ref()
+            .map(|ps| ps.iter().map(|&(s, g)| (to_map(s), to_map(g))).collect()),
+        min_distance: o.min_distance,
+        trajectories: o.trajectories,
         ..ExperimentConfig::default()
     };
     let (robot, drive) = (c.drive.robot, c.drive);
     let paper = Prepared::new(w.clone(), c.params).map_err(|e| errors::param(py, &e))?;
-    let components = Components::new(&paper.inflated);
     let safe = match c.safety {
         Some(sp) => Some(
             Prepared::with_safety(w.clone(), c.params, robot, sp)
@@ -192,19 +210,35 @@ fn run(
         ..SafetyParams::default()
     });
     let eval = Evaluator {
-        sim: simulate
+        sim: o
+            .simulate
             .then(|| Simulation::new(w, robot, drive.controller).with_harness(drive.harness)),
         checker: Some(FootprintChecker::new(&w.obstacles, robot, check.check())),
     };
-    let main = safe.as_ref().unwrap_or(&paper);
-    let batch = Batch {
-        main,
-        baseline: safe.as_ref().filter(|_| baseline).map(|_| &paper),
-        components: &components,
-        cfg: &cfg,
-        eval: &eval,
-    };
-    let identity = Identity {
+    let identity = identity(w, o, &c, &cfg);
+    let setup = json!({"robot": robot_record(&robot, &drive.controller),
+        "controller": controller_record(&drive.controller, &drive.harness), "safety": c.safety});
+    Ok(Setup {
+        components: Components::new(&paper.inflated),
+        paper,
+        safe,
+        cfg,
+        eval,
+        baseline: o.baseline,
+        identity,
+        setup,
+    })
+}
+
+/// The experiment's identity, as `experiment` stamps it on every record.
+fn identity(
+    w: &smoothpath::world::World,
+    o: &Options,
+    c: &Config,
+    cfg: &ExperimentConfig,
+) -> Identity {
+    let (robot, drive) = (c.drive.robot, c.drive);
+    Identity {
         tool: smoothpath::output::tool(),
         world: w
             .semantics
@@ -212,7 +246,7 @@ fn run(
             .clone()
             .unwrap_or_else(|| w.name().to_string()),
         world_hash: smoothpath::map::world_hash(&w.map),
-        seed,
+        seed: o.seed,
         trials: cfg.count(),
         params_hash: params_hash(&[
             &c.params,
@@ -232,35 +266,45 @@ fn run(
             "paper"
         }
         .into(),
-        baseline: batch.baseline.is_some(),
-        physics: simulate,
-    };
-    let id_value = serde_json::to_value(&identity).map_err(|e| errors::batch(py, e))?;
-    // What `experiment` journals with every record: the identity, the shard and the
-    // setup `merge` puts back into the tables' header.
-    let setup = json!({"robot": robot_record(&robot, &drive.controller),
-        "controller": controller_record(&drive.controller, &drive.harness), "safety": c.safety});
-    let mut stamp = stamp(Some(&id_value), (0, 1));
-    stamp.insert("setup".into(), setup.clone());
-    let total = cfg.count();
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let callback_error: Mutex<Option<PyErr>> = Mutex::new(None);
+        baseline: c.safety.is_some() && o.baseline,
+        physics: o.simulate,
+    }
+}
+
+/// The first error a progress callback raised, or the signal that stopped the batch.
+type Stop = Mutex<Option<PyErr>>;
+
+fn keep_first(slot: &Stop, e: PyErr) {
+    if let Ok(mut s) = slot.lock() {
+        s.get_or_insert(e);
+    }
+}
+
+/// Runs the trials without the GIL: their stamped records (JSON lines) and, with `keep`,
+/// the compacted trials the tables are written from. Ctrl-C or a raising `progress`
+/// stops the batch between chunks and is raised here.
+fn run_trials(
+    py: Python<'_>,
+    s: &Setup,
+    threads: usize,
+    progress: Option<&Py<PyAny>>,
+    keep: bool,
+) -> PyResult<(Vec<String>, Vec<Trial>)> {
+    let stamp = s.stamp(py)?;
+    let total = s.cfg.count();
+    let done = AtomicUsize::new(0);
+    let stop: Stop = Mutex::new(None);
     let tick = || {
-        let n = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
-        if let Some(cb) = &progress {
+        let n = done.fetch_add(1, Ordering::SeqCst) + 1;
+        if let Some(cb) = progress {
             Python::attach(|py| {
                 if let Err(e) = cb.call1(py, (n, total)) {
-                    if let Ok(mut slot) = callback_error.lock() {
-                        slot.get_or_insert(e);
-                    }
+                    keep_first(&stop, e);
                 }
             });
         }
     };
-    let mut lines: Vec<String> = Vec::with_capacity(total);
-    // The compacted trials the tables are written from (`out`), after the batch.
-    let mut kept: Vec<Trial> = Vec::new();
-    let keep = out.is_some();
+    let (mut lines, mut kept) = (Vec::with_capacity(total), Vec::new());
     let mut sink = |chunk: &[Trial]| -> Result<(), ExperimentError> {
         for t in chunk {
             let mut v = trial_record(t);
@@ -274,15 +318,12 @@ fn run(
                 kept.push(t);
             }
         }
-        // Ctrl-C (or a failing progress callback) stops the batch between chunks.
         let stopped = Python::attach(|py| match py.check_signals() {
             Err(e) => {
-                if let Ok(mut slot) = callback_error.lock() {
-                    slot.get_or_insert(e);
-                }
+                keep_first(&stop, e);
                 true
             }
-            Ok(()) => callback_error.lock().is_ok_and(|s| s.is_some()),
+            Ok(()) => stop.lock().is_ok_and(|s| s.is_some()),
         });
         match stopped {
             true => Err(ExperimentError::Config {
@@ -293,10 +334,11 @@ fn run(
         }
     };
     let indices = shard_indices(total, None);
+    let batch = s.batch();
     let ran = errors::detached(py, "experiment", || {
         run_batch(&batch, &indices, threads, &tick, &mut sink)
     })?;
-    if let Some(e) = callback_error.lock().ok().and_then(|mut s| s.take()) {
+    if let Some(e) = stop.lock().ok().and_then(|mut s| s.take()) {
         return Err(e);
     }
     ran.map_err(|e| match e {
@@ -305,33 +347,54 @@ fn run(
         } => errors::param_msg(py, "threads", threads, &e.to_string()),
         e => errors::batch(py, e),
     })?;
-    if let Some(dir) = &out {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| errors::batch(py, format!("out {}: {e}", dir.display())))?;
-        let mut w = ResultsWriter::begin(dir).map_err(|e| errors::batch(py, e))?;
-        for t in &kept {
-            w.push(t).map_err(|e| errors::batch(py, e))?;
-        }
-        let records = dir.join("trials.jsonl");
-        let mut text = lines.join("\n");
-        text.push('\n');
-        smoothpath::output::write_atomic(&records, text.as_bytes())
-            .map_err(|e| errors::batch(py, format!("{}: {e}", records.display())))?;
-        let mut meta = json!({"world": w_name(&world.world), "seed": seed, "command": "smoothpath.experiment (Python)",
-            "world_hash": identity.world_hash, "map": world.world.semantics, "experiment": identity});
-        smoothpath::output::stamp_doc(&mut meta, "experiment");
-        if let (Value::Object(m), Value::Object(s)) = (&mut meta, setup) {
-            m.extend(s);
-        }
-        w.finish(&meta).map_err(|e| errors::batch(py, e))?;
+    Ok((lines, kept))
+}
+
+/// Writes the result set into `dir`: `trials.jsonl`, the tables and `experiment.json`.
+fn write_set(
+    py: Python<'_>,
+    dir: &std::path::Path,
+    world: &PyWorld,
+    s: &Setup,
+    lines: &[String],
+    kept: &[Trial],
+) -> PyResult<()> {
+    let fail = |e: String| errors::batch(py, format!("out {}: {e}", dir.display()));
+    std::fs::create_dir_all(dir).map_err(|e| fail(e.to_string()))?;
+    let mut w = ResultsWriter::begin(dir).map_err(|e| errors::batch(py, e))?;
+    for t in kept {
+        w.push(t).map_err(|e| errors::batch(py, e))?;
+    }
+    let mut text = lines.join("\n");
+    text.push('\n');
+    smoothpath::output::write_atomic(&dir.join("trials.jsonl"), text.as_bytes())
+        .map_err(|e| fail(e.to_string()))?;
+    let world = &world.world;
+    let mut meta = json!({"world": world.name(), "seed": s.identity.seed,
+        "command": "smoothpath.experiment (Python)", "world_hash": s.identity.world_hash,
+        "map": world.semantics, "experiment": s.identity});
+    smoothpath::output::stamp_doc(&mut meta, "experiment");
+    if let (Value::Object(m), Value::Object(setup)) = (&mut meta, s.setup.clone()) {
+        m.extend(setup);
+    }
+    w.finish(&meta).map_err(|e| errors::batch(py, e))?;
+    Ok(())
+}
+
+fn run(
+    py: Python<'_>,
+    world: &PyWorld,
+    o: Options,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<Py<PyAny>>> {
+    let s = setup(py, world, &o, params)?;
+    let (lines, kept) = run_trials(py, &s, o.threads, o.progress.as_ref(), o.out.is_some())?;
+    if let Some(dir) = &o.out {
+        write_set(py, dir, world, &s, &lines, &kept)?;
     }
     let json = py.import("json")?;
     lines
         .iter()
         .map(|l| json.call_method1("loads", (l,)).map(Bound::unbind))
         .collect()
-}
-
-fn w_name(w: &smoothpath::world::World) -> String {
-    w.name().to_string()
 }

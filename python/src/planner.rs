@@ -107,6 +107,117 @@ fn get<'py, T: for<'a> FromPyObject<'a, 'py>>(
     }
 }
 
+/// Refuses a keyword that is not a pipeline parameter, naming it and the ones there are.
+fn check_keys(py: Python<'_>, kw: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    let Some(kw) = kw else { return Ok(()) };
+    for k in kw.keys() {
+        let k: String = k.extract()?;
+        if !PIPELINE_KEYS.contains(&k.as_str()) {
+            let known = format!(
+                "not a pipeline parameter; they are {}",
+                PIPELINE_KEYS.join(", ")
+            );
+            return Err(errors::param_msg(py, &k, "given", &known));
+        }
+    }
+    Ok(())
+}
+
+/// `inflation` and `inflation_radius`.
+fn set_inflation(
+    py: Python<'_>,
+    kw: Option<&Bound<'_, PyDict>>,
+    p: &mut PipelineParams,
+) -> PyResult<()> {
+    if let Some(s) = get::<String>(py, kw, "inflation")? {
+        p.inflate.shape = s.parse::<Shape>().map_err(|_| {
+            errors::param_msg(py, "inflation", &s, "must be \"square\" or \"disc\"")
+        })?;
+    }
+    if let Some(r) = get(py, kw, "inflation_radius")? {
+        p.inflate.radius = r;
+    }
+    Ok(())
+}
+
+/// RRT-Connect's `step`, `threshold`, budgets (`budget` where not given; `time_limit`
+/// 0 means none) and `max_nodes`, and the shortcut stage.
+fn set_rrt(
+    py: Python<'_>,
+    kw: Option<&Bound<'_, PyDict>>,
+    p: &mut PipelineParams,
+    budget: Budget,
+) -> PyResult<()> {
+    if let Some(v) = get(py, kw, "step")? {
+        p.rrt.step = v;
+    }
+    if let Some(v) = get(py, kw, "threshold")? {
+        p.rrt.threshold = v;
+    }
+    p.rrt.max_iterations = get(py, kw, "max_iterations")?.unwrap_or(budget.max_iterations);
+    p.rrt.time_limit = match get::<f64>(py, kw, "time_limit")? {
+        Some(0.0) => None,
+        Some(t) => Some(t),
+        None => budget.time_limit,
+    };
+    if let Some(v) = get(py, kw, "max_nodes")? {
+        p.rrt.max_nodes = v;
+    }
+    let rounds =
+        get(py, kw, "shortcut_rounds")?.unwrap_or(smoothpath::pipeline::DEFAULT_SHORTCUT_ROUNDS);
+    p.shortcut = get::<bool>(py, kw, "shortcut")?
+        .unwrap_or(false)
+        .then_some(rounds);
+    Ok(())
+}
+
+/// Pruning, the spline's sampling (`t_end`, `t_step`, as the CLI converts them) and the
+/// repair.
+fn set_smoothing(
+    py: Python<'_>,
+    kw: Option<&Bound<'_, PyDict>>,
+    p: &mut PipelineParams,
+) -> PyResult<()> {
+    if let Some(v) = get(py, kw, "rdp_tolerance")? {
+        p.prune.tolerance = v;
+    }
+    if let Some(v) = get::<bool>(py, kw, "plain_rdp")? {
+        p.prune.collision_aware = !v;
+    }
+    let t_end = get(py, kw, "t_end")?.unwrap_or(p.smooth.t_end);
+    let t_step: f64 = match get(py, kw, "t_step")? {
+        Some(s) => s,
+        None => (p.smooth.t_end - p.smooth.t_start) / (p.smooth.samples - 1) as f64,
+    };
+    if !(t_step.is_finite() && t_step > 0.0) {
+        return Err(errors::param_msg(
+            py,
+            "t_step",
+            t_step,
+            "must be a positive number",
+        ));
+    }
+    let samples = (t_end / t_step).round();
+    p.smooth.t_end = t_end;
+    p.smooth.samples = if samples.is_finite() && samples < 1e12 {
+        samples as usize + 1
+    } else {
+        usize::MAX
+    };
+    if let Some(s) = get::<String>(py, kw, "repair_rule")? {
+        p.repair.rule = s.parse::<MidpointRule>().map_err(|_| {
+            errors::param_msg(py, "repair_rule", &s, "must be \"neighbours\" or \"eq4\"")
+        })?;
+    }
+    if let Some(v) = get(py, kw, "max_repair_rounds")? {
+        p.repair.max_rounds = v;
+    }
+    if let Some(v) = get(py, kw, "max_control_points")? {
+        p.repair.max_control_points = v;
+    }
+    Ok(())
+}
+
 impl Config {
     /// The pipeline of `robot`, `controller`, `safety` (D_s, metres, or None for the
     /// paper's pipeline), `optimise` and the pipeline keywords, checked once.
@@ -119,90 +230,13 @@ impl Config {
         kw: Option<&Bound<'_, PyDict>>,
         budget: Budget,
     ) -> PyResult<Self> {
-        if let Some(kw) = kw {
-            for k in kw.keys() {
-                let k: String = k.extract()?;
-                if !PIPELINE_KEYS.contains(&k.as_str()) {
-                    return Err(errors::param_msg(
-                        py,
-                        &k,
-                        "given",
-                        &format!(
-                            "not a pipeline parameter; they are {}",
-                            PIPELINE_KEYS.join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
+        check_keys(py, kw)?;
         let robot = robot.map_or_else(Default::default, |r| r.robot);
         let drive = controller.cloned().unwrap_or_default().model(py, robot)?;
         let mut p = PipelineParams::for_robot(&robot);
-        if let Some(s) = get::<String>(py, kw, "inflation")? {
-            p.inflate.shape = s.parse::<Shape>().map_err(|_| {
-                errors::param_msg(py, "inflation", &s, "must be \"square\" or \"disc\"")
-            })?;
-        }
-        if let Some(r) = get(py, kw, "inflation_radius")? {
-            p.inflate.radius = r;
-        }
-        if let Some(v) = get(py, kw, "step")? {
-            p.rrt.step = v;
-        }
-        if let Some(v) = get(py, kw, "threshold")? {
-            p.rrt.threshold = v;
-        }
-        p.rrt.max_iterations = get(py, kw, "max_iterations")?.unwrap_or(budget.max_iterations);
-        p.rrt.time_limit = match get::<f64>(py, kw, "time_limit")? {
-            Some(0.0) => None,
-            Some(t) => Some(t),
-            None => budget.time_limit,
-        };
-        if let Some(v) = get(py, kw, "max_nodes")? {
-            p.rrt.max_nodes = v;
-        }
-        if let Some(v) = get(py, kw, "rdp_tolerance")? {
-            p.prune.tolerance = v;
-        }
-        if let Some(v) = get::<bool>(py, kw, "plain_rdp")? {
-            p.prune.collision_aware = !v;
-        }
-        let t_end = get(py, kw, "t_end")?.unwrap_or(p.smooth.t_end);
-        let t_step: f64 = match get(py, kw, "t_step")? {
-            Some(s) => s,
-            None => (p.smooth.t_end - p.smooth.t_start) / (p.smooth.samples - 1) as f64,
-        };
-        if !(t_step.is_finite() && t_step > 0.0) {
-            return Err(errors::param_msg(
-                py,
-                "t_step",
-                t_step,
-                "must be a positive number",
-            ));
-        }
-        let samples = (t_end / t_step).round();
-        p.smooth.t_end = t_end;
-        p.smooth.samples = if samples.is_finite() && samples < 1e12 {
-            samples as usize + 1
-        } else {
-            usize::MAX
-        };
-        if let Some(s) = get::<String>(py, kw, "repair_rule")? {
-            p.repair.rule = s.parse::<MidpointRule>().map_err(|_| {
-                errors::param_msg(py, "repair_rule", &s, "must be \"neighbours\" or \"eq4\"")
-            })?;
-        }
-        if let Some(v) = get(py, kw, "max_repair_rounds")? {
-            p.repair.max_rounds = v;
-        }
-        if let Some(v) = get(py, kw, "max_control_points")? {
-            p.repair.max_control_points = v;
-        }
-        let rounds = get(py, kw, "shortcut_rounds")?
-            .unwrap_or(smoothpath::pipeline::DEFAULT_SHORTCUT_ROUNDS);
-        p.shortcut = get::<bool>(py, kw, "shortcut")?
-            .unwrap_or(false)
-            .then_some(rounds);
+        set_inflation(py, kw, &mut p)?;
+        set_rrt(py, kw, &mut p, budget)?;
+        set_smoothing(py, kw, &mut p)?;
         p.optimise = optimise;
         p.validate().map_err(|e| errors::param(py, &e))?;
         let mut sp = SafetyParams {

@@ -165,6 +165,14 @@ impl PyController {
         Ok(m)
     }
 
+    /// A named (enum) field's contract name: `pure-pursuit`, `planned`, ….
+    fn name_of(&self, key: &str) -> Option<String> {
+        self.fields()
+            .get(key)
+            .and_then(Value::as_str)
+            .map(str::to_string)
+    }
+
     fn fields(&self) -> Map<String, Value> {
         let mut m = match serde_json::to_value(self.controller) {
             Ok(Value::Object(m)) => m,
@@ -234,7 +242,12 @@ impl PyController {
             &mut margin,
         ]) {
             *slot = num(k).ok_or_else(|| {
-                errors::param_msg(py, k, fields[*k].to_string(), "must be a number")
+                errors::param_msg(
+                    py,
+                    k,
+                    fields.get(*k).map(Value::to_string).unwrap_or_default(),
+                    "must be a number",
+                )
             })?;
         }
         let mut tracker = fields.clone();
@@ -276,19 +289,13 @@ impl PyController {
     /// Steering law: `"pure-pursuit"` or `"tangent"`.
     #[getter]
     fn steering(&self) -> PyResult<String> {
-        Ok(self.fields()["steering"]
-            .as_str()
-            .unwrap_or_default()
-            .to_string())
+        Ok(self.name_of("steering").unwrap_or_default())
     }
 
     /// Heading mode: `"planned"`, `"tangent"` or `"fixed"`.
     #[getter]
     fn heading(&self) -> PyResult<String> {
-        Ok(self.fields()["heading"]
-            .as_str()
-            .unwrap_or_default()
-            .to_string())
+        Ok(self.name_of("heading").unwrap_or_default())
     }
 
     /// Every parameter by name (what the constructor takes).
@@ -299,8 +306,8 @@ impl PyController {
     fn __repr__(&self) -> String {
         format!(
             "Controller(steering={:?}, heading={:?}, dt={})",
-            self.fields()["steering"].as_str().unwrap_or_default(),
-            self.fields()["heading"].as_str().unwrap_or_default(),
+            self.name_of("steering").unwrap_or_default(),
+            self.name_of("heading").unwrap_or_default(),
             self.harness.dt
         )
     }
