@@ -119,6 +119,21 @@ pub fn to_pairs(points: &[Point]) -> Vec<[f64; 2]> {
     points.iter().map(|p| [p.x, p.y]).collect()
 }
 
+/// ⌊x⌋ as an `i64`: exactly `x.floor() as i64` (saturating at the ends, NaN → 0), as one
+/// truncating conversion and a compare. On the baseline x86-64 target (no SSE4.1
+/// `roundsd`) `f64::floor` is a call into the software libm, and it sat on every grid
+/// traversal, nearest-node and obstacle-bucket lookup: 9 % of an RRT-Connect run's
+/// instructions.
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
 /// Wraps an angle to (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
     use std::f64::consts::TAU;
@@ -204,6 +219,56 @@ impl Frame {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn floor_i64_is_floor_then_cast_everywhere() {
+        // The oracle is std's own floor and saturating cast, over the edges (zeros,
+        // halves, integers, the i64 range's ends, infinities, NaN) and a sweep of
+        // random bit patterns (every exponent).
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.5,
+            -1.5,
+            2.0 - f64::EPSILON,
+            -1e-300,
+            1e-300,
+            4503599627370495.5,
+            -4503599627370495.5,
+            9007199254740993.0,
+            9.223372036854775e18,
+            9.3e18,
+            -9.223372036854776e18,
+            -9.3e18,
+            1e300,
+            -1e300,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        let mut state = 0x9e3779b97f4a7c15u64;
+        for _ in 0..200_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            xs.push(f64::from_bits(state));
+            xs.push((state >> 11) as f64 / 1e12 - 4e3); // map-sized coordinates
+        }
+        for x in xs {
+            assert_eq!(
+                floor_i64(x),
+                x.floor() as i64,
+                "x = {x:e} ({:#x})",
+                x.to_bits()
+            );
+        }
+    }
 
     #[test]
     fn smoothness_of_a_right_angle_is_pi_squared_over_four() {

@@ -235,7 +235,7 @@ impl ObstacleIndex {
     }
 
     fn range(&self, lo: Point, hi: Point) -> (usize, usize, usize, usize) {
-        let clamp = |v: f64, n: usize| (v.floor().max(0.0) as usize).min(n - 1);
+        let clamp = |v: f64, n: usize| (crate::geom::floor_i64(v).max(0) as usize).min(n - 1);
         let f = |p: Point| {
             (
                 (p.x - self.origin.x) / self.bucket,

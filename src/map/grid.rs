@@ -1,6 +1,6 @@
 //! Tri-state occupancy map and the binary planning grid with its frame conversions.
 
-use crate::geom::Point;
+use crate::geom::{floor_i64, Point};
 
 /// State of one map cell, as map_server classifies it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -253,7 +253,7 @@ impl Grid {
     #[inline]
     pub fn cell_of(&self, p: &Point) -> (i64, i64) {
         let (u, v) = self.to_cell_coords(p);
-        (u.floor() as i64, v.floor() as i64)
+        (floor_i64(u), floor_i64(v))
     }
 
     /// World position of the centre of cell (i, j).
@@ -323,8 +323,8 @@ impl Grid {
     pub(crate) fn supercover(&self, a: &Point, b: &Point, mut visit: impl FnMut(i64, i64) -> bool) {
         let (u0, v0) = self.to_cell_coords(a);
         let (u1, v1) = self.to_cell_coords(b);
-        let (mut i, mut j) = (u0.floor() as i64, v0.floor() as i64);
-        let (ie, je) = (u1.floor() as i64, v1.floor() as i64);
+        let (mut i, mut j) = (floor_i64(u0), floor_i64(v0));
+        let (ie, je) = (floor_i64(u1), floor_i64(v1));
         if !visit(i, j) {
             return;
         }

@@ -65,8 +65,9 @@ impl Buckets {
     /// border buckets, which keeps the ring bound valid: see [`Self::nearest`]).
     fn coords(&self, p: &Point) -> (usize, usize) {
         let f = |v: f64, n: usize| {
-            let c = (v / self.cell).floor();
-            if c.is_nan() || c < 0.0 {
+            // NaN floors to 0, like a negative coordinate.
+            let c = crate::geom::floor_i64(v / self.cell);
+            if c < 0 {
                 0
             } else {
                 (c as usize).min(n - 1)

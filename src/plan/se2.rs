@@ -413,9 +413,10 @@ impl Heuristic {
     /// the straight-line distance to `goal`, whichever is larger.
     fn at(&self, q: &[f64; 3], goal: Point) -> f64 {
         let e = (q[0] - goal.x).hypot(q[1] - goal.y);
-        let i = ((q[0] - self.lo.x) / self.cell).floor();
-        let j = ((q[1] - self.lo.y) / self.cell).floor();
-        if i < 0.0 || j < 0.0 || i >= self.w as f64 || j >= self.h as f64 {
+        // (NaN floors to cell 0, as `NaN as usize` did.)
+        let i = crate::geom::floor_i64((q[0] - self.lo.x) / self.cell);
+        let j = crate::geom::floor_i64((q[1] - self.lo.y) / self.cell);
+        if i < 0 || j < 0 || i >= self.w as i64 || j >= self.h as i64 {
             return e;
         }
         let d = self.dist[j as usize * self.w + i as usize];

@@ -148,7 +148,10 @@ impl BSpline {
     fn locate(&self, t: f64) -> (f64, usize) {
         let s = self.spans() as f64;
         let u = ((t - self.t0) / (self.t1 - self.t0)).clamp(0.0, 1.0) * s;
-        (u, (u.floor() as usize).min(self.spans() - 1))
+        (
+            u,
+            (crate::geom::floor_i64(u).max(0) as usize).min(self.spans() - 1),
+        )
     }
 
     /// The span (0-based) that parameter `t` falls in; its control points are
