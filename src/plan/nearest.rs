@@ -36,7 +36,9 @@ pub struct Buckets {
     cell: f64,
     nx: usize,
     ny: usize,
-    cells: Vec<Vec<u32>>,
+    /// Each bucket's nodes with their points: the ring scan reads them in place instead of
+    /// following the index into the tree's node list (a cache miss a node).
+    cells: Vec<Vec<(u32, Point)>>,
     /// The occupied buckets' bounding box (x0, y0, x1, y1); empty while x0 > x1. A tree
     /// fills a small part of a large map, and rings outside this box hold nothing.
     occupied: (usize, usize, usize, usize),
@@ -79,7 +81,7 @@ impl Buckets {
     /// Files node `k` at `p`.
     pub fn insert(&mut self, k: usize, p: &Point) {
         let (cx, cy) = self.coords(p);
-        self.cells[cy * self.nx + cx].push(k as u32);
+        self.cells[cy * self.nx + cx].push((k as u32, *p));
         let o = &mut self.occupied;
         *o = (o.0.min(cx), o.1.min(cy), o.2.max(cx), o.3.max(cy));
     }
@@ -109,8 +111,8 @@ impl Buckets {
                     break;
                 }
             }
-            visited += self.ring(cx, cy, r, |k| {
-                let d = d2(&nodes[k], q);
+            visited += self.ring(cx, cy, r, |k, p| {
+                let d = d2(p, q);
                 if d < best.1 || (d == best.1 && k < best.0) {
                     best = (k, d);
                 }
@@ -127,15 +129,15 @@ impl Buckets {
 
     /// Calls `f` for each node in the buckets at Chebyshev distance exactly `r` from
     /// (`cx`, `cy`) inside the occupied box; returns how many buckets it looked in.
-    fn ring(&self, cx: usize, cy: usize, r: usize, mut f: impl FnMut(usize)) -> usize {
+    fn ring(&self, cx: usize, cy: usize, r: usize, mut f: impl FnMut(usize, &Point)) -> usize {
         let (bx0, by0, bx1, by1) = self.occupied;
         let (cx, cy, r) = (cx as isize, cy as isize, r as isize);
         let (bx0, by0, bx1, by1) = (bx0 as isize, by0 as isize, bx1 as isize, by1 as isize);
         let mut seen = 0;
         let mut visit = |x: isize, y: isize| {
             seen += 1;
-            for &k in &self.cells[y as usize * self.nx + x as usize] {
-                f(k as usize);
+            for (k, p) in &self.cells[y as usize * self.nx + x as usize] {
+                f(*k as usize, p);
             }
         };
         let row = |y: isize, visit: &mut dyn FnMut(isize, isize)| {
