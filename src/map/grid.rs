@@ -53,13 +53,13 @@ impl OccupancyMap {
 
     /// The obstacle grid: occupied and unknown cells are blocked.
     pub fn obstacles(&self) -> Grid {
-        let blocked = self.cells.iter().map(|c| *c != Cell::Free).collect();
-        Grid::from_parts(
+        Grid::from_cells(
             self.width,
             self.height,
             self.resolution,
             self.origin,
-            blocked,
+            &self.cells,
+            |c| *c != Cell::Free,
         )
     }
 
@@ -112,9 +112,37 @@ impl Grid {
         let mut g = Self::empty(width, height, resolution, origin);
         for j in 0..height {
             let row = &blocked[j * width..(j + 1) * width];
-            let words = g.row_mut(j);
-            for (i, &b) in row.iter().enumerate() {
-                words[i >> 6] |= (b as u64) << (i & 63);
+            // A word from each 64 cells at once (no per-cell index into the row): start-up
+            // builds two grids of every map cell.
+            for (word, cells) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
+                *word = pack(cells);
+            }
+        }
+        g
+    }
+
+    /// The grid of the cells `obstacle` says are blocked (one pass, no `Vec<bool>` between).
+    pub(crate) fn from_cells<T>(
+        width: usize,
+        height: usize,
+        resolution: f64,
+        origin: Point,
+        cells: &[T],
+        obstacle: impl Fn(&T) -> bool,
+    ) -> Self {
+        assert_eq!(
+            Some(cells.len()),
+            width.checked_mul(height),
+            "grid size mismatch"
+        );
+        let mut g = Self::empty(width, height, resolution, origin);
+        for j in 0..height {
+            let row = &cells[j * width..(j + 1) * width];
+            for (word, chunk) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
+                *word = chunk
+                    .iter()
+                    .enumerate()
+                    .fold(0, |w, (k, c)| w | (obstacle(c) as u64) << k);
             }
         }
         g
@@ -392,6 +420,15 @@ impl Grid {
     }
 }
 
+/// Up to 64 cells as the bits of one word, cell `k` at bit `k`.
+#[inline]
+fn pack(cells: &[bool]) -> u64 {
+    cells
+        .iter()
+        .enumerate()
+        .fold(0, |w, (k, &b)| w | (b as u64) << k)
+}
+
 /// Whether both coordinates of `p` are finite.
 #[inline]
 fn finite(p: &Point) -> bool {
@@ -526,5 +563,44 @@ mod rect_tests {
         }
         assert_eq!(covered, g);
         assert!(rects.len() < g.blocked_count());
+    }
+}
+
+#[cfg(test)]
+mod pack_tests {
+    use super::*;
+
+    /// The packed grids against cell-by-cell `set` (widths around word boundaries).
+    #[test]
+    fn packed_grids_hold_exactly_the_cells_given() {
+        let mut rng = crate::rng::Rng::new(9, 0);
+        for width in [1, 5, 63, 64, 65, 127, 128, 130, 200] {
+            let height = 7;
+            let blocked: Vec<bool> = (0..width * height).map(|_| rng.below(3) == 0).collect();
+            let mut want = Grid::empty(width, height, 0.1, Point::new(1.0, -2.0));
+            for (k, &b) in blocked.iter().enumerate() {
+                want.set((k % width) as i64, (k / width) as i64, b);
+            }
+            let parts =
+                Grid::from_parts(width, height, 0.1, Point::new(1.0, -2.0), blocked.clone());
+            let cells =
+                Grid::from_cells(width, height, 0.1, Point::new(1.0, -2.0), &blocked, |b| *b);
+            for j in 0..height as i64 {
+                for i in -1..width as i64 + 1 {
+                    assert_eq!(
+                        parts.blocked_at(i, j),
+                        want.blocked_at(i, j),
+                        "{width}: ({i}, {j})"
+                    );
+                    assert_eq!(
+                        cells.blocked_at(i, j),
+                        want.blocked_at(i, j),
+                        "{width}: ({i}, {j})"
+                    );
+                }
+            }
+            assert_eq!(parts.bits, want.bits);
+            assert_eq!(cells.bits, want.bits);
+        }
     }
 }
