@@ -39,7 +39,9 @@ pub fn flag_error(e: ParamError) -> anyhow::Error {
 /// or removed flag can never be suggested.
 pub fn flag_for(name: &str) -> Option<String> {
     let long = name.replace('_', "-");
-    let cmd = <super::Cli as clap::CommandFactory>::command();
+    // Built whole: the subcommands' flags are deferred until clap builds them.
+    let mut cmd = <super::Cli as clap::CommandFactory>::command();
+    cmd.build();
     has_long(&cmd, &long).then(|| format!("--{long}"))
 }
 

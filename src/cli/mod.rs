@@ -11,7 +11,6 @@ mod progress;
 mod scenario;
 mod simulate;
 
-use anyhow::Result;
 use clap::{Parser, Subcommand};
 
 /// Smooth, collision-free RRT-Connect path planning, validated in rigid-body physics.
@@ -45,28 +44,95 @@ pub struct Cli {
     map_topic: String,
 }
 
-#[derive(Subcommand, Debug)]
+/// The subcommands. Their flags are built only for the one invoked (`Command::defer`):
+/// the whole tree costs about 1.5 M instructions, three quarters of `smoothpath --version`.
+#[derive(Debug)]
 enum Command {
-    /// Plan one query: inflate, RRT-Connect, prune, smooth, repair.
     Plan(plan::PlanArgs),
-    /// Reproduce the paper's Tables 2 and 3 over seeded trials.
     Experiment(experiment::ExperimentArgs),
-    /// Drive raw, pruned and smoothed paths with a rigid-body robot in rapier2d.
     Simulate(simulate::SimulateArgs),
-    /// Merge `experiment --shard` JSON Lines into one set of tables (sorted, no gaps or
-    /// duplicates).
     Merge(experiment::MergeArgs),
-    /// Benchmarks per stage (medians, p90, minima).
     Bench(bench::BenchArgs),
-    /// Run a MovingAI `.scen` benchmark: each problem planned (and driven), lengths
-    /// against the octile optimum and the any-angle length.
     Scenario(scenario::ScenarioArgs),
-    /// Show a world before planning: its extent, resolution and origin, and with --png
-    /// where a start or goal may lie (obstacles, unknown, the planner's margin, and with
-    /// --safety where the footprint keeps D at some heading).
     Map(map::MapArgs),
-    /// Regenerate the built-in worlds (YAML + PNG) into a folder.
     Worlds(WorldsArgs),
+}
+
+/// Name and one-line help of each subcommand, in `--help` order.
+const SUBCOMMANDS: [(&str, &str); 8] = [
+    ("plan", "Plan one query: inflate, RRT-Connect, prune, smooth, repair"),
+    ("experiment", "Reproduce the paper's Tables 2 and 3 over seeded trials"),
+    ("simulate", "Drive raw, pruned and smoothed paths with a rigid-body robot in rapier2d"),
+    ("merge", "Merge `experiment --shard` JSON Lines into one set of tables (sorted, no gaps or duplicates)"),
+    ("bench", "Benchmarks per stage (medians, p90, minima)"),
+    ("scenario", "Run a MovingAI `.scen` benchmark: each problem planned (and driven), lengths against the octile optimum and the any-angle length"),
+    ("map", "Show a world before planning: its extent, resolution and origin, and with --png where a start or goal may lie (obstacles, unknown, the planner's margin, and with --safety where the footprint keeps D at some heading)"),
+    ("worlds", "Regenerate the built-in worlds (YAML + PNG) into a folder"),
+];
+
+/// The flags of each subcommand, added when clap builds it.
+fn flags_of(name: &str) -> fn(clap::Command) -> clap::Command {
+    match name {
+        "plan" => deferred::<plan::PlanArgs>,
+        "experiment" => deferred::<experiment::ExperimentArgs>,
+        "simulate" => deferred::<simulate::SimulateArgs>,
+        "merge" => deferred::<experiment::MergeArgs>,
+        "bench" => deferred::<bench::BenchArgs>,
+        "scenario" => deferred::<scenario::ScenarioArgs>,
+        "map" => deferred::<map::MapArgs>,
+        _ => deferred::<WorldsArgs>,
+    }
+}
+
+/// `A`'s flags on its subcommand, whose help line stays the subcommand's own (the flag
+/// struct's doc would replace it).
+fn deferred<A: clap::Args>(cmd: clap::Command) -> clap::Command {
+    let about = SUBCOMMANDS
+        .iter()
+        .find(|(n, _)| *n == cmd.get_name())
+        .map_or("", |(_, a)| a);
+    A::augment_args(cmd).about(about)
+}
+
+impl Subcommand for Command {
+    fn augment_subcommands(cmd: clap::Command) -> clap::Command {
+        SUBCOMMANDS.iter().fold(cmd, |cmd, &(name, about)| {
+            cmd.subcommand(clap::Command::new(name).about(about).defer(flags_of(name)))
+        })
+    }
+
+    fn augment_subcommands_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_subcommands(cmd)
+    }
+
+    fn has_subcommand(name: &str) -> bool {
+        SUBCOMMANDS.iter().any(|(n, _)| *n == name)
+    }
+}
+
+impl clap::FromArgMatches for Command {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        use clap::FromArgMatches as F;
+        let Some((name, sub)) = m.subcommand() else {
+            return Err(clap::Error::new(clap::error::ErrorKind::MissingSubcommand));
+        };
+        Ok(match name {
+            "plan" => Command::Plan(F::from_arg_matches(sub)?),
+            "experiment" => Command::Experiment(F::from_arg_matches(sub)?),
+            "simulate" => Command::Simulate(F::from_arg_matches(sub)?),
+            "merge" => Command::Merge(F::from_arg_matches(sub)?),
+            "bench" => Command::Bench(F::from_arg_matches(sub)?),
+            "scenario" => Command::Scenario(F::from_arg_matches(sub)?),
+            "map" => Command::Map(F::from_arg_matches(sub)?),
+            "worlds" => Command::Worlds(F::from_arg_matches(sub)?),
+            _ => return Err(clap::Error::new(clap::error::ErrorKind::InvalidSubcommand)),
+        })
+    }
+
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
 }
 
 /// Flags of `worlds`.
@@ -90,7 +156,7 @@ impl std::fmt::Display for LimitsBroken {
 impl std::error::Error for LimitsBroken {}
 
 /// Runs the parsed command.
-pub fn run(cli: Cli) -> Result<()> {
+pub fn run(cli: Cli) -> anyhow::Result<()> {
     let options = smoothpath::map::LoadOptions {
         unknown: cli.unknown,
         lethal_threshold: cli.lethal_threshold,
