@@ -139,10 +139,7 @@ impl Grid {
         for j in 0..height {
             let row = &cells[j * width..(j + 1) * width];
             for (word, chunk) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
-                *word = chunk
-                    .iter()
-                    .enumerate()
-                    .fold(0, |w, (k, c)| w | (obstacle(c) as u64) << k);
+                *word = pack_with(chunk, &obstacle);
             }
         }
         g
@@ -423,10 +420,30 @@ impl Grid {
 /// Up to 64 cells as the bits of one word, cell `k` at bit `k`.
 #[inline]
 fn pack(cells: &[bool]) -> u64 {
-    cells
-        .iter()
-        .enumerate()
-        .fold(0, |w, (k, &b)| w | (b as u64) << k)
+    pack_with(cells, &|b: &bool| *b)
+}
+
+/// Up to 64 cells as the bits of one word, cell `k` at bit `k` set where `obstacle`
+/// says so: eight at a time, their 0/1 bytes gathered into one byte by a multiply
+/// (byte `k` of the product's top byte is bit `k`; no carries, as every term lands on
+/// its own bit), instead of a shift and an or for every cell.
+#[inline]
+fn pack_with<T>(cells: &[T], obstacle: &impl Fn(&T) -> bool) -> u64 {
+    let mut w = 0u64;
+    for (g, group) in cells.chunks(8).enumerate() {
+        let mut bytes = [0u8; 8];
+        for (b, c) in bytes.iter_mut().zip(group) {
+            *b = obstacle(c) as u8;
+        }
+        w |= gather8(u64::from_le_bytes(bytes)) << (8 * g);
+    }
+    w
+}
+
+/// Eight bytes that are each 0 or 1 as the eight bits of one byte (byte `k` → bit `k`).
+#[inline]
+fn gather8(x: u64) -> u64 {
+    x.wrapping_mul(0x0102_0408_1020_4080) >> 56
 }
 
 /// Whether both coordinates of `p` are finite.
@@ -569,6 +586,15 @@ mod rect_tests {
 #[cfg(test)]
 mod pack_tests {
     use super::*;
+
+    /// Every one of the 256 byte patterns gathers to its bits.
+    #[test]
+    fn gather8_is_exact_for_every_pattern() {
+        for bits in 0u64..256 {
+            let bytes: [u8; 8] = std::array::from_fn(|k| ((bits >> k) & 1) as u8);
+            assert_eq!(gather8(u64::from_le_bytes(bytes)), bits);
+        }
+    }
 
     /// The packed grids against cell-by-cell `set` (widths around word boundaries).
     #[test]
