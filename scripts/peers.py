@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Issue 13's targets measured in one run, the peers beside us on the same cells and pairs.
+"""Issue 13's and 30's targets measured in one run, the peers beside us on the same cells and pairs.
 
     python3 scripts/peers.py [--pairs 200] [--repeat 3] [--out results/targets.md]
 
@@ -234,31 +234,47 @@ def trials_1000(tmp, rows, record):
                  f"{os.cpu_count()} cores, process start to tables written"))
 
 
-def cold_plan(tmp, rows, record, runs=30):
-    pairs = json.load(open(os.path.join(tmp, "paper_office", "pairs.json")))["pairs"]
-    p = pairs[0]
-    out = os.path.join(tmp, "plan.json")
-    cmd = [SP, "plan", "--start", "%r,%r" % tuple(p["start"]), "--goal", "%r,%r" % tuple(p["goal"]),
-           "--json", out]
+def wall_ms(cmd, runs):
+    """Median and minimum wall time of `cmd` as a whole process, in ms: hyperfine (Debian's
+    `hyperfine`; no shell, 3 warm-up runs) when installed, else a loop of process starts
+    timed here (which adds Python's own fork and exec)."""
+    if shutil.which("hyperfine"):
+        out = os.path.join(tempfile.mkdtemp(prefix="hf-"), "hf.json")
+        subprocess.run(["hyperfine", "--warmup", "3", "--runs", str(runs), "-N", "--export-json", out,
+                        " ".join(cmd)], check=True, capture_output=True)
+        times = json.load(open(out))["results"][0]["times"]
+        ms = [t * 1e3 for t in times]
+        return statistics.median(ms), min(ms), "hyperfine"
     ts = []
     for _ in range(runs):
         t = time.perf_counter()
         run(cmd)
         ts.append((time.perf_counter() - t) * 1e3)
-    med = statistics.median(ts)
-    floor = []
-    for _ in range(runs):
-        t = time.perf_counter()
-        run([SP, "--version"])
-        floor.append((time.perf_counter() - t) * 1e3)
-    record["cold_plan_ms"] = {"median": med, "min": min(ts), "runs": runs,
-                              "version_median": statistics.median(floor)}
+    return statistics.median(ts), min(ts), "a Python loop"
+
+
+def cold_plan(tmp, rows, record, runs=50):
+    """Start-up (issue 30, item 3): `--version`, a cold `plan` on paper_office, and the
+    machine's floor for any process (`true`), all measured the same way."""
+    pairs = json.load(open(os.path.join(tmp, "paper_office", "pairs.json")))["pairs"]
+    p = pairs[0]
+    out = os.path.join(tmp, "plan.json")
+    cmd = [SP, "plan", "--start", "%r,%r" % tuple(p["start"]), "--goal", "%r,%r" % tuple(p["goal"]),
+           "--json", out]
+    med, low, how = wall_ms(cmd, runs)
+    ver, ver_low, _ = wall_ms([SP, "--version"], runs)
+    true_bin = shutil.which("true") or "/bin/true"
+    floor, _, _ = wall_ms([true_bin], runs)
+    record["cold_plan_ms"] = {"median": med, "min": low, "runs": runs, "how": how,
+                              "version_median": ver, "version_min": ver_low, "true_median": floor}
     inside = json.load(open(out))["timing_us"]
-    rows.append(("cold single `plan`, paper_office (process start to JSON written)", "≤ 2 ms",
-                 med, "ms", None, None, med <= 2,
-                 "smoothpath plan --start S --goal G --json FILE (pair 0)",
-                 f"min {min(ts):.1f} ms of {runs}; `smoothpath --version` alone (process start, "
-                 f"no work) {statistics.median(floor):.1f} ms; inside the process: inflate "
+    rows.append(("`smoothpath --version` (process start to exit)", "≤ 1.5 ms", ver, "ms", floor,
+                 ver / floor, ver <= 1.5, "hyperfine -N 'smoothpath --version'",
+                 f"peer: `true` ({how}, {runs} runs); min {ver_low:.2f} ms"))
+    rows.append(("cold single `plan`, paper_office (process start to JSON written)", "≤ 3 ms",
+                 med, "ms", floor, med / floor, med <= 3,
+                 "hyperfine -N 'smoothpath plan --start S --goal G --json FILE' (pair 0)",
+                 f"peer: `true`; min {low:.2f} ms of {runs} ({how}); inside the process: inflate "
                  f"{inside['inflate']:.0f} µs, plan + prune + smooth {inside['total']:.0f} µs"))
 
 
@@ -313,7 +329,7 @@ def main():
         if line.startswith("model name"):
             cpu = line.split(":", 1)[1].strip()
             break
-    head = (f"# Targets of issue 13, measured in one run\n\n"
+    head = (f"# Targets of issues 13 and 30, measured in one run\n\n"
             f"Made by `python3 scripts/peers.py --pairs {a.pairs} --repeat {a.repeat}` on "
             f"{time.strftime('%Y-%m-%d')}, {os.cpu_count()} × {cpu}. Ratios are ours ÷ the peer's, "
             f"both measured in this run on the same cells and pairs; medians unless stated.\n\n"

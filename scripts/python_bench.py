@@ -165,8 +165,10 @@ def main() -> None:
         head, rest = md.split(BEGIN, 1)
         md = head + text + rest.split(END, 1)[1]
     else:
-        first, _, tail = md.partition("\n## ")
-        md = first + text + "\n\n## " + tail
+        # After the lead section (the targets of scripts/peers.py), before the rest.
+        title, _, rest = md.partition("\n## ")
+        lead, _, tail = rest.partition("\n## ")
+        md = title + "\n## " + lead + "\n" + text + "\n\n## " + tail
     bench.write_text(md)
 
 

@@ -66,6 +66,16 @@ def plot(rows: List[Dict[str, Any]], path: str) -> None:
     fig.savefig(path, dpi=100)
 
 
+def report(rows: List[Dict[str, Any]], path: str) -> None:
+    """Prints each cell, checks the safety pipeline's promise (every accepted plan keeps
+    D_s when driven) and plots the sweep into `path`."""
+    for r in rows:
+        print(f"width {r['width']:.2f} m, D_s {r['safety']:.2f} m: {100 * r['success']:.0f} % safe, min clearance {1000 * r['min_clearance']:.1f} mm")
+        assert not r["min_clearance"] < r["safety"], r
+    plot(rows, path)
+    print(f"wrote {path}")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--world", default="clutter")
@@ -74,13 +84,7 @@ def main() -> None:
     p.add_argument("--out", default="sweep.png")
     a = p.parse_args()
     world = sp.World.builtin(a.world) if a.world in ("paper_office", "clutter", "maze", "large_office") else sp.World.load(a.world)
-    rows = sweep(world, a.trials, a.workers)
-    for r in rows:
-        print(f"width {r['width']:.2f} m, D_s {r['safety']:.2f} m: {100 * r['success']:.0f} % safe, min clearance {1000 * r['min_clearance']:.1f} mm")
-        # What the safety pipeline promises: every accepted plan keeps D_s when driven.
-        assert not r["min_clearance"] < r["safety"], r
-    plot(rows, a.out)
-    print(f"wrote {a.out}")
+    report(sweep(world, a.trials, a.workers), a.out)
 
 
 if __name__ == "__main__":

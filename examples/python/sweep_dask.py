@@ -15,7 +15,7 @@ from typing import Any, Dict, List, Optional
 from dask.distributed import Client, LocalCluster
 
 import smoothpath as sp
-from sweep import SAFETIES, WIDTHS, plot, run_cell
+from sweep import SAFETIES, WIDTHS, report, run_cell
 
 
 def sweep(client: Client, world: sp.World, trials: int) -> List[Dict[str, Any]]:
@@ -41,11 +41,7 @@ def main() -> None:
     if cluster is not None:
         cluster.close()
     # The same seeded numbers as the process pool gives for the same cells.
-    for r in rows:
-        print(f"width {r['width']:.2f} m, D_s {r['safety']:.2f} m: {100 * r['success']:.0f} % safe, min clearance {1000 * r['min_clearance']:.1f} mm")
-        assert not r["min_clearance"] < r["safety"], r
-    plot(rows, a.out)
-    print(f"wrote {a.out}")
+    report(rows, a.out)
 
 
 if __name__ == "__main__":

@@ -104,21 +104,7 @@ impl Grid {
         origin: Point,
         blocked: Vec<bool>,
     ) -> Self {
-        assert_eq!(
-            Some(blocked.len()),
-            width.checked_mul(height),
-            "grid size mismatch"
-        );
-        let mut g = Self::empty(width, height, resolution, origin);
-        for j in 0..height {
-            let row = &blocked[j * width..(j + 1) * width];
-            // A word from each 64 cells at once (no per-cell index into the row): start-up
-            // builds two grids of every map cell.
-            for (word, cells) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
-                *word = pack(cells);
-            }
-        }
-        g
+        Self::from_cells(width, height, resolution, origin, &blocked, |b| *b)
     }
 
     /// The grid of the cells `obstacle` says are blocked (one pass, no `Vec<bool>` between).
@@ -138,6 +124,8 @@ impl Grid {
         let mut g = Self::empty(width, height, resolution, origin);
         for j in 0..height {
             let row = &cells[j * width..(j + 1) * width];
+            // A word from each 64 cells at once (no per-cell index into the row): start-up
+            // builds two grids of every map cell.
             for (word, chunk) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
                 *word = pack_with(chunk, &obstacle);
             }
@@ -415,12 +403,6 @@ impl Grid {
     pub fn blocked_count(&self) -> usize {
         self.bits.iter().map(|w| w.count_ones() as usize).sum()
     }
-}
-
-/// Up to 64 cells as the bits of one word, cell `k` at bit `k`.
-#[inline]
-fn pack(cells: &[bool]) -> u64 {
-    pack_with(cells, &|b: &bool| *b)
 }
 
 /// Up to 64 cells as the bits of one word, cell `k` at bit `k` set where `obstacle`
