@@ -142,3 +142,54 @@ fn willow_trial_21_is_solved_by_the_coarse_se2_search_and_drives_clean() {
         assert!(d >= 0.05 - 2e-4, "at t = {}: {d}", t[0]);
     }
 }
+
+/// The obstacle index's exact and capped footprint clearances on a real map's walls
+/// (turtlebot3_world: its rectangles plus the edge walls) against parry2d's distance to
+/// every rectangle, brute force: 1500 poses sampled near the walls (where nearby
+/// rectangles are dismissed by their bounds rather than measured), caps either side of
+/// the answer. parry2d works in f32: observed within 2e-6 m.
+#[test]
+fn index_clearance_matches_parry_brute_force_on_a_real_map() {
+    use smoothpath::collision::{obstacle_rects, ObstacleIndex};
+    use smoothpath::robot::Robot;
+    let Some(dir) = common::shared_maps() else {
+        return;
+    };
+    let world = World::load(dir.join("ros/turtlebot3_world.yaml")).unwrap();
+    let rects = obstacle_rects(&world.obstacles);
+    let index = ObstacleIndex::build(rects.clone());
+    let robot = Robot::default();
+    let (lo, hi) = (world.obstacles.origin(), world.obstacles.max_corner());
+    let mut x = 11u64;
+    let mut next = || {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let (mut near, mut worst) = (0, 0.0f64);
+    while near < 1500 {
+        let (px, py) = (lo.x + next() * (hi.x - lo.x), lo.y + next() * (hi.y - lo.y));
+        let th = next() * std::f64::consts::TAU - std::f64::consts::PI;
+        let want = rects
+            .iter()
+            .map(|r| common::parry_signed_distance(&robot, px, py, th, r))
+            .fold(f64::INFINITY, f64::min);
+        if want > 0.4 {
+            continue;
+        }
+        near += 1;
+        let poly = robot.corners(px, py, th);
+        let got = index.clearance(&poly);
+        worst = worst.max((got - want).abs());
+        assert!(
+            (got - want).abs() < 1e-5,
+            "({px}, {py}, {th}): {got} vs parry2d {want}"
+        );
+        for cap in [want - 0.01, want + 1e-4, want + 0.05, 0.0, 0.2] {
+            let capped = index.clearance_capped(&poly, cap);
+            assert_eq!(capped, got.min(cap), "({px}, {py}, {th}) cap {cap}");
+        }
+    }
+    eprintln!("1500 poses near walls: worst difference from parry2d {worst:.2e} m");
+}

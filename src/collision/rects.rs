@@ -88,6 +88,45 @@ impl<'a> Quad<'a> {
     }
 
     fn distance(&self, r: &Rect) -> f64 {
+        self.distance_exact(r)
+    }
+
+    /// The exact signed distance when it may be below `best`; otherwise some value that
+    /// is at least `best` (the caller keeps its `best`). A pair is first bounded by its
+    /// widest separating-axis gap (a projection never exceeds the distance), the
+    /// rectangle's extent along the quadrilateral's normals taken from its centre and
+    /// half sizes (two products instead of four corners); only a pair that bound cannot
+    /// dismiss is measured exactly, with the same arithmetic as ever. The dismissal keeps a
+    /// margin far above rounding, so it never drops a pair the exact arithmetic would have
+    /// kept.
+    fn distance_below(&self, r: &Rect, best: f64) -> f64 {
+        if best.is_finite() {
+            let gap = self.gap_bound(r);
+            if gap >= best + DISMISS_MARGIN {
+                return gap;
+            }
+        }
+        self.distance_exact(r)
+    }
+
+    /// The widest gap between the two along the x and y axes and the quadrilateral's own
+    /// normals: a lower bound of their distance (negative when every axis overlaps),
+    /// rounded like any few products.
+    fn gap_bound(&self, r: &Rect) -> f64 {
+        let (cx, cy) = (0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
+        let (hx, hy) = (0.5 * (r.max.x - r.min.x), 0.5 * (r.max.y - r.min.y));
+        let mut gap = (r.min.x - self.hi.x)
+            .max(self.lo.x - r.max.x)
+            .max(r.min.y - self.hi.y)
+            .max(self.lo.y - r.max.y);
+        for (n, a0, a1) in &self.axes {
+            let (c, e) = (n.x * cx + n.y * cy, n.x.abs() * hx + n.y.abs() * hy);
+            gap = gap.max(c - e - a1).max(a0 - c - e);
+        }
+        gap
+    }
+
+    fn distance_exact(&self, r: &Rect) -> f64 {
         let rect = [
             r.min,
             Point::new(r.max.x, r.min.y),
@@ -127,15 +166,27 @@ impl<'a> Quad<'a> {
             let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
             d2 = d2.min(dx * dx + dy * dy);
         }
-        for k in 0..4 {
-            let (e, len2) = self.edges[k];
-            for p in &rect {
+        for p in &rect {
+            // A corner outside the quadrilateral's box by more than the nearest square so
+            // far cannot bring any edge nearer (its edges lie inside that box).
+            let dx = (self.lo.x - p.x).max(p.x - self.hi.x).max(0.0);
+            let dy = (self.lo.y - p.y).max(p.y - self.hi.y).max(0.0);
+            if dx * dx + dy * dy > d2 * (1.0 + 1e-9) {
+                continue;
+            }
+            for k in 0..4 {
+                let (e, len2) = self.edges[k];
                 d2 = d2.min(segment_distance2(p, &self.pts[k], &e, len2));
             }
         }
         d2.sqrt()
     }
 }
+
+/// How far a separating-axis gap must pass the best distance so far before a pair is
+/// dismissed unmeasured, metres: many orders above the rounding of map-sized coordinates
+/// (about 1e-13 m), far below any distance a check asks about.
+const DISMISS_MARGIN: f64 = 1e-9;
 
 /// The extent of `s` along `n`.
 fn project(s: &[Point; 4], n: &Vector) -> (f64, f64) {
@@ -322,7 +373,7 @@ impl ObstacleIndex {
                     if gap2 > 0.0 && gap2 >= bound {
                         continue;
                     }
-                    let d = quad.distance(rect);
+                    let d = quad.distance_below(rect, *best);
                     if d < *best {
                         *best = d;
                         bound = bound2(d);
@@ -434,5 +485,54 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_dismissed_pair_is_never_nearer_than_the_best() {
+        // Rotated 0.5 × 0.3 footprints against rectangles of every shape, and bests either
+        // side of the true distance: the answer is the exact one, or one that is no better
+        // than the best while the exact one is not better either.
+        let mut x = 3u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut dismissed, mut measured) = (0, 0);
+        for _ in 0..20_000 {
+            let (cx, cy, th) = (next() * 4.0, next() * 4.0, next() * 6.3);
+            let (c, s) = (th.cos(), th.sin());
+            let corner = |u: f64, v: f64| Point::new(cx + c * u - s * v, cy + s * u + c * v);
+            let poly = [
+                corner(0.25, 0.15),
+                corner(-0.25, 0.15),
+                corner(-0.25, -0.15),
+                corner(0.25, -0.15),
+            ];
+            let min = Point::new(next() * 4.0, next() * 4.0);
+            let r = Rect {
+                min,
+                max: Point::new(min.x + next() * 2.0, min.y + next() * 0.3),
+            };
+            let quad = Quad::new(&poly);
+            let exact = quad.distance(&r);
+            for best in [exact - 0.1, exact - 1e-6, exact, exact + 1e-6, exact + 0.3] {
+                let got = quad.distance_below(&r, best);
+                if got == exact {
+                    measured += 1;
+                } else {
+                    assert!(
+                        got >= best && exact >= best,
+                        "{got} vs {exact}, best {best}"
+                    );
+                    dismissed += 1;
+                }
+            }
+        }
+        assert!(
+            dismissed > 10_000 && measured > 10_000,
+            "{dismissed} {measured}"
+        );
     }
 }
