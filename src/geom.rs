@@ -125,7 +125,7 @@ pub fn to_pairs(points: &[Point]) -> Vec<[f64; 2]> {
 /// traversal, nearest-node and obstacle-bucket lookup: 9 % of an RRT-Connect run's
 /// instructions.
 #[inline]
-pub fn floor_i64(x: f64) -> i64 {
+pub(crate) fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
     if (t as f64) > x {
         t.saturating_sub(1)

@@ -242,6 +242,7 @@ impl FootprintChecker {
         }
         let w = self.params.heading_window;
         let (mut lo_idx, mut hi_idx) = (1usize, 1usize);
+        let mut extremes = WindowExtremes::new(&th);
         (0..n)
             .map(|k| {
                 if k == 0 || th[k].is_nan() {
@@ -253,8 +254,17 @@ impl FootprintChecker {
                 while hi_idx + 1 < n && cum[hi_idx] < cum[k] + w {
                     hi_idx += 1;
                 }
+                let window = lo_idx..=hi_idx.max(k);
+                let (tmin, tmax) = extremes.slide(window.clone());
+                // Rounded subtraction is monotone, so when neither extreme wraps no heading
+                // between them does, and the offsets' extremes are the extremes' offsets:
+                // the same numbers as the loop below, without it.
+                let (dmin, dmax) = (tmin - th[k], tmax - th[k]);
+                if dmin > -std::f64::consts::PI && dmax <= std::f64::consts::PI {
+                    return Some((th[k], dmin.min(0.0), dmax.max(0.0)));
+                }
                 let (mut lo, mut hi) = (0.0f64, 0.0f64);
-                for &t in &th[lo_idx..=hi_idx.max(k)] {
+                for &t in &th[window] {
                     if !t.is_nan() {
                         let d = wrap_angle(t - th[k]);
                         lo = lo.min(d);
@@ -397,6 +407,59 @@ impl FootprintChecker {
     }
 }
 
+/// The smallest and largest of the finite values in a window that only ever slides
+/// forward (both ends non-decreasing), in amortised constant time: the candidates for
+/// either extreme kept in a queue, in index order.
+struct WindowExtremes<'a> {
+    values: &'a [f64],
+    next: usize,
+    mins: std::collections::VecDeque<usize>,
+    maxs: std::collections::VecDeque<usize>,
+}
+
+impl<'a> WindowExtremes<'a> {
+    fn new(values: &'a [f64]) -> Self {
+        WindowExtremes {
+            values,
+            next: 0,
+            mins: Default::default(),
+            maxs: Default::default(),
+        }
+    }
+
+    /// (min, max) over the finite values at `window`, which must start and end no earlier
+    /// than the previous window; (+∞, −∞) when there are none.
+    fn slide(&mut self, window: std::ops::RangeInclusive<usize>) -> (f64, f64) {
+        let v = self.values;
+        while self.next <= *window.end() {
+            let (i, x) = (self.next, v[self.next]);
+            self.next += 1;
+            if x.is_nan() {
+                continue;
+            }
+            while self.mins.back().is_some_and(|&j| v[j] >= x) {
+                self.mins.pop_back();
+            }
+            self.mins.push_back(i);
+            while self.maxs.back().is_some_and(|&j| v[j] <= x) {
+                self.maxs.pop_back();
+            }
+            self.maxs.push_back(i);
+        }
+        for q in [&mut self.mins, &mut self.maxs] {
+            while q.front().is_some_and(|&j| j < *window.start()) {
+                q.pop_front();
+            }
+        }
+        let pick =
+            |q: &std::collections::VecDeque<usize>, none: f64| q.front().map_or(none, |&j| v[j]);
+        (
+            pick(&self.mins, f64::INFINITY),
+            pick(&self.maxs, f64::NEG_INFINITY),
+        )
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -417,5 +480,68 @@ mod tests {
         let checker = FootprintChecker::new(&grid, Robot::default(), params);
         let c = checker.min_clearance(&[Point::new(4.0, 5.0), Point::new(6.0, 5.0)]);
         assert!((c - 3.75).abs() < 1e-9, "{c}");
+    }
+
+    /// The heading ranges against the plain scan of every heading in each window, on
+    /// paths that wind through ±π and that hold repeated samples (zero-length legs).
+    #[test]
+    fn heading_ranges_equal_the_plain_scan() {
+        let grid = Grid::empty(50, 50, 0.02, Point::origin());
+        let params = FootprintCheck {
+            required: 0.0,
+            check_step: 0.02,
+            heading_step: 0.05,
+            heading_window: 0.3,
+        };
+        let checker = FootprintChecker::new(&grid, Robot::default(), params);
+        let mut x = 5u64;
+        let mut next = || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut wrapped, mut total) = (0, 0);
+        for path in 0..40 {
+            let (mut p, mut h) = (Point::new(0.5, 0.5), next() * 6.0 - 3.0);
+            let mut samples = vec![p];
+            for _ in 0..400 {
+                h += (next() - 0.5) * if path % 2 == 0 { 0.3 } else { 1.5 };
+                let step = if next() < 0.05 { 0.0 } else { next() * 0.04 };
+                p += Vector::new(h.cos(), h.sin()) * step;
+                samples.push(p);
+            }
+            let got = checker.heading_ranges(&samples);
+            let n = samples.len();
+            let (mut cum, mut th) = (vec![0.0; n], vec![f64::NAN; n]);
+            for k in 1..n {
+                let d = samples[k] - samples[k - 1];
+                cum[k] = cum[k - 1] + d.norm();
+                if d.norm() >= 1e-12 {
+                    th[k] = heading(d);
+                }
+            }
+            for k in 0..n {
+                if k == 0 || th[k].is_nan() {
+                    assert_eq!(got[k], None);
+                    continue;
+                }
+                // Every leg whose span comes within the window of this leg's span.
+                let near = |j: usize| cum[j] >= cum[k - 1] - 0.3 && cum[j - 1] <= cum[k] + 0.3;
+                let (mut lo, mut hi) = (0.0f64, 0.0f64);
+                for j in (1..n).filter(|&j| near(j) && !th[j].is_nan()) {
+                    let d = wrap_angle(th[j] - th[k]);
+                    wrapped += usize::from((th[j] - th[k]).abs() > std::f64::consts::PI);
+                    lo = lo.min(d);
+                    hi = hi.max(d);
+                }
+                total += 1;
+                assert_eq!(got[k], Some((th[k], lo, hi)), "path {path}, leg {k}");
+            }
+        }
+        assert!(
+            wrapped > 100 && total > 10_000,
+            "{wrapped} wrapped of {total}"
+        );
     }
 }
