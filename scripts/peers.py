@@ -200,6 +200,11 @@ def stages(tmp, repeat, rows, record):
     rows.append(("simulation with exact clearance every step", "≥ 3000× real time", rtf, "×",
                  None, None, rtf >= 3000, f"smoothpath bench stages --repeat {repeat}",
                  f"{step:.1f} µs per step (dt 0.01 s), smoothed runs of paper_office"))
+    floor = s["rapier floor, recorded commands (per step)"]["median_us"]
+    rows.append(("physics step vs rapier's floor", "≤ 1.3× the floor", step, "µs", floor,
+                 step / floor, step <= 1.3 * floor, f"smoothpath bench stages --repeat {repeat}",
+                 "the floor: the same rapier scene and body stepped at the commands the controller "
+                 "gave, with no controller, projection or clearance (scene build included in both)"))
 
 
 def safety(tmp, n_pairs, repeat, rows, record):

@@ -11,6 +11,7 @@ use crate::map::{dilate_disc, dilate_square, office_grid, squared_distance_cells
 use crate::pipeline::{PipelineParams, Prepared};
 use crate::sim::Simulation;
 use crate::stats::quantile;
+use crate::track::{Command, State, TrackContext, TrackPath, Tracker};
 use crate::world::World;
 
 /// Why a benchmark could not run.
@@ -241,6 +242,7 @@ pub fn stages(
     };
     let cfg = crate::experiment::ExperimentConfig::default();
     let mut step_us = Vec::new();
+    let mut floor_us = Vec::new();
     let mut trial_us = Vec::new();
     let mut sim_seconds = 0.0;
     let mut wall = 0.0;
@@ -256,11 +258,23 @@ pub fn stages(
             step_us.push(el * 1e6 / run.steps.max(1) as f64);
             sim_seconds += run.duration;
             wall += el;
+            // The floor: the same scene and body at the commands this run gave.
+            let rec = Recording::new(&controller);
+            sim.follow_route_with(&p.route(), &rec)?;
+            let commands = rec.commands.into_inner();
+            let t2 = Instant::now();
+            std::hint::black_box(sim.replay_floor(&p.route(), &commands));
+            floor_us.push(t2.elapsed().as_secs_f64() * 1e6 / commands.len().max(1) as f64);
         }
     }
+    let (ours, floor) = (median(step_us.clone()), median(floor_us.clone()));
     add(
         "simulation step incl. clearance (per step)".into(),
         stats(step_us),
+    );
+    add(
+        "rapier floor, recorded commands (per step)".into(),
+        stats(floor_us),
     );
     add(
         "whole trial: plan + raw & smoothed physics".into(),
@@ -272,11 +286,52 @@ pub fn stages(
         "real-time factor (smoothed runs): {rtf:.0}x, {:.0} steps/s",
         sim_seconds / sim_proto.harness.dt / wall.max(1e-12)
     );
+    let _ = writeln!(
+        text,
+        "physics step / rapier floor: {:.2}x ({ours:.2} vs {floor:.2} us per step)",
+        ours / floor.max(1e-12)
+    );
     let stages: serde_json::Map<String, Value> = rows
         .iter()
         .map(|(n, s)| (n.clone(), serde_json::to_value(s).unwrap_or_default()))
         .collect();
-    Ok((text, json!({"stages": stages, "real_time_factor": rtf})))
+    Ok((
+        text,
+        json!({"stages": stages, "real_time_factor": rtf, "floor_ratio": ours / floor.max(1e-12)}),
+    ))
+}
+
+/// A tracker that gives its inner tracker's commands and keeps them, so a run's physics
+/// can be replayed without it ([`Simulation::replay_floor`]).
+struct Recording<'a, T: Tracker + ?Sized> {
+    inner: &'a T,
+    commands: std::cell::RefCell<Vec<Command>>,
+}
+
+impl<'a, T: Tracker + ?Sized> Recording<'a, T> {
+    fn new(inner: &'a T) -> Self {
+        Recording {
+            inner,
+            commands: Default::default(),
+        }
+    }
+}
+
+impl<T: Tracker + ?Sized> Tracker for Recording<'_, T> {
+    fn command(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> Command {
+        let cmd = self.inner.command(track, st, s, ctx);
+        self.commands.borrow_mut().push(cmd);
+        cmd
+    }
+    fn goal_tolerance(&self) -> f64 {
+        self.inner.goal_tolerance()
+    }
+    fn lookahead(&self, v: f64) -> f64 {
+        self.inner.lookahead(v)
+    }
+    fn finish_distance(&self) -> f64 {
+        self.inner.finish_distance()
+    }
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -482,4 +537,44 @@ pub fn nearest(sizes: &[usize], queries: usize) -> String {
         );
     }
     md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The floor replays the very run it is the floor of: the commands a controller gave,
+    /// replayed on a fresh scene without it, end at the run's last pose (rapier is
+    /// deterministic), over the paper_office trials the benchmark uses.
+    #[test]
+    fn the_floor_replays_the_run() {
+        let world = World::paper_office();
+        let prepared = Prepared::new(&world, PipelineParams::default()).unwrap();
+        let comps = Components::new(&prepared.inflated);
+        let cfg = crate::experiment::ExperimentConfig::default();
+        let controller = crate::track::Controller::default();
+        let sim = Simulation::new(&world, crate::robot::Robot::default(), controller);
+        let mut replayed = 0;
+        for k in 0..3 {
+            let eval = crate::experiment::Evaluator {
+                sim: None,
+                checker: None,
+            };
+            let (_, kept) =
+                crate::experiment::run_trial(&prepared, &comps, &cfg, k, &eval).unwrap();
+            let Some((plan, _)) = kept else { continue };
+            let rec = Recording::new(&controller);
+            let run = sim.follow_route_with(&plan.route(), &rec).unwrap();
+            let commands = rec.commands.into_inner();
+            assert_eq!(commands.len(), run.steps);
+            let end = sim.replay_floor(&plan.route(), &commands);
+            let last = run.trajectory.as_ref().unwrap().last().copied().unwrap();
+            assert_eq!(
+                [end.position.x, end.position.y, end.theta],
+                [last[1], last[2], last[3]]
+            );
+            replayed += 1;
+        }
+        assert!(replayed >= 2, "{replayed} trials planned");
+    }
 }

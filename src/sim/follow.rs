@@ -130,6 +130,40 @@ impl Simulation {
         Ok(report)
     }
 
+    /// The rapier floor of a run along `route`: the same scene and body (built the same
+    /// way, in the map's own frame) stepped at `commands`, one per period, with no tracker,
+    /// no projection and no clearance: what the physics alone costs. Returns the final
+    /// pose, in the world frame (the run's last pose, if the commands were its own). The
+    /// route is assumed checked by a run of [`Simulation::follow_route`].
+    #[cfg(feature = "batch")]
+    pub(crate) fn replay_floor(
+        &self,
+        route: &Route,
+        commands: &[crate::track::Command],
+    ) -> crate::track::State {
+        let frame = self.bounds.0.coords;
+        let local: Vec<Point> = route.points.iter().map(|p| p - frame).collect();
+        let track = Route {
+            points: &local,
+            headings: route.headings,
+        }
+        .track();
+        let start = track.points()[0];
+        let mut scene = PhysicsScene::new(
+            self.obstacles.clone(),
+            &self.robot,
+            start,
+            start_heading(&track),
+            self.harness.dt,
+        );
+        for cmd in commands {
+            crate::track::Plant::step(&mut scene, cmd);
+        }
+        let mut last = scene.state();
+        last.position += frame;
+        last
+    }
+
     /// [`Simulation::follow_with`] on a path already in the map frame.
     fn follow_local<T: Tracker + ?Sized>(&self, route: &Route, tracker: &T) -> SimReport {
         let track = route.track();
