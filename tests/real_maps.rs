@@ -160,13 +160,8 @@ fn index_clearance_matches_parry_brute_force_on_a_real_map() {
     let index = ObstacleIndex::build(rects.clone());
     let robot = Robot::default();
     let (lo, hi) = (world.obstacles.origin(), world.obstacles.max_corner());
-    let mut x = 11u64;
-    let mut next = || {
-        x = x
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (x >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = smoothpath::rng::Rng::new(11, 0);
+    let mut next = || rng.next_f64();
     let (mut near, mut worst) = (0, 0.0f64);
     while near < 1500 {
         let (px, py) = (lo.x + next() * (hi.x - lo.x), lo.y + next() * (hi.y - lo.y));

@@ -494,13 +494,8 @@ mod tests {
             heading_window: 0.3,
         };
         let checker = FootprintChecker::new(&grid, Robot::default(), params);
-        let mut x = 5u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::Rng::new(5, 0);
+        let mut next = || rng.next_f64();
         let (mut wrapped, mut total) = (0, 0);
         for path in 0..40 {
             let (mut p, mut h) = (Point::new(0.5, 0.5), next() * 6.0 - 3.0);

@@ -459,23 +459,11 @@ mod tests {
             })
             .collect();
         let index = ObstacleIndex::build(rects);
-        let mut x = 7u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::Rng::new(7, 0);
+        let mut next = || rng.next_f64();
         for _ in 0..2000 {
             let (cx, cy, th) = (next() * 10.0, next() * 8.0, next() * 6.3);
-            let (c, s) = (th.cos(), th.sin());
-            let corner = |u: f64, v: f64| Point::new(cx + c * u - s * v, cy + s * u + c * v);
-            let poly = [
-                corner(0.25, 0.15),
-                corner(-0.25, 0.15),
-                corner(-0.25, -0.15),
-                corner(0.25, -0.15),
-            ];
+            let poly = crate::robot::Robot::default().corners(cx, cy, th);
             let exact = index.clearance(&poly);
             for cap in [-0.05, 0.0, 0.02, 0.07, 0.3, 1.0] {
                 assert_eq!(
@@ -492,24 +480,12 @@ mod tests {
         // Rotated 0.5 × 0.3 footprints against rectangles of every shape, and bests either
         // side of the true distance: the answer is the exact one, or one that is no better
         // than the best while the exact one is not better either.
-        let mut x = 3u64;
-        let mut next = || {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::rng::Rng::new(3, 0);
+        let mut next = || rng.next_f64();
         let (mut dismissed, mut measured) = (0, 0);
         for _ in 0..20_000 {
             let (cx, cy, th) = (next() * 4.0, next() * 4.0, next() * 6.3);
-            let (c, s) = (th.cos(), th.sin());
-            let corner = |u: f64, v: f64| Point::new(cx + c * u - s * v, cy + s * u + c * v);
-            let poly = [
-                corner(0.25, 0.15),
-                corner(-0.25, 0.15),
-                corner(-0.25, -0.15),
-                corner(0.25, -0.15),
-            ];
+            let poly = crate::robot::Robot::default().corners(cx, cy, th);
             let min = Point::new(next() * 4.0, next() * 4.0);
             let r = Rect {
                 min,
