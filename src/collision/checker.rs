@@ -146,7 +146,9 @@ impl FootprintChecker {
         if self.field.lower_bound(p) >= self.robot.circumscribed_radius() + self.required {
             return true;
         }
-        self.clearance(p, theta) >= self.required
+        // min(clearance, required) reaches `required` exactly when the clearance does, and
+        // the capped query searches only the footprint's neighbourhood.
+        self.clearance_capped(p, theta, self.required) >= self.required
     }
 
     /// A lower bound of the footprint's clearance at pose `[x, y, θ]`: the distance
@@ -399,7 +401,14 @@ impl FootprintChecker {
                     continue;
                 }
                 for j in 0..=m {
-                    best = best.min(self.clearance(&p, th + lo + (hi - lo) * j as f64 / m as f64));
+                    let t = th + lo + (hi - lo) * j as f64 / m as f64;
+                    // Below the minimum so far the capped value is the exact one; above
+                    // it, it is the minimum itself: the same minimum, from a smaller search.
+                    best = if best.is_finite() {
+                        best.min(self.clearance_capped(&p, t, best))
+                    } else {
+                        best.min(self.clearance(&p, t))
+                    };
                 }
             }
         }
