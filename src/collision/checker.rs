@@ -138,6 +138,17 @@ impl FootprintChecker {
             .clearance_capped(&self.robot.corners(p.x, p.y, theta), cap)
     }
 
+    /// `min(best, clearance at (p, θ))`. Below the minimum so far the capped value is the
+    /// exact one, and above it the minimum itself: the same minimum, from a search of the
+    /// footprint's neighbourhood only (the first one, with nothing to cap by, is exact).
+    fn lower_min(&self, best: f64, p: &Point, theta: f64) -> f64 {
+        if best.is_finite() && finite_pose(p, theta) {
+            best.min(self.clearance_capped(p, theta, best))
+        } else {
+            best.min(self.clearance(p, theta))
+        }
+    }
+
     /// Whether the footprint at (p, θ) keeps the required clearance.
     pub fn pose_ok(&self, p: &Point, theta: f64) -> bool {
         if !finite_pose(p, theta) {
@@ -368,9 +379,9 @@ impl FootprintChecker {
             let (a, d) = (samples[k - 1], samples[k] - samples[k - 1]);
             let n = ((d.norm() / self.params.check_step).ceil() as usize).max(1);
             for i in 0..=n {
-                best = best.min(self.clearance(&(a + d * (i as f64 / n as f64)), headings[k - 1]));
+                best = self.lower_min(best, &(a + d * (i as f64 / n as f64)), headings[k - 1]);
             }
-            best = best.min(self.clearance(&samples[k], headings[k]));
+            best = self.lower_min(best, &samples[k], headings[k]);
         }
         best
     }
@@ -401,14 +412,7 @@ impl FootprintChecker {
                     continue;
                 }
                 for j in 0..=m {
-                    let t = th + lo + (hi - lo) * j as f64 / m as f64;
-                    // Below the minimum so far the capped value is the exact one; above
-                    // it, it is the minimum itself: the same minimum, from a smaller search.
-                    best = if best.is_finite() {
-                        best.min(self.clearance_capped(&p, t, best))
-                    } else {
-                        best.min(self.clearance(&p, t))
-                    };
+                    best = self.lower_min(best, &p, th + lo + (hi - lo) * j as f64 / m as f64);
                 }
             }
         }
