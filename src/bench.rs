@@ -267,15 +267,10 @@ pub fn stages(
             floor_us.push(t2.elapsed().as_secs_f64() * 1e6 / commands.len().max(1) as f64);
         }
     }
-    let (ours, floor) = (median(step_us.clone()), median(floor_us.clone()));
-    add(
-        "simulation step incl. clearance (per step)".into(),
-        stats(step_us),
-    );
-    add(
-        "rapier floor, recorded commands (per step)".into(),
-        stats(floor_us),
-    );
+    let (step, floor) = (stats(step_us), stats(floor_us));
+    let (ours, floor_median) = (step.median_us, floor.median_us);
+    add("simulation step incl. clearance (per step)".into(), step);
+    add("rapier floor, recorded commands (per step)".into(), floor);
     add(
         "whole trial: plan + raw & smoothed physics".into(),
         stats(trial_us),
@@ -288,8 +283,8 @@ pub fn stages(
     );
     let _ = writeln!(
         text,
-        "physics step / rapier floor: {:.2}x ({ours:.2} vs {floor:.2} us per step)",
-        ours / floor.max(1e-12)
+        "physics step / rapier floor: {:.2}x ({ours:.2} vs {floor_median:.2} us per step)",
+        ours / floor_median.max(1e-12)
     );
     let stages: serde_json::Map<String, Value> = rows
         .iter()
@@ -297,7 +292,7 @@ pub fn stages(
         .collect();
     Ok((
         text,
-        json!({"stages": stages, "real_time_factor": rtf, "floor_ratio": ours / floor.max(1e-12)}),
+        json!({"stages": stages, "real_time_factor": rtf, "floor_ratio": ours / floor_median.max(1e-12)}),
     ))
 }
 

@@ -477,20 +477,26 @@ impl<'a> WindowExtremes<'a> {
 mod tests {
     use super::*;
 
+    /// The default robot's checker on an empty `cells` × `cells` map of 2 cm cells (walls
+    /// outside its edges only), 2 cm / 0.05 rad steps and a 0.3 m heading window.
+    fn empty_checker(cells: usize, required: f64) -> FootprintChecker {
+        let grid = Grid::empty(cells, cells, 0.02, Point::origin());
+        let params = FootprintCheck {
+            required,
+            check_step: 0.02,
+            heading_step: 0.05,
+            heading_window: 0.3,
+        };
+        FootprintChecker::new(&grid, Robot::default(), params)
+    }
+
     #[test]
     fn min_clearance_is_finite_far_from_everything() {
         // An empty 10 m × 10 m map (walls outside its edges only) and a short straight
         // leg in the middle: every position is metres from a wall, none may be skipped
         // into an infinite minimum. Geometry: at (4, 5) heading 0 the 0.5 m × 0.3 m
         // footprint spans x 3.75–4.25, so the left edge is 3.75 m away.
-        let grid = Grid::empty(500, 500, 0.02, Point::origin());
-        let params = FootprintCheck {
-            required: 0.07,
-            check_step: 0.02,
-            heading_step: 0.05,
-            heading_window: 0.3,
-        };
-        let checker = FootprintChecker::new(&grid, Robot::default(), params);
+        let checker = empty_checker(500, 0.07);
         let c = checker.min_clearance(&[Point::new(4.0, 5.0), Point::new(6.0, 5.0)]);
         assert!((c - 3.75).abs() < 1e-9, "{c}");
     }
@@ -499,14 +505,7 @@ mod tests {
     /// paths that wind through ±π and that hold repeated samples (zero-length legs).
     #[test]
     fn heading_ranges_equal_the_plain_scan() {
-        let grid = Grid::empty(50, 50, 0.02, Point::origin());
-        let params = FootprintCheck {
-            required: 0.0,
-            check_step: 0.02,
-            heading_step: 0.05,
-            heading_window: 0.3,
-        };
-        let checker = FootprintChecker::new(&grid, Robot::default(), params);
+        let checker = empty_checker(50, 0.0);
         let mut rng = crate::rng::Rng::new(5, 0);
         let mut next = || rng.next_f64();
         let (mut wrapped, mut total) = (0, 0);

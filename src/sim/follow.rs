@@ -120,7 +120,7 @@ impl Simulation {
         // resolution. The scene, the tracker and the metrics run in the map's own frame
         // (origin at its lower-left corner); the report is moved back to the world frame.
         let frame = lo.coords;
-        let local: Vec<Point> = path.iter().map(|p| p - frame).collect();
+        let local = self.to_local(path);
         let local = Route {
             points: &local,
             headings: route.headings,
@@ -141,27 +141,38 @@ impl Simulation {
         route: &Route,
         commands: &[crate::track::Command],
     ) -> crate::track::State {
-        let frame = self.bounds.0.coords;
-        let local: Vec<Point> = route.points.iter().map(|p| p - frame).collect();
+        let local = self.to_local(route.points);
         let track = Route {
             points: &local,
             headings: route.headings,
         }
         .track();
-        let start = track.points()[0];
-        let mut scene = PhysicsScene::new(
-            self.obstacles.clone(),
-            &self.robot,
-            start,
-            start_heading(&track),
-            self.harness.dt,
-        );
+        let mut scene = self.scene_at_start(&track);
         for cmd in commands {
             crate::track::Plant::step(&mut scene, cmd);
         }
         let mut last = scene.state();
-        last.position += frame;
+        last.position += self.bounds.0.coords;
         last
+    }
+
+    /// Points in the map's own frame (origin at its lower-left corner), where the scene,
+    /// the tracker and the metrics run.
+    fn to_local(&self, points: &[Point]) -> Vec<Point> {
+        let frame = self.bounds.0.coords;
+        points.iter().map(|p| p - frame).collect()
+    }
+
+    /// The scene of a run along `track` (map frame): the obstacles, and the robot at the
+    /// track's start with its start heading.
+    fn scene_at_start(&self, track: &crate::track::TrackPath) -> PhysicsScene {
+        PhysicsScene::new(
+            self.obstacles.clone(),
+            &self.robot,
+            track.points()[0],
+            start_heading(track),
+            self.harness.dt,
+        )
     }
 
     /// [`Simulation::follow_with`] on a path already in the map frame.
@@ -170,13 +181,7 @@ impl Simulation {
         let start = track.points()[0];
         let goal = *track.points().last().unwrap_or(&start);
         let dt = self.harness.dt;
-        let mut scene = PhysicsScene::new(
-            self.obstacles.clone(),
-            &self.robot,
-            start,
-            start_heading(&track),
-            dt,
-        );
+        let mut scene = self.scene_at_start(&track);
         let mut m = metrics::Recorder::new(dt);
         // Progress: the centre's projection on the path, searched a little ahead of the
         // last one (a run never jumps more than a step's travel along it).
