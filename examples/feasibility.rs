@@ -74,7 +74,7 @@ impl Oracle<'_> {
     /// The straight, uniformly rotating motion a → b keeps the requirement (bisection on
     /// the Lipschitz bound; exact clearances at the ends).
     fn motion_ok(&self, a: (Point, f64), b: (Point, f64), ca: f64, cb: f64) -> bool {
-        let r = self.c.robot().circumscribed_radius();
+        let r = self.c.robot().footprint.circumscribed_radius();
         let dth = wrap_angle(b.1 - a.1);
         let reach = (b.0 - a.0).norm() + r * dth.abs();
         if ca.min(cb) - 0.5 * reach >= self.required {
@@ -217,13 +217,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             params.rrt.max_iterations = 1_000_000;
         }
         let paper = Prepared::new(&world, params)?;
-        let safe = Prepared::with_safety(&world, params, robot, sp)?.verify_with(model)?;
+        let safe =
+            Prepared::with_safety(&world, params, robot.clone(), sp)?.verify_with(model.clone())?;
         let comps = Components::new(&paper.inflated);
         // Pairs that need no cleverness: a disc of the circumscribed radius + requirement
         // joins them, so the robot may turn freely all the way.
         let wide_params = InflateParams {
             shape: Shape::Disc,
-            radius: robot.circumscribed_radius() + sp.required(),
+            radius: robot.footprint.circumscribed_radius() + sp.required(),
             ..InflateParams::default()
         };
         let (wide_grid, _) = inflate(&world.obstacles, &wide_params);
@@ -234,7 +235,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let checker = FootprintChecker::new(
             &world.obstacles,
-            robot,
+            robot.clone(),
             FootprintCheck {
                 required: sp.required(),
                 ..sp.check()

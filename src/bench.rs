@@ -136,7 +136,7 @@ pub fn stages(
     repeat: usize,
     maps_out: Option<&std::path::Path>,
 ) -> Result<(String, Value), BenchError> {
-    let (robot, controller) = (sim_proto.robot, sim_proto.controller);
+    let (robot, controller) = (&sim_proto.robot, sim_proto.controller);
     let n = repeat.max(1);
     let mut text = String::new();
     let mut rows: Vec<(String, Stats)> = Vec::new();
@@ -201,7 +201,7 @@ pub fn stages(
                 .map(|_| {
                     time_us(|| {
                         drop(std::hint::black_box(
-                            Simulation::new(&world, robot, controller)
+                            Simulation::new(&world, robot.clone(), controller)
                                 .with_harness(sim_proto.harness),
                         ))
                     })
@@ -214,7 +214,7 @@ pub fn stages(
     // Collider build, simulation step and whole trial on paper_office.
     let world = World::paper_office();
     let prepared = Prepared::new(&world, params)?;
-    let sim = Simulation::new(&world, robot, controller).with_harness(sim_proto.harness);
+    let sim = Simulation::new(&world, robot.clone(), controller).with_harness(sim_proto.harness);
     let rects = crate::collision::obstacle_rects(&world.obstacles);
     let s = stats(
         (0..n)
@@ -222,7 +222,7 @@ pub fn stages(
                 time_us(|| {
                     drop(std::hint::black_box(crate::sim::PhysicsScene::new(
                         rects.clone(),
-                        &robot,
+                        robot,
                         Point::new(1.0, 3.0),
                         0.0,
                         sim_proto.harness.dt,
@@ -356,7 +356,7 @@ pub fn scaling(
         let comps = Components::new(&prepared.inflated);
         let eval = crate::experiment::Evaluator {
             sim: Some(
-                Simulation::new(&world, sim_proto.robot, sim_proto.controller)
+                Simulation::new(&world, sim_proto.robot.clone(), sim_proto.controller)
                     .with_harness(sim_proto.harness),
             ),
             checker: None,

@@ -148,14 +148,14 @@ impl<'a> Ends<'a> {
     /// any heading; one this near fits at none, the rectangle always covering its
     /// inscribed disc), by exact clearances in between.
     fn fits(&self, c: &FootprintChecker, p: Point) -> bool {
-        let robot = c.robot();
+        let footprint = &c.robot().footprint;
         let need = c.required();
-        if c.field().lower_bound(&p) >= robot.circumscribed_radius() + need {
+        if c.field().lower_bound(&p) >= footprint.circumscribed_radius() + need {
             return true;
         }
-        let reach = robot.circumscribed_radius() + need + 1.0;
+        let reach = footprint.circumscribed_radius() + need + 1.0;
         if let Some((d, _)) = c.index().nearest_point(&p, reach) {
-            if d < robot.inscribed_radius() + need {
+            if d < footprint.inscribed_radius() + need {
                 return false;
             }
         }

@@ -71,6 +71,7 @@ pub mod ends;
 pub mod experiment;
 #[cfg(feature = "figures")]
 pub mod figure;
+pub mod footprint;
 pub mod geom;
 pub mod human;
 pub mod inflate;
@@ -100,6 +101,7 @@ pub mod world;
 
 /// The types most programs need.
 pub mod prelude {
+    pub use crate::footprint::Footprint;
     pub use crate::geom::{path_length, Point};
     pub use crate::params::ParamError;
     pub use crate::pipeline::{PipelineParams, Plan, PlanReport, Prepared};

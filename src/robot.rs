@@ -1,18 +1,21 @@
-//! The robot: one description of the rectangular footprint and the motion limits, used
-//! by inflation (its width), the safety checks (its footprint) and physics (both).
+//! The robot: its footprint (one [`Footprint`] for inflation, the safety checks,
+//! physics and drawings) and its motion limits.
 
 use serde::{Deserialize, Serialize};
 
-use crate::geom::Point;
-use crate::params::{positive, size, ParamError};
+use crate::footprint::Footprint;
+use crate::params::{positive, ParamError};
 
 /// Robot geometry and limits. Defaults: the paper's 0.5 m × 0.3 m robot.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+///
+/// In records a rectangle is written as its `length` and `width` (metres), beside the
+/// limits.
+#[derive(Clone, PartialEq, Serialize, Deserialize)]
+#[serde(into = "RobotRecord", from = "RobotRecord")]
 pub struct Robot {
-    /// Length along the heading, metres. Default 0.5 (Section 3).
-    pub length: f64,
-    /// Width across the heading, metres. Default 0.3 (Section 3, the inflation width).
-    pub width: f64,
+    /// The outline about the rotation centre. Default the 0.5 m × 0.3 m rectangle
+    /// (Section 3; its width is the paper's inflation width).
+    pub footprint: Footprint,
     /// Speed limit, m/s. Default 0.5.
     pub max_speed: f64,
     /// Acceleration limit (linear, any direction), m/s². Default 1.
@@ -24,8 +27,7 @@ pub struct Robot {
 impl Default for Robot {
     fn default() -> Self {
         Robot {
-            length: 0.5,
-            width: 0.3,
+            footprint: Footprint::default(),
             max_speed: 0.5,
             max_accel: 1.0,
             max_turn_rate: 2.0,
@@ -34,35 +36,91 @@ impl Default for Robot {
 }
 
 impl Robot {
-    /// Rejects non-positive or non-finite sizes and limits.
+    /// The default limits with `footprint`.
+    pub fn with_footprint(footprint: Footprint) -> Self {
+        Robot {
+            footprint,
+            ..Robot::default()
+        }
+    }
+
+    /// Rejects a bad footprint and non-positive or non-finite limits.
     pub fn validate(&self) -> Result<(), ParamError> {
-        size("robot_length", self.length)?;
-        size("robot_width", self.width)?;
+        self.footprint.validate()?;
         positive("max_speed", self.max_speed)?;
         positive("max_accel", self.max_accel)?;
         positive("max_turn_rate", self.max_turn_rate)
     }
+}
 
-    /// Half extents (along, across) the heading, metres.
-    pub fn half_extents(&self) -> (f64, f64) {
-        (self.length / 2.0, self.width / 2.0)
+/// Written as it was when the robot was only a rectangle (`Robot { length, width, … }`):
+/// an experiment's identity hashes this text (`experiment::params_hash`), so journals and
+/// results written before the footprint type keep their identity.
+impl std::fmt::Debug for Robot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Robot");
+        match &self.footprint {
+            Footprint::Rectangle { length, width } => {
+                d.field("length", length).field("width", width);
+            }
+        }
+        d.field("max_speed", &self.max_speed)
+            .field("max_accel", &self.max_accel)
+            .field("max_turn_rate", &self.max_turn_rate)
+            .finish()
     }
+}
 
-    /// Radius of the inscribed circle (half the shorter side), metres.
-    pub fn inscribed_radius(&self) -> f64 {
-        self.length.min(self.width) / 2.0
+/// The robot as records write it: the rectangle's sizes beside the limits (the keys
+/// records have always had).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+struct RobotRecord {
+    length: f64,
+    width: f64,
+    max_speed: f64,
+    max_accel: f64,
+    max_turn_rate: f64,
+}
+
+impl From<Robot> for RobotRecord {
+    fn from(r: Robot) -> Self {
+        let (length, width) = r.footprint.extent();
+        RobotRecord {
+            length,
+            width,
+            max_speed: r.max_speed,
+            max_accel: r.max_accel,
+            max_turn_rate: r.max_turn_rate,
+        }
     }
+}
 
-    /// Radius of the circumscribed circle, metres.
-    pub fn circumscribed_radius(&self) -> f64 {
-        0.5 * self.length.hypot(self.width)
+impl From<RobotRecord> for Robot {
+    fn from(r: RobotRecord) -> Self {
+        Robot {
+            footprint: Footprint::rectangle(r.length, r.width),
+            max_speed: r.max_speed,
+            max_accel: r.max_accel,
+            max_turn_rate: r.max_turn_rate,
+        }
     }
+}
 
-    /// Corners of the footprint at pose (x, y, θ), counter-clockwise.
-    pub fn corners(&self, x: f64, y: f64, theta: f64) -> [Point; 4] {
-        let (hx, hy) = self.half_extents();
-        let (s, c) = theta.sin_cos();
-        let at = |u: f64, v: f64| Point::new(x + c * u - s * v, y + s * u + c * v);
-        [at(hx, hy), at(-hx, hy), at(-hx, -hy), at(hx, -hy)]
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rectangle_robot_reads_and_prints_as_it_always_has() {
+        let r = Robot::default();
+        // The text experiment identities are hashed from, before the footprint type.
+        assert_eq!(
+            format!("{r:?}"),
+            "Robot { length: 0.5, width: 0.3, max_speed: 0.5, max_accel: 1.0, max_turn_rate: 2.0 }"
+        );
+        let json =
+            r#"{"length":0.5,"width":0.3,"max_speed":0.5,"max_accel":1.0,"max_turn_rate":2.0}"#;
+        assert_eq!(serde_json::to_string(&r).unwrap(), json);
+        assert_eq!(serde_json::from_str::<Robot>(json).unwrap(), r);
     }
 }

@@ -74,7 +74,7 @@ impl SafetyParams {
 
     /// Disc inflation radius for the search: inscribed radius + D_s + tracking tolerance.
     pub fn search_radius(&self, robot: &Robot) -> f64 {
-        robot.inscribed_radius() + self.required()
+        robot.footprint.inscribed_radius() + self.required()
     }
 
     /// Rejects negative distances and non-positive check resolutions.

@@ -27,7 +27,7 @@ use crate::track::{Controller, Harness, Route};
 
 /// The controller whose run a safety plan must survive, and the margin left for the gap
 /// between its kinematic prediction and physics.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DriveModel {
     /// The robot (limits and footprint).
     pub robot: Robot,

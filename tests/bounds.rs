@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
 use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker, ObstacleIndex};
+use smoothpath::footprint::Footprint;
 use smoothpath::geom::{densify, Point};
 use smoothpath::map::{LoadOptions, Rect};
 use smoothpath::robot::Robot;
@@ -99,7 +100,7 @@ fn step_like_parameters_are_checked_with_typed_errors() {
     let fine = ObstacleIndex::new(rects.clone(), 1e-6).unwrap();
     let robot = Robot::default();
     for (x, y, th) in [(0.5, 0.5, 0.3), (2.5, 3.4, 1.2), (4.0, 2.2, -0.7)] {
-        let got = fine.clearance(&robot.corners(x, y, th));
+        let got = fine.clearance(&robot.footprint.place(x, y, th));
         let want = parry_signed_distance(&robot, x, y, th, &rects[0]);
         assert!(
             (got - want).abs() < 1e-5,
@@ -138,11 +139,7 @@ fn step_like_parameters_are_checked_with_typed_errors() {
     assert!(c.segment_ok(&Point::new(1.0, 3.0), &Point::new(1.05, 3.0)));
     // Robot sizes: at most 10 km.
     for (l, w) in [(1e308, 0.3), (0.5, 1e5), (1.8e19, 0.3)] {
-        let r = Robot {
-            length: l,
-            width: w,
-            ..Robot::default()
-        };
+        let r = Robot::with_footprint(Footprint::rectangle(l, w));
         let e = r.validate().unwrap_err();
         assert!(e.reason.contains("10 km"), "{e}");
     }

@@ -209,21 +209,22 @@ fn ros_maps_safety_plans_drive_clear_on_wide_pairs() {
         clearance: 0.05,
         ..SafetyParams::default()
     };
-    let model = smoothpath::verify::DriveModel::new(robot);
+    let model = smoothpath::verify::DriveModel::new(robot.clone());
     for name in common::ROS_MAPS {
         let world = World::load(dir.join(format!("ros/{name}.yaml"))).unwrap();
-        let prepared = Prepared::with_safety(&world, params, robot, safety)
+        let prepared = Prepared::with_safety(&world, params, robot.clone(), safety)
             .unwrap()
-            .verify_with(model)
+            .verify_with(model.clone())
             .unwrap();
         let wide = InflateParams {
             shape: Shape::Disc,
-            radius: robot.circumscribed_radius() + safety.required(),
+            radius: robot.footprint.circumscribed_radius() + safety.required(),
             ..InflateParams::default()
         };
         let (wide_grid, _) = inflate(&world.obstacles, &wide);
         let comp = smoothpath::map::Components::new(&wide_grid);
-        let sim = Simulation::new(&world, robot, model.controller).with_harness(model.harness);
+        let sim =
+            Simulation::new(&world, robot.clone(), model.controller).with_harness(model.harness);
         let mut rng = smoothpath::rng::Rng::new(23, 0);
         for k in 0..2 {
             let (s, g) = comp.sample_pair(&wide_grid, &mut rng, 3.0, 10_000).unwrap();

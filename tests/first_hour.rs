@@ -481,7 +481,8 @@ fn a_safety_pipeline_always_verifies_with_the_controller_that_drives() {
     };
     let robot = Robot::default();
     // with_safety alone: the default controller's verdict, not the planned path's alone.
-    let p = Prepared::with_safety(&world, PipelineParams::default(), robot, safety).unwrap();
+    let p =
+        Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), safety).unwrap();
     let plan = p
         .plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 5)
         .unwrap();
@@ -498,11 +499,13 @@ fn a_safety_pipeline_always_verifies_with_the_controller_that_drives() {
     assert_eq!(a.contacts, 0);
     // The traps are errors: verify_with on the paper pipeline, or for another robot.
     let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
-    let e = paper.verify_with(DriveModel::new(robot)).unwrap_err();
+    let e = paper
+        .verify_with(DriveModel::new(robot.clone()))
+        .unwrap_err();
     assert_eq!(e.name, "verify_with");
     let other = Robot {
         max_speed: robot.max_speed / 2.0,
-        ..robot
+        ..robot.clone()
     };
     let e = Prepared::with_safety(&world, PipelineParams::default(), robot, safety)
         .unwrap()

@@ -101,13 +101,13 @@ fn drive_optimised_with_safety(world: &World, pairs: usize, seed: u64) -> Vec<(S
         optimise: true,
         ..PipelineParams::default()
     };
-    let opt = Prepared::with_safety(world, params, robot, safety)
+    let opt = Prepared::with_safety(world, params, robot.clone(), safety)
         .unwrap()
-        .verify_with(smoothpath::verify::DriveModel::new(robot))
+        .verify_with(smoothpath::verify::DriveModel::new(robot.clone()))
         .unwrap();
     let comp = Components::new(&opt.inflated);
     let rects = world.obstacles.rectangles();
-    let sim = Simulation::new(world, robot, Controller::default());
+    let sim = Simulation::new(world, robot.clone(), Controller::default());
     let mut rng = Rng::new(seed, 0);
     let mut out = Vec::new();
     for k in 0..pairs {

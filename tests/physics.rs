@@ -288,7 +288,7 @@ fn a_wall_thinner_than_one_step_is_not_tunnelled() {
         max: Point::new(3.01, 4.0),
     };
     let robot = Robot::default();
-    let half = robot.length / 2.0;
+    let half = robot.footprint.extent().0 / 2.0;
     let mut scene = PhysicsScene::new(vec![wall], &robot, Point::new(2.0, 1.5), 0.0, 0.05);
     let (mut front, mut touched) = (f64::MIN, 0);
     for _ in 0..100 {

@@ -109,10 +109,10 @@ fn willow_trial_21_is_solved_by_the_coarse_se2_search_and_drives_clean() {
     let robot = Robot::default();
     let mut params = PipelineParams::default();
     params.rrt.max_iterations = 1_000_000;
-    let model = smoothpath::verify::DriveModel::new(robot);
-    let safe = Prepared::with_safety(&world, params, robot, SafetyParams::default())
+    let model = smoothpath::verify::DriveModel::new(robot.clone());
+    let safe = Prepared::with_safety(&world, params, robot.clone(), SafetyParams::default())
         .unwrap()
-        .verify_with(model)
+        .verify_with(model.clone())
         .unwrap();
     let (start, goal) = (
         Point::new(48.1787969050772, 45.04332846540109),
@@ -121,7 +121,7 @@ fn willow_trial_21_is_solved_by_the_coarse_se2_search_and_drives_clean() {
     let plan = safe.plan(start, goal, 3944525137113669001).unwrap();
     assert_eq!(plan.source, Source::Se2Search);
     assert!(plan.safety.as_ref().unwrap().met);
-    let run = Simulation::new(&world, robot, model.controller)
+    let run = Simulation::new(&world, robot.clone(), model.controller)
         .with_harness(model.harness)
         .follow_route(&plan.route())
         .unwrap();
@@ -174,7 +174,7 @@ fn index_clearance_matches_parry_brute_force_on_a_real_map() {
             continue;
         }
         near += 1;
-        let poly = robot.corners(px, py, th);
+        let poly = robot.footprint.place(px, py, th);
         let got = index.clearance(&poly);
         worst = worst.max((got - want).abs());
         assert!(

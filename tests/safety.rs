@@ -5,6 +5,7 @@ mod common;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{run_trial, Evaluator, ExperimentConfig};
+use smoothpath::footprint::Footprint;
 use smoothpath::geom::{path_length, Point};
 use smoothpath::map::{Components, DistanceField};
 use smoothpath::pipeline::{PipelineParams, Prepared};
@@ -16,11 +17,7 @@ use smoothpath::world::World;
 fn distance_field_lower_bound_is_conservative() {
     let world = World::builtin("clutter").unwrap();
     let field = DistanceField::new(&world.obstacles);
-    let robot = Robot {
-        length: 1e-6,
-        width: 1e-6,
-        ..Robot::default()
-    };
+    let robot = Robot::with_footprint(Footprint::rectangle(1e-6, 1e-6));
     let checker = FootprintChecker::new(
         &world.obstacles,
         robot,
@@ -75,9 +72,9 @@ fn successful_safety_plans_keep_the_distance_in_physics() {
         ..Default::default()
     };
     let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
-    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), sp)
         .unwrap()
-        .verify_with(smoothpath::verify::DriveModel::new(robot))
+        .verify_with(smoothpath::verify::DriveModel::new(robot.clone()))
         .unwrap();
     let comps = Components::new(&paper.inflated);
     let cfg = ExperimentConfig {

@@ -141,9 +141,9 @@ fn the_safety_pipeline_passes_a_tight_door_and_physics_confirms_it() {
     let world = door_world(0.46);
     let robot = Robot::default();
     let sp = SafetyParams::default();
-    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+    let safe = Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), sp)
         .unwrap()
-        .verify_with(DriveModel::new(robot))
+        .verify_with(DriveModel::new(robot.clone()))
         .unwrap();
     let plan = safe
         .plan(Point::new(1.0, 1.5), Point::new(5.0, 1.5), 7)
@@ -239,11 +239,11 @@ fn a_shaft_reached_only_sideways_is_solved_by_the_planned_heading_tracker() {
                 heading,
                 ..Controller::default()
             },
-            ..DriveModel::new(robot)
+            ..DriveModel::new(robot.clone())
         };
-        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), sp)
             .unwrap()
-            .verify_with(model)
+            .verify_with(model.clone())
             .unwrap();
         let plan = safe.plan(start, goal, 3);
         if heading == HeadingMode::Tangent {
@@ -254,7 +254,7 @@ fn a_shaft_reached_only_sideways_is_solved_by_the_planned_heading_tracker() {
         assert_eq!(plan.source, Source::Se2Search);
         let p = plan.safety.as_ref().unwrap().prediction.as_ref().unwrap();
         assert!(p.verdict.proven_clearance >= sp.clearance + model.margin);
-        let run = Simulation::new(&world, robot, model.controller)
+        let run = Simulation::new(&world, robot.clone(), model.controller)
             .follow_route(&plan.route())
             .unwrap();
         eprintln!(
@@ -275,7 +275,7 @@ fn a_shaft_reached_only_sideways_is_solved_by_the_planned_heading_tracker() {
         assert!(!up.is_empty());
         assert!(up.iter().all(|q| wrap_angle(q[3]).abs() < 0.05));
         // Without its headings the same path cannot be driven safely.
-        let blind = Simulation::new(&world, robot, model.controller)
+        let blind = Simulation::new(&world, robot.clone(), model.controller)
             .follow(plan.smoothed_points())
             .unwrap();
         assert!(blind.contacts > 0 || !blind.reached_goal || blind.min_clearance < sp.clearance);

@@ -40,7 +40,7 @@ fn checker(world: &World) -> FootprintChecker {
 fn swept_min(rects: &[Rect], robot: &Robot, poses: &[[f64; 4]]) -> f64 {
     // Only rectangles within this of a period's start can hold the minimum: the
     // footprint's reach plus a metre, more than any clearance compared here.
-    let reach = robot.circumscribed_radius() + 1.0;
+    let reach = robot.footprint.circumscribed_radius() + 1.0;
     let mut min = f64::INFINITY;
     for w in poses.windows(2) {
         let (a, b) = (w[0], w[1]);
@@ -75,12 +75,12 @@ fn proven_bound_never_exceeds_a_dense_sweep_on_200_accepted_plans() {
     for name in ["paper_office", "clutter"] {
         let world = World::builtin(name).unwrap();
         let robot = Robot::default();
-        let model = DriveModel::new(robot);
+        let model = DriveModel::new(robot.clone());
         let sp = SafetyParams::default();
         let paper = Prepared::new(&world, PipelineParams::default()).unwrap();
-        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot, sp)
+        let safe = Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), sp)
             .unwrap()
-            .verify_with(model)
+            .verify_with(model.clone())
             .unwrap();
         let comps = Components::new(&paper.inflated);
         let cfg = ExperimentConfig {
@@ -150,7 +150,7 @@ fn a_corner_the_tangent_tracker_keeps_but_pure_pursuit_cuts_is_rejected_for_pure
             steering,
             ..Controller::default()
         },
-        ..DriveModel::new(robot)
+        ..DriveModel::new(robot.clone())
     };
     let required = D_S + 0.005;
     let tangent = verify_path(&c, &model(Steering::Tangent), &path, required).unwrap();
@@ -160,7 +160,7 @@ fn a_corner_the_tangent_tracker_keeps_but_pure_pursuit_cuts_is_rejected_for_pure
     assert!(!pursuit.holds(required), "pursuit {pursuit:?}");
     // Physics confirms both verdicts.
     for (steering, safe) in [(Steering::Tangent, true), (Steering::PurePursuit, false)] {
-        let run = Simulation::new(&world, robot, model(steering).controller)
+        let run = Simulation::new(&world, robot.clone(), model(steering).controller)
             .follow(&path)
             .unwrap();
         eprintln!("{steering:?}: physics min {}", run.min_clearance);

@@ -7,12 +7,10 @@ use std::sync::Mutex;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use serde_json::{json, Value};
-
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, params_hash, robot_record, run_batch, shard_indices, stamp, trial_record,
-    Batch, Evaluator, ExperimentConfig, ExperimentError, Identity, ResultsWriter, Trial,
+    params_hash, run_batch, shard_indices, stamp, Batch, Evaluator, ExperimentConfig,
+    ExperimentError, ExperimentMeta, Identity, ResultsWriter, Stamp, Trial, TrialRecord,
 };
 use smoothpath::geom::Point;
 use smoothpath::map::Components;
@@ -128,7 +126,7 @@ struct Setup {
     identity: Identity,
     /// The journal's `setup` (robot, controller, safety): what `merge` puts back into the
     /// tables' header.
-    setup: Value,
+    setup: smoothpath::experiment::Setup,
 }
 
 impl Setup {
@@ -147,11 +145,8 @@ impl Setup {
     }
 
     /// What `experiment` journals with every record: the identity, the shard and the setup.
-    fn stamp(&self, py: Python<'_>) -> PyResult<serde_json::Map<String, Value>> {
-        let id = serde_json::to_value(&self.identity).map_err(|e| errors::batch(py, e))?;
-        let mut stamp = stamp(Some(&id), (0, 1));
-        stamp.insert("setup".into(), self.setup.clone());
-        Ok(stamp)
+    fn stamp(&self) -> Stamp {
+        stamp(&self.identity, (0, 1), &self.setup)
     }
 }
 
@@ -194,12 +189,12 @@ fn setup(
         trajectories: o.trajectories,
         ..ExperimentConfig::default()
     };
-    let (robot, drive) = (c.drive.robot, c.drive);
+    let (robot, drive) = (c.drive.robot.clone(), c.drive.clone());
     let paper = Prepared::new(w.clone(), c.params).map_err(|e| errors::param(py, &e))?;
     let safe = match c.safety {
         Some(sp) => Some(
-            Prepared::with_safety(w.clone(), c.params, robot, sp)
-                .and_then(|p| p.verify_with(drive))
+            Prepared::with_safety(w.clone(), c.params, robot.clone(), sp)
+                .and_then(|p| p.verify_with(drive.clone()))
                 .map_err(|e| errors::param(py, &e))?,
         ),
         None => None,
@@ -210,14 +205,18 @@ fn setup(
         ..SafetyParams::default()
     });
     let eval = Evaluator {
-        sim: o
-            .simulate
-            .then(|| Simulation::new(w, robot, drive.controller).with_harness(drive.harness)),
-        checker: Some(FootprintChecker::new(&w.obstacles, robot, check.check())),
+        sim: o.simulate.then(|| {
+            Simulation::new(w, robot.clone(), drive.controller).with_harness(drive.harness)
+        }),
+        checker: Some(FootprintChecker::new(
+            &w.obstacles,
+            robot.clone(),
+            check.check(),
+        )),
     };
     let identity = identity(w, o, &c, &cfg);
-    let setup = json!({"robot": robot_record(&robot, &drive.controller),
-        "controller": controller_record(&drive.controller, &drive.harness), "safety": c.safety});
+    let setup =
+        smoothpath::experiment::Setup::new(&robot, &drive.controller, &drive.harness, c.safety);
     Ok(Setup {
         components: Components::new(&paper.inflated),
         paper,
@@ -237,7 +236,7 @@ fn identity(
     c: &Config,
     cfg: &ExperimentConfig,
 ) -> Identity {
-    let (robot, drive) = (c.drive.robot, c.drive);
+    let (robot, drive) = (c.drive.robot.clone(), c.drive.clone());
     Identity {
         tool: smoothpath::output::tool(),
         world: w
@@ -290,7 +289,7 @@ fn run_trials(
     progress: Option<&Py<PyAny>>,
     keep: bool,
 ) -> PyResult<(Vec<String>, Vec<Trial>)> {
-    let stamp = s.stamp(py)?;
+    let stamp = s.stamp();
     let total = s.cfg.count();
     let done = AtomicUsize::new(0);
     let stop: Stop = Mutex::new(None);
@@ -307,11 +306,7 @@ fn run_trials(
     let (mut lines, mut kept) = (Vec::with_capacity(total), Vec::new());
     let mut sink = |chunk: &[Trial]| -> Result<(), ExperimentError> {
         for t in chunk {
-            let mut v = trial_record(t);
-            if let Value::Object(m) = &mut v {
-                m.extend(stamp.clone());
-            }
-            lines.push(v.to_string());
+            lines.push(TrialRecord::new(t, Some(&stamp)).to_line());
             if keep {
                 let mut t = t.clone();
                 t.compact();
@@ -370,13 +365,13 @@ fn write_set(
     smoothpath::output::write_atomic(&dir.join("trials.jsonl"), text.as_bytes())
         .map_err(|e| fail(e.to_string()))?;
     let world = &world.world;
-    let mut meta = json!({"world": world.name(), "seed": s.identity.seed,
-        "command": "smoothpath.experiment (Python)", "world_hash": s.identity.world_hash,
-        "map": world.semantics, "experiment": s.identity});
-    smoothpath::output::stamp_doc(&mut meta, "experiment");
-    if let (Value::Object(m), Value::Object(setup)) = (&mut meta, s.setup.clone()) {
-        m.extend(setup);
-    }
+    let mut meta = ExperimentMeta::new(
+        world.name().into(),
+        "smoothpath.experiment (Python)".into(),
+        &s.identity,
+        Some(s.setup.clone()),
+    );
+    meta.map = Some(world.semantics.clone());
     w.finish(&meta).map_err(|e| errors::batch(py, e))?;
     Ok(())
 }

@@ -80,7 +80,7 @@ impl Budget {
 }
 
 /// The checked pipeline configuration of a `Planner` or an `experiment` call.
-#[derive(Clone, Copy)]
+#[derive(Clone)]
 pub struct Config {
     pub params: PipelineParams,
     pub safety: Option<SafetyParams>,
@@ -231,8 +231,11 @@ impl Config {
         budget: Budget,
     ) -> PyResult<Self> {
         check_keys(py, kw)?;
-        let robot = robot.map_or_else(Default::default, |r| r.robot);
-        let drive = controller.cloned().unwrap_or_default().model(py, robot)?;
+        let robot = robot.map_or_else(Default::default, |r| r.robot.clone());
+        let drive = controller
+            .cloned()
+            .unwrap_or_default()
+            .model(py, robot.clone())?;
         let mut p = PipelineParams::for_robot(&robot);
         set_inflation(py, kw, &mut p)?;
         set_rrt(py, kw, &mut p, budget)?;
@@ -259,7 +262,7 @@ impl Config {
     /// The world prepared for this pipeline (inflation done once, without the GIL).
     pub fn prepare(&self, py: Python<'_>, world: &PyWorld) -> PyResult<Prepared> {
         let w = world.world.clone();
-        let c = *self;
+        let c = self.clone();
         let r = errors::detached(py, "Planner", move || match c.safety {
             Some(sp) => Prepared::for_drive(w, c.params, c.drive, sp),
             None => Prepared::new(w, c.params),

@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use serde_json::{Map, Value};
 
+use smoothpath::footprint::Footprint;
 use smoothpath::robot::Robot;
 use smoothpath::track::{Controller, Harness};
 use smoothpath::verify::DriveModel;
@@ -32,8 +33,7 @@ impl PyRobot {
         max_turn_rate: f64,
     ) -> PyResult<Self> {
         let robot = Robot {
-            length,
-            width,
+            footprint: Footprint::rectangle(length, width),
             max_speed,
             max_accel,
             max_turn_rate,
@@ -45,12 +45,12 @@ impl PyRobot {
     /// Length along the heading, metres.
     #[getter]
     fn length(&self) -> f64 {
-        self.robot.length
+        self.robot.footprint.extent().0
     }
     /// Width across the heading, metres.
     #[getter]
     fn width(&self) -> f64 {
-        self.robot.width
+        self.robot.footprint.extent().1
     }
     /// Speed limit, m/s.
     #[getter]
@@ -70,12 +70,12 @@ impl PyRobot {
     /// Radius of the inscribed circle, metres.
     #[getter]
     fn inscribed_radius(&self) -> f64 {
-        self.robot.inscribed_radius()
+        self.robot.footprint.inscribed_radius()
     }
     /// Radius of the circumscribed circle, metres.
     #[getter]
     fn circumscribed_radius(&self) -> f64 {
-        self.robot.circumscribed_radius()
+        self.robot.footprint.circumscribed_radius()
     }
 
     /// The footprint's corners at pose `(x, y, theta)` (metres, radians) as a `(4, 2)`
@@ -88,7 +88,7 @@ impl PyRobot {
         y: f64,
         theta: f64,
     ) -> Bound<'py, numpy::PyArray2<f64>> {
-        let c = self.robot.corners(x, y, theta);
+        let c = self.robot.footprint.outline(x, y, theta);
         let flat: Vec<f64> = c.iter().flat_map(|p| [p.x, p.y]).collect();
         crate::arrays::rows2(py, flat, 2)
     }
@@ -100,16 +100,18 @@ impl PyRobot {
 
     fn __repr__(&self) -> String {
         let r = &self.robot;
+        let (length, width) = r.footprint.extent();
         format!(
             "Robot(length={}, width={}, max_speed={}, max_accel={}, max_turn_rate={})",
-            r.length, r.width, r.max_speed, r.max_accel, r.max_turn_rate
+            length, width, r.max_speed, r.max_accel, r.max_turn_rate
         )
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
         let py = slf.py();
-        let r = slf.get().robot;
-        let args = (r.length, r.width, r.max_speed, r.max_accel, r.max_turn_rate);
+        let r = &slf.get().robot;
+        let (length, width) = r.footprint.extent();
+        let args = (length, width, r.max_speed, r.max_accel, r.max_turn_rate);
         PyTuple::new(
             py,
             [

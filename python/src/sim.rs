@@ -49,7 +49,9 @@ impl PySimulation {
         let robot = robot.unwrap_or(PyRobot {
             robot: Default::default(),
         });
-        let model = controller.unwrap_or_default().model(py, robot.robot)?;
+        let model = controller
+            .unwrap_or_default()
+            .model(py, robot.robot.clone())?;
         let sim = Simulation::new(&world.world, model.robot, model.controller)
             .with_harness(model.harness);
         Ok(PySimulation {

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::Args;
 
+use smoothpath::footprint::Footprint;
 use smoothpath::geom::Point;
 use smoothpath::inflate::{InflateParams, Shape};
 use smoothpath::params::ParamError;
@@ -196,7 +197,7 @@ pub struct PipelineArgs {
     /// --robot-width.
     #[arg(
         long,
-        default_value_t = Robot::default().length,
+        default_value_t = Footprint::default().extent().0,
         allow_negative_numbers = true,
         help_heading = "Beyond the paper"
     )]
@@ -333,11 +334,7 @@ impl PipelineArgs {
 
     /// The robot these flags describe (limits at their defaults).
     pub fn robot(&self) -> Robot {
-        Robot {
-            length: self.robot_length,
-            width: self.robot_width,
-            ..Robot::default()
-        }
+        Robot::with_footprint(Footprint::rectangle(self.robot_length, self.robot_width))
     }
 
     /// Checked safety parameters, if --safety is given. The safety flags are checked
@@ -377,7 +374,7 @@ impl PipelineArgs {
 
 /// Checked pipeline parameters of one invocation: what `--safety` and the pipeline,
 /// robot and controller flags ask for.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct PipelineConfig {
     /// The pipeline's stage parameters.
     pub params: PipelineParams,
@@ -393,7 +390,7 @@ impl PipelineConfig {
     /// survive the drive model's predicted run.
     pub fn prepare(&self, world: &Arc<World>) -> Result<Prepared> {
         match self.safety {
-            Some(sp) => Prepared::for_drive(world, self.params, self.drive, sp),
+            Some(sp) => Prepared::for_drive(world, self.params, self.drive.clone(), sp),
             None => Prepared::new(world, self.params),
         }
         .map_err(flag_error)
@@ -737,8 +734,7 @@ impl SimArgs {
     /// Builds the robot, the tracker and the harness; the library checks them.
     pub fn to_config(&self, pipeline: &PipelineArgs) -> Result<(Robot, Controller, Harness)> {
         let robot = Robot {
-            length: pipeline.robot_length,
-            width: pipeline.robot_width,
+            footprint: Footprint::rectangle(pipeline.robot_length, pipeline.robot_width),
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,

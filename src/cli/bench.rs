@@ -211,7 +211,7 @@ pub fn run(a: BenchArgs, inputs: &Inputs) -> Result<()> {
                 let mut p = a.pipeline.clone();
                 p.shortcut = shortcut;
                 p.optimise = optimise;
-                variants.push((name, p.prepare(&world, drive)?));
+                variants.push((name, p.prepare(&world, drive.clone())?));
             }
             let components = smoothpath::map::Components::new(&variants[0].1.inflated);
             let cfg = smoothpath::experiment::ExperimentConfig {

@@ -4,14 +4,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use serde_json::json;
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    controller_record, copy_records, find_map, params_hash, read_pairs_capped, read_records,
-    robot_record, run_batch, shard_indices, tool, utc_date, world_hash, write_figures,
-    write_ompl_log, write_results, Batch, Evaluator, ExperimentConfig, ExperimentError, Identity,
-    Journal, Next, OmplHeader, RecordFile, ResultsWriter, Resumed, Trials, JOURNAL, RESULT_FILES,
+    copy_records, find_map, params_hash, read_pairs_capped, read_records, run_batch, shard_indices,
+    tool, utc_date, world_hash, write_figures, write_ompl_log, write_results, Batch, Evaluator,
+    ExperimentConfig, ExperimentError, ExperimentMeta, Identity, Journal, Next, OmplHeader,
+    RecordFile, ResultsWriter, Resumed, Setup, Trials, JOURNAL, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::{resolve_out, Access, Committed, OutLock, ResultSet, Staged};
@@ -289,17 +288,18 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
     let components = Components::new(&paper.inflated);
     let safe = match safety {
         Some(sp) => Some(
-            Prepared::with_safety(&world, params, robot, sp)
-                .and_then(|p| p.verify_with(drive))
+            Prepared::with_safety(&world, params, robot.clone(), sp)
+                .and_then(|p| p.verify_with(drive.clone()))
                 .map_err(flag_error)?,
         ),
         None => None,
     };
     let eval = Evaluator {
-        sim: (!a.no_sim).then(|| Simulation::new(&world, robot, controller).with_harness(harness)),
+        sim: (!a.no_sim)
+            .then(|| Simulation::new(&world, robot.clone(), controller).with_harness(harness)),
         checker: Some(FootprintChecker::new(
             &world.obstacles,
-            robot,
+            robot.clone(),
             safety
                 .unwrap_or(SafetyParams {
                     clearance: 0.0,
@@ -363,8 +363,7 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
         }
         None => ((0, 1), out.join("trials.jsonl"), out.join(JOURNAL)),
     };
-    let setup = json!({"robot": robot_record(&robot, &controller),
-        "controller": controller_record(&controller, &harness), "safety": safety});
+    let setup = Setup::new(&robot, &controller, &harness, safety);
     let (mut journal, resumed) = Journal::open(
         &journal_file,
         Some(&done_file),
@@ -432,10 +431,8 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
         );
         return Ok(());
     }
-    let mut meta = json!({"world": world.name(), "seed": a.seed, "command": command_line(),
-        "world_hash": identity.world_hash, "map": world.semantics, "experiment": identity});
-    smoothpath::output::stamp_doc(&mut meta, "experiment");
-    extend(&mut meta, &setup);
+    let mut meta = ExperimentMeta::new(world.name().into(), command_line(), &identity, Some(setup));
+    meta.map = Some(world.semantics.clone());
     let set = set.expect("a result set is staged unless sharded");
     // The journal stays in `--out` as the durable copy of the finished trials until the
     // new set is in place: a kill or a failed write below loses none of them.
@@ -507,14 +504,15 @@ fn shown_bag(
 /// setup, success, physics contacts and clearance, the safety verdict against D_s — and
 /// where the full tables are (they are not printed: 200 trials make ≈ 650 lines).
 fn summary_text(
-    meta: &serde_json::Value,
+    meta: &ExperimentMeta,
     w: &smoothpath::experiment::Written,
     out: &std::path::Path,
 ) -> String {
     use smoothpath::human::{fixed, mm};
     let s = &w.summary;
-    let c = &meta["controller"];
-    let name = |k: &str| c[k].as_str().unwrap_or("?").to_string();
+    let controller = meta.setup.as_ref().map(|s| s.controller.controller);
+    let steering = controller.map_or("?".into(), |c| c.steering.to_string());
+    let heading = controller.map_or("?".into(), |c| c.heading.to_string());
     let pipeline = match &w.comparison {
         Some((rows, d, _)) if rows.len() > 1 => {
             format!("safety pipeline, D_s {} mm, beside the paper's", mm(*d))
@@ -525,10 +523,7 @@ fn summary_text(
     let pct = |k: usize, n: usize| 100.0 * k as f64 / n.max(1) as f64;
     let mut text = format!(
         "{}: {} trials ({pipeline}; controller {}, heading {})\n",
-        meta["world"].as_str().unwrap_or("?"),
-        s.trials,
-        name("steering"),
-        name("heading"),
+        meta.world, s.trials, steering, heading,
     );
     text.push_str(&format!(
         "  planned {} ({:.1} %), collision-free on the planning grid {}, repaired {}; smoothed ÷ raw length {}\n",
@@ -617,7 +612,7 @@ fn commit_ompl(staged: Option<Staged>, path: &Option<PathBuf>) -> Result<Option<
 fn stage_ompl(
     path: &std::path::Path,
     identity: &Identity,
-    setup: &serde_json::Value,
+    setup: &Setup,
     started: std::time::SystemTime,
     trials: &RecordFile,
 ) -> Result<Staged> {
@@ -627,13 +622,11 @@ fn stage_ompl(
         .ok()
         .or_else(|| std::env::var("HOSTNAME").ok())
         .unwrap_or_default();
-    let steering = setup["controller"]["steering"]
-        .as_str()
-        .unwrap_or("unknown");
-    let text = format!("{}\n{}", command_line(), setup);
+    let steering = setup.controller.controller.steering.to_string();
+    let text = format!("{}\n{}", command_line(), serde_json::to_value(setup)?);
     let header = OmplHeader {
         identity,
-        steering,
+        steering: &steering,
         setup: &text,
         total_seconds: started.elapsed().map_or(0.0, |d| d.as_secs_f64()),
         time_limit: find_map(trials, |t| t.plan.as_ref().ok()?.params.time_limit)?.unwrap_or(0.0),
@@ -743,22 +736,22 @@ fn begin_set(out: &std::path::Path, shown: &std::path::Path) -> Result<ResultSet
 }
 
 /// Adds the keys of the object `more` to the object `v`.
-fn extend(v: &mut serde_json::Value, more: &serde_json::Value) {
-    if let (Some(m), Some(more)) = (v.as_object_mut(), more.as_object()) {
-        m.extend(more.clone());
-    }
-}
-
 /// The `setup` (robot, controller, safety) of the first record of `file` (every record
 /// of one experiment has the same: its parameters are in the identity's hash).
-fn first_setup(file: &std::path::Path) -> Result<serde_json::Value> {
+fn first_setup(file: &std::path::Path) -> Result<Option<Setup>> {
     let mut line = Vec::new();
     let mut reader = std::io::BufReader::new(smoothpath::input::open_regular(file)?);
     let cap = smoothpath::input::MAX_RECORD_BYTES;
     smoothpath::input::read_line_capped(&mut reader, &mut line, cap, 1)?;
-    let v: serde_json::Value =
-        serde_json::from_slice(&line).with_context(|| format!("{}: line 1", file.display()))?;
-    Ok(v.get("setup").cloned().unwrap_or_default())
+    /// The one key read here.
+    #[derive(serde::Deserialize)]
+    struct WithSetup {
+        #[serde(default)]
+        setup: Option<Setup>,
+    }
+    let r: WithSetup = serde_json::from_slice(&line)
+        .with_context(|| format!("{}: line 1: setup", file.display()))?;
+    Ok(r.setup)
 }
 
 /// Runs `merge`.
@@ -771,10 +764,8 @@ pub fn merge(a: MergeArgs) -> Result<()> {
         .iter()
         .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
         .unwrap_or_default();
-    let mut meta = json!({"world": world, "seed": identity.seed, "command": command_line(),
-        "merged_from": a.files, "world_hash": identity.world_hash, "experiment": identity});
-    smoothpath::output::stamp_doc(&mut meta, "experiment");
-    extend(&mut meta, &first_setup(&a.files[0])?);
+    let mut meta = ExperimentMeta::new(world, command_line(), &identity, first_setup(&a.files[0])?);
+    meta.merged_from = Some(a.files.clone());
     let set = begin_set(&out, &a.out)?;
     let records = set.dir().join("trials.jsonl");
     smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))

@@ -7,7 +7,10 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 
 use smoothpath::map::load_scen_with;
-use smoothpath::scenario::{check_sizes, map_beside, run_problem, summary, ScenarioError};
+use smoothpath::plan::PlanError;
+use smoothpath::scenario::{
+    check_sizes, map_beside, run_problem, summary, ScenarioError, ScenarioRecord,
+};
 use smoothpath::sim::Simulation;
 
 use super::args::{Inputs, LimitArgs, Outputs, PipelineArgs, SimArgs};
@@ -128,13 +131,13 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
     let sim = (!a.no_sim).then(|| {
         Simulation::new(&world, drive.robot, drive.controller).with_harness(drive.harness)
     });
-    let records: Vec<serde_json::Value> = picked
+    let records: Vec<ScenarioRecord> = picked
         .par_iter()
         .map(|&(k, p)| run_problem(&prepared, sim.as_ref(), p, k, a.seed))
         .collect();
     let mut jsonl = Vec::new();
     for r in &records {
-        serde_json::to_writer(&mut jsonl, r)?;
+        jsonl.extend_from_slice(r.to_line().as_bytes());
         jsonl.push(b'\n');
     }
     let robot = match a.robot {
@@ -164,15 +167,17 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
 /// The scenario's end: counts on screen, and a failure exit when problems were not
 /// solved (1) or driven runs touched — exit 3 when `--require-clearance` /
 /// `--max-contacts` say what is allowed and a run broke them, else 1 for any contact.
-fn verdict(records: &[serde_json::Value], limits: &smoothpath::sim::Limits) -> Result<()> {
-    let failed: Vec<&serde_json::Value> = records.iter().filter(|r| r["solved"] != true).collect();
-    let runs: Vec<(u64, smoothpath::sim::SimReport)> = records
+fn verdict(records: &[ScenarioRecord], limits: &smoothpath::sim::Limits) -> Result<()> {
+    let failed: Vec<(usize, &PlanError)> = records
         .iter()
-        .filter_map(|r| Some((r["problem"].as_u64()?, r["runs"].as_array()?)))
-        .flat_map(|(k, runs)| {
-            runs.iter()
-                .filter(|run| run["path"] == "smoothed")
-                .filter_map(move |run| Some((k, serde_json::from_value(run.clone()).ok()?)))
+        .filter_map(|r| Some((r.problem, r.plan.as_ref().err()?)))
+        .collect();
+    let runs: Vec<(usize, &smoothpath::sim::SimReport)> = records
+        .iter()
+        .flat_map(|r| {
+            let runs = r.runs.iter().flatten();
+            runs.filter(|run| run.path == "smoothed")
+                .map(|run| (r.problem, run))
         })
         .collect();
     let touched = runs.iter().filter(|(_, r)| r.contacts > 0).count();
@@ -194,13 +199,11 @@ fn verdict(records: &[serde_json::Value], limits: &smoothpath::sim::Limits) -> R
         ));
     }
     eprintln!("{line}");
-    if let Some(first) = failed.first() {
+    if let Some((problem, error)) = failed.first() {
         bail!(
-            "{} of {} problems were not solved (first: problem {}: {})",
+            "{} of {} problems were not solved (first: problem {problem}: {error})",
             failed.len(),
             records.len(),
-            first["problem"],
-            first["error"].as_str().unwrap_or("?")
         );
     }
     if limits.min_clearance.is_some() || limits.max_contacts.is_some() {

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use clap::Args;
 use serde_json::Value;
 
-use smoothpath::experiment::{controller_record, robot_record};
+use smoothpath::experiment::Setup;
 use smoothpath::figure::{run_plots, sim_figure, Drawn, Requirement};
 use smoothpath::geom::Point;
 use smoothpath::pathfile::{parse_columns, Columns, PathFile};
@@ -249,7 +249,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
         controller,
         harness,
         ..
-    } = config.drive;
+    } = config.drive.clone();
     let limits = a.limits.limits()?;
     check_kinds(&a.paths)?;
     let cols = columns(&a.columns)?;
@@ -384,7 +384,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
             }
         }
     }
-    let sim = Simulation::new(&world, robot, controller).with_harness(harness);
+    let sim = Simulation::new(&world, robot.clone(), controller).with_harness(harness);
     let mut runs: Vec<SimReport> = Vec::new();
     for (name, pts, headings) in &paths {
         let route = Route {
@@ -504,6 +504,7 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
         super::args::add_bag(&mut outs, dir, bag);
     }
     if let Some(json_path) = &a.json {
+        let setup = Setup::new(&robot, &controller, &harness, None);
         let doc = SimulateDoc {
             tool: format!("smoothpath {}", env!("CARGO_PKG_VERSION")),
             version: env!("CARGO_PKG_VERSION"),
@@ -511,8 +512,9 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
             world: world.name(),
             world_hash: smoothpath::map::world_hash(&world.map),
             map: &world.semantics,
-            robot: robot_record(&robot, &controller),
-            controller: controller_record(&controller, &harness),
+            // Through `serde_json`'s map: keys sorted, as the document has always had them.
+            robot: serde_json::to_value(&setup.robot)?,
+            controller: serde_json::to_value(&setup.controller)?,
             plan: plan_json,
             runs: &runs,
         };

@@ -57,6 +57,9 @@ pub struct FootprintChecker {
     index: ObstacleIndex,
     field: DistanceField,
     robot: Robot,
+    /// The footprint's circumscribed radius about the rotation centre: how far a point
+    /// of it moves per radian of turn, and the disc that holds it at any heading.
+    reach: f64,
     required: f64,
     params: FootprintCheck,
 }
@@ -94,6 +97,7 @@ impl FootprintChecker {
         FootprintChecker {
             index: ObstacleIndex::build(obstacle_rects(grid)),
             field: DistanceField::new(grid),
+            reach: robot.footprint.circumscribed_radius(),
             robot,
             required: params.required,
             params,
@@ -128,14 +132,15 @@ impl FootprintChecker {
         if !finite_pose(p, theta) {
             return f64::NEG_INFINITY;
         }
-        self.index.clearance(&self.robot.corners(p.x, p.y, theta))
+        self.index
+            .clearance(&self.robot.footprint.place(p.x, p.y, theta))
     }
 
     /// `min(clearance, cap)` at pose (p, θ): exact below `cap` (see
     /// [`ObstacleIndex::clearance_capped`]).
     fn clearance_capped(&self, p: &Point, theta: f64, cap: f64) -> f64 {
         self.index
-            .clearance_capped(&self.robot.corners(p.x, p.y, theta), cap)
+            .clearance_capped(&self.robot.footprint.place(p.x, p.y, theta), cap)
     }
 
     /// `min(best, clearance at (p, θ))`. Below the minimum so far the capped value is the
@@ -154,7 +159,7 @@ impl FootprintChecker {
         if !finite_pose(p, theta) {
             return false;
         }
-        if self.field.lower_bound(p) >= self.robot.circumscribed_radius() + self.required {
+        if self.field.lower_bound(p) >= self.reach + self.required {
             return true;
         }
         // min(clearance, required) reaches `required` exactly when the clearance does, and
@@ -170,7 +175,7 @@ impl FootprintChecker {
         if !finite_pose(&p, pose[2]) {
             return (f64::NEG_INFINITY, true);
         }
-        let lb = self.field.lower_bound(&p) - self.robot.circumscribed_radius();
+        let lb = self.field.lower_bound(&p) - self.reach;
         if lb >= skip_above {
             (lb, false)
         } else {
@@ -182,8 +187,7 @@ impl FootprintChecker {
     /// mid-pose.
     fn reach_and_mid(&self, a: &[f64; 3], b: &[f64; 3]) -> (f64, [f64; 3]) {
         let dth = wrap_angle(b[2] - a[2]);
-        let reach =
-            (b[0] - a[0]).hypot(b[1] - a[1]) + self.robot.circumscribed_radius() * dth.abs();
+        let reach = (b[0] - a[0]).hypot(b[1] - a[1]) + self.reach * dth.abs();
         let mid = [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), a[2] + 0.5 * dth];
         (reach, mid)
     }
@@ -301,7 +305,7 @@ impl FootprintChecker {
         let (th, lo, hi) = range;
         let d = b - a;
         let len = d.norm();
-        let reach = self.robot.circumscribed_radius();
+        let reach = self.reach;
         let pose = |s: f64, h: f64| (a + d * s, th + h);
         let mut best = f64::INFINITY;
         let mut stack = vec![(0.0f64, 1.0f64, lo, hi)];
@@ -394,7 +398,7 @@ impl FootprintChecker {
             return f64::NEG_INFINITY;
         }
         let ranges = self.heading_ranges(samples);
-        let reach = self.robot.circumscribed_radius();
+        let reach = self.reach;
         let mut best = f64::INFINITY;
         for k in 1..samples.len() {
             let Some((th, lo, hi)) = ranges[k] else {

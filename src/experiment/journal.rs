@@ -6,18 +6,15 @@ use std::fs::{File, OpenOptions};
 use std::io::{BufReader, BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-use serde_json::{Map, Value};
-
-use super::record::{parse_line, RecordError};
-use super::write::stamped;
-use super::{Identity, Trial};
+use super::record::{parse_line, RecordError, Stamp, TrialRecord};
+use super::{Identity, Setup, Trial};
 
 /// An open journal: records already in it (read back on resume) and those appended.
 #[derive(Debug)]
 pub struct Journal {
     path: PathBuf,
     file: BufWriter<File>,
-    stamp: Map<String, Value>,
+    stamp: Stamp,
 }
 
 /// What resuming found in a journal.
@@ -43,7 +40,7 @@ impl Journal {
         finished: Option<&Path>,
         identity: &Identity,
         shard: (usize, usize),
-        setup: &Value,
+        setup: &Setup,
         indices: &[usize],
         resume: bool,
     ) -> Result<(Journal, Resumed), RecordError> {
@@ -64,8 +61,7 @@ impl Journal {
                 strict = true;
             }
         }
-        let mut stamp = super::stamp(serde_json::to_value(identity).ok().as_ref(), shard);
-        stamp.insert("setup".into(), setup.clone());
+        let stamp = super::stamp(identity, shard, setup);
         let keep = if resume && path.exists() {
             let (done, keep, torn) = read_back(path, identity, shard, indices, strict)?;
             resumed = Resumed { done, torn };
@@ -93,7 +89,8 @@ impl Journal {
 
     /// Appends one trial's record (call in trial order).
     pub fn append(&mut self, t: &Trial) -> std::io::Result<()> {
-        serde_json::to_writer(&mut self.file, &stamped(t, &self.stamp))?;
+        let line = TrialRecord::new(t, Some(&self.stamp)).to_line();
+        self.file.write_all(line.as_bytes())?;
         self.file.write_all(b"\n")
     }
 

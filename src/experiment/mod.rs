@@ -7,6 +7,7 @@
 mod compare;
 mod identity;
 mod journal;
+mod meta;
 mod ompl;
 mod record;
 mod run;
@@ -16,16 +17,17 @@ mod write;
 
 pub use run::{max_threads, run_batch, shard_indices, Batch, Shown, CHUNK, MAX_THREADS_PER_CORE};
 pub use write::{
-    controller_record, robot_record, sim_stats_md, stamp, write_figures, write_results,
-    ResultsWriter, Written, JOURNAL, RESULT_FILES,
+    sim_stats_md, stamp, write_figures, write_results, ResultsWriter, Written, JOURNAL,
+    RESULT_FILES,
 };
 
 pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
 pub use journal::{read_journal, Journal, Resumed};
+pub use meta::{ControllerSetup, ExperimentMeta, RobotSetup, Setup};
 pub use ompl::{utc_date, write_ompl_log, OmplHeader};
 pub use record::{
-    copy_records, parse_line, parse_record, parse_records, read_records, trial_record, RecordAt,
-    RecordError, Stamped,
+    copy_records, parse_line, parse_record, parse_records, parse_trial, read_records, trial_record,
+    RecordAt, RecordError, Stamp, Stamped, TrialRecord,
 };
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};

@@ -3,11 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use serde::{Deserialize, Serialize};
+use serde_json::value::RawValue;
 use serde_json::{json, Value};
 
-use super::{Identity, Trial};
+use super::{Identity, Metrics, Setup, Trial};
 use crate::geom::Point;
-use crate::pipeline::PlanReport;
+use crate::pipeline::{Outcome, PlanReport};
 use crate::plan::PlanError;
 use crate::sim::SimReport;
 
@@ -106,88 +108,167 @@ pub struct Stamped {
     pub line: usize,
 }
 
-/// A trial as one JSON object: its plan in the `plan --json` contract (or `error`), plus
-/// `trial`, `ok`, `seed`, (on failure `solved: false`, `termination`, `error` and the typed
-/// `failure`, as `plan --json` writes them), `start`, `goal`, `runs`, `footprint_clearance` and, when
-/// compared, the paper pipeline's record under `paper`.
-pub fn trial_record(t: &Trial) -> Value {
-    let mut v = match &t.plan {
-        Ok(p) => serde_json::to_value(p).unwrap_or(Value::Null),
-        // The failure shape of `plan --json` and scenario records: one for all three.
-        Err(e) => json!({"solved": false, "termination": e.termination(),
-                         "error": e.to_string(), "failure": e}),
-    };
-    if let Value::Object(m) = &mut v {
-        m.insert("trial".into(), json!(t.index));
-        m.insert("metrics".into(), json!(t.metrics()));
-        m.insert("schema".into(), json!(crate::output::schema("trial")));
-        m.insert("ok".into(), json!(t.plan.is_ok()));
-        m.insert("seed".into(), json!(t.seed));
-        m.insert("start".into(), json!([t.start.x, t.start.y]));
-        m.insert("goal".into(), json!([t.goal.x, t.goal.y]));
-        if !t.runs.is_empty() {
-            m.insert(
-                "runs".into(),
-                serde_json::to_value(&t.runs).unwrap_or(Value::Null),
-            );
-        }
-        if let Some(c) = t.footprint_clearance {
-            m.insert("footprint_clearance".into(), json!(c));
-        }
-        if let Some(b) = &t.baseline {
-            m.insert("paper".into(), trial_record(b));
-        }
-        if !t.sim_errors.is_empty() {
-            m.insert("sim_errors".into(), json!(t.sim_errors));
-        }
-        if let Some(a) = t.any_angle {
-            m.insert("any_angle".into(), json!(a));
+/// What every journaled record carries beside the trial: the experiment's identity, the
+/// shard that ran it, and the setup (robot, controller, safety) `merge` puts back into
+/// the tables' header.
+#[derive(Clone, Debug, Serialize)]
+pub struct Stamp {
+    /// The experiment's identity (`experiment`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub experiment: Option<Identity>,
+    /// The shard `[i, n]` (`[0, 1]` for a whole run).
+    pub shard: [usize; 2],
+    /// Robot, controller and safety (`setup`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub setup: Option<Setup>,
+}
+
+/// A trial's record as written (one line of `trials.jsonl`): its plan in the `plan
+/// --json` contract or the failure shape ([`FailureReport`]), then the trial's own keys,
+/// and, in a journal, the [`Stamp`]. Written through `serde_json`'s map, which sorts the
+/// keys, so records keep the bytes they have always had.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrialRecord<'a> {
+    /// The plan or why there is none.
+    #[serde(flatten)]
+    pub outcome: Outcome<'a>,
+    /// Trial index.
+    pub trial: usize,
+    /// MATLAB `plannerBenchmark` / `pathmetrics` names.
+    pub metrics: Metrics,
+    /// `smoothpath/trial/vN`.
+    pub schema: String,
+    /// Whether planning succeeded.
+    pub ok: bool,
+    /// Planner seed.
+    pub seed: u64,
+    /// Start, metres.
+    pub start: [f64; 2],
+    /// Goal, metres.
+    pub goal: [f64; 2],
+    /// Physics runs.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    pub runs: &'a [SimReport],
+    /// Smallest footprint clearance of the smoothed path as planned, metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub footprint_clearance: Option<f64>,
+    /// The same trial through the paper's pipeline, when compared.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub paper: Option<Box<TrialRecord<'a>>>,
+    /// Physics runs that could not run.
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    pub sim_errors: &'a [String],
+    /// Any-angle length on the planning grid, metres.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub any_angle: Option<f64>,
+    /// The journal's stamp.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub stamp: Option<&'a Stamp>,
+}
+
+impl<'a> TrialRecord<'a> {
+    /// The record of `t`, stamped with `stamp` when journaled.
+    pub fn new(t: &'a Trial, stamp: Option<&'a Stamp>) -> Self {
+        TrialRecord {
+            outcome: Outcome::of(&t.plan),
+            trial: t.index,
+            metrics: t.metrics(),
+            schema: crate::output::schema("trial"),
+            ok: t.plan.is_ok(),
+            seed: t.seed,
+            start: [t.start.x, t.start.y],
+            goal: [t.goal.x, t.goal.y],
+            runs: &t.runs,
+            footprint_clearance: t.footprint_clearance,
+            paper: t
+                .baseline
+                .as_deref()
+                .map(|b| Box::new(TrialRecord::new(b, None))),
+            sim_errors: &t.sim_errors,
+            any_angle: t.any_angle,
+            stamp,
         }
     }
-    v
+
+    /// The record as one line of JSON, keys sorted (the bytes records have always had).
+    pub fn to_line(&self) -> String {
+        serde_json::to_value(self)
+            .unwrap_or(Value::Null)
+            .to_string()
+    }
 }
 
-fn point(v: &Value) -> Option<Point> {
-    Some(Point::new(v.get(0)?.as_f64()?, v.get(1)?.as_f64()?))
+/// A trial as one JSON object (see [`TrialRecord`]): its plan in the `plan --json`
+/// contract (or the failure shape), plus `trial`, `ok`, `seed`, `start`, `goal`, `runs`,
+/// `footprint_clearance` and, when compared, the paper pipeline's record under `paper`.
+pub fn trial_record(t: &Trial) -> Value {
+    serde_json::to_value(TrialRecord::new(t, None)).unwrap_or(Value::Null)
 }
 
-/// Reads a trial back from its record.
-pub fn parse_record(v: &Value) -> Result<Trial, String> {
-    let index = v["trial"].as_u64().ok_or("no `trial` index")? as usize;
-    let seed = v["seed"].as_u64().ok_or("no `seed`")?;
-    let start = point(&v["start"]).ok_or("no `start`")?;
-    let goal = point(&v["goal"]).ok_or("no `goal`")?;
-    let plan = if v["ok"].as_bool() == Some(true) {
-        Ok(serde_json::from_value::<PlanReport>(v.clone()).map_err(|e| format!("plan: {e}"))?)
+/// A trial record as read back: the trial's own keys typed; the plan is read from the
+/// same text as a [`PlanReport`] when `ok`, and a compared `paper` record likewise.
+#[derive(Deserialize)]
+struct TrialIn<'a> {
+    trial: usize,
+    seed: u64,
+    start: [f64; 2],
+    goal: [f64; 2],
+    ok: bool,
+    #[serde(default)]
+    failure: Option<PlanError>,
+    #[serde(default)]
+    runs: Vec<SimReport>,
+    #[serde(default)]
+    footprint_clearance: Option<f64>,
+    #[serde(default, borrow)]
+    paper: Option<&'a RawValue>,
+    #[serde(default)]
+    sim_errors: Vec<String>,
+    #[serde(default)]
+    any_angle: Option<f64>,
+}
+
+/// The stamp of a record as read back.
+#[derive(Deserialize)]
+struct StampIn {
+    #[serde(default)]
+    experiment: Option<Identity>,
+    shard: Option<[usize; 2]>,
+}
+
+/// Reads a trial back from the text of its record.
+pub fn parse_trial(text: &str) -> Result<Trial, String> {
+    let r: TrialIn = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    let plan = if r.ok {
+        Ok(serde_json::from_str::<PlanReport>(text).map_err(|e| format!("plan: {e}"))?)
     } else {
-        Err(serde_json::from_value::<PlanError>(v["failure"].clone())
-            .map_err(|e| format!("failure: {e}"))?)
+        Err(r
+            .failure
+            .ok_or("failure: no `failure` in a failed trial's record")?)
     };
-    let runs: Vec<SimReport> = match v.get("runs") {
-        Some(r) => serde_json::from_value(r.clone()).map_err(|e| format!("runs: {e}"))?,
-        None => Vec::new(),
-    };
-    let baseline = match v.get("paper") {
+    let baseline = match r.paper {
         Some(p) => Some(Box::new(
-            parse_record(p).map_err(|e| format!("paper: {e}"))?,
+            parse_trial(p.get()).map_err(|e| format!("paper: {e}"))?,
         )),
         None => None,
     };
     Ok(Trial {
-        index,
-        seed,
-        start,
-        goal,
+        index: r.trial,
+        seed: r.seed,
+        start: Point::new(r.start[0], r.start[1]),
+        goal: Point::new(r.goal[0], r.goal[1]),
         plan,
-        runs,
-        footprint_clearance: v["footprint_clearance"].as_f64(),
+        runs: r.runs,
+        footprint_clearance: r.footprint_clearance,
         baseline,
-        sim_errors: match v.get("sim_errors") {
-            Some(e) => serde_json::from_value(e.clone()).map_err(|e| format!("sim_errors: {e}"))?,
-            None => Vec::new(),
-        },
-        any_angle: v["any_angle"].as_f64(),
+        sim_errors: r.sim_errors,
+        any_angle: r.any_angle,
     })
+}
+
+/// Reads a trial back from its record as a JSON value.
+pub fn parse_record(v: &Value) -> Result<Trial, String> {
+    parse_trial(&v.to_string())
 }
 
 /// Parses one JSON Lines record (`path` and the 1-based `line` name it in errors).
@@ -197,23 +278,18 @@ pub fn parse_line(path: &Path, line: usize, text: &str) -> Result<Stamped, Recor
         line,
         message,
     };
-    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
-    let identity = match v.get("experiment") {
-        Some(e) => serde_json::from_value::<Identity>(e.clone())
-            .map_err(|e| bad(format!("experiment: {e}")))?,
-        None => {
-            return Err(RecordError::NoIdentity {
-                path: path.to_path_buf(),
-                line,
-            })
-        }
+    let st: StampIn = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    let Some(identity) = st.experiment else {
+        return Err(RecordError::NoIdentity {
+            path: path.to_path_buf(),
+            line,
+        });
     };
-    let shard: [usize; 2] =
-        serde_json::from_value(v["shard"].clone()).map_err(|e| bad(format!("shard: {e}")))?;
+    let shard = st.shard.ok_or_else(|| bad("shard: no `shard`".into()))?;
     if shard[1] == 0 || shard[0] >= shard[1] {
         return Err(bad(format!("shard {:?} is not I/N with I < N", shard)));
     }
-    let trial = parse_record(&v).map_err(bad)?;
+    let trial = parse_trial(text).map_err(bad)?;
     // The per-trial seed is recomputed, so an edited or corrupted record is refused
     // instead of silently changing the tables.
     let want = crate::rng::trial_seed(identity.seed, trial.index as u64);

@@ -11,37 +11,21 @@ use super::tables::{
     SimAcc, SimTableCsv, SimTableMd, SummaryAcc, Table, Table2Csv, Table2Md, Table3Csv, Table3Md,
 };
 use super::{
-    comparison_md, trial_record, ExperimentError, PipelineStats, Shown, SimStats, Summary, Trial,
+    comparison_md, ExperimentError, ExperimentMeta, Identity, PipelineStats, Setup, Shown,
+    SimStats, Stamp, Summary, Trial,
 };
 use crate::figure::{plan_figure, sim_figure, Drawn};
 use crate::output::{write_atomic, write_atomic_with};
 use crate::pipeline::Prepared;
 use crate::robot::Robot;
 use crate::stats::Spill;
-use crate::track::{Controller, Harness};
+use crate::track::Controller;
 
 fn json_err(e: serde_json::Error) -> ExperimentError {
     ExperimentError::Config {
         name: "json",
         reason: e.to_string(),
     }
-}
-
-/// The `robot` JSON object: the robot plus the heading mode it drives with (the key
-/// the contract has always had).
-pub fn robot_record(robot: &Robot, controller: &Controller) -> Value {
-    let mut v = serde_json::to_value(robot).unwrap_or(Value::Null);
-    v["heading"] = json!(controller.heading);
-    v
-}
-
-/// The `controller` JSON object: tracker parameters and harness settings in one.
-pub fn controller_record(controller: &Controller, harness: &Harness) -> Value {
-    let mut v = serde_json::to_value(controller).unwrap_or(Value::Null);
-    if let (Value::Object(m), Ok(Value::Object(h))) = (&mut v, serde_json::to_value(harness)) {
-        m.extend(h);
-    }
-    v
 }
 
 /// Markdown table of the physics statistics (clearances in mm, "—" where no run was).
@@ -137,23 +121,14 @@ fn write_experiment_json(
     w.write_all(b"}\n")
 }
 
-/// The experiment identity and shard that every record carries, for `merge`.
-pub fn stamp(identity: Option<&Value>, shard: (usize, usize)) -> serde_json::Map<String, Value> {
-    let mut m = serde_json::Map::new();
-    if let Some(id) = identity {
-        m.insert("experiment".into(), id.clone());
+/// The stamp every journaled record carries: the experiment's identity, the shard and
+/// the setup, for `merge`.
+pub fn stamp(identity: &Identity, shard: (usize, usize), setup: &Setup) -> Stamp {
+    Stamp {
+        experiment: Some(identity.clone()),
+        shard: [shard.0, shard.1],
+        setup: Some(setup.clone()),
     }
-    m.insert("shard".into(), json!([shard.0, shard.1]));
-    m
-}
-
-/// A trial's record with the `stamp` keys added.
-pub(super) fn stamped(t: &Trial, stamp: &serde_json::Map<String, Value>) -> Value {
-    let mut v = trial_record(t);
-    if let Value::Object(m) = &mut v {
-        m.extend(stamp.clone());
-    }
-    v
 }
 
 /// A result file written a row at a time into a temporary file beside it, renamed into
@@ -353,7 +328,7 @@ impl ResultsWriter {
     }
 
     /// Writes the rest of the set: `meta` (an object) is the head of `experiment.json`.
-    pub fn finish(mut self, meta: &Value) -> Result<Written, ExperimentError> {
+    pub fn finish(mut self, meta: &ExperimentMeta) -> Result<Written, ExperimentError> {
         let out = self.out.clone();
         let s = self.summary.finish();
         let stats = self.sim.finish()?;
@@ -386,7 +361,7 @@ impl ResultsWriter {
             write_atomic(&path, comparison_md(rows, *d, *tol).as_bytes())
                 .map_err(|source| ExperimentError::Write { path, source })?;
         }
-        let mut json = meta.clone();
+        let mut json = serde_json::to_value(meta).map_err(json_err)?;
         json["summary"] = serde_json::to_value(&s).map_err(json_err)?;
         if has_runs {
             json["sim_summary"] = serde_json::to_value(&stats).map_err(json_err)?;
@@ -433,7 +408,7 @@ pub struct Written {
 /// [`ResultsWriter`], so the trials are never held (compacted trials suffice).
 pub fn write_results(
     out: &Path,
-    meta: &Value,
+    meta: &ExperimentMeta,
     trials: &(impl Trials + ?Sized),
 ) -> Result<Written, ExperimentError> {
     let mut w = ResultsWriter::begin(out)?;
@@ -442,17 +417,16 @@ pub fn write_results(
 }
 
 /// `tables.md` up to Table 2: the title, command, controller and the comparison.
-fn tables_head(meta: &Value, cmp: Option<&(Vec<PipelineStats>, f64, f64)>) -> String {
+fn tables_head(meta: &ExperimentMeta, cmp: Option<&(Vec<PipelineStats>, f64, f64)>) -> String {
     let mut md = format!(
         "# Experiment on `{}`\n\nCommand: `{}`\n\n",
-        meta["world"].as_str().unwrap_or(""),
-        meta["command"].as_str().unwrap_or("")
+        meta.world, meta.command
     );
-    if let Some(c) = meta.get("controller") {
+    if let Some(s) = &meta.setup {
+        let c = &s.controller.controller;
         md.push_str(&format!(
             "Controller: steering `{}`, heading `{}`.\n\n",
-            c["steering"].as_str().unwrap_or("?"),
-            c["heading"].as_str().unwrap_or("?")
+            c.steering, c.heading
         ));
     }
     if let Some((rows, d, tol)) = cmp {

@@ -206,20 +206,20 @@ impl<'a> Figure<'a> {
     }
 
     /// A footprint outline (or filled, for contacts).
-    pub fn footprint(&mut self, corners: [Point; 4], c: colour::Rgb, filled: bool, label: &str) {
-        self.extent.extend_from_slice(&corners);
+    pub fn footprint(&mut self, outline: Vec<Point>, c: colour::Rgb, filled: bool, label: &str) {
+        self.extent.extend_from_slice(&outline);
         if filled {
-            self.marks.push(Mark::Filled(corners.to_vec(), c));
+            self.marks.push(Mark::Filled(outline, c));
         } else {
-            self.marks.push(Mark::Outline(corners.to_vec(), c, 1));
+            self.marks.push(Mark::Outline(outline, c, 1));
         }
         self.key(label, Key::Box(c, filled));
     }
 
     /// A highlighted footprint (the minimum-clearance pose): three times as thick.
-    pub fn pose(&mut self, corners: [Point; 4], c: colour::Rgb, label: &str) {
-        self.extent.extend_from_slice(&corners);
-        self.marks.push(Mark::Outline(corners.to_vec(), c, 3));
+    pub fn pose(&mut self, outline: Vec<Point>, c: colour::Rgb, label: &str) {
+        self.extent.extend_from_slice(&outline);
+        self.marks.push(Mark::Outline(outline, c, 3));
         self.key(label, Key::Thick(c));
     }
 
@@ -742,12 +742,12 @@ pub fn sim_figure<'a>(
         };
         let stride = ((every / run.dt).round() as usize).max(1);
         for (i, s) in traj.iter().enumerate() {
-            let corners = robot.corners(s[1], s[2], s[3]);
+            let outline = || robot.footprint.outline(s[1], s[2], s[3]);
             if run.contact_flags.get(i).copied().unwrap_or(false) {
-                f.footprint(corners, colour::CONTACT, true, "footprint in contact");
+                f.footprint(outline(), colour::CONTACT, true, "footprint in contact");
             } else if i % stride == 0 {
                 f.footprint(
-                    corners,
+                    outline(),
                     c,
                     false,
                     &format!("{}: footprint every {every} s", run.path),
@@ -771,7 +771,7 @@ pub fn sim_figure<'a>(
         }
         let p = run.min_clearance_pose;
         f.pose(
-            robot.corners(p[0], p[1], p[2]),
+            robot.footprint.outline(p[0], p[1], p[2]),
             c,
             &format!(
                 "{}: min clearance {} mm here",

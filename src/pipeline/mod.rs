@@ -15,7 +15,10 @@ mod report;
 mod standard;
 mod timing;
 
-pub use report::{ControlReport, ParamsReport, PathReport, PlanReport, SmoothedReport, Timing};
+pub use report::{
+    ControlReport, FailureReport, Outcome, ParamsReport, PathReport, PlanReport, SmoothedReport,
+    Timing,
+};
 use timing::micros;
 pub use timing::retry;
 
@@ -75,7 +78,7 @@ impl PipelineParams {
     /// The paper's parameters for `robot`: the square element is the robot's width (Eq. 3).
     pub fn for_robot(robot: &Robot) -> Self {
         let mut p = PipelineParams::default();
-        p.inflate.width = robot.width;
+        p.inflate.width = robot.footprint.inflation_width();
         p
     }
 
@@ -315,7 +318,7 @@ impl Prepared {
         model: DriveModel,
         safety: SafetyParams,
     ) -> Result<Self, ParamError> {
-        Self::with_safety(world, params, model.robot, safety)?.verify_with(model)
+        Self::with_safety(world, params, model.robot.clone(), safety)?.verify_with(model)
     }
 
     /// [`Prepared::for_drive`] with the default controller and harness
@@ -346,7 +349,8 @@ impl Prepared {
         if params.optimise {
             // Wider margins next: the rectangle turning at a corner of the seed reaches out
             // to its circumscribed radius, beyond the inscribed disc of the planning grid.
-            let extra = (robot.circumscribed_radius() - robot.inscribed_radius())
+            let extra = (robot.footprint.circumscribed_radius()
+                - robot.footprint.inscribed_radius())
                 / prepared.world.resolution();
             let mut m = OPTIMISE_MARGIN_CELLS;
             for cells in [extra / 2.0, extra, 2.0 * extra] {
@@ -363,9 +367,13 @@ impl Prepared {
         }
         prepared.safety = Some(Safety {
             params: safety,
+            checker: FootprintChecker::new(
+                &prepared.world.obstacles,
+                robot.clone(),
+                safety.check(),
+            ),
+            drive: DriveModel::new(robot.clone()),
             robot,
-            checker: FootprintChecker::new(&prepared.world.obstacles, robot, safety.check()),
-            drive: DriveModel::new(robot),
         });
         Ok(prepared)
     }
@@ -386,7 +394,7 @@ impl Prepared {
         if model.robot != s.robot {
             return Err(ParamError::new(
                 "robot_length",
-                model.robot.length,
+                model.robot.footprint.extent().0,
                 "the driving robot must be the one the safety checks use",
             ));
         }
@@ -423,7 +431,7 @@ impl Prepared {
         let model = self
             .safety
             .as_ref()
-            .map_or(DriveModel::new(Robot::default()), |s| s.drive);
+            .map_or(DriveModel::new(Robot::default()), |s| s.drive.clone());
         crate::sim::Simulation::new(&self.world, model.robot, model.controller)
             .with_harness(model.harness)
     }
@@ -473,7 +481,7 @@ mod tests {
         let robot = Robot::default();
         let safety = SafetyParams::default();
         let make = |preview: f64| {
-            let mut model = DriveModel::new(robot);
+            let mut model = DriveModel::new(robot.clone());
             model.controller.heading_preview = preview;
             Prepared::for_drive(&world, PipelineParams::default(), model, safety).map(|_| ())
         };

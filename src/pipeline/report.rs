@@ -334,3 +334,50 @@ fn solved() -> Termination {
 fn yes() -> bool {
     true
 }
+/// The failure shape every record shares — `plan --json`, scenario and trial records:
+/// `solved: false`, the OMPL-style `termination`, the message in `error` and the typed
+/// cause in `failure`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FailureReport {
+    /// Always `false`: the query has no plan.
+    pub solved: bool,
+    /// Which budget ran out, or `failed` for a rejected or proven-unsolvable query.
+    pub termination: Termination,
+    /// The message, as the CLI prints it.
+    pub error: String,
+    /// The typed cause (`kind` and `detail`).
+    pub failure: crate::plan::PlanError,
+}
+
+impl FailureReport {
+    /// The report of `e`.
+    pub fn new(e: &crate::plan::PlanError) -> Self {
+        FailureReport {
+            solved: false,
+            termination: e.termination(),
+            error: e.to_string(),
+            failure: e.clone(),
+        }
+    }
+}
+
+/// A query's outcome as a record embeds it (flattened): the plan's contract, or the
+/// failure shape.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum Outcome<'a> {
+    /// The plan (`solved: true`, paths, parameters, timing, …).
+    Solved(&'a PlanReport),
+    /// Why there is none.
+    Failed(FailureReport),
+}
+
+impl<'a> Outcome<'a> {
+    /// The outcome of a planning call whose report is `plan`.
+    pub fn of(plan: &'a Result<PlanReport, crate::plan::PlanError>) -> Self {
+        match plan {
+            Ok(p) => Outcome::Solved(p),
+            Err(e) => Outcome::Failed(FailureReport::new(e)),
+        }
+    }
+}

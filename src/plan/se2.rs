@@ -355,7 +355,7 @@ impl Heuristic {
         let w = ((hi.x - lo.x) / cell).ceil().max(1.0) as usize;
         let h = ((hi.y - lo.y) / cell).ceil().max(1.0) as usize;
         let res = c.field().resolution();
-        let need = c.robot().inscribed_radius() + required;
+        let need = c.robot().footprint.inscribed_radius() + required;
         let slack = 2.0 * res * std::f64::consts::SQRT_2 + cell * std::f64::consts::FRAC_1_SQRT_2;
         let free: Vec<bool> = (0..w * h)
             .map(|k| {

@@ -421,7 +421,7 @@ fn write_step(
         t_ns,
         &odom,
     )?;
-    let corners = robot.corners(x, y, th);
+    let corners = robot.footprint.outline(x, y, th);
     let footprint = msg::PolygonStamped {
         header: header(frame, t_ns),
         polygon: msg::Polygon {
@@ -469,7 +469,7 @@ fn write_step(
 
 /// The footprint's outline where a contact began: a red line strip, kept for the rest
 /// of the replay.
-fn contact_marker(frame: &str, ns: &str, id: i32, corners: &[Point; 4], t_ns: u64) -> msg::Marker {
+fn contact_marker(frame: &str, ns: &str, id: i32, corners: &[Point], t_ns: u64) -> msg::Marker {
     let mut points: Vec<msg::Point3> = corners
         .iter()
         .map(|c| msg::Point3 {

@@ -3,6 +3,7 @@
 use rapier2d::prelude::*;
 
 use crate::collision::ObstacleIndex;
+use crate::footprint::Footprint;
 use crate::geom::Point;
 use crate::map::Rect;
 use crate::robot::Robot;
@@ -30,6 +31,15 @@ fn v2(x: f64, y: f64) -> Vector {
     Vector::new(x as f32, y as f32)
 }
 
+/// The rapier collider of a footprint, about the body's origin (the rotation centre).
+fn collider(footprint: &Footprint) -> ColliderBuilder {
+    match footprint {
+        Footprint::Rectangle { length, width } => {
+            ColliderBuilder::cuboid((length / 2.0) as f32, (width / 2.0) as f32)
+        }
+    }
+}
+
 impl PhysicsScene {
     /// Builds the scene: fixed colliders for `obstacles`, and the robot at the given pose.
     pub fn new(obstacles: Vec<Rect>, robot: &Robot, start: Point, theta: f64, dt: f64) -> Self {
@@ -52,19 +62,17 @@ impl PhysicsScene {
             lo = Point::new(lo.x.min(r.min.x), lo.y.min(r.min.y));
             hi = Point::new(hi.x.max(r.max.x), hi.y.max(r.max.y));
         }
-        let (hx, hy) = robot.half_extents();
         let body = RigidBodyBuilder::dynamic()
             .translation(v2(start.x, start.y))
             .rotation(theta as f32)
             .ccd_enabled(true)
             .can_sleep(false);
-        let (robot_body, robot_collider) =
-            world.insert(body, ColliderBuilder::cuboid(hx as f32, hy as f32));
+        let (robot_body, robot_collider) = world.insert(body, collider(&robot.footprint));
         PhysicsScene {
             world,
             robot_body,
             robot_collider,
-            robot: *robot,
+            robot: robot.clone(),
             index: ObstacleIndex::build(obstacles),
         }
     }
@@ -117,8 +125,12 @@ impl PhysicsScene {
     /// nearest obstacle rectangle, metres; negative is penetration depth.
     pub fn clearance(&self) -> f64 {
         let st = self.state();
-        self.index
-            .clearance(&self.robot.corners(st.position.x, st.position.y, st.theta))
+        self.index.clearance(
+            &self
+                .robot
+                .footprint
+                .place(st.position.x, st.position.y, st.theta),
+        )
     }
 }
 

@@ -35,8 +35,8 @@ pub fn world_where(name: &str, w: f64, h: f64, blocked: impl Fn(f64, f64) -> boo
 pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
     use parry2d::math::{Pose, Vector};
     use parry2d::{query, shape::Cuboid};
-    let (hx, hy) = robot.half_extents();
-    let a = Cuboid::new(Vector::new(hx as f32, hy as f32));
+    let (length, width) = robot.footprint.extent();
+    let a = Cuboid::new(Vector::new((length / 2.0) as f32, (width / 2.0) as f32));
     let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
     let b = Cuboid::new(Vector::new(
         ((r.max.x - r.min.x) / 2.0) as f32,
