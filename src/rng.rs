@@ -26,6 +26,39 @@ pub fn trial_seed(seed: u64, k: u64) -> u64 {
     splitmix64(splitmix64(seed) ^ splitmix64(k.wrapping_add(0x5EED)))
 }
 
+/// The named streams of one seed ([`Rng::new`]'s `stream`): every random choice of a
+/// query or trial draws from one of these, and each lives in a range of its own, so no
+/// two stages, attempts or seed grids ever share a stream for any parameter value the
+/// pipeline accepts (attempts stay below `ATTEMPTS_PER_ROUND` × `VERIFY_REPLANS` + the
+/// SE(2) stages, far under 400; seed grids number under ten).
+pub mod stream {
+    /// RRT-Connect's draws on attempt `attempt` of a query: 0 for the first (the paper's
+    /// single pass), 101, 102, … for re-plans.
+    pub fn rrt(attempt: u64) -> u64 {
+        if attempt == 0 {
+            0
+        } else {
+            100 + attempt
+        }
+    }
+
+    /// An experiment trial's start and goal draw (its seed is the trial's).
+    pub const PAIRS: u64 = 1;
+
+    /// The shortcut stage's draws on attempt `attempt`: 2, 1002, 2002, …
+    pub fn shortcut(attempt: u64) -> u64 {
+        2 + 1000 * attempt
+    }
+
+    /// The optimisation mode's shortcut of its seed path from seed grid `k`: 500 + k.
+    pub fn seed_shortcut(k: u64) -> u64 {
+        500 + k
+    }
+
+    /// The built-in world generators' draws.
+    pub const WORLD: u64 = 7;
+}
+
 /// The crate's random number generator.
 #[derive(Clone, Debug)]
 pub struct Rng(ChaCha8Rng);
@@ -91,6 +124,21 @@ impl TryRng for Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_named_streams_never_meet() {
+        // Every attempt a query can make (rounds × attempts per round, plus the SE(2)
+        // stages' attempt numbers), every seed grid, the pairs and the worlds: all distinct.
+        let attempts = (crate::safety::ATTEMPTS_PER_ROUND * 4 + 20) as u64;
+        let mut all: Vec<u64> = (0..attempts).map(stream::rrt).collect();
+        all.extend((0..attempts).map(stream::shortcut));
+        all.extend((0..10).map(stream::seed_shortcut));
+        all.extend([stream::PAIRS, stream::WORLD]);
+        let n = all.len();
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), n);
+    }
 
     #[test]
     fn stream_is_pinned() {

@@ -318,7 +318,7 @@ pub fn trial_pair(
             reason: format!("trial {k} has no pair ({} given)", pairs.len()),
         });
     }
-    let mut rng = Rng::new(trial_seed(cfg.seed, k as u64), 1);
+    let mut rng = Rng::new(trial_seed(cfg.seed, k as u64), crate::rng::stream::PAIRS);
     components
         .sample_pair(
             &prepared.inflated,

@@ -162,7 +162,7 @@ pub fn office_grid(name: &str, n: usize, resolution: f64) -> OccupancyMap {
 /// `clutter`: 10 m × 10 m at 0.02 m/px with random rectangles and discs (fixed seed).
 pub fn clutter() -> OccupancyMap {
     let mut c = Canvas::new("clutter", 10.0, 10.0, 0.02);
-    let mut rng = Rng::new(2024, 7);
+    let mut rng = Rng::new(2024, crate::rng::stream::WORLD);
     for _ in 0..22 {
         let (w, h) = (rng.uniform(0.2, 1.1), rng.uniform(0.2, 1.1));
         let (x, y) = (rng.uniform(0.3, 9.7 - w), rng.uniform(0.3, 9.7 - h));
@@ -185,7 +185,7 @@ pub fn maze() -> OccupancyMap {
     let mut east = vec![true; n * n];
     let mut north = vec![true; n * n];
     let mut seen = vec![false; n * n];
-    let mut rng = Rng::new(31337, 7);
+    let mut rng = Rng::new(31337, crate::rng::stream::WORLD);
     let mut stack = vec![(0usize, 0usize)];
     seen[0] = true;
     while let Some(&(i, j)) = stack.last() {

@@ -11,7 +11,7 @@ use crate::geom::{Point, Vector};
 use crate::map::Grid;
 use crate::plan::anyangle::{nudged, theta_star, AnyAngle};
 use crate::plan::{PlanError, Planner, RawPath, RrtConnect, RrtParams, Tree};
-use crate::rng::Rng;
+use crate::rng::{stream, Rng};
 use crate::track::HeadingMode;
 use crate::validity::{collisions, Checker};
 
@@ -37,15 +37,9 @@ impl Prepared {
         // length, searched only when there is a band to pull or a plan to judge.
         let shortest = std::cell::OnceCell::new();
         let shortest = || shortest.get_or_init(|| theta_star(&self.inflated, start, goal));
-        if let Some(safety) = &self.safety {
-            for k in 0..BAND_EXTRA.len() as u64 {
-                let Some(path) = shortest() else { break };
-                let band = Source::TautBand;
-                let r = self.safety_round(safety, q, k, band, Some(path));
-                if let Some(p) = r.ok().filter(met) {
-                    passing.push(p);
-                    break;
-                }
+        if self.safety.is_some() {
+            if let Some(path) = shortest() {
+                passing.extend(self.band_plan(q, path));
             }
         }
         let far = |b: Option<&Plan>| match b {
@@ -59,22 +53,10 @@ impl Prepared {
         if !passing.is_empty() && !far(passing.first()) {
             return Ok(charged(passing.swap_remove(0), t));
         }
-        // `attempt` k selects seed grid k. The first passing seed within 2 % of the
+        // The first passing seed within 2 % of the
         // shortest passing one wins: a margin can close a gap and force a detour, while
         // the last seed (the planning grid itself) is often followed as a polyline.
-        for k in 0..self.seed_grids.len() as u64 {
-            let seeded = match &self.safety {
-                None => self
-                    .plan_once(&self.inflated, q, k, Source::AnyAngle, None)
-                    .ok()
-                    .filter(|p| p.collision_free),
-                Some(safety) => self
-                    .safety_round(safety, q, k, Source::AnyAngle, None)
-                    .ok()
-                    .filter(met),
-            };
-            passing.extend(seeded);
-        }
+        passing.extend(self.seed_plans(q));
         let shortest = passing.iter().map(len).fold(f64::INFINITY, f64::min);
         let mut best = passing
             .into_iter()
@@ -106,6 +88,34 @@ impl Prepared {
                 grid: self.seed_grids.len(),
             })),
         }
+    }
+
+    /// The taut band's plan: the first band width (`BAND_EXTRA`) whose plan keeps the
+    /// requirement, pulled from the planning grid's Theta* `path`.
+    fn band_plan(&self, q: Query, path: &AnyAngle) -> Option<Plan> {
+        let safety = self.safety.as_ref()?;
+        (0..BAND_EXTRA.len() as u64).find_map(|k| {
+            let r = self.safety_round(safety, q, k, Source::TautBand, Some(path));
+            r.ok().filter(|p| p.safety.as_ref().is_some_and(|s| s.met))
+        })
+    }
+
+    /// The passing plans of the any-angle seeds, seed grid by seed grid (`attempt` k
+    /// selects seed grid k): collision-free on the planning grid in the paper mode,
+    /// keeping the requirement in the safety mode.
+    fn seed_plans(&self, q: Query) -> Vec<Plan> {
+        (0..self.seed_grids.len() as u64)
+            .filter_map(|k| match &self.safety {
+                None => self
+                    .plan_once(&self.inflated, q, k, Source::AnyAngle, None)
+                    .ok()
+                    .filter(|p| p.collision_free),
+                Some(safety) => self
+                    .safety_round(safety, q, k, Source::AnyAngle, None)
+                    .ok()
+                    .filter(|p| p.safety.as_ref().is_some_and(|s| s.met)),
+            })
+            .collect()
     }
 
     /// The optimisation mode's raw path: Theta* on the seed grid, both ends free there.
@@ -146,7 +156,7 @@ impl Prepared {
         let a = theta_star(grid, start, goal).ok_or(PlanError::NoSeedPath { grid: k })?;
         let points = nudged(grid, &a.points);
         let points = crate::geom::densify(&points, SEED_SPACING_CELLS * grid.resolution())?;
-        let mut rng = Rng::new(seed, 500 + k as u64);
+        let mut rng = Rng::new(seed, stream::seed_shortcut(k as u64));
         Ok(RawPath {
             points: splice_failing(c, points, &self.params.rrt, &mut rng)?,
             trees: [Tree::new(start), Tree::new(goal)],

@@ -12,12 +12,12 @@ use std::time::Instant;
 use crate::geom::Point;
 use crate::map::Grid;
 use crate::plan::anyangle::AnyAngle;
-use crate::plan::{plan_se2, PlanError, Planner, RrtConnect, Se2Params};
+use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, Se2Params};
 use crate::prune::{prune, Pruned};
-use crate::rng::Rng;
+use crate::rng::{stream, Rng};
 use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyReport};
 use crate::shortcut::shortcut;
-use crate::smooth::{follow_polyline, repair};
+use crate::smooth::{follow_polyline, repair, Repaired};
 use crate::track::HeadingMode;
 use crate::validity::{collisions, Checker};
 use crate::verify::verify_route;
@@ -78,48 +78,10 @@ impl Prepared {
         // The disc search or the spline could not meet the requirement: search with the
         // heading, then smooth and verify that path the same way.
         let fallback = self.se2_fallback(safety, start, goal, seed, &mut timing);
-        match fallback {
-            Ok(p) => {
-                accumulate(&mut timing, &p.timing);
-                let s = p.safety.as_ref().expect("safety report");
-                if s.met {
-                    return Ok(with_timing(p, timing));
-                }
-                Err(PlanError::Unsafe {
-                    reason: format!(
-                        "{}; the SE(2) fallback's path: {}",
-                        bare(&primary_err),
-                        unmet_reason(s)
-                    ),
-                    primary: Some(Box::new(primary_err)),
-                    fallback: None,
-                })
-            }
-            Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
-                if matches!(
-                    primary_err,
-                    PlanError::NoPath(_) | PlanError::TimeLimit { .. }
-                ) =>
-            {
-                Err(e)
-            }
-            // The footprint fits at no heading at an end: that is why no path exists
-            // (unless the end is already refused by the planning grid, which says more).
-            Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. }))
-                if !matches!(
-                    primary_err,
-                    PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
-                ) =>
-            {
-                Err(e)
-            }
-            Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
-                reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
-                primary: Some(Box::new(primary_err)),
-                fallback: Some(Box::new(e)),
-            }),
-            Err(_) => Err(primary_err),
+        if let Ok(p) = &fallback {
+            accumulate(&mut timing, &p.timing);
         }
+        settle_fallback(primary_err, fallback).map(|p| with_timing(p, timing))
     }
 
     /// The SE(2) fallback: the default search, then a coarser one when the first runs out
@@ -201,6 +163,21 @@ impl Prepared {
             |p: &Plan| accumulate(&mut timing, &p.timing),
         )?;
         best.timing = timing.unwrap_or_default();
+        best.safety = Some(self.safety_report(safety, &mut best, round, source, replans)?);
+        Ok(best)
+    }
+
+    /// The safety stage of a round's plan: the planned footprint clearance (D_s +
+    /// tolerance at the tracker's headings), then, when it holds, the verdict of the
+    /// driving controller's predicted run. Both add their time to the plan's.
+    fn safety_report(
+        &self,
+        safety: &Safety,
+        best: &mut Plan,
+        round: u64,
+        source: Source,
+        replans: usize,
+    ) -> Result<SafetyReport, PlanError> {
         let t_check = Instant::now();
         let samples = &best.smoothed.samples;
         let min = match &best.smoothed.headings {
@@ -249,12 +226,13 @@ impl Prepared {
                 round: round as usize,
             });
         }
-        best.safety = Some(report);
-        Ok(best)
+        Ok(report)
     }
 
     /// One pass of the pipeline with checker `c`; `attempt` selects the planner's seed
-    /// stream (0 for the first attempt); `path` is the taut band's Theta* path.
+    /// stream (0 for the first attempt); `path` is the taut band's Theta* path. The
+    /// stages in order: the raw path from `source`, the optional shortcut, the prune, the
+    /// smoothing with its repair; each takes the previous stage's value.
     pub(super) fn plan_once<C: Checker + ?Sized>(
         &self,
         c: &C,
@@ -263,96 +241,21 @@ impl Prepared {
         source: Source,
         path: Option<&AnyAngle>,
     ) -> Result<Plan, PlanError> {
-        let Query { start, goal, seed } = q;
-        let p = &self.params;
         let t0 = Instant::now();
-        let raw = match (source, &self.safety) {
-            (Source::Se2Search, Some(s)) => plan_se2(
-                &s.checker,
-                &Se2Params {
-                    sideways: s.drive.controller.heading == HeadingMode::Planned,
-                    taut: p.optimise,
-                    ..se2_stage(attempt / 10)
-                },
-                s.params.required(),
-                start,
-                goal,
-                c.bounds(),
-            )?,
-            (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed)?,
-            (Source::TautBand, Some(s)) => {
-                let path = path.ok_or_else(|| PlanError::Param {
-                    name: "source".into(),
-                    value: source.to_string(),
-                    reason: "needs the any-angle path it pulls taut".into(),
-                })?;
-                band_seed(&self.inflated, s, start, goal, attempt, path)?
-            }
-            // The footprint sources need the safety pipeline's checker: asked of a paper
-            // pipeline they are a caller's mistake, said as such, never a silent RRT-Connect.
-            (Source::Se2Search | Source::TautBand, None) => {
-                return Err(PlanError::Param {
-                    name: "source".into(),
-                    value: source.to_string(),
-                    reason: "needs the safety pipeline".into(),
-                })
-            }
-            (Source::RrtConnect, _) => {
-                let mut rng = Rng::new(seed, if attempt == 0 { 0 } else { 100 + attempt });
-                RrtConnect::new(p.rrt).plan(c, start, goal, &mut rng)?
-            }
-        };
+        let raw = self.raw_path(c, q, attempt, source, path)?;
         let plan_us = micros(t0);
         let ts = Instant::now();
-        // A shortcut would drop the planned headings' vertices. The optimisation mode
-        // shortcuts its RRT-Connect fallback whether or not the stage was asked for.
-        let shortcut = p
-            .shortcut
-            .or(p.optimise.then_some(DEFAULT_SHORTCUT_ROUNDS))
-            .filter(|_| raw.headings.is_none() && matches!(source, Source::RrtConnect))
-            .map(|rounds| {
-                let mut rng = Rng::new(seed, 2 + 1000 * attempt);
-                shortcut(c, &raw.points, rounds, &mut rng)
-            });
+        let shortcut = self.shortcut_stage(c, &raw, q.seed, attempt, source);
         let shortcut_us = if shortcut.is_some() { micros(ts) } else { 0.0 };
         let base = shortcut.as_deref().unwrap_or(&raw.points);
         let t1 = Instant::now();
-        // The SE(2) path's vertices are where it turns in place, each proven: keep them all.
-        let pruned = match source {
-            Source::Se2Search | Source::TautBand => Pruned {
-                points: base.to_vec(),
-                indices: (0..base.len()).collect(),
-                threshold: 0.0,
-                collision_splits: 0,
-            },
-            Source::RrtConnect | Source::AnyAngle => prune(base, &p.prune, Some(c)),
-        };
+        let pruned = self.prune_stage(c, base, source);
         let prune_us = micros(t1);
         let t2 = Instant::now();
-        // A path planned with headings is followed as planned (its legs and turns are
-        // proven); a spline would lose the headings.
-        let smoothed = match &raw.headings {
-            Some(h) => follow_polyline(c, &pruned.points, Some(h), &p.smooth, 0.01, None),
-            None => {
-                let first = repair(
-                    c,
-                    base,
-                    &pruned.points,
-                    &pruned.indices,
-                    &p.smooth,
-                    &p.repair,
-                );
-                // Proven polylines (the SE(2) search's, the any-angle seed's) are followed as
-                // they are when no spline of them passes.
-                if source != Source::RrtConnect && !first.collision_free {
-                    follow_polyline(c, &pruned.points, None, &p.smooth, 0.01, Some(first))
-                } else {
-                    first
-                }
-            }
-        };
+        let smoothed = self.smooth_stage(c, &raw, base, &pruned, source);
         let smooth_us = micros(t2);
-        let max_curvature = p
+        let max_curvature = self
+            .params
             .smooth
             .times()
             .iter()
@@ -360,9 +263,9 @@ impl Prepared {
             .fold(0.0, f64::max);
         let collision_free = collisions(&self.inflated, &smoothed.samples).is_empty();
         Ok(Plan {
-            seed,
-            start,
-            goal,
+            seed: q.seed,
+            start: q.start,
+            goal: q.goal,
             source,
             raw,
             shortcut,
@@ -381,6 +284,166 @@ impl Prepared {
                 verify: 0.0,
             },
         })
+    }
+
+    /// The raw path of one attempt from `source`.
+    fn raw_path<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        q: Query,
+        attempt: u64,
+        source: Source,
+        path: Option<&AnyAngle>,
+    ) -> Result<RawPath, PlanError> {
+        let Query { start, goal, seed } = q;
+        let needs = |reason: &str| PlanError::Param {
+            name: "source".into(),
+            value: source.to_string(),
+            reason: reason.into(),
+        };
+        match (source, &self.safety) {
+            (Source::Se2Search, Some(s)) => plan_se2(
+                &s.checker,
+                &Se2Params {
+                    sideways: s.drive.controller.heading == HeadingMode::Planned,
+                    taut: self.params.optimise,
+                    ..se2_stage(attempt / 10)
+                },
+                s.params.required(),
+                start,
+                goal,
+                c.bounds(),
+            ),
+            (Source::AnyAngle, _) => self.any_angle_seed(c, start, goal, attempt as usize, seed),
+            (Source::TautBand, Some(s)) => {
+                let path = path.ok_or_else(|| needs("needs the any-angle path it pulls taut"))?;
+                band_seed(&self.inflated, s, start, goal, attempt, path)
+            }
+            // The footprint sources need the safety pipeline's checker: asked of a paper
+            // pipeline they are a caller's mistake, said as such, never a silent RRT-Connect.
+            (Source::Se2Search | Source::TautBand, None) => Err(needs("needs the safety pipeline")),
+            (Source::RrtConnect, _) => {
+                let mut rng = Rng::new(seed, stream::rrt(attempt));
+                RrtConnect::new(self.params.rrt).plan(c, start, goal, &mut rng)
+            }
+        }
+    }
+
+    /// The shortcut stage, when asked for (or in the optimisation mode's RRT-Connect
+    /// fallback). A shortcut would drop the planned headings' vertices, so a path with
+    /// headings, or from any planner but RRT-Connect, is not shortcut.
+    fn shortcut_stage<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        raw: &RawPath,
+        seed: u64,
+        attempt: u64,
+        source: Source,
+    ) -> Option<Vec<Point>> {
+        let p = &self.params;
+        p.shortcut
+            .or(p.optimise.then_some(DEFAULT_SHORTCUT_ROUNDS))
+            .filter(|_| raw.headings.is_none() && matches!(source, Source::RrtConnect))
+            .map(|rounds| {
+                let mut rng = Rng::new(seed, stream::shortcut(attempt));
+                shortcut(c, &raw.points, rounds, &mut rng)
+            })
+    }
+
+    /// The prune stage. The SE(2) path's and the taut band's vertices are where they turn
+    /// or bend, each proven: they are all kept.
+    fn prune_stage<C: Checker + ?Sized>(&self, c: &C, base: &[Point], source: Source) -> Pruned {
+        match source {
+            Source::Se2Search | Source::TautBand => Pruned {
+                points: base.to_vec(),
+                indices: (0..base.len()).collect(),
+                threshold: 0.0,
+                collision_splits: 0,
+            },
+            Source::RrtConnect | Source::AnyAngle => prune(base, &self.params.prune, Some(c)),
+        }
+    }
+
+    /// The smoothing stage with its repair. A path planned with headings is followed as
+    /// planned (its legs and turns are proven); a spline would lose the headings. Proven
+    /// polylines (the SE(2) search's, the any-angle seed's) are followed as they are when
+    /// no spline of them passes.
+    fn smooth_stage<C: Checker + ?Sized>(
+        &self,
+        c: &C,
+        raw: &RawPath,
+        base: &[Point],
+        pruned: &Pruned,
+        source: Source,
+    ) -> Repaired {
+        let p = &self.params;
+        if let Some(h) = &raw.headings {
+            return follow_polyline(c, &pruned.points, Some(h), &p.smooth, 0.01, None);
+        }
+        let first = repair(
+            c,
+            base,
+            &pruned.points,
+            &pruned.indices,
+            &p.smooth,
+            &p.repair,
+        );
+        if source != Source::RrtConnect && !first.collision_free {
+            follow_polyline(c, &pruned.points, None, &p.smooth, 0.01, Some(first))
+        } else {
+            first
+        }
+    }
+}
+
+/// The answer once the SE(2) fallback ran after the disc-based rounds failed with
+/// `primary_err`: its plan when it keeps the requirement; otherwise the error that says
+/// most — the fallback's own when it proves or budgets what the primary could not, the
+/// primary's with the fallback's cause beside it, or the primary's alone.
+fn settle_fallback(
+    primary_err: PlanError,
+    fallback: Result<Plan, PlanError>,
+) -> Result<Plan, PlanError> {
+    match fallback {
+        Ok(p) => {
+            let s = p.safety.as_ref().expect("safety report");
+            if s.met {
+                return Ok(p);
+            }
+            Err(PlanError::Unsafe {
+                reason: format!(
+                    "{}; the SE(2) fallback's path: {}",
+                    bare(&primary_err),
+                    unmet_reason(s)
+                ),
+                primary: Some(Box::new(primary_err)),
+                fallback: None,
+            })
+        }
+        Err(e @ PlanError::Se2Exhausted(_)) | Err(e @ PlanError::Se2Budget(_))
+            if matches!(
+                primary_err,
+                PlanError::NoPath(_) | PlanError::TimeLimit { .. }
+            ) =>
+        {
+            Err(e)
+        }
+        // The footprint fits at no heading at an end: that is why no path exists
+        // (unless the end is already refused by the planning grid, which says more).
+        Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. }))
+            if !matches!(
+                primary_err,
+                PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
+            ) =>
+        {
+            Err(e)
+        }
+        Err(e @ PlanError::Se2Budget(_)) => Err(PlanError::Unsafe {
+            reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
+            primary: Some(Box::new(primary_err)),
+            fallback: Some(Box::new(e)),
+        }),
+        Err(_) => Err(primary_err),
     }
 }
 
