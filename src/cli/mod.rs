@@ -10,6 +10,7 @@ mod plan;
 mod progress;
 mod scenario;
 mod simulate;
+mod summary;
 
 use clap::{Parser, Subcommand};
 

@@ -124,7 +124,7 @@ pub struct Stamp {
 }
 
 /// A trial's record as written (one line of `trials.jsonl`): its plan in the `plan
-/// --json` contract or the failure shape ([`FailureReport`]), then the trial's own keys,
+/// --json` contract or the failure shape ([`crate::pipeline::FailureReport`]), then the trial's own keys,
 /// and, in a journal, the [`Stamp`]. Written through `serde_json`'s map, which sorts the
 /// keys, so records keep the bytes they have always had.
 #[derive(Clone, Debug, Serialize)]

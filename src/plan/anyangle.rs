@@ -177,73 +177,19 @@ fn key(f: f64) -> u64 {
 /// vertex id first.
 pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
     let sight = Sight::new(grid);
-    let (w, h) = (grid.width() as i64, grid.height() as i64);
-    let n_lattice = ((w + 1) * (h + 1)) as usize;
-    let (s_id, g_id) = (n_lattice, n_lattice + 1);
-    let su = sight.units(&start);
-    let gu = sight.units(&goal);
-    let pos = |id: usize| -> (i64, i64) {
-        match id {
-            _ if id == s_id => su,
-            _ if id == g_id => gu,
-            _ => ((id as i64 % (w + 1)) * SCALE, (id as i64 / (w + 1)) * SCALE),
-        }
-    };
+    let l = Lattice::new(grid, &sight, start, goal);
+    let (s_id, g_id, gu) = (l.s_id, l.g_id, l.gu);
     let dist = |a: (i64, i64), b: (i64, i64)| {
         (((a.0 - b.0) as f64).powi(2) + ((a.1 - b.1) as f64).powi(2)).sqrt() / SCALE as f64
     };
-    let cell_of = |p: (i64, i64)| (p.0.div_euclid(SCALE), p.1.div_euclid(SCALE));
-    let corners = |c: (i64, i64)| {
-        [(0, 0), (1, 0), (0, 1), (1, 1)].map(|(di, dj)| ((c.1 + dj) * (w + 1) + c.0 + di) as usize)
-    };
-    let (start_corners, goal_corners) = (corners(cell_of(su)), corners(cell_of(gu)));
-    let neighbours = |v: usize, out: &mut Vec<usize>| {
-        out.clear();
-        if v == s_id || v == g_id {
-            out.extend(if v == s_id {
-                start_corners
-            } else {
-                goal_corners
-            });
-            out.push(if v == s_id { g_id } else { s_id });
-            return;
-        }
-        let (i, j) = (v as i64 % (w + 1), v as i64 / (w + 1));
-        for (di, dj) in [
-            (-1, -1),
-            (0, -1),
-            (1, -1),
-            (-1, 0),
-            (1, 0),
-            (-1, 1),
-            (0, 1),
-            (1, 1),
-        ] {
-            let (a, b) = (i + di, j + dj);
-            if a >= 0 && b >= 0 && a <= w && b <= h {
-                out.push((b * (w + 1) + a) as usize);
-            }
-        }
-        if start_corners.contains(&v) {
-            out.push(s_id);
-        }
-        if goal_corners.contains(&v) {
-            out.push(g_id);
-        }
-    };
-    let usable = |id: usize| {
-        id >= n_lattice || {
-            let p = pos(id);
-            sight.vertex_ok(p.0 / SCALE, p.1 / SCALE)
-        }
-    };
-    let mut g = vec![f64::INFINITY; n_lattice + 2];
-    let mut parent = vec![u32::MAX; n_lattice + 2];
-    let mut closed = vec![false; n_lattice + 2];
+    let pos = |id: usize| l.pos(id);
+    let mut g = vec![f64::INFINITY; l.n_lattice + 2];
+    let mut parent = vec![u32::MAX; l.n_lattice + 2];
+    let mut closed = vec![false; l.n_lattice + 2];
     let mut heap = BinaryHeap::new();
     g[s_id] = 0.0;
     parent[s_id] = s_id as u32;
-    heap.push(Reverse((key(dist(su, gu)), s_id)));
+    heap.push(Reverse((key(dist(l.su, gu)), s_id)));
     let mut expansions = 0;
     let mut nbrs: Vec<usize> = Vec::with_capacity(10);
     while let Some(Reverse((f, s))) = heap.pop() {
@@ -253,7 +199,7 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
         let ps = parent[s] as usize;
         // The trusted parent: check it now; otherwise the best closed neighbour that sees s.
         if ps != s && !sight.visible(pos(ps), pos(s)) {
-            neighbours(s, &mut nbrs);
+            l.neighbours(s, &mut nbrs);
             let best = nbrs
                 .iter()
                 .filter(|&&n| closed[n] && sight.visible(pos(n), pos(s)))
@@ -278,9 +224,9 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
             break;
         }
         let ps = parent[s] as usize;
-        neighbours(s, &mut nbrs);
+        l.neighbours(s, &mut nbrs);
         for &t in &nbrs {
-            if closed[t] || !usable(t) {
+            if closed[t] || !l.usable(&sight, t) {
                 continue;
             }
             let tp = pos(t);
@@ -295,33 +241,136 @@ pub fn theta_star(grid: &Grid, start: Point, goal: Point) -> Option<AnyAngle> {
     if !closed[g_id] {
         return None;
     }
-    let mut ids = vec![g_id];
-    while *ids.last().unwrap() != s_id {
-        ids.push(parent[*ids.last().unwrap()] as usize);
-    }
-    ids.reverse();
-    let res = grid.resolution();
-    let o = grid.origin();
-    let mut points: Vec<Point> = ids
-        .iter()
-        .map(|&id| match id {
-            _ if id == s_id => start,
-            _ if id == g_id => goal,
-            _ => {
-                let (x, y) = pos(id);
-                Point::new(
-                    o.x + (x / SCALE) as f64 * res,
-                    o.y + (y / SCALE) as f64 * res,
-                )
-            }
-        })
-        .collect();
-    points.dedup();
+    let points = l.path(grid, &parent, start, goal);
     Some(AnyAngle {
         length: crate::geom::path_length(&points),
         points,
         expansions,
     })
+}
+
+/// The vertices Theta* searches: the grid's cell corners (ids row by row over the
+/// `(w + 1) × (h + 1)` lattice), then the start and the goal, each joined to the corners
+/// of its cell and to the other.
+struct Lattice {
+    w: i64,
+    h: i64,
+    n_lattice: usize,
+    s_id: usize,
+    g_id: usize,
+    /// Start and goal in the line-of-sight units.
+    su: (i64, i64),
+    gu: (i64, i64),
+    start_corners: [usize; 4],
+    goal_corners: [usize; 4],
+}
+
+impl Lattice {
+    fn new(grid: &Grid, sight: &Sight, start: Point, goal: Point) -> Self {
+        let (w, h) = (grid.width() as i64, grid.height() as i64);
+        let n_lattice = ((w + 1) * (h + 1)) as usize;
+        let (su, gu) = (sight.units(&start), sight.units(&goal));
+        let cell_of = |p: (i64, i64)| (p.0.div_euclid(SCALE), p.1.div_euclid(SCALE));
+        let corners = |c: (i64, i64)| {
+            [(0, 0), (1, 0), (0, 1), (1, 1)]
+                .map(|(di, dj)| ((c.1 + dj) * (w + 1) + c.0 + di) as usize)
+        };
+        Lattice {
+            w,
+            h,
+            n_lattice,
+            s_id: n_lattice,
+            g_id: n_lattice + 1,
+            su,
+            gu,
+            start_corners: corners(cell_of(su)),
+            goal_corners: corners(cell_of(gu)),
+        }
+    }
+
+    /// Vertex `id` in line-of-sight units.
+    fn pos(&self, id: usize) -> (i64, i64) {
+        let w = self.w;
+        match id {
+            _ if id == self.s_id => self.su,
+            _ if id == self.g_id => self.gu,
+            _ => ((id as i64 % (w + 1)) * SCALE, (id as i64 / (w + 1)) * SCALE),
+        }
+    }
+
+    /// The neighbours of `v` into `out`: eight lattice neighbours (and the start or the
+    /// goal when `v` is a corner of its cell); the start and goal see their cell's corners
+    /// and each other.
+    fn neighbours(&self, v: usize, out: &mut Vec<usize>) {
+        let (w, h) = (self.w, self.h);
+        out.clear();
+        if v == self.s_id || v == self.g_id {
+            out.extend(if v == self.s_id {
+                self.start_corners
+            } else {
+                self.goal_corners
+            });
+            out.push(if v == self.s_id { self.g_id } else { self.s_id });
+            return;
+        }
+        let (i, j) = (v as i64 % (w + 1), v as i64 / (w + 1));
+        for (di, dj) in [
+            (-1, -1),
+            (0, -1),
+            (1, -1),
+            (-1, 0),
+            (1, 0),
+            (-1, 1),
+            (0, 1),
+            (1, 1),
+        ] {
+            let (a, b) = (i + di, j + dj);
+            if a >= 0 && b >= 0 && a <= w && b <= h {
+                out.push((b * (w + 1) + a) as usize);
+            }
+        }
+        if self.start_corners.contains(&v) {
+            out.push(self.s_id);
+        }
+        if self.goal_corners.contains(&v) {
+            out.push(self.g_id);
+        }
+    }
+
+    /// Whether a path may pass vertex `id` (the start and goal always).
+    fn usable(&self, sight: &Sight, id: usize) -> bool {
+        id >= self.n_lattice || {
+            let p = self.pos(id);
+            sight.vertex_ok(p.0 / SCALE, p.1 / SCALE)
+        }
+    }
+
+    /// The path to the goal through `parent`, in metres (repeated points dropped).
+    fn path(&self, grid: &Grid, parent: &[u32], start: Point, goal: Point) -> Vec<Point> {
+        let mut ids = vec![self.g_id];
+        while *ids.last().unwrap() != self.s_id {
+            ids.push(parent[*ids.last().unwrap()] as usize);
+        }
+        ids.reverse();
+        let res = grid.resolution();
+        let o = grid.origin();
+        let mut points: Vec<Point> = ids
+            .iter()
+            .map(|&id| match id {
+                _ if id == self.s_id => start,
+                _ if id == self.g_id => goal,
+                _ => {
+                    let (x, y) = self.pos(id);
+                    Point::new(
+                        o.x + (x / SCALE) as f64 * res,
+                        o.y + (y / SCALE) as f64 * res,
+                    )
+                }
+            })
+            .collect();
+        points.dedup();
+        points
+    }
 }
 
 /// `points` made valid for the planners' half-open cells: each interior vertex, and each

@@ -189,6 +189,91 @@ impl Search<'_> {
     }
 }
 
+impl Search<'_> {
+    /// The start at every lattice heading that keeps the requirement: the first nodes.
+    fn start_nodes(&self) -> Vec<Node> {
+        (0..self.p.headings)
+            .filter_map(|k| {
+                let q = [self.start.x, self.start.y, self.theta(k)];
+                let clr = self.clr(&q);
+                (clr >= self.required).then_some(Node {
+                    q,
+                    k,
+                    g: 0.0,
+                    clr,
+                    parent: u32::MAX,
+                    mv: TURN,
+                })
+            })
+            .collect()
+    }
+
+    /// Refuses an end no heading can take as such, not as a search that found nothing:
+    /// the start when no start pose was kept (`no_start`), the goal when none of its
+    /// headings keeps the requirement. The best clearance is finite (`f64::MIN` at worst),
+    /// so the error survives a JSON record and is read back.
+    fn refuse_ends(&self, no_start: bool, goal: Point) -> Result<(), PlanError> {
+        let best_at = |p: Point| {
+            (0..self.p.headings)
+                .map(|k| self.clr(&[p.x, p.y, self.theta(k)]))
+                .fold(f64::MIN, f64::max)
+        };
+        if no_start {
+            return Err(PlanError::StartNoPose {
+                point: self.start,
+                required: self.required,
+                best: best_at(self.start),
+                headings: self.p.headings,
+            });
+        }
+        let goal_best = best_at(goal);
+        if goal_best < self.required {
+            return Err(PlanError::GoalNoPose {
+                point: goal,
+                required: self.required,
+                best: goal_best,
+                headings: self.p.headings,
+            });
+        }
+        Ok(())
+    }
+
+    /// The analytic expansion from node `id` (as hybrid A* shoots Reeds–Shepp curves):
+    /// turn in place toward the goal and drive straight to it (or, sideways, drive at the
+    /// heading held); the finished path when that motion keeps the requirement.
+    fn shoot(&self, nodes: &[Node], id: u32, goal: Point, expansions: usize) -> Option<RawPath> {
+        let n = &nodes[id as usize];
+        if self.p.sideways {
+            shot_sideways(self, &n.q, n.clr, goal)
+                .and_then(|h| finish_sideways(self, nodes, id, goal, h, expansions))
+        } else if shot(self, &n.q, n.clr, goal) {
+            finish(self, nodes, id, self.start, goal, expansions)
+        } else {
+            None
+        }
+    }
+
+    /// The moves from pose `q` at heading index `k`: a step forward (with `sideways`, in
+    /// each of eight directions about the heading), and a turn in place to each
+    /// neighbouring heading. Each with its new heading index, length and move code.
+    fn successors(&self, q: &[f64; 3], k: u16) -> Vec<([f64; 3], u16, f64, u8)> {
+        let p = &self.p;
+        let dth = TAU / p.headings as f64;
+        let directions = if p.sideways { 8 } else { 1 };
+        let mut succ: Vec<([f64; 3], u16, f64, u8)> = (0..directions)
+            .map(|d| {
+                let phi = q[2] + d as f64 * TAU / 8.0;
+                let to = [q[0] + p.step * phi.cos(), q[1] + p.step * phi.sin(), q[2]];
+                (to, k, p.step, d)
+            })
+            .collect();
+        for kn in [(k + 1) % p.headings, (k + p.headings - 1) % p.headings] {
+            succ.push(([q[0], q[1], self.theta(kn)], kn, p.turn_cost * dth, TURN));
+        }
+        succ
+    }
+}
+
 /// Plans from `start` to `goal`, every motion keeping `required` clearance for
 /// `checker`'s footprint, inside `bounds`. The raw path is the polyline of the drive legs
 /// (vertices where the heading changes); `iterations` counts expansions.
@@ -212,50 +297,15 @@ pub fn plan_se2(
     let heur = Heuristic::new(checker, required, goal, bounds, params.step);
     let h = |q: &[f64; 3]| heur.at(q, goal) * params.weight;
     let key = |f: f64| (f * 1e6) as i64;
-    let mut nodes: Vec<Node> = Vec::new();
+    let mut nodes = s.start_nodes();
     let mut best: HashMap<Bin, f64> = HashMap::new();
     let mut closed: HashMap<Bin, ()> = HashMap::new();
     let mut open: BinaryHeap<Reverse<(i64, u32)>> = BinaryHeap::new();
-    for k in 0..params.headings {
-        let q = [start.x, start.y, s.theta(k)];
-        let clr = s.clr(&q);
-        if clr >= required {
-            open.push(Reverse((key(h(&q)), nodes.len() as u32)));
-            best.insert(s.bin(&q, k), 0.0);
-            nodes.push(Node {
-                q,
-                k,
-                g: 0.0,
-                clr,
-                parent: u32::MAX,
-                mv: TURN,
-            });
-        }
+    for (id, n) in nodes.iter().enumerate() {
+        open.push(Reverse((key(h(&n.q)), id as u32)));
+        best.insert(s.bin(&n.q, n.k), 0.0);
     }
-    // An end no heading can take is refused as such, not as a search that found nothing.
-    // Finite (f64::MIN at worst), so the error survives a JSON record and is read back.
-    let best_at = |p: Point| {
-        (0..params.headings)
-            .map(|k| s.clr(&[p.x, p.y, s.theta(k)]))
-            .fold(f64::MIN, f64::max)
-    };
-    if nodes.is_empty() {
-        return Err(PlanError::StartNoPose {
-            point: start,
-            required,
-            best: best_at(start),
-            headings: params.headings,
-        });
-    }
-    let goal_best = best_at(goal);
-    if goal_best < required {
-        return Err(PlanError::GoalNoPose {
-            point: goal,
-            required,
-            best: goal_best,
-            headings: params.headings,
-        });
-    }
+    s.refuse_ends(nodes.is_empty(), goal)?;
     let mut expansions = 0;
     while let Some(Reverse((_, id))) = open.pop() {
         let (q, k, g0, c0) = {
@@ -269,15 +319,7 @@ pub fn plan_se2(
         // toward the goal and drive straight to it; always tried next to the goal.
         let near = (q[0] - goal.x).hypot(q[1] - goal.y) <= params.step;
         if near || expansions % SHOT_EVERY == 0 {
-            let found = if params.sideways {
-                shot_sideways(&s, &q, c0, goal)
-                    .and_then(|h| finish_sideways(&s, &nodes, id, goal, h, expansions))
-            } else if shot(&s, &q, c0, goal) {
-                finish(&s, &nodes, id, start, goal, expansions)
-            } else {
-                None
-            };
-            if let Some(raw) = found {
+            if let Some(raw) = s.shoot(&nodes, id, goal, expansions) {
                 return Ok(raw);
             }
         }
@@ -285,26 +327,7 @@ pub fn plan_se2(
         if expansions > params.max_expansions {
             return Err(PlanError::Se2Budget(params.max_expansions));
         }
-        let dth = TAU / params.headings as f64;
-        let directions = if params.sideways { 8 } else { 1 };
-        let mut succ: Vec<([f64; 3], u16, f64, u8)> = (0..directions)
-            .map(|d| {
-                let phi = q[2] + d as f64 * TAU / 8.0;
-                let to = [
-                    q[0] + params.step * phi.cos(),
-                    q[1] + params.step * phi.sin(),
-                    q[2],
-                ];
-                (to, k, params.step, d)
-            })
-            .collect();
-        for kn in [
-            (k + 1) % params.headings,
-            (k + params.headings - 1) % params.headings,
-        ] {
-            succ.push(([q[0], q[1], s.theta(kn)], kn, params.turn_cost * dth, TURN));
-        }
-        for (qn, kn, step, mv) in succ {
+        for (qn, kn, step, mv) in s.successors(&q, k) {
             let b = s.bin(&qn, kn);
             if closed.contains_key(&b) {
                 continue;
