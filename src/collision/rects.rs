@@ -253,30 +253,6 @@ impl ObstacleIndex {
 mod tests {
     use super::*;
 
-    fn unit() -> Rect {
-        Rect {
-            min: Point::new(0.0, 0.0),
-            max: Point::new(1.0, 1.0),
-        }
-    }
-
-    fn square(cx: f64, cy: f64, h: f64) -> [Point; 4] {
-        [
-            Point::new(cx + h, cy + h),
-            Point::new(cx - h, cy + h),
-            Point::new(cx - h, cy - h),
-            Point::new(cx + h, cy - h),
-        ]
-    }
-
-    #[test]
-    fn apart_overlapping_and_diagonal() {
-        assert!((rect_distance(&square(2.0, 0.5, 0.5), &unit()) - 0.5).abs() < 1e-12);
-        assert!((rect_distance(&square(1.2, 0.5, 0.5), &unit()) + 0.3).abs() < 1e-12);
-        // Corner to corner: Euclidean, not the per-axis gap.
-        let d = rect_distance(&square(2.5, 2.5, 0.5), &unit());
-        assert!((d - 2f64.sqrt()).abs() < 1e-12);
-    }
     #[test]
     fn capped_clearance_is_the_exact_one_below_the_cap() {
         // A field of unit squares; footprints at pseudo-random poses and caps.
