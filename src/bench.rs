@@ -125,6 +125,36 @@ pub fn plan(
     Ok((text, v))
 }
 
+/// The rows of `bench stages` as they are measured: the printed table and the stats.
+struct StageRows {
+    text: String,
+    rows: Vec<(String, Stats)>,
+}
+
+impl StageRows {
+    fn new() -> Self {
+        let mut text = String::new();
+        let _ = writeln!(
+            text,
+            "{:<44} {:>12} {:>12} {:>12}",
+            "stage", "median_us", "p90_us", "min_us"
+        );
+        StageRows {
+            text,
+            rows: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, name: String, s: Stats) {
+        let _ = writeln!(
+            self.text,
+            "{:<44} {:>12.1} {:>12.1} {:>12.1}",
+            name, s.median_us, s.p90_us, s.min_us
+        );
+        self.rows.push((name, s));
+    }
+}
+
 /// `bench stages`: map load, inflation, EDT, obstacle rectangles on 500² and 2000²
 /// offices; collider build, simulation step and whole trial on paper_office.
 ///
@@ -136,23 +166,40 @@ pub fn stages(
     repeat: usize,
     maps_out: Option<&std::path::Path>,
 ) -> Result<(String, Value), BenchError> {
-    let (robot, controller) = (&sim_proto.robot, sim_proto.controller);
     let n = repeat.max(1);
-    let mut text = String::new();
-    let mut rows: Vec<(String, Stats)> = Vec::new();
+    let mut rows = StageRows::new();
+    map_stages(&mut rows, sim_proto, n, maps_out)?;
+    let (rtf, ours, floor_median) = physics_stages(&mut rows, params, sim_proto, n)?;
+    let StageRows { mut text, rows } = rows;
     let _ = writeln!(
         text,
-        "{:<44} {:>12} {:>12} {:>12}",
-        "stage", "median_us", "p90_us", "min_us"
+        "real-time factor (smoothed runs): {rtf:.0}x, {:.0} steps/s",
+        rtf / sim_proto.harness.dt
     );
-    let mut add = |name: String, s: Stats| {
-        let _ = writeln!(
-            text,
-            "{:<44} {:>12.1} {:>12.1} {:>12.1}",
-            name, s.median_us, s.p90_us, s.min_us
-        );
-        rows.push((name, s));
-    };
+    let _ = writeln!(
+        text,
+        "physics step / rapier floor: {:.2}x ({ours:.2} vs {floor_median:.2} us per step)",
+        ours / floor_median.max(1e-12)
+    );
+    let stages: serde_json::Map<String, Value> = rows
+        .iter()
+        .map(|(n, s)| (n.clone(), serde_json::to_value(s).unwrap_or_default()))
+        .collect();
+    Ok((
+        text,
+        json!({"stages": stages, "real_time_factor": rtf, "floor_ratio": ours / floor_median.max(1e-12)}),
+    ))
+}
+
+/// The map stages on generated offices of 500² and 2000² cells: load, inflation by
+/// squares and discs, the exact EDT, the obstacle rectangles.
+fn map_stages(
+    rows: &mut StageRows,
+    sim_proto: &Simulation,
+    n: usize,
+    maps_out: Option<&std::path::Path>,
+) -> Result<(), BenchError> {
+    let timed = |f: &dyn Fn()| stats((0..n).map(|_| time_us(f)).collect());
     let tmp = std::env::temp_dir().join(format!("smoothpath-bench-{}", std::process::id()));
     for (tiles, label, file) in [
         (1usize, "500x500", "office_500.pgm"),
@@ -165,53 +212,41 @@ pub fn stages(
                 .map_err(|source| crate::map::MapError::Io { path, source })?;
         }
         let yaml = crate::map::write_world(&world.map, &tmp)?;
-        let s = stats(
-            (0..n)
-                .map(|_| time_us(|| drop(std::hint::black_box(World::load(&yaml)))))
-                .collect(),
-        );
-        add(format!("map load (YAML + PNG), {label}"), s);
+        let s = timed(&|| drop(std::hint::black_box(World::load(&yaml))));
+        rows.add(format!("map load (YAML + PNG), {label}"), s);
         let g = &world.obstacles;
         for w in [15usize, 31, 51] {
-            let s = stats(
-                (0..n)
-                    .map(|_| time_us(|| drop(std::hint::black_box(dilate_square(g, (w - 1) / 2)))))
-                    .collect(),
-            );
-            add(format!("inflate square {w} px, {label}"), s);
+            let s = timed(&|| drop(std::hint::black_box(dilate_square(g, (w - 1) / 2))));
+            rows.add(format!("inflate square {w} px, {label}"), s);
         }
         for w in [15usize, 31, 51] {
             // The disc of the same diameter: radius w / 2 cells.
             let r = w as f64 / 2.0;
-            let s = stats(
-                (0..n)
-                    .map(|_| time_us(|| drop(std::hint::black_box(dilate_disc(g, r)))))
-                    .collect(),
-            );
-            add(format!("inflate disc {w} px, {label}"), s);
+            let s = timed(&|| drop(std::hint::black_box(dilate_disc(g, r))));
+            rows.add(format!("inflate disc {w} px, {label}"), s);
         }
-        let s = stats(
-            (0..n)
-                .map(|_| time_us(|| drop(std::hint::black_box(squared_distance_cells(g)))))
-                .collect(),
-        );
-        add(format!("exact EDT, {label}"), s);
-        let s = stats(
-            (0..n)
-                .map(|_| {
-                    time_us(|| {
-                        drop(std::hint::black_box(
-                            Simulation::new(&world, robot.clone(), controller)
-                                .with_harness(sim_proto.harness),
-                        ))
-                    })
-                })
-                .collect(),
-        );
-        add(format!("obstacle rectangles, {label}"), s);
+        let s = timed(&|| drop(std::hint::black_box(squared_distance_cells(g))));
+        rows.add(format!("exact EDT, {label}"), s);
+        let s = timed(&|| {
+            let sim = Simulation::new(&world, sim_proto.robot.clone(), sim_proto.controller);
+            drop(std::hint::black_box(sim.with_harness(sim_proto.harness)))
+        });
+        rows.add(format!("obstacle rectangles, {label}"), s);
     }
     let _ = std::fs::remove_dir_all(&tmp);
-    // Collider build, simulation step and whole trial on paper_office.
+    Ok(())
+}
+
+/// The physics stages on paper_office: collider build, the simulation step beside
+/// rapier's floor (the same scene and body at the commands the controller gave), and
+/// whole trials. Returns the real-time factor and the step's and floor's medians (µs).
+fn physics_stages(
+    rows: &mut StageRows,
+    params: PipelineParams,
+    sim_proto: &Simulation,
+    n: usize,
+) -> Result<(f64, f64, f64), BenchError> {
+    let (robot, controller) = (&sim_proto.robot, sim_proto.controller);
     let world = World::paper_office();
     let prepared = Prepared::new(&world, params)?;
     let sim = Simulation::new(&world, robot.clone(), controller).with_harness(sim_proto.harness);
@@ -231,7 +266,7 @@ pub fn stages(
             })
             .collect(),
     );
-    add(
+    rows.add(
         format!("collider build ({} colliders), paper_office", rects.len()),
         s,
     );
@@ -241,16 +276,12 @@ pub fn stages(
         checker: None,
     };
     let cfg = crate::experiment::ExperimentConfig::default();
-    let mut step_us = Vec::new();
-    let mut floor_us = Vec::new();
-    let mut trial_us = Vec::new();
-    let mut sim_seconds = 0.0;
-    let mut wall = 0.0;
+    let (mut step_us, mut floor_us, mut trial_us) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut sim_seconds, mut wall) = (0.0, 0.0);
     for k in 0..n {
         let t0 = Instant::now();
         let (_, kept) = crate::experiment::run_trial(&prepared, &comps, &cfg, k, &eval)?;
-        let us = t0.elapsed().as_secs_f64() * 1e6;
-        trial_us.push(us);
+        trial_us.push(t0.elapsed().as_secs_f64() * 1e6);
         if let Some((p, _)) = &kept {
             let t1 = Instant::now();
             let run = sim.follow_route(&p.route())?;
@@ -269,31 +300,13 @@ pub fn stages(
     }
     let (step, floor) = (stats(step_us), stats(floor_us));
     let (ours, floor_median) = (step.median_us, floor.median_us);
-    add("simulation step incl. clearance (per step)".into(), step);
-    add("rapier floor, recorded commands (per step)".into(), floor);
-    add(
+    rows.add("simulation step incl. clearance (per step)".into(), step);
+    rows.add("rapier floor, recorded commands (per step)".into(), floor);
+    rows.add(
         "whole trial: plan + raw & smoothed physics".into(),
         stats(trial_us),
     );
-    let rtf = sim_seconds / wall.max(1e-12);
-    let _ = writeln!(
-        text,
-        "real-time factor (smoothed runs): {rtf:.0}x, {:.0} steps/s",
-        sim_seconds / sim_proto.harness.dt / wall.max(1e-12)
-    );
-    let _ = writeln!(
-        text,
-        "physics step / rapier floor: {:.2}x ({ours:.2} vs {floor_median:.2} us per step)",
-        ours / floor_median.max(1e-12)
-    );
-    let stages: serde_json::Map<String, Value> = rows
-        .iter()
-        .map(|(n, s)| (n.clone(), serde_json::to_value(s).unwrap_or_default()))
-        .collect();
-    Ok((
-        text,
-        json!({"stages": stages, "real_time_factor": rtf, "floor_ratio": ours / floor_median.max(1e-12)}),
-    ))
+    Ok((sim_seconds / wall.max(1e-12), ours, floor_median))
 }
 
 /// A tracker that gives its inner tracker's commands and keeps them, so a run's physics
@@ -393,7 +406,15 @@ pub fn scaling(
             );
         }
     }
-    // Plan time against straight-line distance on the paper world.
+    md.push_str(&distance_table(params, trials)?);
+    md.push('\n');
+    md.push_str(&shares);
+    Ok(md)
+}
+
+/// The scaling table of RRT-Connect's time against the straight-line start–goal
+/// distance on paper_office (2 m buckets, `trials` × 10 pairs).
+fn distance_table(params: PipelineParams, trials: usize) -> Result<String, BenchError> {
     let world = World::paper_office();
     let prepared = Prepared::new(&world, params)?;
     let comps = Components::new(&prepared.inflated);
@@ -409,7 +430,8 @@ pub fn scaling(
             buckets[((d / 2.0) as usize).min(5)].push(p.timing_us.plan);
         }
     }
-    md.push_str("\n## RRT-Connect time against straight-line start–goal distance (paper_office)\n\n| Distance (m) | Plans | Median (µs) | p90 (µs) |\n|---|---:|---:|---:|\n");
+    let mut md = String::from("\n## RRT-Connect time against straight-line start–goal distance (paper_office)\n\n| Distance (m) | Plans | Median (µs) | p90 (µs) |\n|---|---:|---:|---:|\n",
+    );
     for (b, v) in buckets.into_iter().enumerate() {
         if v.is_empty() {
             continue;
@@ -425,8 +447,6 @@ pub fn scaling(
             s.n, s.median_us, s.p90_us
         ));
     }
-    md.push('\n');
-    md.push_str(&shares);
     Ok(md)
 }
 

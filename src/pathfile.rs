@@ -229,6 +229,25 @@ pub fn parse_csv(text: &str) -> Result<Vec<Point>, PathFileError> {
     parse_columns(text, &Columns::default(), false).map(|f| f.points)
 }
 
+/// The text for the csv reader and its delimiter: `,`, `;` or a tab when the first line
+/// holds one; otherwise runs of spaces become one comma each (no quoting there).
+fn delimited<'a>(text: &'a str, first: &str) -> (std::borrow::Cow<'a, str>, u8) {
+    match [b',', b';', b'\t']
+        .into_iter()
+        .find(|c| first.contains(*c as char))
+    {
+        Some(d) => (std::borrow::Cow::Borrowed(text), d),
+        None => {
+            let normalised = text
+                .lines()
+                .map(|l| l.split_whitespace().collect::<Vec<_>>().join(","))
+                .collect::<Vec<_>>()
+                .join("\n");
+            (std::borrow::Cow::Owned(normalised), b',')
+        }
+    }
+}
+
 /// [`parse_csv`] with the columns named by `columns`, which then need a header row
 /// (`explicit`: the caller chose them, so a file without a header is refused rather
 /// than read by position). Fields are split by the `csv` crate (quotes, CRLF, ragged
@@ -246,22 +265,7 @@ pub fn parse_columns(
     let Some(first) = first else {
         return Err(PathFileError::Empty);
     };
-    let normalised;
-    let (body, delimiter) = match [b',', b';', b'\t']
-        .into_iter()
-        .find(|c| first.contains(*c as char))
-    {
-        Some(d) => (text, d),
-        None => {
-            // Runs of spaces: one comma each, for the csv reader (no quoting there).
-            normalised = text
-                .lines()
-                .map(|l| l.split_whitespace().collect::<Vec<_>>().join(","))
-                .collect::<Vec<_>>()
-                .join("\n");
-            (normalised.as_str(), b',')
-        }
-    };
+    let (body, delimiter) = delimited(text, first);
     let mut reader = csv::ReaderBuilder::new()
         .delimiter(delimiter)
         .has_headers(false)

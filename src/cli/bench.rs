@@ -147,108 +147,17 @@ fn prototype(sim: &SimArgs, pipeline: &PipelineArgs) -> Result<Simulation> {
 /// Runs `bench`.
 pub fn run(a: BenchArgs, inputs: &Inputs) -> Result<()> {
     match a.what {
-        BenchCommand::Plan(mut a) => {
-            a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
-            let world = inputs.load_world(&a.world)?;
-            let pairs = read_pairs_capped(&a.pairs, inputs.max_file_bytes())
-                .with_context(|| format!("--pairs {}", a.pairs.display()))?;
-            let prepared = a
-                .pipeline
-                .prepare(&world, DriveModel::new(a.pipeline.robot()))?;
-            if let Some(path) = &a.grid_out {
-                write_output(path, &smoothpath::map::grid_pgm(&prepared.inflated))?;
-            }
-            let (text, v) = bench::plan(&prepared, &pairs, a.repeat)
-                .with_context(|| format!("--pairs {}", a.pairs.display()))?;
-            print!("{text}");
-            if let Some(path) = &a.json {
-                let mut v = v;
-                smoothpath::output::stamp_doc(&mut v, "bench");
-                write_output(path, format!("{v:#}\n").as_bytes())?;
-            }
-        }
-        BenchCommand::Stages(mut a) => {
-            a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
-            let params = a.pipeline.to_params()?;
-            let sim = prototype(&a.sim, &a.pipeline)?;
-            if let Some(dir) = &a.maps_out {
-                std::fs::create_dir_all(dir)
-                    .with_context(|| format!("--maps-out {}", dir.display()))?;
-            }
-            let (text, v) = bench::stages(params, &sim, a.repeat, a.maps_out.as_deref())?;
-            print!("{text}");
-            if let Some(path) = &a.json {
-                let mut v = v;
-                smoothpath::output::stamp_doc(&mut v, "bench");
-                write_output(path, format!("{v:#}\n").as_bytes())?;
-            }
-        }
+        BenchCommand::Plan(a) => bench_plan(a, inputs),
+        BenchCommand::Stages(a) => bench_stages(a),
         BenchCommand::Nearest(a) => {
             let md = bench::nearest(&[10, 50, 96, 200, 1000, 10_000, 100_000], a.queries.max(1));
             print!("{md}");
             if let Some(out) = &a.out {
                 write_output(out, md.as_bytes())?;
             }
+            Ok(())
         }
-        BenchCommand::Optimum(mut a) => {
-            a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
-            let world = inputs.load_world(&a.world)?;
-            let drive = a.sim.drive_model(&a.pipeline)?;
-            let mut variants = Vec::new();
-            for v in &a.variants {
-                if !matches!(v.as_str(), "paper" | "shortcut" | "optimise") {
-                    bail!("--variants: unknown variant `{v}` (expected paper, shortcut, optimise)");
-                }
-            }
-            for (name, shortcut, optimise) in [
-                ("paper", false, false),
-                ("shortcut", true, false),
-                ("optimise", false, true),
-            ] {
-                if !a.variants.iter().any(|v| v == name) {
-                    continue;
-                }
-                let mut p = a.pipeline.clone();
-                p.shortcut = shortcut;
-                p.optimise = optimise;
-                variants.push((name, p.prepare(&world, drive.clone())?));
-            }
-            let components = smoothpath::map::Components::new(&variants[0].1.inflated);
-            let cfg = smoothpath::experiment::ExperimentConfig {
-                trials: a.trials,
-                seed: a.seed,
-                ..Default::default()
-            };
-            let pairs = (0..a.trials)
-                .map(|k| smoothpath::experiment::trial_pair(&variants[0].1, &components, &cfg, k))
-                .collect::<Result<Vec<_>, _>>()?;
-            let (md, v) = bench::optimum(&variants, &pairs);
-            let head = format!(
-                "`smoothpath bench optimum --world {} --trials {} --seed {}{}{}` on {}\n\n",
-                a.world,
-                a.trials,
-                a.seed,
-                if a.variants.len() == 3 {
-                    String::new()
-                } else {
-                    format!(" --variants {}", a.variants.join(","))
-                },
-                a.pipeline
-                    .safety
-                    .map(|d| format!(" --safety {d}"))
-                    .unwrap_or_default(),
-                world.name()
-            );
-            print!("{head}{md}");
-            if let Some(out) = &a.out {
-                write_output(out, format!("{head}{md}").as_bytes())?;
-            }
-            if let Some(path) = &a.json {
-                let mut v = v;
-                smoothpath::output::stamp_doc(&mut v, "bench");
-                write_output(path, format!("{v:#}\n").as_bytes())?;
-            }
-        }
+        BenchCommand::Optimum(a) => bench_optimum(a, inputs),
         BenchCommand::Scaling(mut a) => {
             a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
             let params = a.pipeline.to_params()?;
@@ -258,7 +167,105 @@ pub fn run(a: BenchArgs, inputs: &Inputs) -> Result<()> {
             if let Some(out) = &a.out {
                 write_output(out, md.as_bytes())?;
             }
+            Ok(())
         }
+    }
+}
+
+/// `bench plan`: every pair of a pairs file planned on the prepared world.
+fn bench_plan(mut a: BenchPlanArgs, inputs: &Inputs) -> Result<()> {
+    a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
+    let world = inputs.load_world(&a.world)?;
+    let pairs = read_pairs_capped(&a.pairs, inputs.max_file_bytes())
+        .with_context(|| format!("--pairs {}", a.pairs.display()))?;
+    let prepared = a
+        .pipeline
+        .prepare(&world, DriveModel::new(a.pipeline.robot()))?;
+    if let Some(path) = &a.grid_out {
+        write_output(path, &smoothpath::map::grid_pgm(&prepared.inflated))?;
+    }
+    let (text, v) = bench::plan(&prepared, &pairs, a.repeat)
+        .with_context(|| format!("--pairs {}", a.pairs.display()))?;
+    print!("{text}");
+    write_json(&a.json, v)
+}
+
+/// `bench stages`: the per-stage table, with rapier's floor.
+fn bench_stages(mut a: BenchStagesArgs) -> Result<()> {
+    a.pipeline.budget = BudgetDefaults::reproducible("paper_office");
+    let params = a.pipeline.to_params()?;
+    let sim = prototype(&a.sim, &a.pipeline)?;
+    if let Some(dir) = &a.maps_out {
+        std::fs::create_dir_all(dir).with_context(|| format!("--maps-out {}", dir.display()))?;
+    }
+    let (text, v) = bench::stages(params, &sim, a.repeat, a.maps_out.as_deref())?;
+    print!("{text}");
+    write_json(&a.json, v)
+}
+
+/// `bench optimum`: path quality of the paper pipeline, --shortcut and --optimise on the same pairs.
+fn bench_optimum(mut a: BenchOptimumArgs, inputs: &Inputs) -> Result<()> {
+    a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
+    let world = inputs.load_world(&a.world)?;
+    let drive = a.sim.drive_model(&a.pipeline)?;
+    let mut variants = Vec::new();
+    for v in &a.variants {
+        if !matches!(v.as_str(), "paper" | "shortcut" | "optimise") {
+            bail!("--variants: unknown variant `{v}` (expected paper, shortcut, optimise)");
+        }
+    }
+    for (name, shortcut, optimise) in [
+        ("paper", false, false),
+        ("shortcut", true, false),
+        ("optimise", false, true),
+    ] {
+        if !a.variants.iter().any(|v| v == name) {
+            continue;
+        }
+        let mut p = a.pipeline.clone();
+        p.shortcut = shortcut;
+        p.optimise = optimise;
+        variants.push((name, p.prepare(&world, drive.clone())?));
+    }
+    let components = smoothpath::map::Components::new(&variants[0].1.inflated);
+    let cfg = smoothpath::experiment::ExperimentConfig {
+        trials: a.trials,
+        seed: a.seed,
+        ..Default::default()
+    };
+    let pairs = (0..a.trials)
+        .map(|k| smoothpath::experiment::trial_pair(&variants[0].1, &components, &cfg, k))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (md, v) = bench::optimum(&variants, &pairs);
+    let head = format!(
+        "`smoothpath bench optimum --world {} --trials {} --seed {}{}{}` on {}\n\n",
+        a.world,
+        a.trials,
+        a.seed,
+        if a.variants.len() == 3 {
+            String::new()
+        } else {
+            format!(" --variants {}", a.variants.join(","))
+        },
+        a.pipeline
+            .safety
+            .map(|d| format!(" --safety {d}"))
+            .unwrap_or_default(),
+        world.name()
+    );
+    print!("{head}{md}");
+    if let Some(out) = &a.out {
+        write_output(out, format!("{head}{md}").as_bytes())?;
+    }
+    write_json(&a.json, v)
+}
+
+/// Writes a benchmark's JSON (stamped) to `path`, when asked for.
+fn write_json(path: &Option<PathBuf>, v: serde_json::Value) -> Result<()> {
+    if let Some(path) = path {
+        let mut v = v;
+        smoothpath::output::stamp_doc(&mut v, "bench");
+        write_output(path, format!("{v:#}\n").as_bytes())?;
     }
     Ok(())
 }

@@ -1,26 +1,26 @@
-//! `smoothpath experiment` and `smoothpath merge`.
+//! `smoothpath experiment`.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
 
-use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    copy_records, find_map, params_hash, read_pairs_capped, read_records, run_batch, shard_indices,
-    tool, utc_date, world_hash, write_figures, write_ompl_log, write_results, Batch, Evaluator,
+    find_map, run_batch, shard_indices, utc_date, write_figures, write_ompl_log, Batch,
     ExperimentConfig, ExperimentError, ExperimentMeta, Identity, Journal, Next, OmplHeader,
-    RecordFile, ResultsWriter, Resumed, Setup, Trials, JOURNAL, RESULT_FILES,
+    RecordFile, ResultsWriter, Resumed, Setup, Trials, RESULT_FILES,
 };
 use smoothpath::map::Components;
 use smoothpath::output::{resolve_out, Access, Committed, OutLock, ResultSet, Staged};
 use smoothpath::pipeline::Prepared;
-use smoothpath::safety::SafetyParams;
-use smoothpath::sim::{Limits, Simulation};
+use smoothpath::sim::Limits;
+use smoothpath::verify::DriveModel;
+use smoothpath::world::World;
 
 use super::args::{flag_error, BudgetDefaults, Inputs, LimitArgs, PipelineArgs, SimArgs};
 use super::hook;
 use super::progress::Progress;
+use super::setting::{check_args, experiment_config, journal_files, Setting};
 use super::LimitsBroken;
 
 /// Flags of `experiment`.
@@ -168,7 +168,7 @@ fn parse_shard(s: &str) -> std::result::Result<(usize, usize), String> {
 /// The command line as typed, for the record in the outputs, without the flags that
 /// cannot change a result (`--resume`, `--progress-every`), so a resumed run's tables
 /// are byte-identical to an uninterrupted one's.
-fn command_line() -> String {
+pub(super) fn command_line() -> String {
     let mut args = Vec::new();
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
@@ -250,65 +250,21 @@ fn default_out(id: &Identity) -> PathBuf {
     out
 }
 
-/// Runs `experiment`.
+/// Runs `experiment`: the pipelines prepared once, the experiment's identity, one writer
+/// per folder, the trials journaled as they finish (resumed ones read back), then a
+/// shard's record file or the whole result set.
 pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
     a.pipeline.budget = BudgetDefaults::reproducible(&a.world);
-    let params = a.pipeline.to_params()?;
-    let safety = a.pipeline.safety_params()?;
-    let (robot, controller, harness) = a.sim.to_config(&a.pipeline)?;
-    let drive = a.sim.drive_model(&a.pipeline)?;
+    let st = Setting::from_args(&a)?;
     let limits = a.limits.limits()?;
-    if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
-        bail!("--bag -: a bag is a folder (metadata.yaml and an MCAP file); give its path");
-    }
-    if !(a.min_distance.is_finite() && a.min_distance >= 0.0) {
-        bail!(
-            "--min-distance must be a non-negative number of metres, got {}",
-            a.min_distance
-        );
-    }
+    check_args(&a)?;
     let world = inputs.load_world(&a.world)?;
-    let pairs = match &a.pairs {
-        Some(p) => Some(
-            read_pairs_capped(p, inputs.max_file_bytes())
-                .with_context(|| format!("--pairs {}", p.display()))?,
-        ),
-        None => None,
-    };
-    let cfg = ExperimentConfig {
-        trials: a.trials,
-        seed: a.seed,
-        pairs,
-        min_distance: a.min_distance,
-        trajectories: a.trajectories,
-        ..ExperimentConfig::default()
-    };
+    let cfg = experiment_config(&a, inputs)?;
     // Pairs always come from the paper's planning grid, so both pipelines see the same.
-    let paper = Prepared::new(&world, params).map_err(flag_error)?;
+    let paper = Prepared::new(&world, st.params).map_err(flag_error)?;
     let components = Components::new(&paper.inflated);
-    let safe = match safety {
-        Some(sp) => Some(
-            Prepared::with_safety(&world, params, robot.clone(), sp)
-                .and_then(|p| p.verify_with(drive.clone()))
-                .map_err(flag_error)?,
-        ),
-        None => None,
-    };
-    let eval = Evaluator {
-        sim: (!a.no_sim)
-            .then(|| Simulation::new(&world, robot.clone(), controller).with_harness(harness)),
-        checker: Some(FootprintChecker::new(
-            &world.obstacles,
-            robot.clone(),
-            safety
-                .unwrap_or(SafetyParams {
-                    clearance: 0.0,
-                    tracking_tolerance: 0.0,
-                    ..SafetyParams::default()
-                })
-                .check(),
-        )),
-    };
+    let safe = st.safe_pipeline(&world)?;
+    let eval = st.evaluator(&world, !a.no_sim);
     let main = safe.as_ref().unwrap_or(&paper);
     let batch = Batch {
         main,
@@ -317,53 +273,17 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
         cfg: &cfg,
         eval: &eval,
     };
-    let identity = Identity {
-        tool: tool(),
-        world: a.world.clone(),
-        world_hash: world_hash(&world.map),
-        seed: a.seed,
-        trials: cfg.count(),
-        params_hash: params_hash(&[
-            &params,
-            &safety,
-            &robot,
-            &controller,
-            &harness,
-            &drive,
-            &cfg.min_distance,
-            &cfg.pair_retries,
-            &cfg.trajectories,
-            &cfg.pairs,
-        ]),
-        pipeline: if safety.is_some() { "safety" } else { "paper" }.into(),
-        baseline: batch.baseline.is_some(),
-        physics: !a.no_sim,
-    };
-    let out_arg = match a.out.clone() {
-        Some(o) => o,
-        None => default_out(&identity),
-    };
+    let identity = st.identity(&a, &world, &cfg, batch.baseline.is_some());
+    let out_arg = a.out.clone().unwrap_or_else(|| default_out(&identity));
     let indices = shard_indices(cfg.count(), a.shard);
-    // One writer per folder (per shard for shard runs), taken before anything in it is
-    // touched; the folder a symbolic link names is the one written.
-    let out = resolve_out(&out_arg).with_context(|| format!("--out {}", out_arg.display()))?;
-    let access = a.shard.map_or(Access::Whole, |(i, n)| Access::Shard(i, n));
-    let _lock =
-        OutLock::acquire(&out, access).with_context(|| format!("--out {}", out_arg.display()))?;
-    hook::point("locked")?;
+    let (out, _lock) = lock_out(&out_arg, a.shard)?;
     let set = match a.shard {
         None => Some(begin_set(&out, &out_arg)?),
         Some(_) => None,
     };
-    let (shard, done_file, journal_file) = match a.shard {
-        Some((i, n)) => {
-            let done = out.join(format!("trials-shard-{i}-of-{n}.jsonl"));
-            let journal = out.join(format!(".trials-shard-{i}-of-{n}.partial.jsonl"));
-            ((i, n), done, journal)
-        }
-        None => ((0, 1), out.join("trials.jsonl"), out.join(JOURNAL)),
-    };
-    let setup = Setup::new(&robot, &controller, &harness, safety);
+    let (shard, done_file, journal_file) = journal_files(&out, a.shard);
+    let d = &st.drive;
+    let setup = Setup::new(&d.robot, &d.controller, &d.harness, st.safety);
     let (mut journal, resumed) = Journal::open(
         &journal_file,
         Some(&done_file),
@@ -376,25 +296,68 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
     .with_context(|| format!("--out {}: the trial journal", out_arg.display()))?;
     report_resume(&a, &journal_file, &resumed, indices.len());
     let journaled = RecordFile::new(&journal_file);
-    // The tables are written as the trials arrive (the resumed ones read back from the
-    // journal first): nothing of a trial is held once it is journaled.
-    let mut taken = Taken {
-        results: match &set {
-            Some(set) => Some(ResultsWriter::begin(set.dir())?),
-            None => None,
-        },
-        failures: Failures::default(),
-        limits: &limits,
-    };
-    if resumed.done > 0 {
-        journaled.each(&mut |t| taken.push(t).map(|()| Next::More))?;
-    }
-    let todo = &indices[resumed.done..];
+    let mut taken = Taken::resumed(set.as_ref(), &limits, resumed.done, &journaled)?;
     let started = std::time::SystemTime::now();
-    let progress = Progress::new(indices.len(), resumed.done, a.progress_every);
+    let journal_at = (&mut journal, journal_file.as_path());
+    run_journaled(&a, &batch, &indices, resumed.done, journal_at, &mut taken)?;
+    // The OMPL log is staged now and appears with the result set, or not at all.
+    let ompl = match &a.ompl_log {
+        Some(path) => Some(stage_ompl(path, &identity, &setup, started, &journaled)?),
+        None => None,
+    };
+    let Some(set) = set else {
+        return finish_shard(&a, journal, &done_file, ompl, indices.len());
+    };
+    let mut meta = ExperimentMeta::new(world.name().into(), command_line(), &identity, Some(setup));
+    meta.map = Some(world.semantics.clone());
+    seal(journal, &set, &out_arg)?;
+    let Taken {
+        results, failures, ..
+    } = taken;
+    let results = results.expect("a result set is written unless sharded");
+    let written = results.finish(&meta)?;
+    hook::point("tables-written")?;
+    let bag = shown_figures(&a, &set, &batch, &world, d, written.shown)?;
+    hook::point("figures-written")?;
+    commit_set(&a, set, ompl, &out_arg)?;
+    hook::point("committed")?;
+    if let (Some(dir), Some(b)) = (&a.bag, bag) {
+        write_bag(dir, b)?;
+    }
+    print!(
+        "{}",
+        super::summary::summary_text(&meta, &written, &out_arg)
+    );
+    eprintln!("wrote {}", out_arg.display());
+    check_sim_errors(&failures.sim_errors, a.keep_going)?;
+    check_limits(failures.broken)
+}
+
+/// Takes the one writer's lock of the folder `out_arg` names (per shard for shard runs)
+/// before anything in it is touched; the folder a symbolic link names is the one written.
+fn lock_out(out_arg: &Path, shard: Option<(usize, usize)>) -> Result<(PathBuf, OutLock)> {
+    let out = resolve_out(out_arg).with_context(|| format!("--out {}", out_arg.display()))?;
+    let access = shard.map_or(Access::Whole, |(i, n)| Access::Shard(i, n));
+    let lock =
+        OutLock::acquire(&out, access).with_context(|| format!("--out {}", out_arg.display()))?;
+    hook::point("locked")?;
+    Ok((out, lock))
+}
+
+/// Runs the batch's trials from `done` on, each chunk appended to the journal (at its
+/// path) and synced before the tables take it, with progress on the terminal.
+fn run_journaled(
+    a: &ExperimentArgs,
+    batch: &Batch,
+    indices: &[usize],
+    done: usize,
+    (journal, journal_file): (&mut Journal, &Path),
+    taken: &mut Taken,
+) -> Result<()> {
+    let progress = Progress::new(indices.len(), done, a.progress_every);
     let mut sink = |chunk: &[smoothpath::experiment::Trial]| {
         let write = |e| smoothpath::experiment::ExperimentError::Write {
-            path: journal_file.clone(),
+            path: journal_file.to_path_buf(),
             source: e,
         };
         for t in chunk {
@@ -404,61 +367,105 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
         journal.sync().map_err(write)?;
         hook::point("chunk-journaled").map_err(write)
     };
-    run_batch(&batch, todo, a.threads, &|| progress.tick(), &mut sink)?;
+    run_batch(
+        batch,
+        &indices[done..],
+        a.threads,
+        &|| progress.tick(),
+        &mut sink,
+    )?;
     progress.finish();
     hook::point("batch-done")?;
-    // The OMPL log is staged now and appears with the result set, or not at all.
-    let ompl = match &a.ompl_log {
-        Some(path) => Some(stage_ompl(path, &identity, &setup, started, &journaled)?),
-        None => None,
-    };
-    if let Some((i, n)) = a.shard {
-        let log = commit_ompl(ompl, &a.ompl_log)?;
-        if let Err(e) = journal.finish(&done_file) {
-            if let Some(l) = log {
-                l.undo();
-            }
-            return Err(e).with_context(|| format!("writing {}", done_file.display()));
-        }
-        drop(log);
-        if let Some(p) = &a.ompl_log {
-            eprintln!("wrote {}", p.display());
-        }
-        eprintln!(
-            "wrote {} ({} trials of shard {i}/{n})",
-            done_file.display(),
-            indices.len()
-        );
-        return Ok(());
-    }
-    let mut meta = ExperimentMeta::new(world.name().into(), command_line(), &identity, Some(setup));
-    meta.map = Some(world.semantics.clone());
-    let set = set.expect("a result set is staged unless sharded");
-    // The journal stays in `--out` as the durable copy of the finished trials until the
-    // new set is in place: a kill or a failed write below loses none of them.
+    Ok(())
+}
+
+/// Stages the journal as the set's `trials.jsonl`. The journal stays in `--out` as the
+/// durable copy of the finished trials until the new set is in place: a kill or a failed
+/// write after this loses none of them.
+fn seal(journal: Journal, set: &ResultSet, out_arg: &Path) -> Result<()> {
     journal
         .seal(&set.dir().join("trials.jsonl"))
         .with_context(|| format!("--out {}: staging trials.jsonl", out_arg.display()))?;
     hook::point("journal-sealed")?;
-    let Taken {
-        results, failures, ..
-    } = taken;
-    let results = results.expect("a result set is written unless sharded");
-    let written = results.finish(&meta)?;
-    hook::point("tables-written")?;
+    Ok(())
+}
+
+/// Writes the shown trial's bag once the result set is in place.
+fn write_bag(dir: &Path, bag: smoothpath::ros::Bag) -> Result<()> {
+    let mut outs = super::args::Outputs::default();
+    super::args::add_bag(&mut outs, dir, bag);
+    outs.commit()?;
+    eprintln!("wrote {}", dir.display());
+    Ok(())
+}
+
+/// A shard's end: its record file (and OMPL log) in place, said once both are.
+fn finish_shard(
+    a: &ExperimentArgs,
+    journal: Journal,
+    done_file: &Path,
+    ompl: Option<Staged>,
+    trials: usize,
+) -> Result<()> {
+    let (i, n) = a.shard.expect("a shard run");
+    let log = commit_ompl(ompl, &a.ompl_log)?;
+    if let Err(e) = journal.finish(done_file) {
+        if let Some(l) = log {
+            l.undo();
+        }
+        return Err(e).with_context(|| format!("writing {}", done_file.display()));
+    }
+    drop(log);
+    if let Some(p) = &a.ompl_log {
+        eprintln!("wrote {}", p.display());
+    }
+    eprintln!(
+        "wrote {} ({trials} trials of shard {i}/{n})",
+        done_file.display(),
+    );
+    Ok(())
+}
+
+/// The shown trial's figures in the staged set (and its bag, with `--bag`, to write
+/// once the set is in place).
+fn shown_figures(
+    a: &ExperimentArgs,
+    set: &ResultSet,
+    batch: &Batch,
+    world: &World,
+    d: &DriveModel,
+    shown: Option<usize>,
+) -> Result<Option<smoothpath::ros::Bag>> {
     let mut bag = None;
-    if let Some(index) = written.shown {
+    if let Some(index) = shown {
         if let Some(shown) = batch.shown_at(index)? {
-            write_figures(set.dir(), main, &robot, &controller, &shown, a.seed)?;
+            write_figures(
+                set.dir(),
+                batch.main,
+                &d.robot,
+                &d.controller,
+                &shown,
+                a.seed,
+            )?;
             if let Some(dir) = &a.bag {
-                bag = Some(shown_bag(&world, &robot, &shown, dir)?);
+                bag = Some(shown_bag(world, &d.robot, &shown, dir)?);
             }
         }
     }
     if a.bag.is_some() && bag.is_none() {
         eprintln!("warning: --bag: no trial was planned, so there is no shown trial to write");
     }
-    hook::point("figures-written")?;
+    Ok(bag)
+}
+
+/// Puts the result set and the OMPL log in place together: a failed commit takes the
+/// log back.
+fn commit_set(
+    a: &ExperimentArgs,
+    set: ResultSet,
+    ompl: Option<Staged>,
+    out_arg: &Path,
+) -> Result<()> {
     let log = commit_ompl(ompl, &a.ompl_log)?;
     if let Err(e) = set.commit() {
         if let Some(l) = log {
@@ -471,20 +478,7 @@ pub fn run(mut a: ExperimentArgs, inputs: &Inputs) -> Result<()> {
     if let Some(p) = &a.ompl_log {
         eprintln!("wrote {}", p.display());
     }
-    hook::point("committed")?;
-    if let (Some(dir), Some(b)) = (&a.bag, bag) {
-        let mut outs = super::args::Outputs::default();
-        super::args::add_bag(&mut outs, dir, b);
-        outs.commit()?;
-        eprintln!("wrote {}", dir.display());
-    }
-    print!(
-        "{}",
-        super::summary::summary_text(&meta, &written, &out_arg)
-    );
-    eprintln!("wrote {}", out_arg.display());
-    check_sim_errors(&failures.sim_errors, a.keep_going)?;
-    check_limits(failures.broken)
+    Ok(())
 }
 
 /// The bag of the shown trial: its plan's paths and its physics runs, in the world frame.
@@ -573,7 +567,30 @@ struct Taken<'a> {
     limits: &'a Limits,
 }
 
-impl Taken<'_> {
+impl<'a> Taken<'a> {
+    /// The tables' writer for the staged `set` (none for a shard), fed first the `done`
+    /// trials a resumed journal already holds. The tables are written as the trials
+    /// arrive: nothing of a trial is held once it is journaled.
+    fn resumed(
+        set: Option<&ResultSet>,
+        limits: &'a Limits,
+        done: usize,
+        journaled: &RecordFile,
+    ) -> Result<Self> {
+        let mut taken = Taken {
+            results: match set {
+                Some(set) => Some(ResultsWriter::begin(set.dir())?),
+                None => None,
+            },
+            failures: Failures::default(),
+            limits,
+        };
+        if done > 0 {
+            journaled.each(&mut |t| taken.push(t).map(|()| Next::More))?;
+        }
+        Ok(taken)
+    }
+
     fn push(&mut self, t: &smoothpath::experiment::Trial) -> Result<(), ExperimentError> {
         self.failures.push(t, self.limits);
         match &mut self.results {
@@ -639,49 +656,6 @@ fn check_sim_errors(failed: &[String], keep_going: bool) -> Result<()> {
 
 /// Stages the result set of `out` (before the batch runs, so a bad `--out` fails fast);
 /// `shown` is the folder as the user gave it.
-fn begin_set(out: &std::path::Path, shown: &std::path::Path) -> Result<ResultSet> {
+pub(super) fn begin_set(out: &std::path::Path, shown: &std::path::Path) -> Result<ResultSet> {
     ResultSet::begin(out, RESULT_FILES).with_context(|| format!("--out {}", shown.display()))
-}
-
-/// Adds the keys of the object `more` to the object `v`.
-/// The `setup` (robot, controller, safety) of the first record of `file` (every record
-/// of one experiment has the same: its parameters are in the identity's hash).
-fn first_setup(file: &std::path::Path) -> Result<Option<Setup>> {
-    let mut line = Vec::new();
-    let mut reader = std::io::BufReader::new(smoothpath::input::open_regular(file)?);
-    let cap = smoothpath::input::MAX_RECORD_BYTES;
-    smoothpath::input::read_line_capped(&mut reader, &mut line, cap, 1)?;
-    /// The one key read here.
-    #[derive(serde::Deserialize)]
-    struct WithSetup {
-        #[serde(default)]
-        setup: Option<Setup>,
-    }
-    let r: WithSetup = serde_json::from_slice(&line)
-        .with_context(|| format!("{}: line 1: setup", file.display()))?;
-    Ok(r.setup)
-}
-
-/// Runs `merge`.
-pub fn merge(a: MergeArgs) -> Result<()> {
-    let out = resolve_out(&a.out).with_context(|| format!("--out {}", a.out.display()))?;
-    let _lock = OutLock::acquire(&out, Access::Whole)
-        .with_context(|| format!("--out {}", a.out.display()))?;
-    let (trials, at, identity) = read_records(&a.files)?;
-    let world = trials
-        .iter()
-        .find_map(|t| t.plan.as_ref().ok().map(|p| p.world.clone()))
-        .unwrap_or_default();
-    let mut meta = ExperimentMeta::new(world, command_line(), &identity, first_setup(&a.files[0])?);
-    meta.merged_from = Some(a.files.clone());
-    let set = begin_set(&out, &a.out)?;
-    let records = set.dir().join("trials.jsonl");
-    smoothpath::output::write_atomic_with(&records, |w| copy_records(&a.files, &at, (0, 1), w))
-        .with_context(|| format!("--out {}: writing trials.jsonl", a.out.display()))?;
-    let written = write_results(set.dir(), &meta, &trials)?;
-    set.commit()
-        .with_context(|| format!("--out {}: committing the result set", a.out.display()))?;
-    print!("{}", super::summary::summary_text(&meta, &written, &a.out));
-    eprintln!("wrote {}", a.out.display());
-    Ok(())
 }

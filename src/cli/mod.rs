@@ -5,10 +5,13 @@ mod bench;
 mod diagnose;
 mod experiment;
 mod hook;
+mod io;
 mod map;
+mod merge;
 mod plan;
 mod progress;
 mod scenario;
+mod setting;
 mod simulate;
 mod summary;
 
@@ -174,7 +177,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(a, inputs),
         Command::Bench(a) => bench::run(a, inputs),
         Command::Scenario(a) => scenario::run(a, inputs),
-        Command::Merge(a) => experiment::merge(a),
+        Command::Merge(a) => merge::merge(a),
         Command::Map(a) => map::run(a, inputs),
         Command::Worlds(a) => {
             for name in smoothpath::map::BUILTIN {

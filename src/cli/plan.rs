@@ -2,13 +2,15 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 
 use smoothpath::figure::plan_figure;
 use smoothpath::geom::Point;
-use smoothpath::pipeline::PlanReport;
+use smoothpath::pipeline::{PlanReport, Prepared};
+use smoothpath::plan::PlanError;
 use smoothpath::smooth::Fallback;
+use smoothpath::world::World;
 
 use super::args::{parse_point, write_output, Inputs, Outputs, PipelineArgs, SimArgs};
 
@@ -119,6 +121,64 @@ pub(super) fn verdict_line(s: &smoothpath::safety::SafetyReport) -> String {
     line
 }
 
+/// A refused query: its record still written with `--json` (the failure shape, saying
+/// which budget ran out), why on the terminal, the ends drawn with `--png`; the error the
+/// command exits with.
+fn refused(a: &PlanArgs, world: &World, prepared: &Prepared, e: PlanError) -> anyhow::Error {
+    match refused_outputs(a, world, prepared, &e) {
+        Ok(()) => planning_error(a, world, e),
+        Err(write) => write,
+    }
+}
+
+/// What a refused query still writes and says.
+fn refused_outputs(a: &PlanArgs, world: &World, prepared: &Prepared, e: &PlanError) -> Result<()> {
+    let frame = world.frame;
+    // A failed query still gets its record, saying which budget ran out.
+    if let Some(json) = &a.json {
+        let mut v = serde_json::json!({
+            "world": world.name(),
+            "map": world.semantics,
+            "world_hash": prepared.world_hash,
+            "seed": a.seed,
+            "start": [a.start.x, a.start.y],
+            "goal": [a.goal.x, a.goal.y],
+            "solved": false,
+            "termination": e.termination(),
+            "error": e.to_string(),
+            "failure": e,
+        });
+        smoothpath::output::stamp_doc(&mut v, "plan");
+        write_output(json, format!("{v:#}\n").as_bytes())?;
+    }
+    if let Some(why) = super::diagnose::of_error(world, &prepared.inflated, e) {
+        eprintln!("{why}");
+    }
+    // The picture a person needs most now: where the ends are, and which was refused.
+    if let Some(png) = &a.png {
+        let ends = (frame.to_map(a.start), frame.to_map(a.goal));
+        super::diagnose::write_failure_png(png, a.whole_map, (world, prepared), ends, e)?;
+    }
+    Ok(())
+}
+
+/// The error a refused query exits with: the planner's cause, with where it was asked.
+fn planning_error(a: &PlanArgs, world: &World, e: PlanError) -> anyhow::Error {
+    let verdict = if a.pipeline.safety.is_some() {
+        "NO SAFE PATH: "
+    } else {
+        ""
+    };
+    anyhow::Error::new(e).context(format!(
+        "{verdict}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
+        world.name(),
+        a.start.x,
+        a.start.y,
+        a.goal.x,
+        a.goal.y
+    ))
+}
+
 /// Runs `plan`.
 pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
     if a.bag.as_deref().is_some_and(|p| p.as_os_str() == "-") {
@@ -130,49 +190,7 @@ pub fn run(a: PlanArgs, inputs: &Inputs) -> Result<()> {
     let frame = world.frame;
     let plan = match prepared.plan(frame.to_map(a.start), frame.to_map(a.goal), a.seed) {
         Ok(plan) => plan,
-        Err(e) => {
-            // A failed query still gets its record, saying which budget ran out.
-            if let Some(json) = &a.json {
-                let mut v = serde_json::json!({
-                    "world": world.name(),
-                    "map": world.semantics,
-                    "world_hash": prepared.world_hash,
-                    "seed": a.seed,
-                    "start": [a.start.x, a.start.y],
-                    "goal": [a.goal.x, a.goal.y],
-                    "solved": false,
-                    "termination": e.termination(),
-                    "error": e.to_string(),
-                    "failure": e,
-                });
-                smoothpath::output::stamp_doc(&mut v, "plan");
-                write_output(json, format!("{v:#}\n").as_bytes())?;
-            }
-            if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, &e) {
-                eprintln!("{why}");
-            }
-            // The picture a person needs most now: where the ends are, and which was refused.
-            if let Some(png) = &a.png {
-                let ends = (frame.to_map(a.start), frame.to_map(a.goal));
-                let on = (&*world, &prepared);
-                super::diagnose::write_failure_png(png, a.whole_map, on, ends, &e)?;
-            }
-            let verdict = if a.pipeline.safety.is_some() {
-                "NO SAFE PATH: "
-            } else {
-                ""
-            };
-            return Err(e).with_context(|| {
-                format!(
-                    "{verdict}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
-                    world.name(),
-                    a.start.x,
-                    a.start.y,
-                    a.goal.x,
-                    a.goal.y
-                )
-            });
-        }
+        Err(e) => return Err(refused(&a, &world, &prepared, e)),
     };
     let to_stdout = a.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
     let report = PlanReport::new(&plan, &prepared).into_world(&frame);

@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 
 use smoothpath::map::load_scen_with;
+use smoothpath::map::ScenProblem;
 use smoothpath::plan::PlanError;
 use smoothpath::scenario::{
     check_sizes, map_beside, run_problem, summary, ScenarioError, ScenarioRecord,
@@ -75,6 +76,33 @@ fn parse_buckets(s: &str) -> std::result::Result<(u32, u32), String> {
     Ok((a, b))
 }
 
+/// The problems in `--buckets`, at most `--per-bucket` of each, in file order (with
+/// their 0-based index among all problems).
+fn pick<'p>(
+    a: &ScenarioArgs,
+    problems: &'p [ScenProblem],
+) -> Result<Vec<(usize, &'p ScenProblem)>> {
+    let (lo, hi) = a.buckets.unwrap_or((0, u32::MAX));
+    let mut picked = Vec::new();
+    let mut per: std::collections::HashMap<u32, usize> = Default::default();
+    for (k, p) in problems.iter().enumerate() {
+        let n = per.entry(p.bucket).or_default();
+        if (lo..=hi).contains(&p.bucket) && a.per_bucket.is_none_or(|m| *n < m) {
+            *n += 1;
+            picked.push((k, p));
+        }
+    }
+    if picked.is_empty() {
+        return Err(ScenarioError::Empty {
+            scen: a.scen.clone(),
+            lo,
+            hi,
+        }
+        .into());
+    }
+    Ok(picked)
+}
+
 /// Runs `scenario`.
 pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
     let scen_arg = format!("--scen {}", a.scen.display());
@@ -107,24 +135,7 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
         a.pipeline.robot_width = res;
         a.pipeline.robot_length = res;
     }
-    let (lo, hi) = a.buckets.unwrap_or((0, u32::MAX));
-    let mut picked: Vec<(usize, &smoothpath::map::ScenProblem)> = Vec::new();
-    let mut per: std::collections::HashMap<u32, usize> = Default::default();
-    for (k, p) in problems.iter().enumerate() {
-        let n = per.entry(p.bucket).or_default();
-        if (lo..=hi).contains(&p.bucket) && a.per_bucket.is_none_or(|m| *n < m) {
-            *n += 1;
-            picked.push((k, p));
-        }
-    }
-    if picked.is_empty() {
-        return Err(ScenarioError::Empty {
-            scen: a.scen.clone(),
-            lo,
-            hi,
-        }
-        .into());
-    }
+    let picked = pick(&a, &problems)?;
     let config = a.pipeline.config(&a.sim)?;
     let prepared = config.prepare(&world)?;
     let drive = config.drive;

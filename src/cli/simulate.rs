@@ -2,6 +2,7 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
@@ -14,8 +15,10 @@ use smoothpath::pathfile::{parse_columns, Columns, PathFile};
 use smoothpath::pipeline::PlanReport;
 use smoothpath::ros::bag::PlannedPath;
 use smoothpath::sim::{telemetry, Route, SimReport, Simulation};
+use smoothpath::verify::DriveModel;
+use smoothpath::world::World;
 
-use super::args::{parse_point, Inputs, LimitArgs, Outputs, PipelineArgs, SimArgs};
+use super::args::{parse_point, Inputs, LimitArgs, Outputs, PipelineArgs, PipelineConfig, SimArgs};
 use super::LimitsBroken;
 
 /// Flags of `simulate`.
@@ -241,16 +244,65 @@ fn dash(p: &Option<PathBuf>) -> bool {
     p.as_deref().is_some_and(|p| p.as_os_str() == "-")
 }
 
-/// Runs `simulate`.
+/// Runs `simulate`: the paths to drive (a path file, a bag or a fresh plan), one physics
+/// run each, the table, the figures and records asked for, then the limits.
 pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
     let config = a.pipeline.config(&a.sim)?;
-    let smoothpath::verify::DriveModel {
-        robot,
-        controller,
-        harness,
-        ..
-    } = config.drive.clone();
     let limits = a.limits.limits()?;
+    let cols = check_args(&a)?;
+    let world = inputs.load_world(&a.world)?;
+    // The header stamps (seconds) of the bag messages driven, by run name.
+    let mut stamps: HashMap<String, f64> = HashMap::new();
+    let (plan_json, mut paths, what) = match (&a.path_file, a.start, a.goal) {
+        (Some(f), _, _) => {
+            let (doc, paths) = file_paths(&a, f, inputs, &world, cols.as_ref(), &mut stamps)?;
+            // Path files are in the world frame; the physics runs in the map's.
+            (doc, paths, format!("path file {}", f.display()))
+        }
+        (None, Some(start), Some(goal)) => {
+            let (doc, paths, what) = planned_paths(&a, &config, &world, start, goal)?;
+            (Some(doc), paths, what)
+        }
+        _ => bail!("give --start and --goal, or --path-file"),
+    };
+    if a.path_file.is_some() {
+        to_map_frame(&world, &mut paths);
+    }
+    let drive = &config.drive;
+    let sim =
+        Simulation::new(&world, drive.robot.clone(), drive.controller).with_harness(drive.harness);
+    let mut runs = drive_paths(&sim, &paths, &stamps)?;
+    let required = a
+        .limits
+        .require_clearance
+        .or(config.safety.map(|s| s.clearance));
+    let table = summary_table(&world, &runs, required, plan_json.as_ref(), &what, drive);
+    if dash(&a.json) || dash(&a.telemetry) {
+        eprint!("{table}");
+    } else {
+        print!("{table}");
+    }
+    let mut outs = Outputs::default();
+    let title = format!("{}: {what}", world.name());
+    add_figures(&a, &mut outs, &world, drive, &title, &paths, &runs)?;
+    // The figure is drawn in the image's (map) frame; the records are in the world's.
+    runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
+    add_records(&a, &mut outs, &world, drive, plan_json, &paths, &runs)?;
+    outs.commit()?;
+    let broken: Vec<String> = runs
+        .iter()
+        .flat_map(|r| r.violations(&limits))
+        .map(|v| v.to_string())
+        .collect();
+    if !broken.is_empty() {
+        return Err(LimitsBroken(broken).into());
+    }
+    Ok(())
+}
+
+/// Checks the flags that only make sense together (before any file is read); the CSV
+/// columns asked for.
+fn check_args(a: &SimulateArgs) -> Result<Option<Columns>> {
     check_kinds(&a.paths)?;
     let cols = columns(&a.columns)?;
     if cols.is_some() && a.path_file.is_none() {
@@ -262,131 +314,137 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
     if dash(&a.json) && dash(&a.telemetry) {
         bail!("--json - and --telemetry -: only one of them can go to stdout");
     }
-    let world = inputs.load_world(&a.world)?;
-    // What was driven, for the figures' titles.
-    let mut what = match &a.path_file {
-        Some(f) => format!("path file {}", f.display()),
-        None => String::new(),
-    };
-    // The header stamps (seconds) of the bag messages driven, by run name.
-    let mut stamps: HashMap<String, f64> = HashMap::new();
-    let (plan_json, mut paths): (Option<PlanDoc>, Vec<NamedPath>) =
-        match (&a.path_file, a.start, a.goal) {
-            (Some(f), _, _) if smoothpath::ros::is_bag(f) => {
-                if cols.is_some() {
-                    bail!(
-                        "--columns applies to a CSV --path-file; {} is a bag",
-                        f.display()
-                    );
-                }
-                (
-                    None,
-                    bag_paths(
-                        f,
-                        &a.topic,
-                        a.message,
-                        &world,
-                        &mut stamps,
-                        inputs.max_file_bytes(),
-                    )?,
-                )
-            }
-            (Some(f), _, _) => {
-                let cap = inputs.max_file_bytes();
-                let text = smoothpath::input::read_text_capped(f, cap, "--max-file-bytes")
-                    .with_context(|| format!("--path-file {}", f.display()))?;
-                if text.trim_start().starts_with('{') {
-                    if cols.is_some() {
-                        bail!(
-                            "--columns applies to a CSV --path-file; {} is a plan JSON",
-                            f.display()
-                        );
-                    }
-                    // Typed and bounded first; the whole document only once it is a plan.
-                    let paths = plan_paths(&text, &a.paths, f)?;
-                    let v: Value = serde_json::from_str(&text)
-                        .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
-                    (Some(PlanDoc::File(v)), paths)
-                } else {
-                    let file = read_csv(f, &text, cols.as_ref())?;
-                    (None, vec![("file".to_string(), file.points, file.headings)])
-                }
-            }
-            (None, Some(start), Some(goal)) => {
-                let prepared = config.prepare(&world)?;
-                let f = world.frame;
-                let ends = (f.to_map(start), f.to_map(goal));
-                let planned = prepared.plan(ends.0, ends.1, a.seed);
-                if let Err(e) = &planned {
-                    if let Some(why) = super::diagnose::of_error(&world, &prepared.inflated, e) {
-                        eprintln!("{why}");
-                    }
-                    if let Some(png) = &a.png {
-                        let on = (&*world, &prepared);
-                        super::diagnose::write_failure_png(png, a.whole_map, on, ends, e)?;
-                    }
-                }
-                let plan = planned.with_context(|| {
-                    format!(
-                        "{}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
-                        if a.pipeline.safety.is_some() {
-                            "NO SAFE PATH: "
-                        } else {
-                            ""
-                        },
-                        world.name(),
-                        start.x,
-                        start.y,
-                        goal.x,
-                        goal.y
-                    )
-                })?;
-                let paths = a
-                    .paths
-                    .iter()
-                    .map(|k| {
-                        match k.as_str() {
-                            "raw" => (
-                                k.clone(),
-                                plan.raw.points.clone(),
-                                plan.raw.headings.clone(),
-                            ),
-                            // The pruned path of an SE(2) plan is its raw polyline.
-                            "pruned" => (
-                                k.clone(),
-                                plan.pruned.points.clone(),
-                                plan.raw
-                                    .headings
-                                    .clone()
-                                    .filter(|h| h.len() == plan.pruned.points.len()),
-                            ),
-                            _ => (
-                                k.clone(),
-                                plan.smoothed.samples.clone(),
-                                plan.smoothed.headings.clone(),
-                            ),
-                        }
-                    })
-                    .collect();
-                let report = PlanReport::new(&plan, &prepared).into_world(&world.frame);
-                what = format!("{}, seed {}", prepared.describe(), a.seed);
-                (Some(PlanDoc::Report(Box::new(report))), paths)
-            }
-            _ => bail!("give --start and --goal, or --path-file"),
-        };
-    if a.path_file.is_some() {
-        // Path files are in the world frame; the physics runs in the map's.
-        let f = world.frame;
-        for (_, pts, headings) in paths.iter_mut() {
-            pts.iter_mut().for_each(|p| *p = f.to_map(*p));
-            for h in headings.iter_mut().flatten() {
-                *h = f.heading_to_map(*h);
-            }
+    Ok(cols)
+}
+
+/// The paths of `--path-file f`: a bag's recorded plans, a plan JSON's paths (with the
+/// document, echoed in the record) or a CSV's points (world frame).
+fn file_paths(
+    a: &SimulateArgs,
+    f: &Path,
+    inputs: &Inputs,
+    world: &World,
+    cols: Option<&Columns>,
+    stamps: &mut HashMap<String, f64>,
+) -> Result<(Option<PlanDoc>, Vec<NamedPath>)> {
+    let cap = inputs.max_file_bytes();
+    if smoothpath::ros::is_bag(f) {
+        if cols.is_some() {
+            bail!(
+                "--columns applies to a CSV --path-file; {} is a bag",
+                f.display()
+            );
+        }
+        let paths = bag_paths(f, &a.topic, a.message, world, stamps, cap)?;
+        return Ok((None, paths));
+    }
+    let text = smoothpath::input::read_text_capped(f, cap, "--max-file-bytes")
+        .with_context(|| format!("--path-file {}", f.display()))?;
+    if !text.trim_start().starts_with('{') {
+        let file = read_csv(f, &text, cols)?;
+        return Ok((None, vec![("file".to_string(), file.points, file.headings)]));
+    }
+    if cols.is_some() {
+        bail!(
+            "--columns applies to a CSV --path-file; {} is a plan JSON",
+            f.display()
+        );
+    }
+    // Typed and bounded first; the whole document only once it is a plan.
+    let paths = plan_paths(&text, &a.paths, f)?;
+    let v: Value = serde_json::from_str(&text)
+        .with_context(|| format!("--path-file {}: invalid JSON", f.display()))?;
+    Ok((Some(PlanDoc::File(v)), paths))
+}
+
+/// Plans from `start` to `goal` (world frame): the plan's record, the `--paths` asked
+/// for and what was driven, for the figures' titles. A failed query says why, and with
+/// `--png` draws where the ends are.
+fn planned_paths(
+    a: &SimulateArgs,
+    config: &PipelineConfig,
+    world: &Arc<World>,
+    start: Point,
+    goal: Point,
+) -> Result<(PlanDoc, Vec<NamedPath>, String)> {
+    let prepared = config.prepare(world)?;
+    let f = world.frame;
+    let ends = (f.to_map(start), f.to_map(goal));
+    let planned = prepared.plan(ends.0, ends.1, a.seed);
+    if let Err(e) = &planned {
+        if let Some(why) = super::diagnose::of_error(world, &prepared.inflated, e) {
+            eprintln!("{why}");
+        }
+        if let Some(png) = &a.png {
+            let on = (&**world, &prepared);
+            super::diagnose::write_failure_png(png, a.whole_map, on, ends, e)?;
         }
     }
-    let sim = Simulation::new(&world, robot.clone(), controller).with_harness(harness);
+    let plan = planned.with_context(|| {
+        format!(
+            "{}planning on {} from ({:.3}, {:.3}) to ({:.3}, {:.3})",
+            if a.pipeline.safety.is_some() {
+                "NO SAFE PATH: "
+            } else {
+                ""
+            },
+            world.name(),
+            start.x,
+            start.y,
+            goal.x,
+            goal.y
+        )
+    })?;
+    let paths = a.paths.iter().map(|k| kind_path(&plan, k)).collect();
+    let report = PlanReport::new(&plan, &prepared).into_world(&world.frame);
+    let what = format!("{}, seed {}", prepared.describe(), a.seed);
+    Ok((PlanDoc::Report(Box::new(report)), paths, what))
+}
+
+/// The path of kind `k` (`raw`, `pruned` or `smoothed`) of `plan`, with its headings.
+fn kind_path(plan: &smoothpath::pipeline::Plan, k: &str) -> NamedPath {
+    match k {
+        "raw" => (
+            k.to_string(),
+            plan.raw.points.clone(),
+            plan.raw.headings.clone(),
+        ),
+        // The pruned path of an SE(2) plan is its raw polyline.
+        "pruned" => (
+            k.to_string(),
+            plan.pruned.points.clone(),
+            plan.raw
+                .headings
+                .clone()
+                .filter(|h| h.len() == plan.pruned.points.len()),
+        ),
+        _ => (
+            k.to_string(),
+            plan.smoothed.samples.clone(),
+            plan.smoothed.headings.clone(),
+        ),
+    }
+}
+
+/// Path files' points and headings, world frame → the map's frame physics runs in.
+fn to_map_frame(world: &World, paths: &mut [NamedPath]) {
+    let f = world.frame;
+    for (_, pts, headings) in paths.iter_mut() {
+        pts.iter_mut().for_each(|p| *p = f.to_map(*p));
+        for h in headings.iter_mut().flatten() {
+            *h = f.heading_to_map(*h);
+        }
+    }
+}
+
+/// One physics run per path, named after it (with its bag stamp when it has one).
+fn drive_paths(
+    sim: &Simulation,
+    paths: &[NamedPath],
+    stamps: &HashMap<String, f64>,
+) -> Result<Vec<SimReport>> {
     let mut runs: Vec<SimReport> = Vec::new();
-    for (name, pts, headings) in &paths {
+    for (name, pts, headings) in paths {
         let route = Route {
             points: pts,
             headings: headings.as_deref(),
@@ -398,14 +456,22 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
         r.stamp = stamps.get(name).copied();
         runs.push(r);
     }
-    let required = a
-        .limits
-        .require_clearance
-        .or(config.safety.map(|s| s.clearance));
-    let mut table = rows(&runs) + &verdicts(&runs, required);
-    // The plan's own verdict (proven and predicted for the driving controller), then what
-    // was driven, by whom, against what.
-    if let Some(PlanDoc::Report(r)) = &plan_json {
+    Ok(runs)
+}
+
+/// The table printed: a row per run, the verdicts against `required`, the plan's own
+/// verdict (proven and predicted for the driving controller), then what was driven, by
+/// whom, against what.
+fn summary_table(
+    world: &World,
+    runs: &[SimReport],
+    required: Option<f64>,
+    plan_json: Option<&PlanDoc>,
+    what: &str,
+    drive: &DriveModel,
+) -> String {
+    let mut table = rows(runs) + &verdicts(runs, required);
+    if let Some(PlanDoc::Report(r)) = plan_json {
         if let Some(s) = &r.safety {
             table.push_str(&format!("plan: {}\n", super::plan::verdict_line(s)));
         }
@@ -413,19 +479,26 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
     table.push_str(&format!(
         "{}: {what}; driven in rapier2d by {}{}\n",
         world.name(),
-        controller.describe(),
+        drive.controller.describe(),
         required.map_or(String::new(), |d| format!(
             "; required clearance {} mm",
             smoothpath::sim::millimetres(d)
         ))
     ));
-    let to_stdout = dash(&a.json) || dash(&a.telemetry);
-    if to_stdout {
-        eprint!("{table}");
-    } else {
-        print!("{table}");
-    }
-    let mut outs = Outputs::default();
+    table
+}
+
+/// `--png` (the runs over the map) and `--plot` (clearance, speed and turn rate).
+fn add_figures(
+    a: &SimulateArgs,
+    outs: &mut Outputs,
+    world: &World,
+    drive: &DriveModel,
+    title: &str,
+    paths: &[NamedPath],
+    runs: &[SimReport],
+) -> Result<()> {
+    let who = drive.controller.describe();
     if let Some(png) = &a.png {
         let drawn: Vec<Drawn> = paths
             .iter()
@@ -436,31 +509,23 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
             .collect();
         let fig = sim_figure(
             &world.map,
-            &robot,
+            &drive.robot,
             &drawn,
             &runs.iter().collect::<Vec<_>>(),
             1.0,
-            format!(
-                "{}: {what}, driven in rapier2d by {}",
-                world.name(),
-                controller.describe()
-            ),
+            format!("{title}, driven in rapier2d by {who}"),
         )
         .whole_map(a.whole_map);
         outs.add(png, fig.png_bytes()?);
     }
     if let Some(plot) = &a.plot {
         let pts: Vec<&[Point]> = paths.iter().map(|(_, p, _)| p.as_slice()).collect();
-        let title = format!(
-            "{}: {what}, driven by {}",
-            world.name(),
-            controller.describe()
-        );
         let requirement = match (a.limits.require_clearance, a.pipeline.safety) {
             (Some(d), _) => Some(Requirement::Required(d)),
             (None, Some(d)) => Some(Requirement::Safety(d)),
             (None, None) => None,
         };
+        let title = format!("{title}, driven by {who}");
         let img = run_plots(&runs.iter().collect::<Vec<_>>(), &pts, requirement, &title)?;
         let mut bytes = Vec::new();
         img.write_to(
@@ -469,17 +534,28 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
         )?;
         outs.add(plot, bytes);
     }
-    // The figure is drawn in the image's (map) frame; the records are in the world's.
-    runs.iter_mut().for_each(|r| r.turn_to_world(&world.frame));
+    Ok(())
+}
+
+/// `--telemetry` (JSON or CSV), `--bag` and `--json`, from the runs in the world frame.
+fn add_records(
+    a: &SimulateArgs,
+    outs: &mut Outputs,
+    world: &World,
+    drive: &DriveModel,
+    plan_json: Option<PlanDoc>,
+    paths: &[NamedPath],
+    runs: &[SimReport],
+) -> Result<()> {
     if let Some(t) = &a.telemetry {
         let bytes = if t.extension().is_some_and(|e| e == "json") {
-            let mut t = telemetry::json(&runs);
+            let mut t = telemetry::json(runs);
             smoothpath::output::stamp_doc(&mut t, "telemetry");
             let mut b = serde_json::to_vec(&t)?;
             b.push(b'\n');
             b
         } else {
-            telemetry::csv(&runs).into_bytes()
+            telemetry::csv(runs).into_bytes()
         };
         outs.add(t, bytes);
     }
@@ -494,17 +570,13 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
                     .map(|h| h.iter().map(|t| world.frame.heading_to_world(*t)).collect()),
             })
             .collect();
-        let bag = smoothpath::ros::bag::simulation_bag(
-            &super::args::bag_name(dir),
-            &world,
-            &robot,
-            &world_paths,
-            &runs,
-        )?;
-        super::args::add_bag(&mut outs, dir, bag);
+        let name = super::args::bag_name(dir);
+        let bag =
+            smoothpath::ros::bag::simulation_bag(&name, world, &drive.robot, &world_paths, runs)?;
+        super::args::add_bag(outs, dir, bag);
     }
     if let Some(json_path) = &a.json {
-        let setup = Setup::new(&robot, &controller, &harness, None);
+        let setup = Setup::new(&drive.robot, &drive.controller, &drive.harness, None);
         let doc = SimulateDoc {
             tool: format!("smoothpath {}", env!("CARGO_PKG_VERSION")),
             version: env!("CARGO_PKG_VERSION"),
@@ -516,20 +588,11 @@ pub fn run(a: SimulateArgs, inputs: &Inputs) -> Result<()> {
             robot: serde_json::to_value(&setup.robot)?,
             controller: serde_json::to_value(&setup.controller)?,
             plan: plan_json,
-            runs: &runs,
+            runs,
         };
         let mut bytes = serde_json::to_vec_pretty(&doc)?;
         bytes.push(b'\n');
         outs.add(json_path, bytes);
-    }
-    outs.commit()?;
-    let broken: Vec<String> = runs
-        .iter()
-        .flat_map(|r| r.violations(&limits))
-        .map(|v| v.to_string())
-        .collect();
-    if !broken.is_empty() {
-        return Err(LimitsBroken(broken).into());
     }
     Ok(())
 }

@@ -47,37 +47,7 @@ pub(super) fn summary_text(
         ));
     }
     if let Some((rows, d, _)) = &w.comparison {
-        let safe = rows.last().expect("the safety row");
-        let refused = safe.trials - safe.successes;
-        let verdict = if safe.successes == 0 {
-            format!("NO SAFE PATH in any of the {} trials", safe.trials)
-        } else if safe.touched == 0 && safe.physics_clearance_min >= *d {
-            format!(
-                "SAFE: all {} accepted plans kept D_s {} mm when driven (least {} mm, predicted for the controller ≥ {} mm, 0 contacts); NO SAFE PATH in {refused} trials",
-                safe.successes,
-                mm(*d),
-                mm(safe.physics_clearance_min),
-                mm(safe.predicted_clearance_min),
-            )
-        } else {
-            format!(
-                "UNSAFE: of {} accepted plans, {} runs touched and the least clearance driven is {} mm < D_s {} mm; NO SAFE PATH in {refused} trials",
-                safe.successes,
-                safe.touched,
-                mm(safe.physics_clearance_min),
-                mm(*d)
-            )
-        };
-        text.push_str(&format!("  {verdict}\n"));
-        if rows.len() > 1 {
-            let paper = &rows[0];
-            text.push_str(&format!(
-                "  the paper's pipeline on the same trials: {} of {} runs touched, least clearance {} mm\n",
-                paper.touched,
-                paper.successes,
-                mm(paper.physics_clearance_min)
-            ));
-        }
+        text.push_str(&safety_lines(rows, *d));
     }
     text.push_str(&format!(
         "  tables: {} (Tables 2 and 3{}{}); figures figure3.png{}\n",
@@ -94,5 +64,44 @@ pub(super) fn summary_text(
             ", physics.png"
         }
     ));
+    text
+}
+
+/// The safety verdict against D_s = `d` over the comparison `rows` (the paper's first
+/// when it ran): accepted plans, contacts and the least clearance driven.
+fn safety_lines(rows: &[smoothpath::experiment::PipelineStats], d: f64) -> String {
+    use smoothpath::human::mm;
+    let mut text = String::new();
+    let safe = rows.last().expect("the safety row");
+    let refused = safe.trials - safe.successes;
+    let verdict = if safe.successes == 0 {
+        format!("NO SAFE PATH in any of the {} trials", safe.trials)
+    } else if safe.touched == 0 && safe.physics_clearance_min >= d {
+        format!(
+            "SAFE: all {} accepted plans kept D_s {} mm when driven (least {} mm, predicted for the controller ≥ {} mm, 0 contacts); NO SAFE PATH in {refused} trials",
+            safe.successes,
+            mm(d),
+            mm(safe.physics_clearance_min),
+            mm(safe.predicted_clearance_min),
+        )
+    } else {
+        format!(
+            "UNSAFE: of {} accepted plans, {} runs touched and the least clearance driven is {} mm < D_s {} mm; NO SAFE PATH in {refused} trials",
+            safe.successes,
+            safe.touched,
+            mm(safe.physics_clearance_min),
+            mm(d)
+        )
+    };
+    text.push_str(&format!("  {verdict}\n"));
+    if rows.len() > 1 {
+        let paper = &rows[0];
+        text.push_str(&format!(
+            "  the paper's pipeline on the same trials: {} of {} runs touched, least clearance {} mm\n",
+            paper.touched,
+            paper.successes,
+            mm(paper.physics_clearance_min)
+        ));
+    }
     text
 }

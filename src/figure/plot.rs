@@ -3,6 +3,7 @@
 //! curvature along its length — one line per run, so raw and smoothed sit side by side.
 
 use image::RgbImage;
+use plotters::coord::types::RangedCoordf64;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
@@ -117,6 +118,58 @@ fn inside(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
+/// A panel's extent: the last time (or arc length) and the y range drawn — the data's
+/// with the reference line, capped, padded by 8 %, unless the panel fixes its range.
+fn extent(series: &[Series], p: &Panel) -> (f64, f64, f64) {
+    let all = || series.iter().flat_map(|s| s.2.iter());
+    let x1 = all().map(|p| p.0).fold(0.0, f64::max).max(1e-3);
+    let mut y0 = all().map(|p| p.1).fold(0.0, f64::min);
+    let mut y1 = all().map(|p| p.1).fold(0.0, f64::max);
+    if let Some((r, _)) = p.reference {
+        y0 = y0.min(r);
+        y1 = y1.max(r);
+    }
+    if let Some(cap) = p.y_cap {
+        y1 = y1.min(cap);
+    }
+    let pad = 0.08 * (y1 - y0).max(1e-3);
+    let (lo, hi) = p.y_range.unwrap_or((y0 - pad, y1 + pad));
+    (x1, lo, hi)
+}
+
+/// The chart of one panel: f64 on both axes.
+type PanelChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The reference line at `r` (the requirement, or contact), dashed across the panel
+/// (`x1` wide, `span` tall) and labelled on the line itself too, at its left end.
+fn draw_reference(
+    chart: &mut PanelChart,
+    r: f64,
+    label: &str,
+    x1: f64,
+    span: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let st = style(REQUIREMENT, 2);
+    chart
+        .draw_series(std::iter::once(DashedPathElement::new(
+            vec![(0.0, r), (x1, r)],
+            6 * SS,
+            4 * SS,
+            st,
+        )))?
+        .label(label.to_string())
+        .legend(move |(x, y)| {
+            DashedPathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], 4 * SS, 3 * SS, st)
+        });
+    chart.draw_series(std::iter::once(Text::new(
+        label.to_string(),
+        (0.01 * x1, r + 0.04 * span),
+        ("sans-serif", 12 * SS).into_font().color(&rgb(REQUIREMENT)),
+    )))?;
+    Ok(())
+}
+
 /// One panel of `series`.
 fn panel(
     area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
@@ -128,24 +181,12 @@ fn panel(
         x_desc,
         y_desc,
         reference,
-        y_cap,
+        y_cap: _,
         y_range,
         stems,
         legend,
     } = *p;
-    let all = || series.iter().flat_map(|s| s.2.iter());
-    let x1 = all().map(|p| p.0).fold(0.0, f64::max).max(1e-3);
-    let mut y0 = all().map(|p| p.1).fold(0.0, f64::min);
-    let mut y1 = all().map(|p| p.1).fold(0.0, f64::max);
-    if let Some((r, _)) = reference {
-        y0 = y0.min(r);
-        y1 = y1.max(r);
-    }
-    if let Some(cap) = y_cap {
-        y1 = y1.min(cap);
-    }
-    let pad = 0.08 * (y1 - y0).max(1e-3);
-    let (lo, hi) = y_range.unwrap_or((y0 - pad, y1 + pad));
+    let (x1, lo, hi) = extent(series, p);
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 15 * SS))
         .margin(10 * SS)
@@ -194,24 +235,7 @@ fn panel(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], st));
     }
     if let Some((r, label)) = reference {
-        let st = style(REQUIREMENT, 2);
-        chart
-            .draw_series(std::iter::once(DashedPathElement::new(
-                vec![(0.0, r), (x1, r)],
-                6 * SS,
-                4 * SS,
-                st,
-            )))?
-            .label(label.to_string())
-            .legend(move |(x, y)| {
-                DashedPathElement::new(vec![(x, y), (x + 24 * SS as i32, y)], 4 * SS, 3 * SS, st)
-            });
-        // Labelled on the line itself too, at its left end.
-        chart.draw_series(std::iter::once(Text::new(
-            label.to_string(),
-            (0.01 * x1, r + 0.04 * (hi - lo)),
-            ("sans-serif", 12 * SS).into_font().color(&rgb(REQUIREMENT)),
-        )))?;
+        draw_reference(&mut chart, r, label, x1, hi - lo)?;
     }
     if !legend {
         return Ok(());
@@ -227,23 +251,9 @@ fn panel(
     Ok(())
 }
 
-/// Draws the panels for `runs`: footprint clearance (in mm) zoomed on the band that
-/// matters — from the deepest penetration (or 0) to four times the requirement — with
-/// the requirement drawn and labelled, and beside it the full range; the speed profile;
-/// the curvature of the followed paths. A polyline's curvature (under 60 vertices) is
-/// drawn as stems at its corners over the paths they followed (`paths[k]` for
-/// `runs[k]`), capped at 8 1/m: a polyline's corners are arbitrarily sharp. Without a
-/// requirement the marked line is contact (0 mm).
-pub fn run_plots(
-    runs: &[&SimReport],
-    paths: &[&[Point]],
-    requirement: Option<Requirement>,
-    title: &str,
-) -> std::io::Result<RgbImage> {
-    font();
-    let (w, h) = (900u32, 1090u32);
-    let (sw, sh) = (w * SS, h * SS);
-    let mut buf = vec![255u8; (sw * sh * 3) as usize];
+/// The plotted series of `runs`: clearance (mm) and speed over time, and the curvature
+/// of the path each followed (`paths[k]` for `runs[k]`).
+fn plot_series(runs: &[&SimReport], paths: &[&[Point]]) -> (Vec<Series>, Vec<Series>, Vec<Series>) {
     let colour_of = |k: usize| colour::RUNS[k % colour::RUNS.len()];
     let per_run = |f: &dyn Fn(&SimReport) -> Vec<(f64, f64)>| -> Vec<Series> {
         runs.iter()
@@ -281,58 +291,92 @@ pub fn run_plots(
             (r.path.clone(), colour_of(k), curvature_profile(pts))
         })
         .collect();
+    (clear, speed, curv)
+}
+
+/// The clearance row: the band that matters (from the deepest penetration, or 0, to four
+/// times the requirement) with the requirement drawn and labelled, and beside it the full
+/// range.
+fn clearance_panels(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    sw: u32,
+    clear: &[Series],
+    requirement: Option<Requirement>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (r, label) = match requirement {
+        Some(q) => (1e3 * q.metres(), q.label()),
+        None => (0.0, "contact (0 mm)".to_string()),
+    };
+    let lowest = lowest(clear);
+    let top = if r > 0.0 {
+        (4.0 * r).max(r + 20.0)
+    } else {
+        200.0
+    };
+    let bottom = lowest.clamp(-top, 0.0);
+    let pad = 0.05 * (top - bottom);
+    let (zoom, full) = area.split_horizontally(sw * 68 / 100);
+    let zoom_title = format!(
+        "Footprint clearance, the band that matters ({} to {} mm)",
+        crate::human::fixed(bottom, 0),
+        crate::human::fixed(top, 0)
+    );
+    panel(
+        &zoom,
+        &Panel {
+            title: &zoom_title,
+            x_desc: "t (s)",
+            y_desc: "clearance (mm)",
+            reference: Some((r, &label)),
+            y_cap: None,
+            y_range: Some((bottom - pad, top)),
+            stems: false,
+            legend: true,
+        },
+        clear,
+    )?;
+    panel(
+        &full,
+        &Panel {
+            title: "Full range",
+            x_desc: "t (s)",
+            y_desc: "clearance (mm)",
+            reference: Some((r, "")),
+            y_cap: None,
+            y_range: None,
+            stems: false,
+            legend: false,
+        },
+        clear,
+    )?;
+    Ok(())
+}
+
+/// Draws the panels for `runs`: footprint clearance (in mm) zoomed on the band that
+/// matters — from the deepest penetration (or 0) to four times the requirement — with
+/// the requirement drawn and labelled, and beside it the full range; the speed profile;
+/// the curvature of the followed paths. A polyline's curvature (under 60 vertices) is
+/// drawn as stems at its corners over the paths they followed (`paths[k]` for
+/// `runs[k]`), capped at 8 1/m: a polyline's corners are arbitrarily sharp. Without a
+/// requirement the marked line is contact (0 mm).
+pub fn run_plots(
+    runs: &[&SimReport],
+    paths: &[&[Point]],
+    requirement: Option<Requirement>,
+    title: &str,
+) -> std::io::Result<RgbImage> {
+    font();
+    let (w, h) = (900u32, 1090u32);
+    let (sw, sh) = (w * SS, h * SS);
+    let mut buf = vec![255u8; (sw * sh * 3) as usize];
+    let (clear, speed, curv) = plot_series(runs, paths);
     let result = (|| -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::with_buffer(&mut buf, (sw, sh)).into_drawing_area();
         root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(TITLE_BAND * SS);
         super::title(&head, title, 12 * SS)?;
         let areas = body.split_evenly((3, 1));
-        let (r, label) = match requirement {
-            Some(q) => (1e3 * q.metres(), q.label()),
-            None => (0.0, "contact (0 mm)".to_string()),
-        };
-        let lowest = lowest(&clear);
-        let top = if r > 0.0 {
-            (4.0 * r).max(r + 20.0)
-        } else {
-            200.0
-        };
-        let bottom = lowest.clamp(-top, 0.0);
-        let pad = 0.05 * (top - bottom);
-        let (zoom, full) = areas[0].split_horizontally(sw * 68 / 100);
-        let zoom_title = format!(
-            "Footprint clearance, the band that matters ({} to {} mm)",
-            crate::human::fixed(bottom, 0),
-            crate::human::fixed(top, 0)
-        );
-        panel(
-            &zoom,
-            &Panel {
-                title: &zoom_title,
-                x_desc: "t (s)",
-                y_desc: "clearance (mm)",
-                reference: Some((r, &label)),
-                y_cap: None,
-                y_range: Some((bottom - pad, top)),
-                stems: false,
-                legend: true,
-            },
-            &clear,
-        )?;
-        panel(
-            &full,
-            &Panel {
-                title: "Full range",
-                x_desc: "t (s)",
-                y_desc: "clearance (mm)",
-                reference: Some((r, "")),
-                y_cap: None,
-                y_range: None,
-                stems: false,
-                legend: false,
-            },
-            &clear,
-        )?;
+        clearance_panels(&areas[0], sw, &clear, requirement)?;
         panel(
             &areas[1],
             &Panel {

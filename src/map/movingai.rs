@@ -39,6 +39,28 @@ pub fn parse_movingai(path: &Path, text: &str, resolution: f64) -> Result<Occupa
     parse_movingai_with(path, text, resolution, MAX_CELLS)
 }
 
+/// The `.map` header up to its `map` line: width and height (non-zero).
+fn read_header<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    bad: &dyn Fn(usize, String) -> MapError,
+) -> Result<(usize, usize), MapError> {
+    let (mut width, mut height) = (0usize, 0usize);
+    for (n, line) in lines {
+        let line = line.trim_end_matches('\r');
+        let mut parts = line.split_whitespace();
+        match (parts.next(), parts.next()) {
+            (Some("width"), Some(v)) => width = v.parse().map_err(|_| bad(n + 1, line.into()))?,
+            (Some("height"), Some(v)) => height = v.parse().map_err(|_| bad(n + 1, line.into()))?,
+            (Some("map"), None) => break,
+            _ => {}
+        }
+    }
+    if width == 0 || height == 0 {
+        return Err(bad(1, "missing width/height header".into()));
+    }
+    Ok((width, height))
+}
+
 /// [`parse_movingai`] with a cell cap of `max_cells`.
 pub fn parse_movingai_with(
     path: &Path,
@@ -59,20 +81,7 @@ pub fn parse_movingai_with(
         message,
     };
     let mut lines = text.lines().enumerate();
-    let (mut width, mut height) = (0usize, 0usize);
-    for (n, line) in lines.by_ref() {
-        let line = line.trim_end_matches('\r');
-        let mut parts = line.split_whitespace();
-        match (parts.next(), parts.next()) {
-            (Some("width"), Some(v)) => width = v.parse().map_err(|_| bad(n + 1, line.into()))?,
-            (Some("height"), Some(v)) => height = v.parse().map_err(|_| bad(n + 1, line.into()))?,
-            (Some("map"), None) => break,
-            _ => {}
-        }
-    }
-    if width == 0 || height == 0 {
-        return Err(bad(1, "missing width/height header".into()));
-    }
+    let (width, height) = read_header(&mut lines, &bad)?;
     // Checked before allocating: the rows must be in the file, one byte per cell at least.
     let cells_n = width
         .checked_mul(height)

@@ -355,6 +355,56 @@ pub fn simulation_bag(
     w.finish()
 }
 
+/// The odometry of a pose at heading `th` moving at world-frame velocity `v` and turn
+/// rate `omega`: the twist in the body frame (REP 105: the child frame).
+fn odometry(
+    header: msg::Header,
+    child_frame_id: String,
+    pose: msg::Pose,
+    th: f64,
+    v: (f64, f64),
+    omega: f64,
+) -> msg::Odometry {
+    let (sn, cs) = th.sin_cos();
+    msg::Odometry {
+        header,
+        child_frame_id,
+        pose: msg::PoseWithCovariance {
+            pose,
+            covariance: msg::Covariance::default(),
+        },
+        twist: msg::TwistWithCovariance {
+            twist: msg::Twist {
+                linear: msg::Point3 {
+                    x: cs * v.0 + sn * v.1,
+                    y: -sn * v.0 + cs * v.1,
+                    z: 0.0,
+                },
+                angular: msg::Point3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: omega,
+                },
+            },
+            covariance: msg::Covariance::default(),
+        },
+    }
+}
+
+/// A footprint outline as a `geometry_msgs/Polygon` (f32 points, as the message has).
+fn polygon(outline: &[Point]) -> msg::Polygon {
+    msg::Polygon {
+        points: outline
+            .iter()
+            .map(|c| msg::Point32 {
+                x: c.x as f32,
+                y: c.y as f32,
+                z: 0.0,
+            })
+            .collect(),
+    }
+}
+
 /// One run's messages at step `k` (none once the run has ended).
 fn write_step(
     w: &mut BagWriter,
@@ -389,31 +439,7 @@ fn write_step(
             crate::geom::wrap_angle(th - prev) / r.dt
         }
     };
-    // The twist is in the body frame (REP 105: the child frame).
-    let (sn, cs) = th.sin_cos();
-    let odom = msg::Odometry {
-        header: header(frame, t_ns),
-        child_frame_id: base,
-        pose: msg::PoseWithCovariance {
-            pose,
-            covariance: msg::Covariance::default(),
-        },
-        twist: msg::TwistWithCovariance {
-            twist: msg::Twist {
-                linear: msg::Point3 {
-                    x: cs * s.vx + sn * s.vy,
-                    y: -sn * s.vx + cs * s.vy,
-                    z: 0.0,
-                },
-                angular: msg::Point3 {
-                    x: 0.0,
-                    y: 0.0,
-                    z: omega,
-                },
-            },
-            covariance: msg::Covariance::default(),
-        },
-    };
+    let odom = odometry(header(frame, t_ns), base, pose, th, (s.vx, s.vy), omega);
     w.write(
         &format!("/{ns}/odom"),
         "nav_msgs/msg/Odometry",
@@ -424,16 +450,7 @@ fn write_step(
     let corners = robot.footprint.outline(x, y, th);
     let footprint = msg::PolygonStamped {
         header: header(frame, t_ns),
-        polygon: msg::Polygon {
-            points: corners
-                .iter()
-                .map(|c| msg::Point32 {
-                    x: c.x as f32,
-                    y: c.y as f32,
-                    z: 0.0,
-                })
-                .collect(),
-        },
+        polygon: polygon(&corners),
     };
     w.write(
         &format!("/{ns}/footprint"),
