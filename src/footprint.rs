@@ -3,13 +3,29 @@
 //! records — asks it for what it needs instead of assuming a rectangle.
 //!
 //! A shape is described in the robot frame (x forward, y left, REP 103) about the
-//! rotation centre, the frame's origin. Today the one shape is the centred rectangle; a
-//! new shape is a new [`Footprint`] variant with its answers here, a [`Placed`] variant
-//! for its exact distance to an obstacle box, and a collider in `sim/scene.rs`.
+//! rotation centre, the frame's origin, which need not be the shape's centroid: the
+//! centred rectangle (the paper's robot), any convex polygon (Nav2's `footprint`) and the
+//! circle (Nav2's `robot_radius`). A new shape is a new [`Footprint`] variant with its
+//! answers here, a [`Placed`] variant for its exact distance to an obstacle box, and a
+//! collider in `sim/scene.rs`.
+//!
+//! Every distance is exact f64 arithmetic of our own (separating axes and vertex–edge
+//! distances for polygons, centre–box distance for the circle); parry2d is the tests'
+//! independent oracle, since it works in f32.
+
+use std::sync::Arc;
 
 use crate::geom::{Point, Vector};
 use crate::map::Rect;
-use crate::params::{size, ParamError};
+use crate::params::{size, ParamError, MAX_SIZE};
+
+/// Vertices a polygon footprint may have (Nav2 footprints have a handful; the bound keeps
+/// every query's cost bounded).
+pub const MAX_VERTICES: usize = 64;
+
+/// Vertices of the polygon a circle footprint is drawn and published as (Nav2 publishes
+/// a `robot_radius` footprint with 16 points).
+pub const CIRCLE_OUTLINE: usize = 16;
 
 /// The robot's outline in its own frame, about the rotation centre (metres).
 #[derive(Clone, Debug, PartialEq)]
@@ -22,6 +38,14 @@ pub enum Footprint {
         length: f64,
         /// Across the heading, metres.
         width: f64,
+    },
+    /// A convex polygon in the robot frame, counter-clockwise, about the rotation centre
+    /// (checked by [`Footprint::polygon`]).
+    Polygon(Arc<[Point]>),
+    /// A disc of `radius` metres about the rotation centre.
+    Circle {
+        /// Metres.
+        radius: f64,
     },
 }
 
@@ -37,13 +61,35 @@ impl Footprint {
         Footprint::Rectangle { length, width }
     }
 
-    /// Rejects non-positive, non-finite or unbounded sizes, naming the parameter.
+    /// A circle of `radius` metres about the rotation centre.
+    pub fn circle(radius: f64) -> Self {
+        Footprint::Circle { radius }
+    }
+
+    /// A convex polygon footprint from its vertices in the robot frame (metres, either
+    /// winding; stored counter-clockwise). Refused, naming the vertex: fewer than three
+    /// distinct vertices, more than [`MAX_VERTICES`], a coordinate that is not finite or
+    /// beyond 10 km, repeated vertices, zero area, a self-intersecting outline, or one
+    /// that is not convex.
+    pub fn polygon(vertices: &[Point]) -> Result<Self, ParamError> {
+        check_polygon(vertices)?;
+        let mut v = vertices.to_vec();
+        if signed_area(&v) < 0.0 {
+            v.reverse();
+        }
+        Ok(Footprint::Polygon(v.into()))
+    }
+
+    /// Rejects non-positive, non-finite or unbounded sizes and bad polygons, naming the
+    /// parameter (and the vertex).
     pub fn validate(&self) -> Result<(), ParamError> {
         match self {
             Footprint::Rectangle { length, width } => {
                 size("robot_length", *length)?;
                 size("robot_width", *width)
             }
+            Footprint::Polygon(v) => check_polygon(v),
+            Footprint::Circle { radius } => size("robot_radius", *radius),
         }
     }
 
@@ -52,6 +98,11 @@ impl Footprint {
     pub fn extent(&self) -> (f64, f64) {
         match self {
             Footprint::Rectangle { length, width } => (*length, *width),
+            Footprint::Polygon(v) => {
+                let (lo, hi) = bounds(v);
+                (hi.x - lo.x, hi.y - lo.y)
+            }
+            Footprint::Circle { radius } => (2.0 * radius, 2.0 * radius),
         }
     }
 
@@ -61,6 +112,17 @@ impl Footprint {
     pub fn inscribed_radius(&self) -> f64 {
         match self {
             Footprint::Rectangle { length, width } => length.min(*width) / 2.0,
+            // Counter-clockwise: the origin is inside when it is left of every edge, and
+            // the largest disc about it then reaches the nearest edge's line.
+            Footprint::Polygon(v) => (0..v.len())
+                .map(|k| {
+                    let (a, b) = (v[k], v[(k + 1) % v.len()]);
+                    let e = b - a;
+                    (e.x * (-a.y) - e.y * (-a.x)) / e.norm()
+                })
+                .fold(f64::INFINITY, f64::min)
+                .max(0.0),
+            Footprint::Circle { radius } => *radius,
         }
     }
 
@@ -71,6 +133,8 @@ impl Footprint {
     pub fn circumscribed_radius(&self) -> f64 {
         match self {
             Footprint::Rectangle { length, width } => 0.5 * length.hypot(*width),
+            Footprint::Polygon(v) => v.iter().map(|p| p.coords.norm()).fold(0.0, f64::max),
+            Footprint::Circle { radius } => *radius,
         }
     }
 
@@ -78,7 +142,20 @@ impl Footprint {
     pub fn inflation_width(&self) -> f64 {
         match self {
             Footprint::Rectangle { width, .. } => *width,
+            Footprint::Polygon(_) | Footprint::Circle { .. } => self.extent().1,
         }
+    }
+
+    /// The footprint in Nav2's `footprint` string form (`[[x, y], …]`, metres), or None
+    /// for a circle (Nav2's `robot_radius`).
+    pub fn nav2_string(&self) -> Option<String> {
+        let pts: Vec<Point> = match self {
+            Footprint::Rectangle { .. } => self.outline(0.0, 0.0, 0.0),
+            Footprint::Polygon(v) => v.to_vec(),
+            Footprint::Circle { .. } => return None,
+        };
+        let items: Vec<String> = pts.iter().map(|p| format!("[{}, {}]", p.x, p.y)).collect();
+        Some(format!("[{}]", items.join(", ")))
     }
 
     /// The footprint at pose (x, y, θ) in the map frame, ready for exact distances to
@@ -88,14 +165,123 @@ impl Footprint {
             Footprint::Rectangle { length, width } => {
                 Placed::Quad(Quad::new(rectangle_corners(*length, *width, x, y, theta)))
             }
+            Footprint::Polygon(v) => Placed::Convex(Convex::new(transform(v, x, y, theta))),
+            Footprint::Circle { radius } => Placed::Circle(Disc {
+                centre: Point::new(x, y),
+                radius: *radius,
+            }),
         }
     }
 
     /// The outline at pose (x, y, θ) in the map frame, counter-clockwise: what a figure
-    /// draws and a `geometry_msgs/PolygonStamped` carries.
+    /// draws and a `geometry_msgs/PolygonStamped` carries (a circle as a regular polygon
+    /// of [`CIRCLE_OUTLINE`] vertices).
     pub fn outline(&self, x: f64, y: f64, theta: f64) -> Vec<Point> {
-        self.place(x, y, theta).vertices().to_vec()
+        match self {
+            Footprint::Circle { radius } => (0..CIRCLE_OUTLINE)
+                .map(|k| {
+                    let a = theta + std::f64::consts::TAU * k as f64 / CIRCLE_OUTLINE as f64;
+                    Point::new(x + radius * a.cos(), y + radius * a.sin())
+                })
+                .collect(),
+            _ => self.place(x, y, theta).vertices().to_vec(),
+        }
     }
+}
+
+/// `pts` (robot frame) at pose (x, y, θ) in the map frame.
+fn transform(pts: &[Point], x: f64, y: f64, theta: f64) -> Vec<Point> {
+    let (s, c) = theta.sin_cos();
+    pts.iter()
+        .map(|p| Point::new(x + c * p.x - s * p.y, y + s * p.x + c * p.y))
+        .collect()
+}
+
+/// Twice-signed area over two: positive for a counter-clockwise polygon.
+fn signed_area(v: &[Point]) -> f64 {
+    0.5 * (0..v.len())
+        .map(|k| {
+            let (a, b) = (v[k], v[(k + 1) % v.len()]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+}
+
+/// The axis-aligned box of `v`.
+fn bounds(v: &[Point]) -> (Point, Point) {
+    let (mut lo, mut hi) = (v[0], v[0]);
+    for p in v {
+        lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
+        hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
+    }
+    (lo, hi)
+}
+
+/// The polygon footprint's limits (see [`Footprint::polygon`]).
+fn check_polygon(v: &[Point]) -> Result<(), ParamError> {
+    let bad = |k: usize, reason: &'static str| {
+        let p = v[k];
+        ParamError::new(
+            "footprint",
+            format!("vertex {k} ({}, {})", p.x, p.y),
+            reason,
+        )
+    };
+    if v.len() < 3 || v.len() > MAX_VERTICES {
+        return Err(ParamError::new(
+            "footprint",
+            format!("{} vertices", v.len()),
+            "needs 3 to 64 vertices",
+        ));
+    }
+    for (k, p) in v.iter().enumerate() {
+        if !(p.x.is_finite() && p.y.is_finite() && p.x.abs() <= MAX_SIZE && p.y.abs() <= MAX_SIZE) {
+            return Err(bad(k, "must be finite and within 10 km (10000 m)"));
+        }
+        if v[..k].contains(p) {
+            return Err(bad(k, "repeats an earlier vertex"));
+        }
+    }
+    let area = signed_area(v);
+    if area.abs() <= 1e-12 {
+        return Err(ParamError::new(
+            "footprint",
+            format!("area {area}"),
+            "must enclose a non-zero area",
+        ));
+    }
+    // Convex and simple: every turn has the winding's sign (or is straight), and the
+    // edges' directions go round exactly once.
+    let n = v.len();
+    let turn = |k: usize| {
+        let (a, b, c) = (v[k], v[(k + 1) % n], v[(k + 2) % n]);
+        let (e, f) = (b - a, c - b);
+        e.x * f.y - e.y * f.x
+    };
+    if let Some(k) = (0..n).find(|&k| turn(k) * area < 0.0) {
+        return Err(bad(
+            (k + 1) % n,
+            "makes the outline non-convex or self-intersecting (non-convex footprints are not supported yet)",
+        ));
+    }
+    let swept: f64 = (0..n)
+        .map(|k| {
+            let (a, b, c) = (v[k], v[(k + 1) % n], v[(k + 2) % n]);
+            let (e, f) = (b - a, c - b);
+            (e.x * f.y - e.y * f.x).atan2(e.dot(&f)).abs()
+        })
+        .sum();
+    if (swept - std::f64::consts::TAU).abs() > 1e-6 {
+        return Err(ParamError::new(
+            "footprint",
+            format!(
+                "{n} vertices winding {:.3} turns",
+                swept / std::f64::consts::TAU
+            ),
+            "must not intersect itself",
+        ));
+    }
+    Ok(())
 }
 
 /// Corners of a centred `length` × `width` rectangle at pose (x, y, θ), counter-clockwise
@@ -114,6 +300,10 @@ fn rectangle_corners(length: f64, width: f64, x: f64, y: f64, theta: f64) -> [Po
 pub enum Placed {
     /// A convex quadrilateral (the rectangle).
     Quad(Quad),
+    /// A convex polygon.
+    Convex(Convex),
+    /// A disc.
+    Circle(Disc),
 }
 
 impl Placed {
@@ -121,6 +311,8 @@ impl Placed {
     pub fn vertices(&self) -> &[Point] {
         match self {
             Placed::Quad(q) => &q.pts,
+            Placed::Convex(c) => &c.pts,
+            Placed::Circle(d) => std::slice::from_ref(&d.centre),
         }
     }
 
@@ -128,6 +320,11 @@ impl Placed {
     pub fn bounds(&self) -> (Point, Point) {
         match self {
             Placed::Quad(q) => (q.lo, q.hi),
+            Placed::Convex(c) => (c.lo, c.hi),
+            Placed::Circle(d) => {
+                let r = Vector::repeat(d.radius);
+                (d.centre - r, d.centre + r)
+            }
         }
     }
 
@@ -136,6 +333,8 @@ impl Placed {
     pub fn distance(&self, r: &Rect) -> f64 {
         match self {
             Placed::Quad(q) => q.distance_exact(r),
+            Placed::Convex(c) => c.distance(r),
+            Placed::Circle(d) => d.distance(r),
         }
     }
 
@@ -153,8 +352,116 @@ impl Placed {
     pub(crate) fn distance_below(&self, r: &Rect, best: f64) -> f64 {
         match self {
             Placed::Quad(q) => q.distance_below(r, best),
+            Placed::Convex(c) => c.distance(r),
+            Placed::Circle(d) => d.distance(r),
         }
     }
+}
+
+/// A convex polygon placed in the map frame (counter-clockwise), prepared for many boxes.
+#[derive(Clone, Debug)]
+pub struct Convex {
+    pts: Vec<Point>,
+    lo: Point,
+    hi: Point,
+    /// Each edge's unit outward normal and the polygon's extent along it.
+    axes: Vec<(Vector, f64, f64)>,
+}
+
+impl Convex {
+    fn new(pts: Vec<Point>) -> Self {
+        let (lo, hi) = bounds(&pts);
+        let n = pts.len();
+        let axes = (0..n)
+            .map(|k| {
+                let e = pts[(k + 1) % n] - pts[k];
+                let normal = Vector::new(e.y, -e.x).normalize();
+                let (a, b) = extent_along(&pts, &normal);
+                (normal, a, b)
+            })
+            .collect();
+        Convex { pts, lo, hi, axes }
+    }
+
+    /// Signed distance to the box `r`: minus the smallest overlap over the separating
+    /// axes (the box's two, the polygon's edge normals) when every axis overlaps, else the
+    /// nearest vertex–edge distance (a polygon vertex to the box, a box corner to a
+    /// polygon edge) — exact for two convex polygons.
+    fn distance(&self, r: &Rect) -> f64 {
+        let rect = [
+            r.min,
+            Point::new(r.max.x, r.min.y),
+            r.max,
+            Point::new(r.min.x, r.max.y),
+        ];
+        let boxes = [
+            (self.lo.x, self.hi.x, r.min.x, r.max.x),
+            (self.lo.y, self.hi.y, r.min.y, r.max.y),
+        ];
+        let own = self.axes.iter().map(|(n, a0, a1)| {
+            let (b0, b1) = extent_along(&rect, n);
+            (*a0, *a1, b0, b1)
+        });
+        let mut depth = f64::INFINITY;
+        let mut apart = false;
+        for (a0, a1, b0, b1) in boxes.into_iter().chain(own) {
+            let overlap = (a1 - b0).min(b1 - a0);
+            if overlap <= 0.0 {
+                apart = true;
+                break;
+            }
+            depth = depth.min(overlap);
+        }
+        if !apart {
+            return -depth;
+        }
+        let mut d2 = f64::INFINITY;
+        for p in &self.pts {
+            let dx = (r.min.x - p.x).max(p.x - r.max.x).max(0.0);
+            let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
+            d2 = d2.min(dx * dx + dy * dy);
+        }
+        let n = self.pts.len();
+        for p in &rect {
+            for k in 0..n {
+                let (a, b) = (self.pts[k], self.pts[(k + 1) % n]);
+                let e = b - a;
+                d2 = d2.min(segment_distance2(p, &a, &e, e.norm_squared()));
+            }
+        }
+        d2.sqrt()
+    }
+}
+
+/// A disc placed in the map frame.
+#[derive(Clone, Debug)]
+pub struct Disc {
+    centre: Point,
+    radius: f64,
+}
+
+impl Disc {
+    /// Signed distance to the box `r`: the centre's distance to the box less the radius,
+    /// or, with the centre inside, minus the radius plus the centre's depth.
+    fn distance(&self, r: &Rect) -> f64 {
+        let c = self.centre;
+        let dx = (r.min.x - c.x).max(c.x - r.max.x);
+        let dy = (r.min.y - c.y).max(c.y - r.max.y);
+        if dx < 0.0 && dy < 0.0 {
+            dx.max(dy) - self.radius
+        } else {
+            dx.max(0.0).hypot(dy.max(0.0)) - self.radius
+        }
+    }
+}
+
+/// The extent of `s` along `n`.
+fn extent_along(s: &[Point], n: &Vector) -> (f64, f64) {
+    s.iter()
+        .map(|p| n.dot(&p.coords))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
 }
 
 /// A convex quadrilateral placed in the map frame, prepared for many boxes.

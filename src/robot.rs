@@ -11,7 +11,7 @@ use crate::params::{positive, ParamError};
 /// In records a rectangle is written as its `length` and `width` (metres), beside the
 /// limits.
 #[derive(Clone, PartialEq, Serialize, Deserialize)]
-#[serde(into = "RobotRecord", from = "RobotRecord")]
+#[serde(into = "RobotRecord", try_from = "RobotRecord")]
 pub struct Robot {
     /// The outline about the rotation centre. Default the 0.5 m × 0.3 m rectangle
     /// (Section 3; its width is the paper's inflation width).
@@ -63,6 +63,9 @@ impl std::fmt::Debug for Robot {
             Footprint::Rectangle { length, width } => {
                 d.field("length", length).field("width", width);
             }
+            other => {
+                d.field("footprint", other);
+            }
         }
         d.field("max_speed", &self.max_speed)
             .field("max_accel", &self.max_accel)
@@ -71,38 +74,64 @@ impl std::fmt::Debug for Robot {
     }
 }
 
-/// The robot as records write it: the rectangle's sizes beside the limits (the keys
-/// records have always had).
-#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+/// The robot as records write it: the footprint's extent along and across the heading
+/// beside the limits (the keys records have always had), and for a footprint other than
+/// the centred rectangle its vertices (`footprint`, robot frame, metres) or its radius
+/// (`robot_radius`), Nav2's names.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct RobotRecord {
     length: f64,
     width: f64,
     max_speed: f64,
     max_accel: f64,
     max_turn_rate: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    footprint: Option<Vec<[f64; 2]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    robot_radius: Option<f64>,
 }
 
 impl From<Robot> for RobotRecord {
     fn from(r: Robot) -> Self {
         let (length, width) = r.footprint.extent();
+        let (footprint, robot_radius) = match &r.footprint {
+            Footprint::Rectangle { .. } => (None, None),
+            Footprint::Polygon(v) => (Some(v.iter().map(|p| [p.x, p.y]).collect()), None),
+            Footprint::Circle { radius } => (None, Some(*radius)),
+        };
         RobotRecord {
             length,
             width,
             max_speed: r.max_speed,
             max_accel: r.max_accel,
             max_turn_rate: r.max_turn_rate,
+            footprint,
+            robot_radius,
         }
     }
 }
 
-impl From<RobotRecord> for Robot {
-    fn from(r: RobotRecord) -> Self {
-        Robot {
-            footprint: Footprint::rectangle(r.length, r.width),
+impl TryFrom<RobotRecord> for Robot {
+    type Error = ParamError;
+
+    fn try_from(r: RobotRecord) -> Result<Self, ParamError> {
+        let footprint = match (r.footprint, r.robot_radius) {
+            (Some(v), _) => {
+                let pts: Vec<crate::geom::Point> = v
+                    .iter()
+                    .map(|p| crate::geom::Point::new(p[0], p[1]))
+                    .collect();
+                Footprint::polygon(&pts)?
+            }
+            (None, Some(radius)) => Footprint::circle(radius),
+            (None, None) => Footprint::rectangle(r.length, r.width),
+        };
+        Ok(Robot {
+            footprint,
             max_speed: r.max_speed,
             max_accel: r.max_accel,
             max_turn_rate: r.max_turn_rate,
-        }
+        })
     }
 }
 
@@ -122,5 +151,27 @@ mod tests {
             r#"{"length":0.5,"width":0.3,"max_speed":0.5,"max_accel":1.0,"max_turn_rate":2.0}"#;
         assert_eq!(serde_json::to_string(&r).unwrap(), json);
         assert_eq!(serde_json::from_str::<Robot>(json).unwrap(), r);
+    }
+
+    #[test]
+    fn other_shapes_add_their_nav2_keys_and_read_back() {
+        use crate::geom::Point;
+        let v = [[0.4, 0.2], [-0.2, 0.2], [-0.2, -0.2], [0.4, -0.2]];
+        let pts: Vec<Point> = v.iter().map(|p| Point::new(p[0], p[1])).collect();
+        let poly = Robot::with_footprint(Footprint::polygon(&pts).unwrap());
+        let json = serde_json::to_value(&poly).unwrap();
+        assert_eq!(json["footprint"], serde_json::json!(v));
+        assert!((json["length"].as_f64().unwrap() - 0.6).abs() < 1e-15);
+        assert_eq!(json["width"], 0.4);
+        assert_eq!(serde_json::from_value::<Robot>(json).unwrap(), poly);
+        let round = Robot::with_footprint(Footprint::circle(0.22));
+        let json = serde_json::to_value(&round).unwrap();
+        assert_eq!(json["robot_radius"], 0.22);
+        assert_eq!(serde_json::from_value::<Robot>(json).unwrap(), round);
+        // A record whose polygon is bad is refused on reading, naming the vertex.
+        let bad = r#"{"length":1,"width":1,"max_speed":0.5,"max_accel":1,"max_turn_rate":2,"footprint":[[0,0],[1,0],[0,0]]}"#;
+        let e = serde_json::from_str::<Robot>(bad).unwrap_err().to_string();
+        assert!(e.contains("vertex 2"), "{e}");
+        assert!(format!("{poly:?}").contains("Polygon"));
     }
 }

@@ -52,6 +52,43 @@ fn has_long(cmd: &clap::Command, long: &str) -> bool {
         || cmd.get_subcommands().any(|c| has_long(c, long))
 }
 
+/// Parses a footprint in Nav2's string form, `[[x, y], [x, y], …]` (metres; spaces
+/// free), into its vertices.
+pub fn parse_footprint(text: &str) -> std::result::Result<Vec<Point>, String> {
+    let t = text.trim();
+    let inner = t
+        .strip_prefix('[')
+        .and_then(|t| t.strip_suffix(']'))
+        .ok_or("expected [[x, y], …]")?
+        .trim();
+    let mut pts = Vec::new();
+    let mut rest = inner;
+    while !rest.is_empty() {
+        let open = rest
+            .strip_prefix('[')
+            .ok_or("expected [x, y] for each vertex")?;
+        let close = open.find(']').ok_or("a vertex is missing its ]")?;
+        let nums: Vec<&str> = open[..close].split(',').map(str::trim).collect();
+        let [x, y] = nums[..] else {
+            return Err(format!("vertex {} is not [x, y]", pts.len()));
+        };
+        let num = |v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| format!("vertex {}: `{v}` is not a number", pts.len()))
+        };
+        pts.push(Point::new(num(x)?, num(y)?));
+        if pts.len() > smoothpath::footprint::MAX_VERTICES {
+            return Err(format!(
+                "more than {} vertices",
+                smoothpath::footprint::MAX_VERTICES
+            ));
+        }
+        rest = open[close + 1..].trim_start();
+        rest = rest.strip_prefix(',').unwrap_or(rest).trim_start();
+    }
+    Ok(pts)
+}
+
 /// Parses `X,Y` in metres (negative values allowed).
 pub fn parse_point(s: &str) -> std::result::Result<Point, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
@@ -202,6 +239,20 @@ pub struct PipelineArgs {
         help_heading = "Beyond the paper"
     )]
     pub robot_length: f64,
+    /// Robot footprint as Nav2 writes it: a convex polygon in the robot frame, metres,
+    /// about the rotation centre (which need not be the centroid), e.g. "[[0.3, 0.2],
+    /// [0.3, -0.2], [-0.25, -0.2], [-0.25, 0.2]]". Replaces --robot-length and
+    /// --robot-width; the paper's inflation square is then its width across the heading.
+    #[arg(
+        long,
+        help_heading = "Beyond the paper",
+        conflicts_with = "robot_radius"
+    )]
+    pub footprint: Option<String>,
+    /// A round robot of this radius, metres (Nav2's robot_radius). Replaces
+    /// --robot-length and --robot-width; the paper's inflation square is its diameter.
+    #[arg(long, allow_negative_numbers = true, help_heading = "Beyond the paper")]
+    pub robot_radius: Option<f64>,
     /// Safety pipeline: the footprint must keep this distance D_s (metres) from the true
     /// obstacles (0 = may not touch; suggested 0.05). Replaces the inflation by a disc of
     /// the inscribed radius + D_s + --tracking-tolerance and checks footprints on every
@@ -292,7 +343,10 @@ impl PipelineArgs {
         let params = PipelineParams {
             inflate: InflateParams {
                 shape: self.inflation,
-                width: self.robot_width,
+                width: match (&self.footprint, self.robot_radius) {
+                    (None, None) => self.robot_width,
+                    _ => self.shape()?.inflation_width(),
+                },
                 radius: self.inflation_radius,
             },
             rrt: RrtParams {
@@ -328,13 +382,28 @@ impl PipelineArgs {
             optimise: self.optimise,
         };
         params.validate().map_err(flag_error)?;
-        self.robot().validate().map_err(flag_error)?;
+        self.robot()?.validate().map_err(flag_error)?;
         Ok(params)
     }
 
+    /// The footprint these flags describe: --footprint, --robot-radius, or the
+    /// --robot-length × --robot-width rectangle.
+    pub fn shape(&self) -> Result<Footprint> {
+        if let Some(text) = &self.footprint {
+            let pts = parse_footprint(text).map_err(|e| anyhow!("--footprint {text:?}: {e}"))?;
+            return Footprint::polygon(&pts).map_err(flag_error);
+        }
+        if let Some(r) = self.robot_radius {
+            let f = Footprint::circle(r);
+            f.validate().map_err(flag_error)?;
+            return Ok(f);
+        }
+        Ok(Footprint::rectangle(self.robot_length, self.robot_width))
+    }
+
     /// The robot these flags describe (limits at their defaults).
-    pub fn robot(&self) -> Robot {
-        Robot::with_footprint(Footprint::rectangle(self.robot_length, self.robot_width))
+    pub fn robot(&self) -> Result<Robot> {
+        Ok(Robot::with_footprint(self.shape()?))
     }
 
     /// Checked safety parameters, if --safety is given. The safety flags are checked
@@ -519,7 +588,7 @@ impl SimArgs {
     /// Builds the robot, the tracker and the harness; the library checks them.
     pub fn to_config(&self, pipeline: &PipelineArgs) -> Result<(Robot, Controller, Harness)> {
         let robot = Robot {
-            footprint: Footprint::rectangle(pipeline.robot_length, pipeline.robot_width),
+            footprint: pipeline.shape()?,
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,

@@ -180,7 +180,7 @@ fn bench_plan(mut a: BenchPlanArgs, inputs: &Inputs) -> Result<()> {
         .with_context(|| format!("--pairs {}", a.pairs.display()))?;
     let prepared = a
         .pipeline
-        .prepare(&world, DriveModel::new(a.pipeline.robot()))?;
+        .prepare(&world, DriveModel::new(a.pipeline.robot()?))?;
     if let Some(path) = &a.grid_out {
         write_output(path, &smoothpath::map::grid_pgm(&prepared.inflated))?;
     }

@@ -153,11 +153,19 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
     }
     let robot = match a.robot {
         RobotKind::Point => "robot point (one cell)".to_string(),
-        RobotKind::Flags => format!(
-            "robot {} m × {} m",
-            smoothpath::human::coord(a.pipeline.robot_length),
-            smoothpath::human::coord(a.pipeline.robot_width)
-        ),
+        RobotKind::Flags => match a.pipeline.shape()? {
+            smoothpath::footprint::Footprint::Circle { radius } => {
+                format!("robot radius {} m", smoothpath::human::coord(radius))
+            }
+            f @ smoothpath::footprint::Footprint::Polygon(_) => {
+                format!("robot footprint {}", f.nav2_string().unwrap_or_default())
+            }
+            _ => format!(
+                "robot {} m × {} m",
+                smoothpath::human::coord(a.pipeline.robot_length),
+                smoothpath::human::coord(a.pipeline.robot_width)
+            ),
+        },
     };
     let title = format!(
         "{} at {} m/cell, {} problems, {robot}",

@@ -37,6 +37,18 @@ fn collider(footprint: &Footprint) -> ColliderBuilder {
         Footprint::Rectangle { length, width } => {
             ColliderBuilder::cuboid((length / 2.0) as f32, (width / 2.0) as f32)
         }
+        Footprint::Polygon(v) => {
+            let pts = v.iter().map(|p| v2(p.x, p.y)).collect();
+            // A checked convex polygon always makes a collider; the hull is a fallback
+            // rapier's own tolerance can need for nearly straight corners.
+            ColliderBuilder::convex_polyline(pts)
+                .or_else(|| {
+                    let pts: Vec<_> = v.iter().map(|p| v2(p.x, p.y)).collect();
+                    ColliderBuilder::convex_hull(&pts)
+                })
+                .unwrap_or_else(|| ColliderBuilder::ball(footprint.circumscribed_radius() as f32))
+        }
+        Footprint::Circle { radius } => ColliderBuilder::ball(*radius as f32),
     }
 }
 

@@ -31,12 +31,30 @@ pub fn world_where(name: &str, w: f64, h: f64, blocked: impl Fn(f64, f64) -> boo
 }
 
 /// Independent signed distance by parry2d (f32) between the footprint at (x, y, θ) and
-/// one obstacle rectangle: GJK distance when apart, contact depth when overlapping.
+/// one obstacle rectangle: GJK distance when apart, contact depth when overlapping. The
+/// rectangle is parry's `Cuboid`, a polygon its `ConvexPolygon` (the vertices in the
+/// robot frame, about the rotation centre), a circle its `Ball`.
 pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -> f64 {
     use parry2d::math::{Pose, Vector};
-    use parry2d::{query, shape::Cuboid};
-    let (length, width) = robot.footprint.extent();
-    let a = Cuboid::new(Vector::new((length / 2.0) as f32, (width / 2.0) as f32));
+    use parry2d::query;
+    use parry2d::shape::{Ball, ConvexPolygon, Cuboid, Shape};
+    use smoothpath::footprint::Footprint;
+    let a: Box<dyn Shape> = match &robot.footprint {
+        Footprint::Rectangle { length, width } => Box::new(Cuboid::new(Vector::new(
+            (length / 2.0) as f32,
+            (width / 2.0) as f32,
+        ))),
+        Footprint::Polygon(v) => Box::new(
+            ConvexPolygon::from_convex_polyline(
+                v.iter()
+                    .map(|p| Vector::new(p.x as f32, p.y as f32))
+                    .collect(),
+            )
+            .expect("a convex footprint"),
+        ),
+        Footprint::Circle { radius } => Box::new(Ball::new(*radius as f32)),
+        other => panic!("no parry2d shape for {other:?}"),
+    };
     let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
     let b = Cuboid::new(Vector::new(
         ((r.max.x - r.min.x) / 2.0) as f32,
@@ -49,13 +67,53 @@ pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -
         ),
         0.0,
     );
-    let d = query::distance(&pa, &a, &pb, &b).unwrap().distance;
+    let d = query::distance(&pa, &*a, &pb, &b).unwrap().distance;
     if d > 0.0 {
+        if let Footprint::Polygon(v) = &robot.footprint {
+            // GJK between polygons stops within a relative tolerance (2.6e-4 m measured at
+            // 0.56 m); apart, two convex polygons' distance is their nearest pair of
+            // edges, which parry measures exactly (segment against segment).
+            return polygon_edges_distance(v, x, y, th, r);
+        }
         return d as f64;
     }
-    query::contact(&pa, &a, &pb, &b, 0.0)
+    query::contact(&pa, &*a, &pb, &b, 0.0)
         .unwrap()
         .map_or(0.0, |c| c.dist as f64)
+}
+
+/// The smallest parry2d segment–segment distance between the edges of the polygon
+/// `v` (robot frame) at (x, y, θ) and those of the rectangle `r`.
+fn polygon_edges_distance(v: &[Point], x: f64, y: f64, th: f64, r: &Rect) -> f64 {
+    use parry2d::math::{Pose, Vector};
+    use parry2d::query;
+    use parry2d::shape::Segment;
+    let (s, c) = th.sin_cos();
+    let world: Vec<Vector> = v
+        .iter()
+        .map(|p| {
+            Vector::new(
+                (x + c * p.x - s * p.y) as f32,
+                (y + s * p.x + c * p.y) as f32,
+            )
+        })
+        .collect();
+    let corners = [
+        Vector::new(r.min.x as f32, r.min.y as f32),
+        Vector::new(r.max.x as f32, r.min.y as f32),
+        Vector::new(r.max.x as f32, r.max.y as f32),
+        Vector::new(r.min.x as f32, r.max.y as f32),
+    ];
+    let id = Pose::identity();
+    let mut best = f32::INFINITY;
+    for k in 0..world.len() {
+        let a = Segment::new(world[k], world[(k + 1) % world.len()]);
+        for j in 0..4 {
+            let b = Segment::new(corners[j], corners[(j + 1) % 4]);
+            best = best.min(query::distance(&id, &a, &id, &b).unwrap().distance);
+        }
+    }
+    best as f64
 }
 
 /// Independent exact check: every cell whose interior the segment meets must be free.
