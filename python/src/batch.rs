@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    params_hash, run_batch, shard_indices, stamp, Batch, Evaluator, ExperimentConfig,
+    run_batch, setup_hash, shard_indices, stamp, Batch, Evaluator, ExperimentConfig,
     ExperimentError, ExperimentMeta, Identity, ResultsWriter, Stamp, Trial, TrialRecord,
 };
 use smoothpath::geom::Point;
@@ -236,7 +236,7 @@ fn identity(
     c: &Config,
     cfg: &ExperimentConfig,
 ) -> Identity {
-    let (robot, drive) = (c.drive.robot.clone(), c.drive.clone());
+    let drive = &c.drive;
     Identity {
         tool: smoothpath::output::tool(),
         world: w
@@ -247,18 +247,7 @@ fn identity(
         world_hash: smoothpath::map::world_hash(&w.map),
         seed: o.seed,
         trials: cfg.count(),
-        params_hash: params_hash(&[
-            &c.params,
-            &c.safety,
-            &robot,
-            &drive.controller,
-            &drive.harness,
-            &drive,
-            &cfg.min_distance,
-            &cfg.pair_retries,
-            &cfg.trajectories,
-            &cfg.pairs,
-        ]),
+        params_hash: setup_hash(&c.params, &c.safety, drive, cfg),
         pipeline: if c.safety.is_some() {
             "safety"
         } else {

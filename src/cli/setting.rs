@@ -8,8 +8,7 @@ use anyhow::{bail, Context, Result};
 
 use smoothpath::collision::FootprintChecker;
 use smoothpath::experiment::{
-    params_hash, read_pairs_capped, tool, world_hash, Evaluator, ExperimentConfig, Identity,
-    JOURNAL,
+    read_pairs_capped, setup_hash, tool, world_hash, Evaluator, ExperimentConfig, Identity, JOURNAL,
 };
 use smoothpath::pipeline::{PipelineParams, Prepared};
 use smoothpath::safety::SafetyParams;
@@ -85,18 +84,7 @@ impl Setting {
             world_hash: world_hash(&world.map),
             seed: a.seed,
             trials: cfg.count(),
-            params_hash: params_hash(&[
-                &self.params,
-                &self.safety,
-                &d.robot,
-                &d.controller,
-                &d.harness,
-                d,
-                &cfg.min_distance,
-                &cfg.pair_retries,
-                &cfg.trajectories,
-                &cfg.pairs,
-            ]),
+            params_hash: setup_hash(&self.params, &self.safety, d, cfg),
             pipeline: if self.safety.is_some() {
                 "safety"
             } else {

@@ -54,6 +54,30 @@ pub fn params_hash(parts: &[&dyn std::fmt::Debug]) -> String {
     format!("{:016x}", fnv1a(text.join("\u{1f}").as_bytes()))
 }
 
+/// The identity's `params_hash` of a batch: every parameter that decides its trials —
+/// the pipeline, the safety requirement, the drive model (robot, controller, harness,
+/// margin) and the pair draw. One list for every front end (the CLI, the Python
+/// package), so a journal written by one resumes and merges with the other's.
+pub fn setup_hash(
+    params: &crate::pipeline::PipelineParams,
+    safety: &Option<crate::safety::SafetyParams>,
+    drive: &crate::verify::DriveModel,
+    cfg: &super::ExperimentConfig,
+) -> String {
+    params_hash(&[
+        params,
+        safety,
+        &drive.robot,
+        &drive.controller,
+        &drive.harness,
+        drive,
+        &cfg.min_distance,
+        &cfg.pair_retries,
+        &cfg.trajectories,
+        &cfg.pairs,
+    ])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -21,7 +21,7 @@ pub use write::{
     RESULT_FILES,
 };
 
-pub use identity::{fnv1a, params_hash, tool, world_hash, Identity};
+pub use identity::{fnv1a, params_hash, setup_hash, tool, world_hash, Identity};
 pub use journal::{read_journal, Journal, Resumed};
 pub use meta::{ControllerSetup, ExperimentMeta, RobotSetup, Setup};
 pub use ompl::{utc_date, write_ompl_log, OmplHeader};

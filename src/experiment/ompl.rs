@@ -172,16 +172,10 @@ fn run_values(t: &Trial, raw: bool) -> Vec<String> {
     ]
 }
 
-/// Writes the OMPL benchmark log of `trials` (compacted trials suffice; they are read
-/// once for the headers and once per planner, never held).
-pub fn write_ompl_log(
-    w: &mut dyn Write,
-    h: &OmplHeader,
-    trials: &(impl Trials + ?Sized),
-) -> std::io::Result<()> {
+/// The log's head: version, experiment name and properties, host, date, setup, seed,
+/// budgets and the number of runs per planner.
+fn write_header(w: &mut dyn Write, h: &OmplHeader, runs: usize) -> std::io::Result<()> {
     let id = h.identity;
-    let reading = |e: ExperimentError| std::io::Error::other(e.to_string());
-    let sets = Sets::of(trials).map_err(reading)?;
     let version = id.tool.split_whitespace().last().unwrap_or("0.0.0");
     writeln!(w, "smoothpath version {version}")?;
     let name: String = format!("smoothpath_{}_{}_seed{}", id.world, id.pipeline, id.seed)
@@ -208,9 +202,23 @@ pub fn write_ompl_log(
     writeln!(w, "{} is the random seed", id.seed)?;
     writeln!(w, "{} seconds per run", h.time_limit)?;
     writeln!(w, "0 MB per run")?;
-    writeln!(w, "{} runs per planner", sets.trials)?;
+    writeln!(w, "{} runs per planner", runs)?;
     writeln!(w, "{} seconds spent to collect the data", h.total_seconds)?;
     writeln!(w, "0 enum types")?;
+    Ok(())
+}
+
+/// Writes the OMPL benchmark log of `trials` (compacted trials suffice; they are read
+/// once for the headers and once per planner, never held).
+pub fn write_ompl_log(
+    w: &mut dyn Write,
+    h: &OmplHeader,
+    trials: &(impl Trials + ?Sized),
+) -> std::io::Result<()> {
+    let id = h.identity;
+    let reading = |e: ExperimentError| std::io::Error::other(e.to_string());
+    let sets = Sets::of(trials).map_err(reading)?;
+    write_header(w, h, sets.trials)?;
     let planners = planners(id, h.steering, &sets);
     writeln!(w, "{} planners", planners.len())?;
     for pl in &planners {

@@ -593,6 +593,24 @@ fn scale_bar(
     Ok(())
 }
 
+/// A legend label's font size: 12 px, or smaller (down to 8) until it fits the column.
+fn label_size(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    label: &str,
+) -> Result<u32, Box<dyn std::error::Error>> {
+    let room = (LEGEND_W - 46) * SS;
+    let mut size = 12 * SS;
+    while size > 8 * SS
+        && area
+            .estimate_text_size(label, &("sans-serif", size).into_text_style(area))?
+            .0
+            > room
+    {
+        size -= SS;
+    }
+    Ok(size)
+}
+
 /// The legend column: a sample of each entry's line or marker and its label, then the
 /// scale bar for the map's `(span, per_metre)`.
 fn legend(
@@ -655,17 +673,7 @@ fn legend(
                 }
             }
         }
-        // 12 px, or smaller until the label fits the column.
-        let room = (LEGEND_W - 46) * SS;
-        let mut size = 12 * SS;
-        while size > 8 * SS
-            && area
-                .estimate_text_size(label, &("sans-serif", size).into_text_style(area))?
-                .0
-                > room
-        {
-            size -= SS;
-        }
+        let size = label_size(area, label)?;
         area.draw(&Text::new(
             label.clone(),
             (x + 38 * SS as i32, y - 7 * SS as i32),
