@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Regenerates everything in results/ (release build). Takes about 60 minutes on 2 cores
+# Regenerates everything in results/ (release build). Takes about 25 minutes on 2 cores
 # (results/feasibility.md is made by its own command, see results/README.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
