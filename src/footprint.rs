@@ -184,7 +184,10 @@ impl Footprint {
                     Point::new(x + radius * a.cos(), y + radius * a.sin())
                 })
                 .collect(),
-            _ => self.place(x, y, theta).vertices().to_vec(),
+            Footprint::Rectangle { length, width } => {
+                rectangle_corners(*length, *width, x, y, theta).to_vec()
+            }
+            Footprint::Polygon(v) => transform(v, x, y, theta),
         }
     }
 }
@@ -307,15 +310,6 @@ pub enum Placed {
 }
 
 impl Placed {
-    /// The vertices in the map frame, counter-clockwise.
-    pub fn vertices(&self) -> &[Point] {
-        match self {
-            Placed::Quad(q) => &q.pts,
-            Placed::Convex(c) => &c.pts,
-            Placed::Circle(d) => std::slice::from_ref(&d.centre),
-        }
-    }
-
     /// The axis-aligned box (lower and upper corners) in the map frame.
     pub fn bounds(&self) -> (Point, Point) {
         match self {
@@ -366,70 +360,36 @@ pub struct Convex {
     hi: Point,
     /// Each edge's unit outward normal and the polygon's extent along it.
     axes: Vec<(Vector, f64, f64)>,
+    /// Edge vectors and squared lengths, for the vertex–edge distances.
+    edges: Vec<(Vector, f64)>,
 }
 
 impl Convex {
     fn new(pts: Vec<Point>) -> Self {
         let (lo, hi) = bounds(&pts);
-        let n = pts.len();
-        let axes = (0..n)
-            .map(|k| {
-                let e = pts[(k + 1) % n] - pts[k];
+        let edges = edges(&pts);
+        let axes = edges
+            .iter()
+            .map(|(e, _)| {
                 let normal = Vector::new(e.y, -e.x).normalize();
                 let (a, b) = extent_along(&pts, &normal);
                 (normal, a, b)
             })
             .collect();
-        Convex { pts, lo, hi, axes }
+        Convex {
+            pts,
+            lo,
+            hi,
+            axes,
+            edges,
+        }
     }
 
-    /// Signed distance to the box `r`: minus the smallest overlap over the separating
-    /// axes (the box's two, the polygon's edge normals) when every axis overlaps, else the
-    /// nearest vertex–edge distance (a polygon vertex to the box, a box corner to a
-    /// polygon edge) — exact for two convex polygons.
+    /// Signed distance to the box `r`, exact for two convex polygons
+    /// ([`polygon_distance`]).
     fn distance(&self, r: &Rect) -> f64 {
-        let rect = [
-            r.min,
-            Point::new(r.max.x, r.min.y),
-            r.max,
-            Point::new(r.min.x, r.max.y),
-        ];
-        let boxes = [
-            (self.lo.x, self.hi.x, r.min.x, r.max.x),
-            (self.lo.y, self.hi.y, r.min.y, r.max.y),
-        ];
-        let own = self.axes.iter().map(|(n, a0, a1)| {
-            let (b0, b1) = extent_along(&rect, n);
-            (*a0, *a1, b0, b1)
-        });
-        let mut depth = f64::INFINITY;
-        let mut apart = false;
-        for (a0, a1, b0, b1) in boxes.into_iter().chain(own) {
-            let overlap = (a1 - b0).min(b1 - a0);
-            if overlap <= 0.0 {
-                apart = true;
-                break;
-            }
-            depth = depth.min(overlap);
-        }
-        if !apart {
-            return -depth;
-        }
-        let mut d2 = f64::INFINITY;
-        for p in &self.pts {
-            let dx = (r.min.x - p.x).max(p.x - r.max.x).max(0.0);
-            let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
-            d2 = d2.min(dx * dx + dy * dy);
-        }
-        let n = self.pts.len();
-        for p in &rect {
-            for k in 0..n {
-                let (a, b) = (self.pts[k], self.pts[(k + 1) % n]);
-                let e = b - a;
-                d2 = d2.min(segment_distance2(p, &a, &e, e.norm_squared()));
-            }
-        }
-        d2.sqrt()
+        let shape = (self.pts.as_slice(), (self.lo, self.hi));
+        polygon_distance(shape, &self.axes, &self.edges, r)
     }
 }
 
@@ -480,24 +440,17 @@ impl Quad {
     /// Prepares the quadrilateral with counter-clockwise corners `pts` (a parallelogram:
     /// its two edge normals are all its separating axes).
     pub fn new(pts: [Point; 4]) -> Self {
-        let (mut lo, mut hi) = (pts[0], pts[0]);
-        for p in &pts {
-            lo = Point::new(lo.x.min(p.x), lo.y.min(p.y));
-            hi = Point::new(hi.x.max(p.x), hi.y.max(p.y));
-        }
+        let (lo, hi) = bounds(&pts);
         let axis = |n: Vector| {
-            let (a, b) = project(&pts, &n);
+            let (a, b) = extent_along(&pts, &n);
             (n, a, b)
-        };
-        let edge = |k: usize| {
-            let e = pts[(k + 1) % 4] - pts[k];
-            (e, e.norm_squared())
         };
         let axes = [
             axis((pts[1] - pts[0]).normalize()),
             axis((pts[2] - pts[1]).normalize()),
         ];
-        let edges = [edge(0), edge(1), edge(2), edge(3)];
+        // Fixed-size, no allocation: this is the rectangle's per-query path.
+        let edges = std::array::from_fn(|k| edge(&pts, k));
         Quad {
             pts,
             lo,
@@ -542,82 +495,104 @@ impl Quad {
     }
 
     fn distance_exact(&self, r: &Rect) -> f64 {
-        let rect = [
-            r.min,
-            Point::new(r.max.x, r.min.y),
-            r.max,
-            Point::new(r.min.x, r.max.y),
-        ];
-        match self.penetration(r, &rect) {
-            Some(depth) => -depth,
-            None => self.separation(r, &rect),
-        }
+        polygon_distance((&self.pts, (self.lo, self.hi)), &self.axes, &self.edges, r)
     }
+}
 
-    /// The penetration depth (the smallest overlap over the separating axes: x and y for
-    /// the boxes, then the quadrilateral's own normals), or `None` when an axis
-    /// separates the two.
-    fn penetration(&self, r: &Rect, rect: &[Point; 4]) -> Option<f64> {
-        let boxes = [
-            (self.lo.x, self.hi.x, r.min.x, r.max.x),
-            (self.lo.y, self.hi.y, r.min.y, r.max.y),
-        ];
-        let own = self.axes.iter().map(|(n, a0, a1)| {
-            let (b0, b1) = project(rect, n);
-            (*a0, *a1, b0, b1)
-        });
-        let mut depth = f64::INFINITY;
-        for (a0, a1, b0, b1) in boxes.into_iter().chain(own) {
-            let overlap = (a1 - b0).min(b1 - a0);
-            if overlap <= 0.0 {
-                return None;
-            }
-            depth = depth.min(overlap);
-        }
-        Some(depth)
-    }
+/// Edge `k` of a closed polygon (from vertex `k` to the next) and its squared length.
+fn edge(pts: &[Point], k: usize) -> (Vector, f64) {
+    let e = pts[(k + 1) % pts.len()] - pts[k];
+    (e, e.norm_squared())
+}
 
-    /// The distance of two separated shapes: the nearest pair is a vertex of one against
-    /// an edge of the other. A vertex against the rectangle's four edges is its distance
-    /// to the box; the rectangle's corners go against the quadrilateral's edges. The
-    /// square root is taken once, of the smallest square.
-    fn separation(&self, r: &Rect, rect: &[Point; 4]) -> f64 {
-        let mut d2 = f64::INFINITY;
-        for p in &self.pts {
-            let dx = (r.min.x - p.x).max(p.x - r.max.x).max(0.0);
-            let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
-            d2 = d2.min(dx * dx + dy * dy);
-        }
-        for p in rect {
-            // A corner outside the quadrilateral's box by more than the nearest square so
-            // far cannot bring any edge nearer (its edges lie inside that box).
-            let dx = (self.lo.x - p.x).max(p.x - self.hi.x).max(0.0);
-            let dy = (self.lo.y - p.y).max(p.y - self.hi.y).max(0.0);
-            if dx * dx + dy * dy > d2 * (1.0 + 1e-9) {
-                continue;
-            }
-            for k in 0..4 {
-                let (e, len2) = self.edges[k];
-                d2 = d2.min(segment_distance2(p, &self.pts[k], &e, len2));
-            }
-        }
-        d2.sqrt()
+/// Every edge of a closed polygon ([`edge`]).
+fn edges(pts: &[Point]) -> Vec<(Vector, f64)> {
+    (0..pts.len()).map(|k| edge(pts, k)).collect()
+}
+
+/// Signed distance between a convex polygon (its vertices and box, its edge normals with
+/// its extent along each, its edges) and the box `r`: minus the penetration depth when
+/// every separating axis overlaps, else the nearest vertex–edge distance.
+fn polygon_distance(
+    (pts, (lo, hi)): (&[Point], (Point, Point)),
+    axes: &[(Vector, f64, f64)],
+    edges: &[(Vector, f64)],
+    r: &Rect,
+) -> f64 {
+    let rect = [
+        r.min,
+        Point::new(r.max.x, r.min.y),
+        r.max,
+        Point::new(r.min.x, r.max.y),
+    ];
+    match penetration((lo, hi), axes, r, &rect) {
+        Some(depth) => -depth,
+        None => separation((pts, (lo, hi)), edges, r, &rect),
     }
+}
+
+/// The penetration depth (the smallest overlap over the separating axes: x and y for
+/// the boxes, then the polygon's own normals), or `None` when an axis separates the two.
+fn penetration(
+    (lo, hi): (Point, Point),
+    axes: &[(Vector, f64, f64)],
+    r: &Rect,
+    rect: &[Point; 4],
+) -> Option<f64> {
+    let boxes = [
+        (lo.x, hi.x, r.min.x, r.max.x),
+        (lo.y, hi.y, r.min.y, r.max.y),
+    ];
+    let own = axes.iter().map(|(n, a0, a1)| {
+        let (b0, b1) = extent_along(rect, n);
+        (*a0, *a1, b0, b1)
+    });
+    let mut depth = f64::INFINITY;
+    for (a0, a1, b0, b1) in boxes.into_iter().chain(own) {
+        let overlap = (a1 - b0).min(b1 - a0);
+        if overlap <= 0.0 {
+            return None;
+        }
+        depth = depth.min(overlap);
+    }
+    Some(depth)
+}
+
+/// The distance of two separated convex shapes: the nearest pair is a vertex of one
+/// against an edge of the other. A vertex against the rectangle's four edges is its
+/// distance to the box; the rectangle's corners go against the polygon's edges. The
+/// square root is taken once, of the smallest square.
+fn separation(
+    (pts, (lo, hi)): (&[Point], (Point, Point)),
+    edges: &[(Vector, f64)],
+    r: &Rect,
+    rect: &[Point; 4],
+) -> f64 {
+    let mut d2 = f64::INFINITY;
+    for p in pts {
+        let dx = (r.min.x - p.x).max(p.x - r.max.x).max(0.0);
+        let dy = (r.min.y - p.y).max(p.y - r.max.y).max(0.0);
+        d2 = d2.min(dx * dx + dy * dy);
+    }
+    for p in rect {
+        // A corner outside the polygon's box by more than the nearest square so far
+        // cannot bring any edge nearer (its edges lie inside that box).
+        let dx = (lo.x - p.x).max(p.x - hi.x).max(0.0);
+        let dy = (lo.y - p.y).max(p.y - hi.y).max(0.0);
+        if dx * dx + dy * dy > d2 * (1.0 + 1e-9) {
+            continue;
+        }
+        for (k, (e, len2)) in edges.iter().enumerate() {
+            d2 = d2.min(segment_distance2(p, &pts[k], e, *len2));
+        }
+    }
+    d2.sqrt()
 }
 
 /// How far a separating-axis gap must pass the best distance so far before a pair is
 /// dismissed unmeasured, metres: many orders above the rounding of map-sized coordinates
 /// (about 1e-13 m), far below any distance a check asks about.
 const DISMISS_MARGIN: f64 = 1e-9;
-
-/// The extent of `s` along `n`.
-fn project(s: &[Point; 4], n: &Vector) -> (f64, f64) {
-    s.iter()
-        .map(|p| n.dot(&p.coords))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-}
 
 /// Squared distance of `p` to the segment from `a` along `ab` (`len2` = |ab|²): the
 /// same arithmetic as [`crate::geom::segment_distance`], without its square root.

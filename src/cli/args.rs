@@ -340,12 +340,14 @@ impl PipelineArgs {
             bail!("--t-step must be a positive number, got {}", self.t_step);
         }
         let samples = (self.t_end / self.t_step).round();
+        // Parsed and checked once, for the inflation width and the robot alike.
+        let shape = self.shape()?;
         let params = PipelineParams {
             inflate: InflateParams {
                 shape: self.inflation,
                 width: match (&self.footprint, self.robot_radius) {
                     (None, None) => self.robot_width,
-                    _ => self.shape()?.inflation_width(),
+                    _ => shape.inflation_width(),
                 },
                 radius: self.inflation_radius,
             },
@@ -382,7 +384,9 @@ impl PipelineArgs {
             optimise: self.optimise,
         };
         params.validate().map_err(flag_error)?;
-        self.robot()?.validate().map_err(flag_error)?;
+        Robot::with_footprint(shape)
+            .validate()
+            .map_err(flag_error)?;
         Ok(params)
     }
 

@@ -26,8 +26,8 @@ pub use journal::{read_journal, Journal, Resumed};
 pub use meta::{ControllerSetup, ExperimentMeta, RobotSetup, Setup};
 pub use ompl::{utc_date, write_ompl_log, OmplHeader};
 pub use record::{
-    copy_records, parse_line, parse_record, parse_records, parse_trial, read_records, trial_record,
-    RecordAt, RecordError, Stamp, Stamped, TrialRecord,
+    copy_records, parse_line, parse_records, parse_trial, read_records, RecordAt, RecordError,
+    Stamp, Stamped, TrialRecord,
 };
 
 pub use compare::{comparison_md, pipeline_stats, PipelineStats};

@@ -114,8 +114,7 @@ pub struct Stamped {
 #[derive(Clone, Debug, Serialize)]
 pub struct Stamp {
     /// The experiment's identity (`experiment`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub experiment: Option<Identity>,
+    pub experiment: Identity,
     /// The shard `[i, n]` (`[0, 1]` for a whole run).
     pub shard: [usize; 2],
     /// Robot, controller and safety (`setup`).
@@ -198,13 +197,6 @@ impl<'a> TrialRecord<'a> {
     }
 }
 
-/// A trial as one JSON object (see [`TrialRecord`]): its plan in the `plan --json`
-/// contract (or the failure shape), plus `trial`, `ok`, `seed`, `start`, `goal`, `runs`,
-/// `footprint_clearance` and, when compared, the paper pipeline's record under `paper`.
-pub fn trial_record(t: &Trial) -> Value {
-    serde_json::to_value(TrialRecord::new(t, None)).unwrap_or(Value::Null)
-}
-
 /// A trial record as read back: the trial's own keys typed; the plan is read from the
 /// same text as a [`PlanReport`] when `ok`, and a compared `paper` record likewise.
 #[derive(Deserialize)]
@@ -264,11 +256,6 @@ pub fn parse_trial(text: &str) -> Result<Trial, String> {
         sim_errors: r.sim_errors,
         any_angle: r.any_angle,
     })
-}
-
-/// Reads a trial back from its record as a JSON value.
-pub fn parse_record(v: &Value) -> Result<Trial, String> {
-    parse_trial(&v.to_string())
 }
 
 /// Parses one JSON Lines record (`path` and the 1-based `line` name it in errors).

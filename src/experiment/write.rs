@@ -125,7 +125,7 @@ fn write_experiment_json(
 /// the setup, for `merge`.
 pub fn stamp(identity: &Identity, shard: (usize, usize), setup: &Setup) -> Stamp {
     Stamp {
-        experiment: Some(identity.clone()),
+        experiment: identity.clone(),
         shard: [shard.0, shard.1],
         setup: Some(setup.clone()),
     }
