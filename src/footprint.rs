@@ -27,6 +27,40 @@ pub const MAX_VERTICES: usize = 64;
 /// a `robot_radius` footprint with 16 points).
 pub const CIRCLE_OUTLINE: usize = 16;
 
+/// Parses a footprint in Nav2's string form, `[[x, y], [x, y], …]` (metres; spaces
+/// free), into its vertices.
+pub fn parse_nav2(text: &str) -> Result<Vec<Point>, String> {
+    let t = text.trim();
+    let inner = t
+        .strip_prefix('[')
+        .and_then(|t| t.strip_suffix(']'))
+        .ok_or("expected [[x, y], …]")?
+        .trim();
+    let mut pts = Vec::new();
+    let mut rest = inner;
+    while !rest.is_empty() {
+        let open = rest
+            .strip_prefix('[')
+            .ok_or("expected [x, y] for each vertex")?;
+        let close = open.find(']').ok_or("a vertex is missing its ]")?;
+        let nums: Vec<&str> = open[..close].split(',').map(str::trim).collect();
+        let [x, y] = nums[..] else {
+            return Err(format!("vertex {} is not [x, y]", pts.len()));
+        };
+        let num = |v: &str| {
+            v.parse::<f64>()
+                .map_err(|_| format!("vertex {}: `{v}` is not a number", pts.len()))
+        };
+        pts.push(Point::new(num(x)?, num(y)?));
+        if pts.len() > MAX_VERTICES {
+            return Err(format!("more than {} vertices", MAX_VERTICES));
+        }
+        rest = open[close + 1..].trim_start();
+        rest = rest.strip_prefix(',').unwrap_or(rest).trim_start();
+    }
+    Ok(pts)
+}
+
 /// The robot's outline in its own frame, about the rotation centre (metres).
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]

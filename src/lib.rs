@@ -77,6 +77,7 @@ pub mod human;
 pub mod inflate;
 pub mod input;
 pub mod map;
+pub mod nav2;
 pub mod output;
 pub mod params;
 pub mod pathfile;

@@ -8,6 +8,7 @@ use clap::Args;
 use smoothpath::footprint::Footprint;
 use smoothpath::geom::Point;
 use smoothpath::inflate::{InflateParams, Shape};
+use smoothpath::nav2::Nav2Params;
 use smoothpath::params::ParamError;
 use smoothpath::pipeline::{PipelineParams, Prepared, DEFAULT_SHORTCUT_ROUNDS};
 use smoothpath::plan::RrtParams;
@@ -52,41 +53,42 @@ fn has_long(cmd: &clap::Command, long: &str) -> bool {
         || cmd.get_subcommands().any(|c| has_long(c, long))
 }
 
-/// Parses a footprint in Nav2's string form, `[[x, y], [x, y], …]` (metres; spaces
-/// free), into its vertices.
-pub fn parse_footprint(text: &str) -> std::result::Result<Vec<Point>, String> {
-    let t = text.trim();
-    let inner = t
-        .strip_prefix('[')
-        .and_then(|t| t.strip_suffix(']'))
-        .ok_or("expected [[x, y], …]")?
-        .trim();
-    let mut pts = Vec::new();
-    let mut rest = inner;
-    while !rest.is_empty() {
-        let open = rest
-            .strip_prefix('[')
-            .ok_or("expected [x, y] for each vertex")?;
-        let close = open.find(']').ok_or("a vertex is missing its ]")?;
-        let nums: Vec<&str> = open[..close].split(',').map(str::trim).collect();
-        let [x, y] = nums[..] else {
-            return Err(format!("vertex {} is not [x, y]", pts.len()));
-        };
-        let num = |v: &str| {
-            v.parse::<f64>()
-                .map_err(|_| format!("vertex {}: `{v}` is not a number", pts.len()))
-        };
-        pts.push(Point::new(num(x)?, num(y)?));
-        if pts.len() > smoothpath::footprint::MAX_VERTICES {
-            return Err(format!(
-                "more than {} vertices",
-                smoothpath::footprint::MAX_VERTICES
-            ));
+/// The flags given on the command line (clap ids), recorded once when the command is
+/// parsed: a `--robot` file's setting yields only to a flag the user typed, and clap's
+/// defaults look the same as typed values once parsed.
+static GIVEN: std::sync::OnceLock<std::collections::BTreeSet<String>> = std::sync::OnceLock::new();
+
+/// Records the flags of `m` (and of its subcommands) that came from the command line.
+pub fn record_given(m: &clap::ArgMatches) {
+    fn collect(m: &clap::ArgMatches, into: &mut std::collections::BTreeSet<String>) {
+        for id in m.ids() {
+            if m.value_source(id.as_str()) == Some(clap::parser::ValueSource::CommandLine) {
+                into.insert(id.as_str().to_string());
+            }
         }
-        rest = open[close + 1..].trim_start();
-        rest = rest.strip_prefix(',').unwrap_or(rest).trim_start();
+        if let Some((_, sub)) = m.subcommand() {
+            collect(sub, into);
+        }
     }
-    Ok(pts)
+    let mut given = std::collections::BTreeSet::new();
+    collect(m, &mut given);
+    let _ = GIVEN.set(given);
+}
+
+/// Whether the flag with clap id `id` was given on the command line.
+fn given(id: &str) -> bool {
+    GIVEN.get().is_some_and(|g| g.contains(id))
+}
+
+/// Whether our parameter `param` was set by a flag the user gave (the flags that set it).
+fn param_given(param: &str) -> bool {
+    match param {
+        "footprint" => ["footprint", "robot_radius", "robot_length", "robot_width"]
+            .iter()
+            .any(|id| given(id)),
+        "use_velocity_scaled_lookahead_dist" => given("no_velocity_scaled_lookahead"),
+        other => given(other),
+    }
 }
 
 /// Parses `X,Y` in metres (negative values allowed).
@@ -282,6 +284,15 @@ pub struct PipelineArgs {
     /// Random shortcut attempts of --shortcut.
     #[arg(long, default_value_t = DEFAULT_SHORTCUT_ROUNDS, help_heading = "Beyond the paper")]
     pub shortcut_rounds: usize,
+    /// A Nav2 parameter file (`nav2_params.yaml`): the costmap's `footprint` /
+    /// `robot_radius`, Regulated Pure Pursuit's parameters under their Nav2 names, the
+    /// goal checker's tolerance and the velocity smoother's limits (README "Your robot
+    /// from a Nav2 file"). Flags given beside it override it.
+    #[arg(long, value_name = "FILE.yaml", help_heading = "Beyond the paper")]
+    pub robot: Option<std::path::PathBuf>,
+    /// The `--robot` file, read and checked once.
+    #[arg(skip)]
+    pub nav2_file: std::sync::OnceLock<std::result::Result<Option<Arc<Nav2Params>>, String>>,
 }
 
 /// The planning budgets a subcommand applies when --max-iterations / --time-limit are
@@ -345,10 +356,8 @@ impl PipelineArgs {
         let params = PipelineParams {
             inflate: InflateParams {
                 shape: self.inflation,
-                width: match (&self.footprint, self.robot_radius) {
-                    (None, None) => self.robot_width,
-                    _ => shape.inflation_width(),
-                },
+                // The rectangle's is its width (--robot-width), the paper's square.
+                width: shape.inflation_width(),
                 radius: self.inflation_radius,
             },
             rrt: RrtParams {
@@ -393,8 +402,14 @@ impl PipelineArgs {
     /// The footprint these flags describe: --footprint, --robot-radius, or the
     /// --robot-length × --robot-width rectangle.
     pub fn shape(&self) -> Result<Footprint> {
+        if let (Some(file), false) = (self.nav2()?, param_given("footprint")) {
+            if let Some(f) = &file.footprint {
+                return Ok(f.clone());
+            }
+        }
         if let Some(text) = &self.footprint {
-            let pts = parse_footprint(text).map_err(|e| anyhow!("--footprint {text:?}: {e}"))?;
+            let pts = smoothpath::footprint::parse_nav2(text)
+                .map_err(|e| anyhow!("--footprint {text:?}: {e}"))?;
             return Footprint::polygon(&pts).map_err(flag_error);
         }
         if let Some(r) = self.robot_radius {
@@ -403,6 +418,21 @@ impl PipelineArgs {
             return Ok(f);
         }
         Ok(Footprint::rectangle(self.robot_length, self.robot_width))
+    }
+
+    /// The `--robot` Nav2 file, read once; its notes are printed the first time.
+    pub fn nav2(&self) -> Result<Option<Arc<Nav2Params>>> {
+        let read = self.nav2_file.get_or_init(|| {
+            let Some(path) = &self.robot else {
+                return Ok(None);
+            };
+            let file = Nav2Params::read(path).map_err(|e| format!("--robot {e}"))?;
+            for note in &file.notes {
+                eprintln!("note: --robot {}: {note}", path.display());
+            }
+            Ok(Some(Arc::new(file)))
+        });
+        read.clone().map_err(|e| anyhow!(e))
     }
 
     /// The robot these flags describe (limits at their defaults).
@@ -613,6 +643,10 @@ impl SimArgs {
             min_approach_linear_velocity: self.min_approach_linear_velocity,
             ..Controller::default()
         };
+        let (mut robot, mut controller) = (robot, controller);
+        if let Some(file) = pipeline.nav2()? {
+            file.apply(&mut robot, &mut controller, param_given);
+        }
         let harness = Harness {
             dt: self.dt,
             ..Harness::default()

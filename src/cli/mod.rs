@@ -120,6 +120,7 @@ impl clap::FromArgMatches for Command {
         let Some((name, sub)) = m.subcommand() else {
             return Err(clap::Error::new(clap::error::ErrorKind::MissingSubcommand));
         };
+        args::record_given(sub);
         Ok(match name {
             "plan" => Command::Plan(F::from_arg_matches(sub)?),
             "experiment" => Command::Experiment(F::from_arg_matches(sub)?),
