@@ -97,6 +97,9 @@ impl From<Robot> for RobotRecord {
         let (footprint, robot_radius) = match &r.footprint {
             Footprint::Rectangle { .. } => (None, None),
             Footprint::Polygon(v) => (Some(v.iter().map(|p| [p.x, p.y]).collect()), None),
+            Footprint::Compound(c) => {
+                (Some(c.outline().iter().map(|p| [p.x, p.y]).collect()), None)
+            }
             Footprint::Circle { radius } => (None, Some(*radius)),
         };
         RobotRecord {

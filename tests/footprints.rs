@@ -42,7 +42,22 @@ fn shapes() -> Vec<(&'static str, Footprint)> {
             .unwrap(),
         ),
         ("circle", Footprint::circle(0.22)),
+        ("L-shape", l_shape()),
     ]
+}
+
+/// A non-convex L: a 0.6 × 0.4 m base with a 0.2 × 0.2 m notch at its front left (a
+/// mast or an arm's bay), the rotation centre 0.1 m behind the notch's corner.
+fn l_shape() -> Footprint {
+    Footprint::polygon(&pts(&[
+        [0.3, -0.2],
+        [0.3, 0.0],
+        [0.1, 0.0],
+        [0.1, 0.2],
+        [-0.3, 0.2],
+        [-0.3, -0.2],
+    ]))
+    .unwrap()
 }
 
 #[test]
@@ -129,6 +144,11 @@ fn radii_are_about_the_rotation_centre() {
         (c.inscribed_radius(), c.circumscribed_radius()),
         (0.22, 0.22)
     );
+    // The L: the notch's corner (0.1, 0) is nearest; the back corners farthest.
+    let l = &s[4].1;
+    assert!((l.inscribed_radius() - 0.1).abs() < 1e-15);
+    assert!((l.circumscribed_radius() - 0.3f64.hypot(0.2)).abs() < 1e-15);
+    assert_eq!(l.extent(), (0.6, 0.4));
     // A rotation centre outside the polygon has no inscribed disc.
     let outside = Footprint::polygon(&pts(&[[0.1, 0.1], [0.5, 0.1], [0.5, 0.3], [0.1, 0.3]]));
     assert_eq!(outside.unwrap().inscribed_radius(), 0.0);
@@ -147,18 +167,16 @@ fn a_bad_polygon_is_refused_naming_the_vertex() {
     assert!(e.contains("vertex 2") && e.contains("repeats"), "{e}");
     let e = err(&[[0.0, 0.0], [0.1, 0.0], [0.2, 0.0]]);
     assert!(e.contains("non-zero area"), "{e}");
-    // An L (non-convex) and a bow tie (self-intersecting).
-    let e = err(&[
-        [0.0, 0.0],
-        [0.4, 0.0],
-        [0.4, 0.1],
-        [0.1, 0.1],
-        [0.1, 0.4],
-        [0.0, 0.4],
-    ]);
-    assert!(e.contains("vertex 3") && e.contains("non-convex"), "{e}");
+    // A bow tie, an outline touching itself at a vertex, and a spike folding back.
     let e = err(&[[0.0, 0.0], [0.4, 0.4], [0.4, 0.0], [0.0, 0.3]]);
-    assert!(e.contains("non-convex or self-intersecting"), "{e}");
+    assert!(
+        e.contains("vertex 2") && e.contains("touches or crosses"),
+        "{e}"
+    );
+    let e = err(&[[0.0, 0.0], [0.4, 0.0], [0.4, 0.4], [0.2, 0.0], [0.0, 0.4]]);
+    assert!(e.contains("vertex 2") && e.contains("simple"), "{e}");
+    let e = err(&[[0.0, 0.0], [0.4, 0.0], [0.2, 0.0], [0.2, 0.3]]);
+    assert!(e.contains("vertex 1") && e.contains("simple"), "{e}");
     // A pentagram turns the same way at every vertex but winds round twice.
     let star: Vec<[f64; 2]> = (0..5)
         .map(|k| {
@@ -167,7 +185,7 @@ fn a_bad_polygon_is_refused_naming_the_vertex() {
         })
         .collect();
     let e = err(&star);
-    assert!(e.contains("must not intersect itself"), "{e}");
+    assert!(e.contains("touches or crosses"), "{e}");
 }
 
 #[test]
@@ -180,25 +198,180 @@ fn the_collider_is_the_shape_the_checks_measure() {
     };
     for (name, f) in shapes() {
         let robot = Robot::with_footprint(f.clone());
-        let front = f
-            .outline(0.0, 0.0, 0.0)
-            .iter()
-            .map(|p| p.x)
-            .fold(f64::MIN, f64::max);
-        let front = match f {
-            Footprint::Circle { radius } => radius,
-            _ => front,
-        };
         let mut scene = PhysicsScene::new(vec![wall], &robot, Point::new(2.0, 1.5), 0.0, 0.01);
         for _ in 0..300 {
             scene.step(1.0, 0.0, 0.0);
         }
-        let end = scene.state().position.x + front;
+        // The outline at the pose physics ended in (an L pushed at its lower half turns
+        // a little against the wall): its furthest point along +x.
+        let s = scene.state();
+        let end = match f {
+            Footprint::Circle { radius } => s.position.x + radius,
+            _ => f
+                .outline(s.position.x, s.position.y, s.theta)
+                .iter()
+                .map(|p| p.x)
+                .fold(f64::MIN, f64::max),
+        };
         assert!((end - 3.0).abs() < 2e-3, "{name}: front ends at {end}");
         assert!(
             scene.clearance().abs() < 2e-3,
             "{name}: clearance {}",
             scene.clearance()
+        );
+    }
+}
+
+/// A few non-convex footprints: the L, a base with a notch in its back (a mast bay), and
+/// a comb of three teeth.
+fn non_convex() -> Vec<(&'static str, Vec<Point>)> {
+    vec![
+        (
+            "L",
+            pts(&[
+                [0.3, -0.2],
+                [0.3, 0.0],
+                [0.1, 0.0],
+                [0.1, 0.2],
+                [-0.3, 0.2],
+                [-0.3, -0.2],
+            ]),
+        ),
+        (
+            "notch",
+            pts(&[
+                [0.3, 0.2],
+                [-0.3, 0.2],
+                [-0.3, 0.05],
+                [-0.15, 0.05],
+                [-0.15, -0.05],
+                [-0.3, -0.05],
+                [-0.3, -0.2],
+                [0.3, -0.2],
+            ]),
+        ),
+        (
+            "comb",
+            pts(&[
+                [-0.25, -0.1],
+                [0.25, -0.1],
+                [0.25, 0.1],
+                [0.15, 0.1],
+                [0.15, 0.0],
+                [0.05, 0.0],
+                [0.05, 0.1],
+                [-0.05, 0.1],
+                [-0.05, 0.0],
+                [-0.15, 0.0],
+                [-0.15, 0.1],
+                [-0.25, 0.1],
+            ]),
+        ),
+    ]
+}
+
+#[test]
+fn a_non_convex_footprint_is_cut_into_convex_parts_that_cover_it_exactly() {
+    use parry2d::math::Vector;
+    use parry2d::utils::{point_in_convex_poly2d, point_in_poly2d};
+    let v32 = |p: &Point| Vector::new(p.x as f32, p.y as f32);
+    let mut rng = Rng::new(41, 0);
+    for (name, outline) in non_convex() {
+        let Footprint::Compound(c) = Footprint::polygon(&outline).unwrap() else {
+            panic!("{name} is not convex");
+        };
+        let area = |v: &[Point]| {
+            let n = v.len();
+            0.5 * (0..n)
+                .map(|k| v[k].x * v[(k + 1) % n].y - v[(k + 1) % n].x * v[k].y)
+                .sum::<f64>()
+        };
+        // Counter-clockwise convex parts whose areas add up to the outline's.
+        let total: f64 = c.parts().iter().map(|p| area(p)).sum();
+        assert!(
+            (total - area(&outline).abs()).abs() < 1e-12,
+            "{name}: {total}"
+        );
+        let poly: Vec<Vector> = outline.iter().map(v32).collect();
+        let parts: Vec<Vec<Vector>> = c
+            .parts()
+            .iter()
+            .map(|p| p.iter().map(v32).collect())
+            .collect();
+        // Every point of the box is in the outline exactly when it is in a part
+        // (parry's point-in-polygon tests; points within 1 µm of an edge left out).
+        let (mut inside, mut outside) = (0, 0);
+        for _ in 0..20_000 {
+            let p = Point::new(0.7 * rng.next_f64() - 0.35, 0.5 * rng.next_f64() - 0.25);
+            let near_edge = (0..outline.len()).any(|k| {
+                let (a, b) = (outline[k], outline[(k + 1) % outline.len()]);
+                smoothpath::geom::segment_distance(&p, &a, &b).0 < 1e-6
+            }) || c.parts().iter().any(|q| {
+                (0..q.len()).any(|k| {
+                    smoothpath::geom::segment_distance(&p, &q[k], &q[(k + 1) % q.len()]).0 < 1e-6
+                })
+            });
+            if near_edge {
+                continue;
+            }
+            let in_outline = point_in_poly2d(v32(&p), &poly);
+            let in_parts = parts
+                .iter()
+                .filter(|q| point_in_convex_poly2d(v32(&p), q))
+                .count();
+            assert_eq!(
+                in_parts,
+                usize::from(in_outline),
+                "{name}: ({}, {}) in outline {in_outline}, in {in_parts} parts",
+                p.x,
+                p.y
+            );
+            if in_outline {
+                inside += 1;
+            } else {
+                outside += 1;
+            }
+        }
+        eprintln!(
+            "{name}: {} parts; {inside} points inside, {outside} outside",
+            c.parts().len()
+        );
+        assert!(
+            inside > 2_000 && outside > 2_000,
+            "{name}: {inside} / {outside}"
+        );
+    }
+}
+
+#[test]
+fn physics_moves_the_rotation_centre_as_commanded_for_every_shape() {
+    // Turning in place must leave the rotation centre where it is, and a translation
+    // while turning must carry it exactly along the command, whatever the shape's centre
+    // of mass (rapier's velocities are the centre of mass's).
+    for (name, f) in shapes() {
+        let robot = Robot::with_footprint(f.clone());
+        let mut scene = PhysicsScene::new(vec![], &robot, Point::new(5.0, 5.0), 0.3, 0.01);
+        for _ in 0..200 {
+            scene.step(0.0, 0.0, 2.0);
+        }
+        let s = scene.state();
+        let drift = (s.position - Point::new(5.0, 5.0)).norm();
+        assert!(
+            drift < 1e-4,
+            "{name}: turning in place moved the centre {drift} m"
+        );
+        assert!(s.velocity.norm() < 1e-4, "{name}: {:?}", s.velocity);
+        for _ in 0..100 {
+            scene.step(0.3, -0.2, -1.5);
+        }
+        let s = scene.state();
+        let want = Point::new(5.0 + 0.3, 5.0 - 0.2);
+        let off = (s.position - want).norm();
+        assert!(off < 1e-3, "{name}: at {:?}, wanted {want:?}", s.position);
+        assert!(
+            (s.velocity - smoothpath::geom::Vector::new(0.3, -0.2)).norm() < 1e-4,
+            "{name}: {:?}",
+            s.velocity
         );
     }
 }

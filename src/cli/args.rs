@@ -241,7 +241,8 @@ pub struct PipelineArgs {
         help_heading = "Beyond the paper"
     )]
     pub robot_length: f64,
-    /// Robot footprint as Nav2 writes it: a convex polygon in the robot frame, metres,
+    /// Robot footprint as Nav2 writes it: a simple polygon (convex or not: a non-convex one
+    /// is cut into convex parts) in the robot frame, metres,
     /// about the rotation centre (which need not be the centroid), e.g. "[[0.3, 0.2],
     /// [0.3, -0.2], [-0.25, -0.2], [-0.25, 0.2]]". Replaces --robot-length and
     /// --robot-width; the paper's inflation square is then its width across the heading.

@@ -157,7 +157,8 @@ pub fn run(mut a: ScenarioArgs, inputs: &Inputs) -> Result<()> {
             smoothpath::footprint::Footprint::Circle { radius } => {
                 format!("robot radius {} m", smoothpath::human::coord(radius))
             }
-            f @ smoothpath::footprint::Footprint::Polygon(_) => {
+            f @ (smoothpath::footprint::Footprint::Polygon(_)
+            | smoothpath::footprint::Footprint::Compound(_)) => {
                 format!("robot footprint {}", f.nav2_string().unwrap_or_default())
             }
             _ => format!(

@@ -37,19 +37,42 @@ fn collider(footprint: &Footprint) -> ColliderBuilder {
         Footprint::Rectangle { length, width } => {
             ColliderBuilder::cuboid((length / 2.0) as f32, (width / 2.0) as f32)
         }
-        Footprint::Polygon(v) => {
-            let pts = v.iter().map(|p| v2(p.x, p.y)).collect();
-            // A checked convex polygon always makes a collider; the hull is a fallback
-            // rapier's own tolerance can need for nearly straight corners.
-            ColliderBuilder::convex_polyline(pts)
-                .or_else(|| {
-                    let pts: Vec<_> = v.iter().map(|p| v2(p.x, p.y)).collect();
-                    ColliderBuilder::convex_hull(&pts)
-                })
-                .unwrap_or_else(|| ColliderBuilder::ball(footprint.circumscribed_radius() as f32))
-        }
+        Footprint::Polygon(v) => centred(ColliderBuilder::new(convex_shape(v, footprint))),
+        // The same convex parts the exact clearance measures, one compound body.
+        Footprint::Compound(c) => centred(ColliderBuilder::compound(
+            c.parts()
+                .iter()
+                .map(|p| (Pose::IDENTITY, convex_shape(p, footprint)))
+                .collect(),
+        )),
         Footprint::Circle { radius } => ColliderBuilder::ball(*radius as f32),
     }
+}
+
+/// A checked convex polygon as a rapier shape. It always makes one; the hull is a
+/// fallback rapier's own tolerance can need for nearly straight corners.
+fn convex_shape(v: &[Point], footprint: &Footprint) -> SharedShape {
+    let pts: Vec<_> = v.iter().map(|p| v2(p.x, p.y)).collect();
+    SharedShape::convex_polyline(pts.clone())
+        .or_else(|| SharedShape::convex_hull(&pts))
+        .unwrap_or_else(|| SharedShape::ball(footprint.circumscribed_radius() as f32))
+}
+
+/// The collider with its mass centred on the rotation centre (the body's origin), with
+/// the same mass and the inertia about that point. Rapier's velocities are those of the
+/// centre of mass and it turns the body about it, while the controller commands the
+/// rotation centre's twist, as a base's drive does for `base_link`: with the mass at the
+/// shape's centroid an off-centre base turning in place would wander (1.8 mm in 2 s at
+/// 2 rad/s for a centroid 0.1 m ahead, measured) and the verdict's prediction would not be
+/// what physics drives. A centred shape (the rectangle, the circle) is left as it was.
+fn centred(builder: ColliderBuilder) -> ColliderBuilder {
+    let mp = builder.build().mass_properties();
+    if mp.local_com == Vector::ZERO {
+        return builder;
+    }
+    let m = mp.mass();
+    let inertia = mp.principal_inertia() + m * mp.local_com.length_squared();
+    builder.mass_properties(MassProperties::new(Vector::ZERO, m, inertia))
 }
 
 impl PhysicsScene {

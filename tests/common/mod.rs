@@ -53,6 +53,23 @@ pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -
             .expect("a convex footprint"),
         ),
         Footprint::Circle { radius } => Box::new(Ball::new(*radius as f32)),
+        // Our convex parts as parry's compound: its contact is the deepest part's, the
+        // depth `Compound` documents; apart, the outline's own edges measure it below.
+        Footprint::Compound(c) => Box::new(parry2d::shape::Compound::new(
+            c.parts()
+                .iter()
+                .map(|p| {
+                    let pts = p
+                        .iter()
+                        .map(|q| Vector::new(q.x as f32, q.y as f32))
+                        .collect();
+                    (
+                        Pose::identity(),
+                        parry2d::shape::SharedShape::convex_polyline(pts).expect("a convex part"),
+                    )
+                })
+                .collect(),
+        )),
         other => panic!("no parry2d shape for {other:?}"),
     };
     let pa = Pose::new(Vector::new(x as f32, y as f32), th as f32);
@@ -74,6 +91,11 @@ pub fn parry_signed_distance(robot: &Robot, x: f64, y: f64, th: f64, r: &Rect) -
             // 0.56 m); apart, two convex polygons' distance is their nearest pair of
             // edges, which parry measures exactly (segment against segment).
             return polygon_edges_distance(v, x, y, th, r);
+        }
+        if let Footprint::Compound(c) = &robot.footprint {
+            // Apart, any polygon's distance to a box is that of their nearest edges:
+            // the outline as given, not our parts.
+            return polygon_edges_distance(c.outline(), x, y, th, r);
         }
         return d as f64;
     }
