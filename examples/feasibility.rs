@@ -1,5 +1,5 @@
 //! An independent feasibility oracle for the safety pipeline: does *any* motion of the
-//! 0.5 m × 0.3 m holonomic robot keep D_s + tolerance from the obstacles between a trial's
+//! holonomic robot (the paper's 0.5 m × 0.3 m, or the footprint given) keep D_s + tolerance from the obstacles between a trial's
 //! start and goal? A* over an SE(2) lattice anchored at the exact start (5 cm cells, 32
 //! headings; moves: translate to one of the 8 neighbouring cells at a fixed heading — a
 //! holonomic base may move sideways — or turn in place by one heading step), each pose
@@ -10,7 +10,9 @@
 //! heading it also translates sideways) but the exact footprint distance.
 //!
 //! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]
-//! [--steering tangent]` reads
+//! [--steering tangent] [--heading MODE] [--footprint "[[x, y], …]" | --robot-radius R]`
+//! (any footprint: the oracle's poses are checked by the exact clearance of that shape,
+//! its moves bounded by its circumscribed radius) reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
 //! runs the pipeline on each (and drives every solved plan's route in physics, as
 //! `simulate --safety` does) and the oracle on the first ORACLE_TRIALS, and prints the
@@ -177,17 +179,40 @@ fn quantile(v: &mut [f64], q: f64) -> f64 {
     v[((v.len() - 1) as f64 * q).round() as usize]
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // `--steering tangent` (anywhere) judges the tangent steering law instead of pure pursuit.
+/// The options: `--steering tangent`, `--heading MODE`, `--footprint "[[x, y], …]"`,
+/// `--robot-radius R` (anywhere), and the positional TRIALS ORACLE_TRIALS WORLD….
+struct Options {
+    model: DriveModel,
+    trials: usize,
+    oracle_trials: usize,
+    worlds: Vec<String>,
+}
+
+fn options() -> Result<Options, Box<dyn std::error::Error>> {
     let all: Vec<String> = std::env::args().skip(1).collect();
-    let tangent = all
-        .windows(2)
-        .any(|w| w[0] == "--steering" && w[1] == "tangent");
-    let mut args = all
-        .iter()
-        .enumerate()
-        .filter(|(k, a)| *a != "--steering" && !(*k > 0 && all[k - 1] == "--steering"))
-        .map(|(_, a)| a.clone());
+    let mut robot = Robot::default();
+    let mut controller = smoothpath::track::Controller::default();
+    let mut positional = Vec::new();
+    let mut it = all.iter();
+    while let Some(a) = it.next() {
+        let mut value = || it.next().ok_or(format!("{a} needs a value"));
+        match a.as_str() {
+            "--steering" => controller.steering = value()?.parse()?,
+            "--heading" => controller.heading = value()?.parse()?,
+            "--footprint" => {
+                let pts = smoothpath::footprint::parse_nav2(value()?)?;
+                robot.footprint = smoothpath::footprint::Footprint::polygon(&pts)?;
+            }
+            "--robot-radius" => {
+                robot.footprint = smoothpath::footprint::Footprint::circle(value()?.parse()?);
+            }
+            _ => positional.push(a.clone()),
+        }
+    }
+    robot.validate()?;
+    let mut model = DriveModel::new(robot);
+    model.controller = controller;
+    let mut args = positional.into_iter();
     let trials: usize = args.next().map(|s| s.parse()).transpose()?.unwrap_or(100);
     // The oracle is slow (about 1 s a query): it judges the first ORACLE_TRIALS only.
     let oracle_trials: usize = args
@@ -201,18 +226,32 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .map(String::from)
             .to_vec();
     }
+    Ok(Options {
+        model,
+        trials,
+        oracle_trials,
+        worlds,
+    })
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let Options {
+        model,
+        trials,
+        oracle_trials,
+        worlds,
+    } = options()?;
     let sp = SafetyParams::default();
-    let mut model = DriveModel::new(Robot::default());
-    if tangent {
-        model.controller.steering = smoothpath::track::Steering::Tangent;
-    }
     println!("| World | Trials (oracle on) | Pipeline solved | Solved and driven clean (physics: reached, 0 contacts, clearance ≥ {:.2} m) | Oracle feasible | Solved of feasible | Wide pairs (both ends ≥ r_c + {:.2} m, one region) | Solved of wide | Pipeline solved, oracle not (lattice too coarse) | Oracle gave up (budget) | Plan time of solved, ms: median / p90 / max |", sp.clearance, sp.required());
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|");
     for name in &worlds {
         let world = World::resolve(name)?;
-        let robot = Robot::default();
-        // The CLI's budgets: the paper's k on the built-in worlds, 10⁶ on map files.
+        let robot = model.robot.clone();
+        // The CLI's budgets: the paper's k on the built-in worlds, 10⁶ on map files; the
+        // paper grid's square is the footprint's width, as `experiment --footprint` draws
+        // its pairs.
         let mut params = PipelineParams::default();
+        params.inflate.width = robot.footprint.inflation_width();
         if World::builtin(name).is_none() {
             params.rrt.max_iterations = 1_000_000;
         }
