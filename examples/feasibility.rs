@@ -268,6 +268,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         };
         let (wide_grid, _) = inflate(&world.obstacles, &wide_params);
         let wide = Components::new(&wide_grid);
+        // The grid's cells are coarser than the ends: an end in a free cell of that grid
+        // may still be up to half a cell diagonal nearer than the radius, so each end is
+        // also measured exactly, as a disc of that radius.
+        let disc = FootprintChecker::new(
+            &world.obstacles,
+            Robot::with_footprint(smoothpath::footprint::Footprint::circle(
+                robot.footprint.circumscribed_radius(),
+            )),
+            FootprintCheck {
+                required: sp.required(),
+                ..sp.check()
+            },
+        );
+        let wide_end = |p: &Point| disc.clearance(p, 0.0) >= sp.required();
         let cfg = ExperimentConfig {
             trials,
             ..Default::default()
@@ -319,7 +333,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     ));
                 }
             }
-            if wide.connected(&wide_grid, &start, &goal) {
+            if wide.connected(&wide_grid, &start, &goal) && wide_end(&start) && wide_end(&goal) {
                 n_wide += 1;
                 wide_solved += ok as usize;
                 if let Err(e) = &t.plan {

@@ -49,15 +49,19 @@ fn shapes() -> Vec<(&'static str, Footprint)> {
 /// A non-convex L: a 0.6 × 0.4 m base with a 0.2 × 0.2 m notch at its front left (a
 /// mast or an arm's bay), the rotation centre 0.1 m behind the notch's corner.
 fn l_shape() -> Footprint {
-    Footprint::polygon(&pts(&[
+    Footprint::polygon(&l_outline()).unwrap()
+}
+
+/// The L's vertices (robot frame).
+fn l_outline() -> Vec<Point> {
+    pts(&[
         [0.3, -0.2],
         [0.3, 0.0],
         [0.1, 0.0],
         [0.1, 0.2],
         [-0.3, 0.2],
         [-0.3, -0.2],
-    ]))
-    .unwrap()
+    ])
 }
 
 #[test]
@@ -226,17 +230,7 @@ fn the_collider_is_the_shape_the_checks_measure() {
 /// a comb of three teeth.
 fn non_convex() -> Vec<(&'static str, Vec<Point>)> {
     vec![
-        (
-            "L",
-            pts(&[
-                [0.3, -0.2],
-                [0.3, 0.0],
-                [0.1, 0.0],
-                [0.1, 0.2],
-                [-0.3, 0.2],
-                [-0.3, -0.2],
-            ]),
-        ),
+        ("L", l_outline()),
         (
             "notch",
             pts(&[

@@ -270,33 +270,27 @@ fn simulate_drives_the_bringup_robot_and_flags_override_the_file() {
         "local_costmap:\n  local_costmap:\n    ros__parameters:\n      robot_radius: -1\n",
     )
     .unwrap();
-    let out = common::smoothpath(&[
-        "plan",
-        "--robot",
-        bad.to_str().unwrap(),
-        "--start",
-        "1,3",
-        "--goal",
-        "8,8",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    // `plan --robot FILE` refused: exit 1, the message.
+    let refused = |file: &std::path::Path| {
+        let out = common::smoothpath(&[
+            "plan",
+            "--robot",
+            file.to_str().unwrap(),
+            "--start",
+            "1,3",
+            "--goal",
+            "8,8",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        err
+    };
+    let err = refused(&bad);
     assert!(
         err.contains("--robot")
             && err.contains("bad.yaml: local_costmap.local_costmap.ros__parameters.robot_radius"),
         "{err}"
     );
-    let none = dir.join("none.yaml");
-    let out = common::smoothpath(&[
-        "plan",
-        "--robot",
-        none.to_str().unwrap(),
-        "--start",
-        "1,3",
-        "--goal",
-        "8,8",
-    ]);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    let err = refused(&dir.join("none.yaml"));
     assert!(err.contains("none.yaml"), "{err}");
 }

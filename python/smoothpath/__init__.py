@@ -28,6 +28,7 @@ from ._smoothpath import (
     World,
     __version__,
     experiment,
+    read_nav2,
 )
 from .errors import (
     BatchError,
@@ -96,4 +97,5 @@ __all__ = [
     "__version__",
     "errors",
     "experiment",
+    "read_nav2",
 ]

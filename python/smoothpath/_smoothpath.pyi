@@ -55,8 +55,9 @@ class World:
 
 @final
 class Robot:
-    """A centred rectangle length × width metres with its speed, acceleration and
-    turn-rate limits."""
+    """A centred rectangle length × width metres, a footprint polygon (Nav2's (x, y)
+    vertices about the rotation centre, convex or not) or a round base of robot_radius,
+    with its speed, acceleration and turn-rate limits."""
 
     def __new__(
         cls,
@@ -65,7 +66,13 @@ class Robot:
         max_speed: float = 0.5,
         max_accel: float = 1.0,
         max_turn_rate: float = 2.0,
+        footprint: Optional[Union[Sequence[Sequence[float]], _ArrayF]] = None,
+        robot_radius: Optional[float] = None,
     ) -> Robot: ...
+    @property
+    def footprint(self) -> Optional[_ArrayF]: ...
+    @property
+    def robot_radius(self) -> Optional[float]: ...
     @property
     def length(self) -> float: ...
     @property
@@ -219,4 +226,5 @@ def experiment(
     **params: Any,
 ) -> List[Dict[str, Any]]: ...
 
+def read_nav2(path: Union[str, "PathLike[str]"]) -> Tuple[Robot, Controller]: ...
 def _panic_for_test(detach: bool) -> None: ...

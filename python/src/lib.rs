@@ -42,6 +42,7 @@ fn _smoothpath(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim::PySimulation>()?;
     m.add_class::<sim::PyRun>()?;
     m.add_function(wrap_pyfunction!(batch::experiment, m)?)?;
+    m.add_function(wrap_pyfunction!(robot::read_nav2, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("PIPELINE_PARAMS", planner::PIPELINE_KEYS.to_vec())?;

@@ -12,8 +12,10 @@ use smoothpath::verify::DriveModel;
 
 use crate::errors;
 
-/// The robot: a centred rectangle `length` × `width` metres (0.5 × 0.3, the paper's)
-/// with its limits: `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s.
+/// The robot: a centred rectangle `length` × `width` metres (0.5 × 0.3, the paper's), or
+/// a `footprint` polygon (Nav2's: `(x, y)` vertices in the robot frame about the rotation
+/// centre, convex or not), or a round base of `robot_radius`; with its limits:
+/// `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s.
 #[pyclass(module = "smoothpath", name = "Robot", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
@@ -23,23 +25,27 @@ pub struct PyRobot {
 #[pymethods]
 impl PyRobot {
     #[new]
-    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0))]
+    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0, footprint = None, robot_radius = None))]
     fn new(
-        py: Python<'_>,
         length: f64,
         width: f64,
         max_speed: f64,
         max_accel: f64,
         max_turn_rate: f64,
+        footprint: Option<Vec<Vec<f64>>>,
+        robot_radius: Option<f64>,
     ) -> PyResult<Self> {
-        let robot = Robot {
-            footprint: Footprint::rectangle(length, width),
-            max_speed,
-            max_accel,
-            max_turn_rate,
-        };
-        robot.validate().map_err(|e| errors::param(py, &e))?;
-        Ok(PyRobot { robot })
+        // The token is taken here, not as an argument: the keywords are already seven.
+        Python::attach(|py| {
+            let robot = Robot {
+                footprint: shape(py, (length, width), footprint, robot_radius)?,
+                max_speed,
+                max_accel,
+                max_turn_rate,
+            };
+            robot.validate().map_err(|e| errors::param(py, &e))?;
+            Ok(PyRobot { robot })
+        })
     }
 
     /// Length along the heading, metres.
@@ -67,6 +73,25 @@ impl PyRobot {
     fn max_turn_rate(&self) -> f64 {
         self.robot.max_turn_rate
     }
+    /// The polygon footprint's vertices, robot frame, counter-clockwise, as an `(N, 2)`
+    /// array; `None` for the rectangle and the circle.
+    #[getter]
+    fn footprint<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+        let v = vertices(&self.robot.footprint)?;
+        Some(crate::arrays::rows2(
+            py,
+            v.into_iter().flatten().collect(),
+            2,
+        ))
+    }
+    /// The round base's radius, metres; `None` for a polygon.
+    #[getter]
+    fn robot_radius(&self) -> Option<f64> {
+        match self.robot.footprint {
+            Footprint::Circle { radius } => Some(radius),
+            _ => None,
+        }
+    }
     /// Radius of the inscribed circle, metres.
     #[getter]
     fn inscribed_radius(&self) -> f64 {
@@ -78,8 +103,9 @@ impl PyRobot {
         self.robot.footprint.circumscribed_radius()
     }
 
-    /// The footprint's corners at pose `(x, y, theta)` (metres, radians) as a `(4, 2)`
-    /// array, counter-clockwise.
+    /// The footprint's outline at pose `(x, y, theta)` (metres, radians) as an `(N, 2)`
+    /// array, counter-clockwise: the rectangle's 4 corners, a polygon's vertices, a
+    /// circle as 16.
     #[pyo3(signature = (x = 0.0, y = 0.0, theta = 0.0))]
     fn corners<'py>(
         &self,
@@ -101,8 +127,13 @@ impl PyRobot {
     fn __repr__(&self) -> String {
         let r = &self.robot;
         let (length, width) = r.footprint.extent();
+        let shape = match (&r.footprint, vertices(&r.footprint)) {
+            (Footprint::Circle { radius }, _) => format!(", robot_radius={radius}"),
+            (_, Some(v)) => format!(", footprint={v:?}"),
+            _ => String::new(),
+        };
         format!(
-            "Robot(length={}, width={}, max_speed={}, max_accel={}, max_turn_rate={})",
+            "Robot(length={}, width={}, max_speed={}, max_accel={}, max_turn_rate={}{shape})",
             length, width, r.max_speed, r.max_accel, r.max_turn_rate
         )
     }
@@ -111,7 +142,19 @@ impl PyRobot {
         let py = slf.py();
         let r = &slf.get().robot;
         let (length, width) = r.footprint.extent();
-        let args = (length, width, r.max_speed, r.max_accel, r.max_turn_rate);
+        let radius = match r.footprint {
+            Footprint::Circle { radius } => Some(radius),
+            _ => None,
+        };
+        let args = (
+            length,
+            width,
+            r.max_speed,
+            r.max_accel,
+            r.max_turn_rate,
+            vertices(&r.footprint),
+            radius,
+        );
         PyTuple::new(
             py,
             [
@@ -120,6 +163,80 @@ impl PyRobot {
             ],
         )
     }
+}
+
+/// A polygon footprint's vertices (robot frame), `None` for the rectangle and the circle.
+fn vertices(f: &Footprint) -> Option<Vec<[f64; 2]>> {
+    let text = f.nav2_string()?;
+    if matches!(f, Footprint::Rectangle { .. }) {
+        return None;
+    }
+    let pts = smoothpath::footprint::parse_nav2(&text).ok()?;
+    Some(pts.iter().map(|p| [p.x, p.y]).collect())
+}
+
+/// The footprint the keywords describe: `footprint` (vertices), `robot_radius`, or the
+/// `length` × `width` rectangle; a polygon is checked (and cut into convex parts when it
+/// is not convex) by the library.
+fn shape(
+    py: Python<'_>,
+    (length, width): (f64, f64),
+    footprint: Option<Vec<Vec<f64>>>,
+    robot_radius: Option<f64>,
+) -> PyResult<Footprint> {
+    match (footprint, robot_radius) {
+        (Some(_), Some(r)) => Err(errors::param_msg(
+            py,
+            "robot_radius",
+            r,
+            "give footprint or robot_radius, not both",
+        )),
+        (Some(rows), None) => {
+            if rows.len() > smoothpath::footprint::MAX_VERTICES {
+                return Err(errors::param_msg(
+                    py,
+                    "footprint",
+                    format!("{} vertices", rows.len()),
+                    "needs 3 to 64 vertices",
+                ));
+            }
+            let mut pts = Vec::with_capacity(rows.len());
+            for (k, row) in rows.iter().enumerate() {
+                let [x, y] = row[..] else {
+                    return Err(errors::param_msg(
+                        py,
+                        "footprint",
+                        format!("vertex {k} {row:?}"),
+                        "each vertex is (x, y)",
+                    ));
+                };
+                pts.push(smoothpath::geom::Point::new(x, y));
+            }
+            Footprint::polygon(&pts).map_err(|e| errors::param(py, &e))
+        }
+        (None, Some(r)) => Ok(Footprint::circle(r)),
+        (None, None) => Ok(Footprint::rectangle(length, width)),
+    }
+}
+
+/// `smoothpath.read_nav2(path)`: the robot and the controller a Nav2 parameter file
+/// describes (the costmap's footprint or robot_radius, Regulated Pure Pursuit's
+/// parameters, the goal checker's tolerance and the velocity smoother's limits), over
+/// the defaults, as `--robot FILE.yaml` reads it.
+#[pyfunction]
+pub fn read_nav2(py: Python<'_>, path: std::path::PathBuf) -> PyResult<(PyRobot, PyController)> {
+    let file = errors::detached(py, "read_nav2", || {
+        smoothpath::nav2::Nav2Params::read(&path)
+    })?
+    .map_err(|e| match &e {
+        smoothpath::nav2::Nav2Error::Value {
+            key, value, reason, ..
+        } => errors::param_msg(py, key, value, reason),
+        other => errors::param_msg(py, "robot_file", path.display(), &other.to_string()),
+    })?;
+    let (mut robot, mut ctrl) = (Robot::default(), PyController::default());
+    file.apply(&mut robot, &mut ctrl.controller, |_| false);
+    Ok((PyRobot { robot }, ctrl))
 }
 
 /// Keyword arguments of the harness (step and time limit) and the verdict's margin,

@@ -11,6 +11,7 @@ import pickle
 
 import numpy as np
 import pytest
+from shapely.geometry import Point as ShapelyPoint
 from shapely.geometry import Polygon, box
 from shapely.strtree import STRtree
 
@@ -157,3 +158,76 @@ def test_objects_cross_process_boundaries():
         plans = pool.map(_plan_in_child, [(world, robot, s) for s in (1, 2)])
     here = [_plan_in_child((world, robot, s)) for s in (1, 2)]
     assert [canonical(p.to_dict()) for p in plans] == [canonical(p.to_dict()) for p in here]
+
+
+L_SHAPE = [(0.3, -0.2), (0.3, 0.0), (0.1, 0.0), (0.1, 0.2), (-0.3, 0.2), (-0.3, -0.2)]
+
+
+def outline(robot: sp.Robot, x: float, y: float, theta: float) -> Polygon:
+    """The footprint at a pose from its own vertices (robot frame), by numpy."""
+    v = robot.footprint
+    c, s = math.cos(theta), math.sin(theta)
+    return Polygon([(x + c * u - s * w, y + s * u + c * w) for u, w in v])
+
+
+def test_polygon_and_round_robots_against_shapely():
+    # A 0.6 × 0.4 m base with a 0.2 × 0.2 m bay: shapely's area 0.2 m², the outline as
+    # given (counter-clockwise), and the library's outline at a pose is shapely's.
+    r = sp.Robot(footprint=L_SHAPE, max_speed=0.4)
+    assert np.array_equal(r.footprint, np.array(L_SHAPE))
+    assert (r.length, r.width, r.robot_radius) == (0.6, 0.4, None)
+    assert math.isclose(Polygon(r.footprint).area, 0.2)
+    assert math.isclose(r.inscribed_radius, 0.1) and math.isclose(r.circumscribed_radius, math.hypot(0.3, 0.2))
+    theirs = outline(r, 2.0, 3.0, 0.7)
+    ours = Polygon(r.corners(2.0, 3.0, 0.7))
+    assert ours.symmetric_difference(theirs).area < 1e-12 and math.isclose(ours.area, 0.2)
+    # Clockwise as some Nav2 files write it: stored counter-clockwise, the same shape.
+    cw = sp.Robot(footprint=np.array(L_SHAPE[::-1]))
+    assert Polygon(cw.footprint).exterior.is_ccw and Polygon(cw.footprint).equals(Polygon(L_SHAPE))
+    c = sp.Robot(robot_radius=0.22)
+    assert (c.robot_radius, c.footprint, c.inscribed_radius, c.circumscribed_radius) == (0.22, None, 0.22, 0.22)
+    for robot in (r, cw, c):
+        assert pickle.loads(pickle.dumps(robot)) == robot
+    with pytest.raises(sp.ParamError, match="vertex 2"):
+        sp.Robot(footprint=[(0.0, 0.0), (0.4, 0.4), (0.4, 0.0), (0.0, 0.3)])  # a bow tie
+    with pytest.raises(sp.ParamError, match="not both"):
+        sp.Robot(footprint=L_SHAPE, robot_radius=0.2)
+    with pytest.raises(sp.ParamError, match="vertex 1"):
+        sp.Robot(footprint=[(0.0, 0.0), (1.0, 2.0, 3.0), (0.0, 1.0)])
+
+
+@pytest.mark.parametrize("shape", [{"footprint": L_SHAPE}, {"robot_radius": 0.22}])
+def test_an_l_and_a_round_robot_drive_clear_by_shapely(shape):
+    world = sp.World.builtin("paper_office")
+    robot = sp.Robot(**shape)
+    planner = sp.Planner(world, robot=robot, safety=0.05)
+    plan = planner.plan((1.0, 3.0), (8.0, 8.0), seed=5)
+    run = planner.simulation().follow(plan)
+    tree, boxes, edge = obstacle_tree(world)
+    traj = run.trajectory
+    seen = []
+    for k in list(range(0, len(traj), 5)) + [len(traj) - 1]:
+        x, y, th = traj[k, 1:4]
+        if robot.footprint is not None:
+            seen.append(clearance(tree, boxes, edge, outline(robot, x, y, th)))
+        else:
+            # The disc: the centre's distance to the nearest cell less the radius.
+            centre = ShapelyPoint(x, y)
+            d = float(tree.query_nearest(centre, return_distance=True)[1][0])
+            seen.append(min(d, edge.exterior.distance(centre)) - 0.22)
+    assert min(seen) >= run.min_clearance - 1e-6
+    assert run.min_clearance >= 0.05 and run.contacts == 0 and run.reached_goal
+
+
+def test_read_nav2_gives_the_bringup_robot(tmp_path):
+    import pathlib
+    fixture = pathlib.Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "nav2" / "nav2_params.yaml"
+    robot, ctrl = sp.read_nav2(fixture)
+    # nav2_bringup: robot_radius 0.22; velocity_smoother max_velocity [0.5, 0, 2.0],
+    # max_accel [3.0, 0, 3.5]; general_goal_checker xy_goal_tolerance 0.25.
+    assert (robot.robot_radius, robot.max_speed, robot.max_turn_rate, robot.max_accel) == (0.22, 0.5, 2.0, 3.0)
+    assert ctrl.to_dict()["goal_tolerance"] == 0.25
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("local_costmap:\n  local_costmap:\n    ros__parameters:\n      robot_radius: nope\n")
+    with pytest.raises(sp.ParamError, match="local_costmap.local_costmap.ros__parameters.robot_radius"):
+        sp.read_nav2(bad)
