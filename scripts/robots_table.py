@@ -2,6 +2,7 @@
 """Summarises results/robots.sh: one row per robot and world, read from each
 experiment's comparison.md (the safety row), beside the rectangle's results/safety/."""
 import pathlib
+import re
 import sys
 
 WORLDS = ["paper_office", "clutter", "maze", "large_office"]
@@ -13,14 +14,19 @@ ROBOTS = [
 ]
 
 
+def cells(line):
+    """A Markdown row's cells; an escaped pipe (`\\|`) stays inside its cell."""
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+
+
 def safety_row(path):
     """The comparison table's header and safety row as {column: cell}."""
     lines = [l for l in path.read_text().splitlines() if l.startswith("|")]
-    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    head = cells(lines[0])
     for line in lines[2:]:
-        cells = [c.strip() for c in line.strip("|").split("|")]
-        if cells[0] == "safety":
-            return dict(zip(head, cells))
+        row = cells(line)
+        if row[0] == "safety":
+            return dict(zip(head, row))
     raise SystemExit(f"{path}: no safety row")
 
 
@@ -42,7 +48,7 @@ def main():
         "`results/safety/` (made by `results/regenerate.sh`). Folders: "
         "`results/robots/<robot>/<world>/`.\n"
     )
-    print("| Robot | World | " + " | ".join(c.replace("\\|", "\\|") for c in cols) + " |")
+    print("| Robot | World | " + " | ".join(cols) + " |")
     print("|---|---|" + "---:|" * len(cols))
     for name, folder in ROBOTS:
         for w in WORLDS:
