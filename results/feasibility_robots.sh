@@ -3,12 +3,13 @@
 # SE(2) oracle of examples/feasibility.rs (issue 26): the off-centre polygon, the 0.22 m
 # circle and the non-convex L under the planned and the tangent heading, 200 trials per
 # built-in world (the oracle on the first 40). The rectangle's 1000-trial table is
-# results/feasibility.md. Writes results/feasibility_robots.md; misses go to stderr.
+# results/feasibility.md. Writes results/feasibility_robots.md, the misses listed at its end.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --example feasibility
 ex=target/release/examples/feasibility
 out=results/feasibility_robots.md
+misses=$(mktemp)
 {
   echo "# Completeness per robot and heading mode (\`bash results/feasibility_robots.sh\`)"
   echo
@@ -22,6 +23,13 @@ for robot in "off-centre polygon|--footprint [[0.4,0.2],[0.4,-0.2],[-0.2,-0.2],[
   for heading in planned tangent; do
     printf '\n## %s, heading %s\n\n' "$name" "$heading" >> "$out"
     # shellcheck disable=SC2086 # the shape's flags split on purpose
-    $ex 200 40 paper_office clutter maze large_office $flags --heading "$heading" >> "$out"
+    $ex 200 40 paper_office clutter maze large_office $flags --heading "$heading" >> "$out" \
+      2> >(sed "s/^/- $name, heading $heading: /" >> "$misses")
   done
 done
+wait
+{
+  printf '\n## The queries the oracle solved and the pipeline did not\n\n'
+  cat "$misses"
+} >> "$out"
+rm -f "$misses"
