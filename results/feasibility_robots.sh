@@ -24,12 +24,12 @@ for robot in "off-centre polygon|--footprint [[0.4,0.2],[0.4,-0.2],[-0.2,-0.2],[
     printf '\n## %s, heading %s\n\n' "$name" "$heading" >> "$out"
     # shellcheck disable=SC2086 # the shape's flags split on purpose
     $ex 200 40 paper_office clutter maze large_office $flags --heading "$heading" >> "$out" \
-      2> >(sed "s/^/- $name, heading $heading: /" >> "$misses")
+      2> "$misses.run"
+    sed "s/^/- $name, heading $heading: /" "$misses.run" >> "$misses"
   done
 done
-wait
 {
   printf '\n## The queries the oracle solved and the pipeline did not\n\n'
   cat "$misses"
 } >> "$out"
-rm -f "$misses"
+rm -f "$misses" "$misses.run"
