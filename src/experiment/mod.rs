@@ -17,8 +17,8 @@ mod write;
 
 pub use run::{max_threads, run_batch, shard_indices, Batch, Shown, CHUNK, MAX_THREADS_PER_CORE};
 pub use write::{
-    sim_stats_md, stamp, write_figures, write_results, ResultsWriter, Written, JOURNAL,
-    RESULT_FILES,
+    sim_stats_md, sim_stats_md_for, stamp, write_figures, write_results, ResultsWriter, Written,
+    JOURNAL, RESULT_FILES,
 };
 
 pub use identity::{fnv1a, params_hash, setup_hash, tool, world_hash, Identity};

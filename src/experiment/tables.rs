@@ -110,9 +110,11 @@ pub trait Table {
     fn head(&self) -> &'static str;
     /// The row(s) of one trial.
     fn row(&self, w: &mut String, t: &Trial);
-    /// What follows the rows.
-    fn foot(&self) -> &'static str {
-        ""
+    /// What follows the rows; `footprint` names the robot's
+    /// ([`crate::footprint::Footprint::describe`]).
+    fn foot(&self, footprint: &str) -> String {
+        let _ = footprint;
+        String::new()
     }
     /// Whether the table is of physics runs (a result set without any leaves it out).
     fn physics(&self) -> bool {
@@ -131,7 +133,7 @@ pub fn render(
         table.row(&mut s, t);
         Ok(Next::More)
     })?;
-    s.push_str(table.foot());
+    s.push_str(&table.foot(&crate::footprint::Footprint::default().describe()));
     Ok(s)
 }
 
@@ -182,11 +184,11 @@ impl Table for Table2Md {
             }
         }
     }
-    fn foot(&self) -> &'static str {
+    fn foot(&self, _: &str) -> String {
         "\nCollision status 0 = the final path is collision-free on the inflated grid (every sample and every leg between samples). \
 Bold rows collided after the first smoothing and were repaired by mid-point insertion. \
 The paper prints 0.18, 0.20 and 0.02 px \"after optimization\" for its bold rows, which cannot be path lengths; \
-this table gives the real lengths of the repaired paths.\n"
+this table gives the real lengths of the repaired paths.\n".into()
     }
 }
 
@@ -261,8 +263,8 @@ impl Table for Table3Md {
             );
         }
     }
-    fn foot(&self) -> &'static str {
-        "\nPost-collision control points are those the final spline was built from (pruned points padded to at least 4, plus inserted mid-points).\n"
+    fn foot(&self, _: &str) -> String {
+        "\nPost-collision control points are those the final spline was built from (pruned points padded to at least 4, plus inserted mid-points).\n".into()
     }
 }
 
@@ -495,8 +497,8 @@ impl Table for SimTableMd {
             );
         }
     }
-    fn foot(&self) -> &'static str {
-        "\nMinimum clearance is the exact distance from the 0.5 m × 0.3 m footprint to the true (uninflated) obstacles and the map edge over the whole run, negative when penetrating; a contact is a start of touching (a narrow-phase contact point at distance ≤ 0.1 mm).\n"
+    fn foot(&self, footprint: &str) -> String {
+        format!("\nMinimum clearance is the exact distance from the {footprint} footprint to the true (uninflated) obstacles and the map edge over the whole run, negative when penetrating; a contact is a start of touching (a narrow-phase contact point at distance ≤ 0.1 mm).\n")
     }
 }
 

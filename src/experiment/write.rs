@@ -15,6 +15,7 @@ use super::{
     SimStats, Stamp, Summary, Trial,
 };
 use crate::figure::{plan_figure, sim_figure, Drawn};
+use crate::footprint::Footprint;
 use crate::output::{write_atomic, write_atomic_with};
 use crate::pipeline::Prepared;
 use crate::robot::Robot;
@@ -30,6 +31,12 @@ fn json_err(e: serde_json::Error) -> ExperimentError {
 
 /// Markdown table of the physics statistics (clearances in mm, "—" where no run was).
 pub fn sim_stats_md(stats: &[SimStats]) -> String {
+    sim_stats_md_for(stats, &Footprint::default().describe())
+}
+
+/// [`sim_stats_md`] for a robot whose footprint tables name `footprint`
+/// ([`Footprint::describe`]).
+pub fn sim_stats_md_for(stats: &[SimStats], footprint: &str) -> String {
     use crate::human::{fixed, mm};
     let mut s = String::from("| Path | Runs | Reached | Stalled | Touched (runs with contact) | Mean contacts | Min clearance: min / p5 / median / mean (mm) | Mean time to goal (s) | Start overlaps | Free start: touched | Free start: min clearance min / p5 / median (mm) |\n|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---|\n");
     for st in stats {
@@ -56,7 +63,7 @@ pub fn sim_stats_md(stats: &[SimStats]) -> String {
             mm(st.free_start_min_clearance_median)
         ));
     }
-    s.push_str("\nStart overlaps: runs whose 0.5 m × 0.3 m footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out. — : no run to measure.\n");
+    s.push_str(&format!("\nStart overlaps: runs whose {footprint} footprint, placed at the start point with the heading of the first leg, already overlaps an obstacle (the paper's inflation only keeps the point 0.14 m away). The free-start columns leave those runs out. — : no run to measure.\n"));
     s
 }
 
@@ -209,8 +216,8 @@ impl TableFile {
         self.file.write(self.row.as_bytes())
     }
 
-    fn finish(mut self) -> Result<(), ExperimentError> {
-        self.file.write(self.table.foot().as_bytes())?;
+    fn finish(mut self, footprint: &str) -> Result<(), ExperimentError> {
+        self.file.write(self.table.foot(footprint).as_bytes())?;
         self.file.finish()
     }
 }
@@ -347,14 +354,15 @@ impl ResultsWriter {
         };
         let has_runs = self.has_runs;
         self.pairs.finish()?;
+        let footprint = footprint_of(meta);
         for table in self.tables.drain(..) {
             if table.table.physics() && !has_runs {
                 continue; // dropped: its temporary file is removed
             }
-            table.finish()?;
+            table.finish(&footprint)?;
         }
         let head = tables_head(meta, cmp.as_ref());
-        let tail = tables_tail(&s, &mut self.optimum, &stats, has_runs)?;
+        let tail = tables_tail(&s, &mut self.optimum, &stats, has_runs, &footprint)?;
         write_tables_md(&out, &head, &tail, has_runs)?;
         if let Some((rows, d, tol)) = &cmp {
             let path = out.join("comparison.md");
@@ -416,6 +424,15 @@ pub fn write_results(
     w.finish(meta)
 }
 
+/// How the tables name the robot's footprint (the default rectangle when the setup is
+/// not recorded).
+fn footprint_of(meta: &ExperimentMeta) -> String {
+    meta.setup
+        .as_ref()
+        .map_or_else(Footprint::default, |s| s.robot.robot.footprint.clone())
+        .describe()
+}
+
 /// `tables.md` up to Table 2: the title, command, controller and the comparison.
 fn tables_head(meta: &ExperimentMeta, cmp: Option<&(Vec<PipelineStats>, f64, f64)>) -> String {
     let mut md = format!(
@@ -436,10 +453,11 @@ fn tables_head(meta: &ExperimentMeta, cmp: Option<&(Vec<PipelineStats>, f64, f64
             "Safety pipeline"
         };
         md.push_str(&format!(
-            "## {title} (D_s = {} m, tracking tolerance {} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the 0.5 m × 0.3 m footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
+            "## {title} (D_s = {} m, tracking tolerance {} m)\n\n{}\nSuccess: planned and collision-free on the inflated grid (paper), planned and every footprint pose keeping D_s + tolerance (safety). Clearances are the {} footprint's distance to the true obstacles; planned = at the headings the tracker holds, physics = driven in rapier2d. The remaining tables are the safety pipeline's.\n\n",
             crate::human::coord(*d),
             crate::human::coord(*tol),
-            comparison_md(rows, *d, *tol)
+            comparison_md(rows, *d, *tol),
+            footprint_of(meta),
         ));
     }
     md.push_str("## Table 2: path length before and after optimization\n\n");
@@ -452,6 +470,7 @@ fn tables_tail(
     optimum: &mut Spill,
     stats: &[SimStats],
     has_runs: bool,
+    footprint: &str,
 ) -> Result<String, ExperimentError> {
     let r = |x: f64| crate::human::fixed(x, 3);
     let mut md = format!(
@@ -482,7 +501,7 @@ fn tables_tail(
     if has_runs {
         md.push_str(&format!(
             "\n## Physics: raw and smoothed paths driven by the robot in rapier2d\n\n{}\n",
-            sim_stats_md(stats)
+            sim_stats_md_for(stats, footprint)
         ));
     }
     Ok(md)

@@ -257,6 +257,20 @@ impl Footprint {
         }
     }
 
+    /// How tables name the footprint: `0.5 m × 0.3 m` (a rectangle), `4-vertex polygon`,
+    /// `6-vertex non-convex polygon`, `r = 0.22 m round`.
+    pub fn describe(&self) -> String {
+        use crate::human::coord;
+        match self {
+            Footprint::Rectangle { length, width } => {
+                format!("{} m × {} m", coord(*length), coord(*width))
+            }
+            Footprint::Polygon(v) => format!("{}-vertex polygon", v.len()),
+            Footprint::Compound(c) => format!("{}-vertex non-convex polygon", c.outline.len()),
+            Footprint::Circle { radius } => format!("r = {} m round", coord(*radius)),
+        }
+    }
+
     /// The footprint in Nav2's `footprint` string form (`[[x, y], …]`, metres), or None
     /// for a circle (Nav2's `robot_radius`).
     pub fn nav2_string(&self) -> Option<String> {
