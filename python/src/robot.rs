@@ -222,7 +222,7 @@ fn shape(
 /// `smoothpath.read_nav2(path)`: the robot and the controller a Nav2 parameter file
 /// describes (the costmap's footprint or robot_radius, Regulated Pure Pursuit's
 /// parameters, the goal checker's tolerance and the velocity smoother's limits), over
-/// the defaults, as `--robot FILE.yaml` reads it.
+/// the defaults, as `--robot FILE.yaml` reads it; its notes as `UserWarning`s.
 #[pyfunction]
 pub fn read_nav2(py: Python<'_>, path: std::path::PathBuf) -> PyResult<(PyRobot, PyController)> {
     let file = errors::detached(py, "read_nav2", || {
@@ -234,6 +234,12 @@ pub fn read_nav2(py: Python<'_>, path: std::path::PathBuf) -> PyResult<(PyRobot,
         } => errors::param_msg(py, key, value, reason),
         other => errors::param_msg(py, "robot_file", path.display(), &other.to_string()),
     })?;
+    // What the CLI prints as `note:` (a controller that is not RPP, a base that cannot
+    // move sideways) reaches Python as a UserWarning.
+    let warnings = py.import("warnings")?;
+    for note in &file.notes {
+        warnings.call_method1("warn", (format!("{}: {note}", path.display()),))?;
+    }
     let (mut robot, mut ctrl) = (Robot::default(), PyController::default());
     file.apply(&mut robot, &mut ctrl.controller, |_| false);
     Ok((PyRobot { robot }, ctrl))

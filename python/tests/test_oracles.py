@@ -222,7 +222,8 @@ def test_an_l_and_a_round_robot_drive_clear_by_shapely(shape):
 def test_read_nav2_gives_the_bringup_robot(tmp_path):
     import pathlib
     fixture = pathlib.Path(__file__).resolve().parents[2] / "tests" / "fixtures" / "nav2" / "nav2_params.yaml"
-    robot, ctrl = sp.read_nav2(fixture)
+    with pytest.warns(UserWarning, match="not Regulated Pure Pursuit"):
+        robot, ctrl = sp.read_nav2(fixture)
     # nav2_bringup: robot_radius 0.22; velocity_smoother max_velocity [0.5, 0, 2.0],
     # max_accel [3.0, 0, 3.5]; general_goal_checker xy_goal_tolerance 0.25.
     assert (robot.robot_radius, robot.max_speed, robot.max_turn_rate, robot.max_accel) == (0.22, 0.5, 2.0, 3.0)
