@@ -167,11 +167,11 @@ impl PyRobot {
 
 /// A polygon footprint's vertices (robot frame), `None` for the rectangle and the circle.
 fn vertices(f: &Footprint) -> Option<Vec<[f64; 2]>> {
-    let text = f.nav2_string()?;
-    if matches!(f, Footprint::Rectangle { .. }) {
-        return None;
-    }
-    let pts = smoothpath::footprint::parse_nav2(&text).ok()?;
+    let pts = match f {
+        Footprint::Polygon(v) => &v[..],
+        Footprint::Compound(c) => c.outline(),
+        _ => return None,
+    };
     Some(pts.iter().map(|p| [p.x, p.y]).collect())
 }
 
