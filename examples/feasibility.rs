@@ -10,7 +10,9 @@
 //! heading it also translates sideways) but the exact footprint distance.
 //!
 //! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]
-//! [--steering tangent] [--heading MODE] [--footprint "[[x, y], …]" | --robot-radius R]`
+//! [--steering tangent] [--heading MODE [--fixed-heading RAD]] [--footprint "[[x, y], …]" | --robot-radius R]`
+//! (with `--heading fixed` the oracle's lattice holds the query's one heading, the one the
+//! pipeline plans it at, and only translates)
 //! (any footprint: the oracle's poses are checked by the exact clearance of that shape,
 //! its moves bounded by its circumscribed radius) reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
@@ -29,6 +31,7 @@ use smoothpath::inflate::{inflate, InflateParams, Shape};
 use smoothpath::map::Components;
 use smoothpath::prelude::*;
 use smoothpath::sim::Simulation;
+use smoothpath::track::HeadingMode;
 use smoothpath::verify::DriveModel;
 
 const CELL: f64 = 0.05;
@@ -43,6 +46,8 @@ struct Oracle<'a> {
     lo: Point,
     hi: Point,
     clearance: HashMap<(i64, i64, i64), f64>,
+    /// The fixed heading mode's heading of this query: one heading, no turns.
+    fixed: Option<f64>,
 }
 
 impl Oracle<'_> {
@@ -51,7 +56,22 @@ impl Oracle<'_> {
             self.anchor.x + s.0 as f64 * CELL,
             self.anchor.y + s.1 as f64 * CELL,
         );
-        (p, s.2 as f64 * std::f64::consts::TAU / HEADINGS as f64)
+        (p, self.heading(s.2))
+    }
+
+    /// Heading `k` of the lattice (the fixed heading, when there is one).
+    fn heading(&self, k: i64) -> f64 {
+        self.fixed
+            .unwrap_or(k as f64 * std::f64::consts::TAU / HEADINGS as f64)
+    }
+
+    /// Headings of the lattice: one at a fixed heading.
+    fn headings(&self) -> i64 {
+        if self.fixed.is_some() {
+            1
+        } else {
+            HEADINGS
+        }
     }
 
     /// Exact clearance of a lattice pose (cached); off the map counts as blocked.
@@ -111,9 +131,8 @@ impl Oracle<'_> {
             ((goal.x - start.x) / CELL).round() as i64,
             ((goal.y - start.y) / CELL).round() as i64,
         );
-        let heading = |k: i64| k as f64 * std::f64::consts::TAU / HEADINGS as f64;
-        let goal_ok: Vec<bool> = (0..HEADINGS)
-            .map(|k| self.c.clearance(&goal, heading(k)) >= self.required)
+        let goal_ok: Vec<bool> = (0..self.headings())
+            .map(|k| self.c.clearance(&goal, self.heading(k)) >= self.required)
             .collect();
         if !goal_ok.iter().any(|&b| b) {
             return Some(false);
@@ -122,7 +141,7 @@ impl Oracle<'_> {
         let h = |a: (i64, i64, i64)| (((a.0 - g.0).pow(2) + (a.1 - g.1).pow(2)) as f64).sqrt();
         let mut open = BinaryHeap::new();
         let mut seen: HashMap<(i64, i64, i64), ()> = HashMap::new();
-        for k in 0..HEADINGS {
+        for k in 0..self.headings() {
             let st = (0, 0, k);
             if self.ok(st) {
                 open.push(Reverse(((h(st) * 1000.0) as i64, st)));
@@ -135,7 +154,7 @@ impl Oracle<'_> {
             }
             if (st.0, st.1) == g && goal_ok[st.2 as usize] {
                 let cs = self.clr(st);
-                let th = heading(st.2);
+                let th = self.heading(st.2);
                 let cg = self.c.clearance(&goal, th);
                 if self.motion_ok(self.pose(st), (goal, th), cs, cg) {
                     return Some(true);
@@ -145,10 +164,14 @@ impl Oracle<'_> {
             if expansions > MAX_EXPANSIONS {
                 return None;
             }
-            let mut next = vec![
-                (st.0, st.1, (st.2 + 1).rem_euclid(HEADINGS)),
-                (st.0, st.1, (st.2 - 1).rem_euclid(HEADINGS)),
-            ];
+            let mut next = if self.fixed.is_some() {
+                Vec::new()
+            } else {
+                vec![
+                    (st.0, st.1, (st.2 + 1).rem_euclid(HEADINGS)),
+                    (st.0, st.1, (st.2 - 1).rem_euclid(HEADINGS)),
+                ]
+            };
             for (di, dj) in [
                 (1, 0),
                 (-1, 0),
@@ -199,6 +222,7 @@ fn options() -> Result<Options, Box<dyn std::error::Error>> {
         match a.as_str() {
             "--steering" => controller.steering = value()?.parse()?,
             "--heading" => controller.heading = value()?.parse()?,
+            "--fixed-heading" => controller.fixed_heading = Some(value()?.parse()?),
             "--footprint" => {
                 let pts = smoothpath::footprint::parse_nav2(value()?)?;
                 robot.footprint = smoothpath::footprint::Footprint::polygon(&pts)?;
@@ -302,6 +326,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             lo,
             hi,
             clearance: HashMap::new(),
+            fixed: None,
         };
         let (mut solved, mut feasible, mut both, mut extra, mut gave_up) = (0, 0, 0, 0, 0);
         let (mut n_wide, mut wide_solved, mut clean) = (0, 0, 0);
@@ -343,6 +368,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             if k >= oracle_trials {
                 continue;
             }
+            // A fixed heading: the one the pipeline plans this query at.
+            oracle.fixed = (model.controller.heading == HeadingMode::Fixed)
+                .then(|| model.controller.fixed_heading_for(&start, &goal));
             match oracle.feasible(start, goal) {
                 Some(true) => {
                     feasible += 1;

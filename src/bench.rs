@@ -294,7 +294,7 @@ fn physics_stages(
             sim.follow_route_with(&p.route(), &rec)?;
             let commands = rec.commands.into_inner();
             let t2 = Instant::now();
-            std::hint::black_box(sim.replay_floor(&p.route(), &commands));
+            std::hint::black_box(sim.replay_floor(&p.route(), &controller, &commands));
             floor_us.push(t2.elapsed().as_secs_f64() * 1e6 / commands.len().max(1) as f64);
         }
     }
@@ -339,6 +339,12 @@ impl<T: Tracker + ?Sized> Tracker for Recording<'_, T> {
     }
     fn finish_distance(&self) -> f64 {
         self.inner.finish_distance()
+    }
+    fn start_heading(&self, track: &TrackPath) -> f64 {
+        self.inner.start_heading(track)
+    }
+    fn progress_cap(&self, track: &TrackPath, s: f64) -> f64 {
+        self.inner.progress_cap(track, s)
     }
 }
 
@@ -582,7 +588,7 @@ mod tests {
             let run = sim.follow_route_with(&plan.route(), &rec).unwrap();
             let commands = rec.commands.into_inner();
             assert_eq!(commands.len(), run.steps);
-            let end = sim.replay_floor(&plan.route(), &commands);
+            let end = sim.replay_floor(&plan.route(), &controller, &commands);
             let last = run.trajectory.as_ref().unwrap().last().copied().unwrap();
             assert_eq!(
                 [end.position.x, end.position.y, end.theta],

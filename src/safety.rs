@@ -135,6 +135,47 @@ impl Checker for SafeValidity<'_> {
     }
 }
 
+/// The validity the safety pipeline plans a fixed-heading path with: the configuration
+/// space of the footprint at one heading. A point is free when the footprint placed there
+/// at `heading` keeps the checker's requirement (exactly; the distance field only skips
+/// poses far from everything), a straight translation when the Lipschitz bisection of
+/// [`FootprintChecker::motion_ok`] proves it keeps the requirement all along. No disc
+/// stands in for the footprint: every query where the footprint can translate at that
+/// heading is open to the planner.
+pub struct FixedHeadingValidity<'a> {
+    /// Footprint checker (its requirement is the one kept).
+    pub footprint: &'a FootprintChecker,
+    /// The heading held, radians.
+    pub heading: f64,
+    /// Sampling bounds (the planning grid's), metres.
+    pub bounds: (Point, Point),
+}
+
+impl FixedHeadingValidity<'_> {
+    /// The pose at `p` and a lower bound of its clearance (exact near the requirement).
+    fn pose(&self, p: &Point) -> ([f64; 3], f64) {
+        let q = [p.x, p.y, self.heading];
+        let r = self.footprint.required();
+        (q, self.footprint.pose_bound(&q, r + 0.05).0)
+    }
+}
+
+impl Validity for FixedHeadingValidity<'_> {
+    fn point_free(&self, p: &Point) -> bool {
+        self.footprint.pose_ok(p, self.heading)
+    }
+    fn segment_free(&self, a: &Point, b: &Point) -> bool {
+        let ((qa, ca), (qb, cb)) = (self.pose(a), self.pose(b));
+        self.footprint
+            .motion_ok(&qa, &qb, ca, cb, self.footprint.required())
+    }
+    fn bounds(&self) -> (Point, Point) {
+        self.bounds
+    }
+}
+
+impl Checker for FixedHeadingValidity<'_> {}
+
 /// What the safety stage achieved.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SafetyReport {

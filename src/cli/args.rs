@@ -540,6 +540,10 @@ pub struct SimArgs {
         help_heading = "Physics robot"
     )]
     pub heading: HeadingMode,
+    /// With `--heading fixed`: the heading the safety pipeline plans at and the robot
+    /// holds, radians in the map frame (default: the direction from start to goal).
+    #[arg(long, allow_negative_numbers = true, help_heading = "Physics robot")]
+    pub fixed_heading: Option<f64>,
     /// Steering law: `tangent` (feed-forward along the path plus lateral correction) or
     /// `pure-pursuit` (head for the lookahead point).
     #[arg(
@@ -642,6 +646,7 @@ impl SimArgs {
             regulated_linear_scaling_min_speed: self.regulated_linear_scaling_min_speed,
             approach_velocity_scaling_dist: self.approach_velocity_scaling_dist,
             min_approach_linear_velocity: self.min_approach_linear_velocity,
+            fixed_heading: self.fixed_heading,
             ..Controller::default()
         };
         let (mut robot, mut controller) = (robot, controller);

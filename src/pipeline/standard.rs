@@ -15,11 +15,13 @@ use crate::plan::anyangle::AnyAngle;
 use crate::plan::{plan_se2, PlanError, Planner, RawPath, RrtConnect, Se2Params};
 use crate::prune::{prune, Pruned};
 use crate::rng::{stream, Rng};
-use crate::safety::{unmet_reason, PredictionReport, SafeValidity, SafetyReport};
+use crate::safety::{
+    unmet_reason, FixedHeadingValidity, PredictionReport, SafeValidity, SafetyReport,
+};
 use crate::shortcut::shortcut;
 use crate::smooth::{follow_polyline, repair, Repaired};
 use crate::track::HeadingMode;
-use crate::validity::{collisions, Checker};
+use crate::validity::{collisions, Checker, Validity};
 use crate::verify::verify_route;
 
 impl Prepared {
@@ -59,20 +61,17 @@ impl Prepared {
             },
             Err(e) => e,
         };
-        // The SE(2) search's paths turn in place: a fixed-heading tracker cannot follow
-        // them. For the planned-heading tracker it may also translate sideways.
-        let turns = safety.drive.controller.heading != HeadingMode::Fixed;
-        if !turns
-            || !matches!(
-                primary_err,
-                PlanError::NoPath(_)
-                    | PlanError::TimeLimit { .. }
-                    | PlanError::NodeBudget(_)
-                    | PlanError::Unsafe { .. }
-                    | PlanError::StartBlocked(_)
-                    | PlanError::GoalBlocked(_)
-            )
-        {
+        // The SE(2) search: for the planned-heading tracker it may also translate
+        // sideways; for a fixed heading it only translates, at that heading.
+        if !matches!(
+            primary_err,
+            PlanError::NoPath(_)
+                | PlanError::TimeLimit { .. }
+                | PlanError::NodeBudget(_)
+                | PlanError::Unsafe { .. }
+                | PlanError::StartBlocked(_)
+                | PlanError::GoalBlocked(_)
+        ) {
             return Err(primary_err);
         }
         // The disc search or the spline could not meet the requirement: search with the
@@ -81,7 +80,9 @@ impl Prepared {
         if let Ok(p) = &fallback {
             accumulate(&mut timing, &p.timing);
         }
-        settle_fallback(primary_err, fallback).map(|p| with_timing(p, timing))
+        // At a fixed heading no grid judged the ends: the search's refusal is the one.
+        let grid_ends = safety.drive.controller.heading != HeadingMode::Fixed;
+        settle_fallback(primary_err, fallback, grid_ends).map(|p| with_timing(p, timing))
     }
 
     /// The SE(2) fallback: the default search, then a coarser one when the first runs out
@@ -139,9 +140,24 @@ impl Prepared {
         source: Source,
         path: Option<&AnyAngle>,
     ) -> Result<Plan, PlanError> {
-        let v = SafeValidity {
-            grid: &self.inflated,
-            footprint: &safety.checker,
+        let fixed = fixed_heading(safety, q);
+        let (sv, fv);
+        let v: &dyn Checker = match fixed {
+            Some(heading) => {
+                fv = FixedHeadingValidity {
+                    footprint: &safety.checker,
+                    heading,
+                    bounds: self.inflated.bounds(),
+                };
+                &fv
+            }
+            None => {
+                sv = SafeValidity {
+                    grid: &self.inflated,
+                    footprint: &safety.checker,
+                };
+                &sv
+            }
         };
         let mut timing: Option<Timing> = None;
         // The any-angle seed has no re-plans: its attempt number names the seed grid.
@@ -158,18 +174,22 @@ impl Prepared {
         };
         let (mut best, replans) = retry(
             replans,
-            |attempt| self.plan_once(&v, q, base + attempt, source, path),
+            |attempt| self.plan_once(v, q, base + attempt, source, path),
             |p: &Plan| p.smoothed.collision_free,
             |p: &Plan| accumulate(&mut timing, &p.timing),
         )?;
         best.timing = timing.unwrap_or_default();
-        best.safety = Some(self.safety_report(safety, &mut best, round, source, replans)?);
+        let planned = fixed.map(|h| (h, v));
+        best.safety = Some(self.safety_report(safety, &mut best, round, source, replans, planned)?);
         Ok(best)
     }
 
     /// The safety stage of a round's plan: the planned footprint clearance (D_s +
     /// tolerance at the tracker's headings), then, when it holds, the verdict of the
     /// driving controller's predicted run. Both add their time to the plan's.
+    ///
+    /// `fixed` is a fixed-heading path's heading and the checker it was planned with
+    /// (its samples' legs are proven with it); `None` for the other modes.
     fn safety_report(
         &self,
         safety: &Safety,
@@ -177,18 +197,27 @@ impl Prepared {
         round: u64,
         source: Source,
         replans: usize,
+        fixed: Option<(f64, &dyn Checker)>,
     ) -> Result<SafetyReport, PlanError> {
         let t_check = Instant::now();
         let samples = &best.smoothed.samples;
-        let min = match &best.smoothed.headings {
-            Some(h) => safety.checker.min_clearance_planned(samples, h),
-            None => safety.checker.min_clearance(samples),
+        let min = match (&best.smoothed.headings, fixed) {
+            (Some(h), _) => safety.checker.min_clearance_planned(samples, h),
+            (None, Some((h, _))) => safety
+                .checker
+                .min_clearance_planned(samples, &vec![h; samples.len()]),
+            (None, None) => safety.checker.min_clearance(samples),
         };
         // The SE(2) search proved its own path driven with turns in place; the heading
         // window (a tracker that turns early or late) is left to the predicted run.
-        let planned_ok = source == Source::Se2Search
-            || (safety.checker.failing_samples(samples).is_empty()
-                && min >= safety.params.required() - 1e-9);
+        let kept = min >= safety.params.required() - 1e-9;
+        let planned_ok = match fixed {
+            Some((_, c)) => c.failing_samples(samples).is_empty() && kept,
+            None => {
+                source == Source::Se2Search
+                    || (safety.checker.failing_samples(samples).is_empty() && kept)
+            }
+        };
         let check_us = micros(t_check);
         best.timing.smooth += check_us;
         best.timing.total += check_us;
@@ -307,6 +336,9 @@ impl Prepared {
                 &Se2Params {
                     sideways: s.drive.controller.heading == HeadingMode::Planned,
                     taut: self.params.optimise,
+                    // Its legs carry the one heading: a fixed-heading tracker stops at
+                    // each vertex as the planned-heading one does, so no corner is cut.
+                    fixed_heading: fixed_heading(s, q),
                     ..se2_stage(attempt / 10)
                 },
                 s.params.required(),
@@ -399,10 +431,12 @@ impl Prepared {
 /// The answer once the SE(2) fallback ran after the disc-based rounds failed with
 /// `primary_err`: its plan when it keeps the requirement; otherwise the error that says
 /// most — the fallback's own when it proves or budgets what the primary could not, the
-/// primary's with the fallback's cause beside it, or the primary's alone.
+/// primary's with the fallback's cause beside it, or the primary's alone. With
+/// `grid_ends`, an end the planning grid refused stays refused as such.
 fn settle_fallback(
     primary_err: PlanError,
     fallback: Result<Plan, PlanError>,
+    grid_ends: bool,
 ) -> Result<Plan, PlanError> {
     match fallback {
         Ok(p) => {
@@ -431,10 +465,11 @@ fn settle_fallback(
         // The footprint fits at no heading at an end: that is why no path exists
         // (unless the end is already refused by the planning grid, which says more).
         Err(e @ (PlanError::StartNoPose { .. } | PlanError::GoalNoPose { .. }))
-            if !matches!(
-                primary_err,
-                PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
-            ) =>
+            if !grid_ends
+                || !matches!(
+                    primary_err,
+                    PlanError::StartBlocked(_) | PlanError::GoalBlocked(_)
+                ) =>
         {
             Err(e)
         }
@@ -454,6 +489,12 @@ pub(super) fn bare(e: &PlanError) -> String {
         PlanError::Unsafe { reason, .. } => reason.clone(),
         other => other.to_string(),
     }
+}
+
+/// The heading a fixed-heading query is planned at (`None` for the other heading modes).
+fn fixed_heading(safety: &Safety, q: Query) -> Option<f64> {
+    let c = &safety.drive.controller;
+    (c.heading == HeadingMode::Fixed).then(|| c.fixed_heading_for(&q.start, &q.goal))
 }
 
 /// The SE(2) fallback's searches in order: the default, then [`Se2Params::coarse`].

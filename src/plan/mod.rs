@@ -141,7 +141,7 @@ pub enum PlanError {
     Se2Exhausted(usize),
     /// The start is free for the planner, but at none of the searched headings does the
     /// footprint placed there keep the required clearance (the safety pipeline).
-    #[error("start {} is blocked for the footprint: at none of the {headings} headings searched does it keep the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), crate::human::mm(*.required), crate::human::mm(*.best))]
+    #[error("start {} is blocked for the footprint: {} the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), searched_headings(*.headings), crate::human::mm(*.required), crate::human::mm(*.best))]
     StartNoPose {
         /// The start, metres (map frame).
         point: Point,
@@ -154,7 +154,7 @@ pub enum PlanError {
     },
     /// The goal is free for the planner, but no searched heading of the footprint keeps
     /// the required clearance there.
-    #[error("goal {} is blocked for the footprint: at none of the {headings} headings searched does it keep the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), crate::human::mm(*.required), crate::human::mm(*.best))]
+    #[error("goal {} is blocked for the footprint: {} the required {} mm (the best keeps {} mm)", crate::human::point(.point.x, .point.y), searched_headings(*.headings), crate::human::mm(*.required), crate::human::mm(*.best))]
     GoalNoPose {
         /// The goal, metres (map frame).
         point: Point,
@@ -222,6 +222,15 @@ impl PlanError {
             PlanError::Se2Budget(_) => Termination::Expansions,
             _ => Termination::Failed,
         }
+    }
+}
+
+/// How an end-pose refusal names the headings it searched: a fixed heading is one.
+fn searched_headings(n: u16) -> String {
+    if n == 1 {
+        "at the fixed heading it does not keep".into()
+    } else {
+        format!("at none of the {n} headings searched does it keep")
     }
 }
 

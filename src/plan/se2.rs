@@ -58,6 +58,11 @@ pub struct Se2Params {
     /// translation at one heading (the optimisation mode; the search's clearance cost
     /// keeps its path in the middle of passages, which costs length). Default false.
     pub taut: bool,
+    /// Search the configuration space of the footprint at this one heading, radians: the
+    /// base translates in the eight directions of its frame and never turns, as the
+    /// fixed-heading tracker drives (`headings`, `turn_cost` and `taut` are then unused).
+    /// Default `None` (search every heading).
+    pub fixed_heading: Option<f64>,
 }
 
 impl Default for Se2Params {
@@ -73,6 +78,7 @@ impl Default for Se2Params {
             clearance_cost: 4.0,
             sideways: false,
             taut: false,
+            fixed_heading: None,
         }
     }
 }
@@ -121,6 +127,11 @@ impl Se2Params {
                 "must be finite and at least 1",
             ));
         }
+        if let Some(h) = self.fixed_heading {
+            if !h.is_finite() {
+                return Err(ParamError::new("fixed_heading", h, "must be finite"));
+            }
+        }
         if self.max_expansions == 0 {
             return Err(ParamError::new(
                 "se2_max_expansions",
@@ -167,7 +178,25 @@ impl Search<'_> {
     }
 
     fn theta(&self, k: u16) -> f64 {
-        k as f64 * TAU / self.p.headings as f64
+        match self.p.fixed_heading {
+            Some(h) => h,
+            None => k as f64 * TAU / self.p.headings as f64,
+        }
+    }
+
+    /// Headings searched: one at a fixed heading.
+    fn heading_count(&self) -> u16 {
+        if self.p.fixed_heading.is_some() {
+            1
+        } else {
+            self.p.headings
+        }
+    }
+
+    /// Whether the base translates in eight directions of its frame (sideways, or at a
+    /// fixed heading, where it cannot turn).
+    fn translates(&self) -> bool {
+        self.p.sideways || self.p.fixed_heading.is_some()
     }
 
     /// Clearance bound of a pose; off the map counts as blocked.
@@ -195,7 +224,7 @@ impl Search<'_> {
 impl Search<'_> {
     /// The start at every lattice heading that keeps the requirement: the first nodes.
     fn start_nodes(&self) -> Vec<Node> {
-        (0..self.p.headings)
+        (0..self.heading_count())
             .filter_map(|k| {
                 let q = [self.start.x, self.start.y, self.theta(k)];
                 let clr = self.clr(&q);
@@ -217,7 +246,7 @@ impl Search<'_> {
     /// so the error survives a JSON record and is read back.
     fn refuse_ends(&self, no_start: bool, goal: Point) -> Result<(), PlanError> {
         let best_at = |p: Point| {
-            (0..self.p.headings)
+            (0..self.heading_count())
                 .map(|k| self.clr(&[p.x, p.y, self.theta(k)]))
                 .fold(f64::MIN, f64::max)
         };
@@ -226,7 +255,7 @@ impl Search<'_> {
                 point: self.start,
                 required: self.required,
                 best: best_at(self.start),
-                headings: self.p.headings,
+                headings: self.heading_count(),
             });
         }
         let goal_best = best_at(goal);
@@ -235,7 +264,7 @@ impl Search<'_> {
                 point: goal,
                 required: self.required,
                 best: goal_best,
-                headings: self.p.headings,
+                headings: self.heading_count(),
             });
         }
         Ok(())
@@ -246,7 +275,7 @@ impl Search<'_> {
     /// heading held); the finished path when that motion keeps the requirement.
     fn shoot(&self, nodes: &[Node], id: u32, goal: Point, expansions: usize) -> Option<RawPath> {
         let n = &nodes[id as usize];
-        if self.p.sideways {
+        if self.translates() {
             shot_sideways(self, &n.q, n.clr, goal)
                 .and_then(|h| finish_sideways(self, nodes, id, goal, h, expansions))
         } else if shot(self, &n.q, n.clr, goal) {
@@ -262,7 +291,7 @@ impl Search<'_> {
     fn successors(&self, q: &[f64; 3], k: u16) -> Vec<([f64; 3], u16, f64, u8)> {
         let p = &self.p;
         let dth = TAU / p.headings as f64;
-        let directions = if p.sideways { 8 } else { 1 };
+        let directions = if self.translates() { 8 } else { 1 };
         let mut succ: Vec<([f64; 3], u16, f64, u8)> = (0..directions)
             .map(|d| {
                 let phi = q[2] + d as f64 * TAU / 8.0;
@@ -270,6 +299,9 @@ impl Search<'_> {
                 (to, k, p.step, d)
             })
             .collect();
+        if p.fixed_heading.is_some() {
+            return succ;
+        }
         for kn in [(k + 1) % p.headings, (k + p.headings - 1) % p.headings] {
             succ.push(([q[0], q[1], self.theta(kn)], kn, p.turn_cost * dth, TURN));
         }
@@ -438,6 +470,9 @@ fn shot_sideways(s: &Search, q: &[f64; 3], cq: f64, goal: Point) -> Option<f64> 
     if s.c.motion_ok(q, &end, cq, ce, s.required) {
         return Some(q[2]);
     }
+    if s.p.fixed_heading.is_some() {
+        return None;
+    }
     let phi = (goal.y - q[1]).atan2(goal.x - q[0]);
     shot(s, q, cq, goal).then(|| q[2] + crate::geom::wrap_angle(phi - q[2]))
 }
@@ -488,7 +523,7 @@ fn finish_sideways(
         return None;
     }
     let (points, headings) = straighten(s, &points, &headings);
-    let (points, headings) = if s.p.taut {
+    let (points, headings) = if s.p.taut && s.p.fixed_heading.is_none() {
         let (dense, dense_h) = densify_legs(&points, &headings, TAUT_SPACING);
         pull_taut(s, &dense, &dense_h)
     } else {

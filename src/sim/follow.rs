@@ -6,7 +6,7 @@ use super::{obstacle_rects, PhysicsScene, Route, SimError, SimReport};
 use crate::geom::Point;
 use crate::map::Rect;
 use crate::robot::Robot;
-use crate::track::{drive, start_heading, Controller, Harness, Tracker};
+use crate::track::{drive, Controller, Harness, Tracker};
 use crate::world::World;
 
 /// A world, a robot and a tracker, ready to follow paths.
@@ -136,9 +136,10 @@ impl Simulation {
     /// pose, in the world frame (the run's last pose, if the commands were its own). The
     /// route is assumed checked by a run of [`Simulation::follow_route`].
     #[cfg(feature = "batch")]
-    pub(crate) fn replay_floor(
+    pub(crate) fn replay_floor<T: Tracker + ?Sized>(
         &self,
         route: &Route,
+        tracker: &T,
         commands: &[crate::track::Command],
     ) -> crate::track::State {
         let local = self.to_local(route.points);
@@ -147,7 +148,7 @@ impl Simulation {
             headings: route.headings,
         }
         .track();
-        let mut scene = self.scene_at_start(&track);
+        let mut scene = self.scene_at_start(&track, tracker.start_heading(&track));
         for cmd in commands {
             crate::track::Plant::step(&mut scene, cmd);
         }
@@ -164,13 +165,13 @@ impl Simulation {
     }
 
     /// The scene of a run along `track` (map frame): the obstacles, and the robot at the
-    /// track's start with its start heading.
-    fn scene_at_start(&self, track: &crate::track::TrackPath) -> PhysicsScene {
+    /// track's start with the tracker's start heading.
+    fn scene_at_start(&self, track: &crate::track::TrackPath, heading: f64) -> PhysicsScene {
         PhysicsScene::new(
             self.obstacles.clone(),
             &self.robot,
             track.points()[0],
-            start_heading(track),
+            heading,
             self.harness.dt,
         )
     }
@@ -181,7 +182,7 @@ impl Simulation {
         let start = track.points()[0];
         let goal = *track.points().last().unwrap_or(&start);
         let dt = self.harness.dt;
-        let mut scene = self.scene_at_start(&track);
+        let mut scene = self.scene_at_start(&track, tracker.start_heading(&track));
         let mut m = metrics::Recorder::new(dt);
         // Progress: the centre's projection on the path, searched a little ahead of the
         // last one (a run never jumps more than a step's travel along it).

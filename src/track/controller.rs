@@ -45,7 +45,10 @@ pub enum HeadingMode {
     Planned,
     /// The long axis turns toward the path tangent, rate-limited.
     Tangent,
-    /// The heading stays at its start value (the direction of the first leg).
+    /// The heading stays at its start value: `Controller::fixed_heading` when given, else
+    /// the path's planned heading where it carries one, else the direction from the
+    /// path's start to its end. The robot stops at a planned path's vertices, as in
+    /// `Planned`.
     Fixed,
 }
 
@@ -62,7 +65,7 @@ const PLANNED_LEAD: f64 = 0.003;
 /// Tracker parameters; `Default` holds the documented defaults. Pure-pursuit names follow
 /// Nav2's Regulated Pure Pursuit; the values suit a 0.5 m/s base (Nav2's are for 0.5 m/s
 /// too, but with a 1.5 s lookahead time that cuts indoor corners by decimetres).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     /// Steering law. Default pure pursuit.
     pub steering: Steering,
@@ -112,6 +115,11 @@ pub struct Controller {
     pub goal_tolerance: f64,
     /// Lowest speed the curvature limit may ask for, m/s. Default 0.02.
     pub creep_speed: f64,
+    /// With the `fixed` heading mode: the heading the safety pipeline plans for, radians
+    /// (map frame). The path then carries it, so the tracker holds it from the start.
+    /// Default `None`: the direction from start to goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixed_heading: Option<f64>,
 }
 
 impl Default for Controller {
@@ -136,19 +144,101 @@ impl Default for Controller {
             align_stop: 0.2,
             goal_tolerance: 0.05,
             creep_speed: 0.02,
+            fixed_heading: None,
         }
+    }
+}
+
+/// Written as it was before `fixed_heading` (which appears only when set): an
+/// experiment's identity hashes this text (`experiment::params_hash`), so journals and
+/// results written before it keep their identity.
+impl std::fmt::Debug for Controller {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("Controller");
+        d.field("steering", &self.steering)
+            .field("heading", &self.heading)
+            .field("lookahead", &self.lookahead)
+            .field("lookahead_time", &self.lookahead_time)
+            .field(
+                "use_velocity_scaled_lookahead_dist",
+                &self.use_velocity_scaled_lookahead_dist,
+            )
+            .field("velocity_lookahead_time", &self.velocity_lookahead_time)
+            .field("min_lookahead_dist", &self.min_lookahead_dist)
+            .field("max_lookahead_dist", &self.max_lookahead_dist)
+            .field(
+                "regulated_linear_scaling_min_radius",
+                &self.regulated_linear_scaling_min_radius,
+            )
+            .field(
+                "regulated_linear_scaling_min_speed",
+                &self.regulated_linear_scaling_min_speed,
+            )
+            .field(
+                "approach_velocity_scaling_dist",
+                &self.approach_velocity_scaling_dist,
+            )
+            .field(
+                "min_approach_linear_velocity",
+                &self.min_approach_linear_velocity,
+            )
+            .field("lateral_gain", &self.lateral_gain)
+            .field("heading_gain", &self.heading_gain)
+            .field("heading_preview", &self.heading_preview)
+            .field("align_start", &self.align_start)
+            .field("align_stop", &self.align_stop)
+            .field("goal_tolerance", &self.goal_tolerance)
+            .field("creep_speed", &self.creep_speed);
+        if let Some(h) = &self.fixed_heading {
+            d.field("fixed_heading", h);
+        }
+        d.finish()
     }
 }
 
 impl Controller {
     /// The controller in words, for titles and summaries (`pure-pursuit, heading planned`).
     pub fn describe(&self) -> String {
-        format!("{}, heading {}", self.steering, self.heading)
+        match self.fixed_heading {
+            Some(h) if self.heading == HeadingMode::Fixed => {
+                format!("{}, heading fixed at {h} rad", self.steering)
+            }
+            _ => format!("{}, heading {}", self.steering, self.heading),
+        }
+    }
+
+    /// The heading a fixed-heading plan from `start` to `goal` holds: the one given, else
+    /// the direction from start to goal (0 when they coincide).
+    pub fn fixed_heading_for(&self, start: &crate::geom::Point, goal: &crate::geom::Point) -> f64 {
+        self.fixed_heading.unwrap_or_else(|| {
+            let d = goal - start;
+            if d.norm() > 0.0 {
+                d.y.atan2(d.x)
+            } else {
+                0.0
+            }
+        })
     }
 
     /// Rejects non-positive gains and distances and an empty alignment band.
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("lookahead", self.lookahead)?;
+        if let Some(h) = self.fixed_heading {
+            if !h.is_finite() {
+                return Err(ParamError::new(
+                    "fixed_heading",
+                    h,
+                    "must be a finite angle in radians",
+                ));
+            }
+            if self.heading != HeadingMode::Fixed {
+                return Err(ParamError::new(
+                    "fixed_heading",
+                    h,
+                    "is the fixed heading mode's heading: it needs heading fixed",
+                ));
+            }
+        }
         non_negative("lookahead_time", self.lookahead_time)?;
         positive("lateral_gain", self.lateral_gain)?;
         positive("heading_gain", self.heading_gain)?;
@@ -217,9 +307,10 @@ impl Controller {
         }
     }
 
-    /// The next stop of a planned-heading path ahead of progress `s`, in planned mode.
+    /// The next stop of a planned-heading path ahead of progress `s`, in the planned and
+    /// the fixed heading modes (a path without headings has none).
     fn planned_stop(&self, track: &TrackPath, s: f64) -> Option<f64> {
-        if self.heading == HeadingMode::Planned {
+        if matches!(self.heading, HeadingMode::Planned | HeadingMode::Fixed) {
             track.next_stop(s + PLANNED_LEAD)
         } else {
             None
@@ -398,5 +489,30 @@ impl Tracker for Controller {
 
     fn finish_distance(&self) -> f64 {
         self.lookahead
+    }
+
+    /// A fixed heading: the one given, else the path's planned heading where it carries
+    /// one, else the direction from its start to its end (the heading the safety pipeline
+    /// plans a fixed-heading query at). The other modes start as [`super::start_heading`].
+    /// A fixed heading cannot turn the footprint to fit a cut corner: progress waits at
+    /// each stop of a planned path. (The planned-heading mode turns at its stops and is
+    /// left as its results were measured.)
+    fn progress_cap(&self, track: &TrackPath, s: f64) -> f64 {
+        match self.heading {
+            HeadingMode::Fixed => track.next_stop(s + PLANNED_LEAD).unwrap_or(f64::INFINITY),
+            HeadingMode::Planned | HeadingMode::Tangent => f64::INFINITY,
+        }
+    }
+
+    fn start_heading(&self, track: &TrackPath) -> f64 {
+        if self.heading != HeadingMode::Fixed {
+            return super::start_heading(track);
+        }
+        let pts = track.points();
+        let (start, end) = (pts[0], *pts.last().unwrap_or(&pts[0]));
+        match (self.fixed_heading, track.heading_at(0.0)) {
+            (Some(h), _) | (None, Some(h)) => h,
+            (None, None) => self.fixed_heading_for(&start, &end),
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! integrated exactly for one period (what rapier does to an unobstructed body whose
 //! velocities are set each step), in f64. The tracker runs on it without physics.
 
-use super::{drive, start_heading, Command, Controller, Harness, Outcome, Plant, Route, State};
+use super::{drive, Command, Controller, Harness, Outcome, Plant, Route, State, Tracker};
 use crate::geom::{Point, Vector};
 use crate::robot::Robot;
 
@@ -106,7 +106,11 @@ pub fn predict_route(
     if !track.length().is_finite() || track.length() > MAX_PATH_LENGTH {
         return Err(PredictError::BadPath);
     }
-    let mut plant = Kinematic::new(track.points()[0], start_heading(&track), harness.dt);
+    let mut plant = Kinematic::new(
+        track.points()[0],
+        Tracker::start_heading(controller, &track),
+        harness.dt,
+    );
     let mut poses = Vec::new();
     let mut max_err = 0.0f64;
     let dt = harness.dt;

@@ -150,6 +150,17 @@ pub trait Tracker {
     fn lookahead(&self, v: f64) -> f64;
     /// Progress must be within this of the path's end for the goal to count, metres.
     fn finish_distance(&self) -> f64;
+    /// The heading the robot starts `track` with, radians: [`start_heading`] unless the
+    /// tracker holds a heading of its own.
+    fn start_heading(&self, track: &TrackPath) -> f64 {
+        start_heading(track)
+    }
+    /// How far along `track` progress may go from `s`, metres: a tracker that stops at
+    /// the path's vertices keeps progress from jumping past the next one (at an acute
+    /// corner the nearest point of the path is on the next leg before the robot arrives).
+    fn progress_cap(&self, _track: &TrackPath, _s: f64) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// Something the tracker can drive: it reports its state and executes one command for
@@ -247,7 +258,7 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
     let ctx = TrackContext {
         robot,
         dt,
-        theta0: start_heading(track),
+        theta0: tracker.start_heading(track),
     };
     // Each stop of a planned-heading path costs up to a brake, half a turn and a start.
     let per_stop =
@@ -263,7 +274,8 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         let st = plant.state();
         let t = (step - 1) as f64 * dt;
         let window = tracker.lookahead(st.velocity.norm()) + 2.0 * robot.max_speed * dt + 0.25;
-        let (s_new, _) = track.project(&st.position, s, s + window);
+        let hi = (s + window).min(tracker.progress_cap(track, s)).max(s);
+        let (s_new, _) = track.project(&st.position, s, hi);
         s = s.max(s_new);
         // Progress: 1 cm along the path, or 0.05 rad of turning (in place at a corner).
         if s > best_s + 0.01 || wrap_angle(st.theta - best_theta).abs() > 0.05 {
