@@ -303,6 +303,8 @@ impl PyController {
             Ok(Value::Object(m)) => m,
             _ => Map::new(),
         };
+        // Unset, the record leaves it out; a constructor argument must still be known.
+        m.entry("fixed_heading").or_insert(Value::Null);
         let h = &self.harness;
         for (k, v) in HARNESS_KEYS.iter().zip([
             h.dt,

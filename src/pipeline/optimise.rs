@@ -12,7 +12,6 @@ use crate::map::Grid;
 use crate::plan::anyangle::{nudged, theta_star, AnyAngle};
 use crate::plan::{PlanError, Planner, RawPath, RrtConnect, RrtParams, Tree};
 use crate::rng::{stream, Rng};
-use crate::track::HeadingMode;
 use crate::validity::{collisions, Checker};
 
 impl Prepared {
@@ -70,9 +69,9 @@ impl Prepared {
             }
         }
         if let Some(safety) = &self.safety {
-            let turns = safety.drive.controller.heading != HeadingMode::Fixed;
+            // At a fixed heading the search only translates, at the query's heading.
             let searched = best.as_ref().is_some_and(|p| p.source == Source::Se2Search);
-            if turns && !searched && far(best.as_ref()) {
+            if !searched && far(best.as_ref()) {
                 if let Ok(q) = self.se2_fallback(safety, start, goal, seed, &mut None) {
                     if met(&q) && best.as_ref().is_none_or(|p| len(&q) < len(p)) {
                         best = Some(q);
