@@ -4,6 +4,8 @@
 # trials per built-in world and 100 per third-party ROS map, the safety pipeline alone
 # (--no-baseline), every accepted run asserted with --require-clearance 0.05
 # --max-contacts 0 (the command exits 3 if one breaks them).
+# `bash results/controllers.sh [tangent] [fixed]` regenerates only the controllers named
+# (both by default).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
@@ -15,7 +17,9 @@ run() {
   $sp experiment --world "$world" --trials "$trials" --safety 0.05 --no-baseline "${flags[@]}" \
     --require-clearance 0.05 --max-contacts 0 --out "$out" > /dev/null
 }
-for law in tangent fixed; do
+laws=("$@")
+[ ${#laws[@]} -eq 0 ] && laws=(tangent fixed)
+for law in "${laws[@]}"; do
   for w in paper_office clutter maze large_office; do
     run "$law" "$w" 1000 "results/controllers/$law/$w"
   done
