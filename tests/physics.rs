@@ -124,8 +124,24 @@ fn right_angle_turn_heading_modes() {
         let rate = smoothpath::geom::wrap_angle(w[1][3] - w[0][3]).abs() / run.dt;
         assert!(rate <= robot.max_turn_rate + 1e-3, "turn rate {rate}");
     }
-    // Fixed: the heading stays along the first leg (+x) all the way.
+    // Fixed: the heading stays at the direction from start to goal (π/4 here) all the
+    // way, or at the one given.
     let run = sim(&world, HeadingMode::Fixed).follow(&path).unwrap();
+    assert!(run.reached_goal);
+    for s in run.trajectory.unwrap() {
+        let off = (s[3] - std::f64::consts::FRAC_PI_4).abs();
+        assert!(off < 1e-3, "heading drifted to {}", s[3]);
+    }
+    let given = Simulation::new(
+        &world,
+        Robot::default(),
+        Controller {
+            heading: HeadingMode::Fixed,
+            fixed_heading: Some(0.0),
+            ..Controller::default()
+        },
+    );
+    let run = given.follow(&path).unwrap();
     assert!(run.reached_goal);
     for s in run.trajectory.unwrap() {
         assert!(s[3].abs() < 1e-3, "heading drifted to {}", s[3]);

@@ -146,3 +146,17 @@ def test_help_is_readable():
         assert obj.__doc__ and len(obj.__doc__) > 40, obj
     assert "metres" in (sp.Planner.plan.__doc__ or "")
     assert sp.__version__ == json.loads(sp.Planner(sp.World.builtin("maze")).plan((1, 1), (9, 9)).to_json())["version"]
+
+
+def test_a_fixed_heading_is_held_from_start_to_goal():
+    c = sp.Controller(heading="fixed", fixed_heading=0.3)
+    assert c.to_dict()["fixed_heading"] == 0.3 and sp.Controller().to_dict()["fixed_heading"] is None
+    with pytest.raises(sp.ParamError, match="fixed_heading"):
+        sp.Controller(heading="planned", fixed_heading=0.3)  # only the fixed mode holds one
+    w = sp.World.builtin("paper_office")
+    path = sp.Planner(w).plan((1.0, 3.0), (1.5, 4.0), seed=1).smoothed
+    # Unset: the direction from start to goal; given: that heading. The physics pose says so.
+    for given, want in [(None, math.atan2(1.0, 0.5)), (0.3, 0.3)]:
+        run = sp.Simulation(w, sp.Robot(), sp.Controller(heading="fixed", fixed_heading=given)).follow(path)
+        assert run.reached_goal
+        assert np.max(np.abs(run.trajectory[:, 3] - want)) < 1e-3

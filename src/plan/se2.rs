@@ -59,7 +59,7 @@ pub struct Se2Params {
     /// keeps its path in the middle of passages, which costs length). Default false.
     pub taut: bool,
     /// Search the configuration space of the footprint at this one heading, radians: the
-    /// base translates in the eight directions of its frame and never turns, as the
+    /// base translates in the eight directions of the map frame and never turns, as the
     /// fixed-heading tracker drives (`headings`, `turn_cost` and `taut` are then unused).
     /// Default `None` (search every heading).
     pub fixed_heading: Option<f64>,
@@ -292,9 +292,13 @@ impl Search<'_> {
         let p = &self.p;
         let dth = TAU / p.headings as f64;
         let directions = if self.translates() { 8 } else { 1 };
+        // At a fixed heading the eight directions are the map's, not the body's: a
+        // corridor along a map axis that the footprint barely fits is then searched
+        // along its length, whatever the heading.
+        let base = if p.fixed_heading.is_some() { 0.0 } else { q[2] };
         let mut succ: Vec<([f64; 3], u16, f64, u8)> = (0..directions)
             .map(|d| {
-                let phi = q[2] + d as f64 * TAU / 8.0;
+                let phi = base + d as f64 * TAU / 8.0;
                 let to = [q[0] + p.step * phi.cos(), q[1] + p.step * phi.sin(), q[2]];
                 (to, k, p.step, d)
             })

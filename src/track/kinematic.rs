@@ -231,8 +231,9 @@ mod tests {
                 assert!(dv <= robot.max_accel * h.dt + 1e-9, "dv {dv}");
             }
             let end = r.poses.last().unwrap();
+            // A fixed heading: the direction from start to goal.
             let want = if heading == HeadingMode::Fixed {
-                0.0
+                std::f64::consts::FRAC_PI_4
             } else {
                 std::f64::consts::FRAC_PI_2
             };
