@@ -13,7 +13,7 @@ misses=$(mktemp)
 {
   echo "# Completeness per robot and heading mode (\`bash results/feasibility_robots.sh\`)"
   echo
-  echo "\`examples/feasibility.rs\` (its oracle: A* over an SE(2) lattice, 5 cm cells, 32 headings, every pose checked by the robot's exact footprint clearance, every move proven by Lipschitz bisection with the footprint's circumscribed radius) on trials 1–200 of \`experiment --safety 0.05\` with that footprint (the oracle on the first 40); D_s + tolerance = 0.07 m; regulated pure pursuit. The rectangle's table (1000 trials, the oracle on 200) is \`results/feasibility.md\`. The fixed heading is not listed: its completeness (planning in the footprint's configuration space at that heading) is not built yet."
+  echo "\`examples/feasibility.rs\` (its oracle: A* over an SE(2) lattice, 5 cm cells, 32 headings, every pose checked by the robot's exact footprint clearance, every move proven by Lipschitz bisection with the footprint's circumscribed radius) on trials 1–200 of \`experiment --safety 0.05\` with that footprint (the oracle on the first 40); D_s + tolerance = 0.07 m; regulated pure pursuit. The rectangle's table (1000 trials, the oracle on 200) is \`results/feasibility.md\`. The fixed heading's table, for these robots and the rectangle, is \`results/feasibility_fixed.md\`."
 } > "$out"
 for robot in "off-centre polygon|--footprint [[0.4,0.2],[0.4,-0.2],[-0.2,-0.2],[-0.2,0.2]]" \
   "circle r = 0.22 m|--robot-radius 0.22" \

@@ -27,7 +27,7 @@ use crate::validity::{collisions, Checker, Validity};
 use crate::verify::Verdict;
 
 /// Safety parameters.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SafetyParams {
     /// Safety distance D_s the footprint must keep from obstacles, metres (`--safety`;
     /// 0 = may not touch; suggested 0.05).
@@ -46,6 +46,33 @@ pub struct SafetyParams {
     /// Arc length behind and ahead whose tangent headings the tracker may hold at a point,
     /// metres (its heading preview plus lag). Default 0.1, the controller's preview cap.
     pub heading_window: f64,
+    /// Expansions the SE(2) fallback's fine search may spend (its coarse search twice
+    /// as many), at most [`MAX_SE2_EXPANSIONS`]. Default `None`: 500 000 and 10⁶.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub se2_max_expansions: Option<usize>,
+}
+
+/// The largest `se2_max_expansions`: its coarse search then keeps up to about 10⁸ poses
+/// (a few GB), the most a run should hold.
+pub const MAX_SE2_EXPANSIONS: usize = 5_000_000;
+
+/// Written as it was before `se2_max_expansions` (which appears only when set): an
+/// experiment's identity hashes this text (`experiment::params_hash`), so journals and
+/// results written before it keep their identity.
+impl std::fmt::Debug for SafetyParams {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("SafetyParams");
+        d.field("clearance", &self.clearance)
+            .field("tracking_tolerance", &self.tracking_tolerance)
+            .field("check_step", &self.check_step)
+            .field("heading_step", &self.heading_step)
+            .field("replans", &self.replans)
+            .field("heading_window", &self.heading_window);
+        if let Some(n) = &self.se2_max_expansions {
+            d.field("se2_max_expansions", n);
+        }
+        d.finish()
+    }
 }
 
 /// Random streams each safety round owns (its plan and re-plans draw streams
@@ -62,6 +89,7 @@ impl Default for SafetyParams {
             heading_step: 0.05,
             replans: 3,
             heading_window: 0.1,
+            se2_max_expansions: None,
         }
     }
 }
@@ -82,6 +110,15 @@ impl SafetyParams {
         distance("safety", self.clearance)?;
         distance("tracking_tolerance", self.tracking_tolerance)?;
         self.check().validate()?;
+        if let Some(n) = self.se2_max_expansions {
+            if !(1..=MAX_SE2_EXPANSIONS).contains(&n) {
+                return Err(ParamError::new(
+                    "se2_max_expansions",
+                    n,
+                    "must be between 1 and 5000000",
+                ));
+            }
+        }
         if self.replans >= ATTEMPTS_PER_ROUND {
             return Err(ParamError::new(
                 "replans",

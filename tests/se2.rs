@@ -323,3 +323,38 @@ fn taut_se2_paths_are_pulled_straight_and_still_keep_the_requirement() {
         }
     }
 }
+
+/// A search cut short by its budget says so, with the budget and the flag that raises it;
+/// the same query with the default budget is solved (the shaft above, planned heading).
+#[test]
+fn a_budget_limited_fallback_names_its_budget_and_flag() {
+    let world = sideways_world();
+    let robot = Robot::default();
+    let (start, goal) = (Point::new(1.0, 1.24), Point::new(2.67, 3.0));
+    let model = DriveModel::new(robot.clone());
+    let plan_with = |sp: SafetyParams| {
+        Prepared::with_safety(&world, PipelineParams::default(), robot.clone(), sp)
+            .unwrap()
+            .verify_with(model.clone())
+            .unwrap()
+            .plan(start, goal, 3)
+    };
+    assert!(plan_with(SafetyParams::default()).is_ok());
+    let e = plan_with(SafetyParams {
+        se2_max_expansions: Some(3),
+        ..SafetyParams::default()
+    })
+    .unwrap_err()
+    .to_string();
+    // The fine search gave up at 3, the coarse one at twice that: the last budget stands.
+    assert!(
+        e.contains("gave up after 6 expansions (raise --se2-max-expansions)"),
+        "{e}"
+    );
+    let bad = SafetyParams {
+        se2_max_expansions: Some(0),
+        ..SafetyParams::default()
+    };
+    let err = bad.validate().unwrap_err();
+    assert_eq!(err.name, "se2_max_expansions");
+}

@@ -28,7 +28,7 @@ const FIELD_MAX_ITERATIONS: usize = 1_000_000;
 const INTERACTIVE_TIME_LIMIT: f64 = 30.0;
 
 /// The pipeline keywords, as the CLI's flags without `--` (and `-` → `_`).
-pub const PIPELINE_KEYS: [&str; 17] = [
+pub const PIPELINE_KEYS: [&str; 18] = [
     "inflation",
     "inflation_radius",
     "step",
@@ -46,6 +46,7 @@ pub const PIPELINE_KEYS: [&str; 17] = [
     "shortcut",
     "shortcut_rounds",
     "tracking_tolerance",
+    "se2_max_expansions",
 ];
 
 /// Budget defaults: `plan`'s (`Planner`) or the reproducible ones (`experiment`).
@@ -249,6 +250,9 @@ impl Config {
         if let Some(t) = get(py, kw, "tracking_tolerance")? {
             sp.tracking_tolerance = t;
         }
+        if let Some(n) = get(py, kw, "se2_max_expansions")? {
+            sp.se2_max_expansions = Some(n);
+        }
         if safety.is_some() {
             sp.validate().map_err(|e| errors::param(py, &e))?;
         }
@@ -279,7 +283,7 @@ impl Config {
 /// plans are returned only when the controller's predicted run provably keeps D from
 /// every obstacle. `params` are the CLI's pipeline flags by name (`max_iterations`,
 /// `time_limit` in seconds (0: none), `step`, `threshold`, `rdp_tolerance`, `shortcut`,
-/// `tracking_tolerance`, …), with `plan`'s defaults.
+/// `tracking_tolerance`, `se2_max_expansions`, …), with `plan`'s defaults.
 #[pyclass(module = "smoothpath", name = "Planner", frozen)]
 pub struct PyPlanner {
     prepared: Arc<Prepared>,

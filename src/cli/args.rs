@@ -270,6 +270,10 @@ pub struct PipelineArgs {
         help_heading = "Beyond the paper"
     )]
     pub tracking_tolerance: f64,
+    /// Expansions the safety pipeline's SE(2) fallback may spend before it gives up (its
+    /// coarse second search twice as many); default 500 000, at most 5 000 000.
+    #[arg(long, help_heading = "Beyond the paper")]
+    pub se2_max_expansions: Option<usize>,
     /// Shortcut the raw path before pruning (string pulling plus random shortcuts from the
     /// trial's seed); the result goes under `shortcut` and pruning starts from it.
     #[arg(long, help_heading = "Beyond the paper")]
@@ -448,6 +452,7 @@ impl PipelineArgs {
         let sp = SafetyParams {
             clearance: self.safety.unwrap_or_default(),
             tracking_tolerance: self.tracking_tolerance,
+            se2_max_expansions: self.se2_max_expansions,
             ..SafetyParams::default()
         };
         sp.validate().map_err(flag_error)?;

@@ -100,8 +100,14 @@ impl Prepared {
         let t_fine = Instant::now();
         let mut fallback = self.safety_round(safety, q, 0, Source::Se2Search, None);
         let fine_us = micros(t_fine);
+        // A lattice that holds no way proves nothing about a finer motion: at a fixed
+        // heading (one heading, so the fine search ends fast) the coarse lattice, anchored
+        // the same but stepping 15 cm, is tried after an exhausted fine one too. (The other
+        // modes keep their measured behaviour; issue 26 item 4.)
+        let fixed = safety.drive.controller.heading == HeadingMode::Fixed;
         let unmet = |r: &Result<Plan, PlanError>| match r {
             Ok(p) => !p.safety.as_ref().is_some_and(|s| s.met),
+            Err(PlanError::Se2Exhausted(_)) => fixed,
             Err(e) => matches!(e, PlanError::Se2Budget(_)),
         };
         if unmet(&fallback) {
@@ -339,7 +345,7 @@ impl Prepared {
                     // Its legs carry the one heading: a fixed-heading tracker stops at
                     // each vertex as the planned-heading one does, so no corner is cut.
                     fixed_heading: fixed_heading(s, q),
-                    ..se2_stage(attempt / 10)
+                    ..se2_stage(attempt / 10, &s.params)
                 },
                 s.params.required(),
                 start,
@@ -478,6 +484,15 @@ fn settle_fallback(
             primary: Some(Box::new(primary_err)),
             fallback: Some(Box::new(e)),
         }),
+        // The disc rounds' path failed its verdict and the search found no other: both
+        // said, so a refusal never hides that the fallback ran.
+        Err(e @ PlanError::Se2Exhausted(_)) if matches!(primary_err, PlanError::Unsafe { .. }) => {
+            Err(PlanError::Unsafe {
+                reason: format!("{}; the SE(2) fallback: {e}", bare(&primary_err)),
+                primary: Some(Box::new(primary_err)),
+                fallback: Some(Box::new(e)),
+            })
+        }
         Err(_) => Err(primary_err),
     }
 }
@@ -497,13 +512,19 @@ fn fixed_heading(safety: &Safety, q: Query) -> Option<f64> {
     (c.heading == HeadingMode::Fixed).then(|| c.fixed_heading_for(&q.start, &q.goal))
 }
 
-/// The SE(2) fallback's searches in order: the default, then [`Se2Params::coarse`].
-pub(super) fn se2_stage(stage: u64) -> Se2Params {
-    if stage == 0 {
-        Se2Params::default()
+/// The SE(2) fallback's searches in order: the default, then [`Se2Params::coarse`]; with
+/// [`SafetyParams::se2_max_expansions`](crate::safety::SafetyParams::se2_max_expansions)
+/// the first may spend that many expansions and the second twice as many.
+pub(super) fn se2_stage(stage: u64, sp: &crate::safety::SafetyParams) -> Se2Params {
+    let (mut p, factor) = if stage == 0 {
+        (Se2Params::default(), 1)
     } else {
-        Se2Params::coarse()
+        (Se2Params::coarse(), 2)
+    };
+    if let Some(n) = sp.se2_max_expansions {
+        p.max_expansions = n * factor;
     }
+    p
 }
 
 /// Both ends in free cells of `grid` (the seed grid is stricter than the planning grid).

@@ -133,11 +133,12 @@ pub enum PlanError {
         grid: usize,
     },
     /// The SE(2) search (the safety fallback) ran out of expansions.
-    #[error("no path found: the SE(2) search (the safety fallback) gave up after {0} expansions")]
+    #[error("no path found: the SE(2) search (the safety fallback) gave up after {0} expansions (raise --se2-max-expansions)")]
     Se2Budget(usize),
-    /// The SE(2) search explored every pose it could reach without finding the goal
-    /// (or the goal keeps the clearance at no heading): no searched motion of the footprint keeps the clearance.
-    #[error("no motion of the footprint keeps the safety distance: the SE(2) search exhausted all {0} reachable poses")]
+    /// The SE(2) search explored every pose it could reach without finding the goal: no
+    /// motion *on its lattice* keeps the clearance (not a proof that no motion does: a
+    /// way narrower than its steps or between its headings may exist).
+    #[error("no path found on the SE(2) search's lattice: it exhausted all {0} poses it reaches keeping the safety distance (a motion between its steps or headings may still exist)")]
     Se2Exhausted(usize),
     /// The start is free for the planner, but at none of the searched headings does the
     /// footprint placed there keep the required clearance (the safety pipeline).
