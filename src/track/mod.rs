@@ -294,8 +294,10 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         let cmd = tracker.command(track, &st, s, &ctx);
         plant.step(&cmd);
         let after = plant.state();
+        // The robot is near its progress: measured there first, the 0.5 m behind it
+        // is skipped by the projection's bound.
         let err = track
-            .project(&after.position, (s - 0.5).max(0.0), s + window)
+            .project_near(&after.position, (s - 0.5).max(0.0), s + window, s)
             .1;
         record(plant, step, &after, err);
     }

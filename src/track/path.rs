@@ -156,13 +156,29 @@ impl TrackPath {
         }
     }
 
-    /// Closest point to `p` with arc length in [s0, s1]: (arc length, distance).
+    /// Closest point to `p` with arc length in [s0, s1]: (arc length, distance). Of
+    /// equally close points, the one on the earliest segment.
     pub fn project(&self, p: &Point, s0: f64, s1: f64) -> (f64, f64) {
+        self.project_near(p, s0, s1, s0)
+    }
+
+    /// [`project`](Self::project) for a caller that knows where the answer is likely to
+    /// be (`near`, an arc length): that segment is measured first, so the bound below
+    /// skips the rest of the window at once. The answer is the same whatever `near` is.
+    pub fn project_near(&self, p: &Point, s0: f64, s1: f64, near: f64) -> (f64, f64) {
         if self.pts.len() < 2 {
             return (0.0, (p - self.pts[0]).norm());
         }
         let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
-        let mut best = (s0, f64::INFINITY);
+        let kh = self.segment_at(near).clamp(k0.min(k1), k1);
+        // (arc length, distance, segment): the earliest segment wins a tie, as a scan
+        // from k0 keeping only strictly closer points would choose.
+        // A non-finite distance (a non-finite `p`) is never kept: the answer is then s0.
+        let mut best = (s0, f64::INFINITY, usize::MAX);
+        let (sh, dh) = self.segment_candidate(p, kh, s0, s1);
+        if dh < best.1 {
+            best = (sh, dh, kh);
+        }
         let mut k = k0;
         while k <= k1 {
             // Every point of segment j ≥ k lies within arc length s[j+1] − s[k] of
@@ -175,22 +191,28 @@ impl TrackPath {
                     continue;
                 }
             }
-            let (d, f) = crate::geom::segment_distance(p, &self.pts[k], &self.pts[k + 1]);
-            // max/min rather than clamp: no panic if a degenerate path makes s0 > s1.
-            let s = (self.s[k] + f * (self.s[k + 1] - self.s[k]))
-                .max(s0)
-                .min(s1);
-            let d = if s == self.s[k] + f * (self.s[k + 1] - self.s[k]) {
-                d
-            } else {
-                (p - self.point_at(s)).norm()
-            };
-            if d < best.1 {
-                best = (s, d);
+            let (s, d) = self.segment_candidate(p, k, s0, s1);
+            if d < best.1 || (d == best.1 && best.1.is_finite() && k < best.2) {
+                best = (s, d, k);
             }
             k += 1;
         }
-        best
+        (best.0, best.1)
+    }
+
+    /// The closest point to `p` of segment `k` with arc length in [s0, s1]: (arc length,
+    /// distance).
+    fn segment_candidate(&self, p: &Point, k: usize, s0: f64, s1: f64) -> (f64, f64) {
+        let (d, f) = crate::geom::segment_distance(p, &self.pts[k], &self.pts[k + 1]);
+        let on = self.s[k] + f * (self.s[k + 1] - self.s[k]);
+        // max/min rather than clamp: no panic if a degenerate path makes s0 > s1.
+        let s = on.max(s0).min(s1);
+        let d = if s == on {
+            d
+        } else {
+            (p - self.point_at(s)).norm()
+        };
+        (s, d)
     }
 
     /// The carrot of pure pursuit (Nav2's convention): the first point of the path after
@@ -265,5 +287,66 @@ mod tests {
         assert!((s - 0.5).abs() < 1e-12);
         let (s, _) = p.project(&Point::new(0.5, 0.15), 0.0, p.length());
         assert!(s > 2.0);
+    }
+
+    /// The brute-force answer: every segment's closest point (by the textbook
+    /// formula), clamped to the window, the least distance on the earliest segment.
+    fn brute_project(pts: &[Point], p: &Point, s0: f64, s1: f64) -> (f64, f64) {
+        let path = TrackPath::new(pts);
+        let mut best = (s0, f64::INFINITY);
+        let mut arc = 0.0;
+        for w in pts.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let len = (b - a).norm();
+            let t = ((p - a).dot(&(b - a)) / (len * len)).clamp(0.0, 1.0);
+            let s = (arc + t * len).max(s0).min(s1);
+            let (seg_lo, seg_hi) = (arc, arc + len);
+            arc += len;
+            if seg_hi < s0 || seg_lo > s1 {
+                continue;
+            }
+            let d = (p - path.point_at(s)).norm();
+            if d < best.1 {
+                best = (s, d);
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn projection_near_a_hint_matches_brute_force() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut worst, mut cases) = (0.0f64, 0);
+        for _ in 0..3000 {
+            // A random walk (hairpins and dense stretches included).
+            let n = rng.random_range(2..40);
+            let mut pts = vec![Point::new(0.0, 0.0)];
+            for _ in 1..n {
+                let q = *pts.last().unwrap();
+                let step = rng.random_range(0.01..0.5);
+                let a: f64 = rng.random_range(-3.2..3.2);
+                pts.push(q + Vector::new(a.cos(), a.sin()) * step);
+            }
+            let path = TrackPath::new(&pts);
+            let l = path.length();
+            let p = Point::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+            let s0 = rng.random_range(0.0..l);
+            let s1 = (s0 + rng.random_range(0.0..l)).min(l);
+            let near = rng.random_range(0.0..l);
+            let got = path.project_near(&p, s0, s1, near);
+            let want = brute_project(&pts, &p, s0, s1);
+            assert_eq!(
+                got,
+                path.project(&p, s0, s1),
+                "hint {near} changed the answer"
+            );
+            worst = worst.max((got.1 - want.1).abs());
+            assert!((got.1 - want.1).abs() < 1e-12, "{got:?} vs {want:?}");
+            assert!((got.0 - want.0).abs() < 1e-9, "{got:?} vs {want:?}");
+            cases += 1;
+        }
+        assert_eq!(cases, 3000);
+        assert!(worst < 1e-12);
     }
 }
