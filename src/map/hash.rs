@@ -108,6 +108,9 @@ mod tests {
             assert_eq!(world_hash(&map), by_definition(&map), "case {case}");
         }
         assert_eq!(prime_pow(0), 1);
-        assert_eq!(prime_pow(3), FNV_PRIME.wrapping_mul(FNV_PRIME).wrapping_mul(FNV_PRIME));
+        assert_eq!(
+            prime_pow(3),
+            FNV_PRIME.wrapping_mul(FNV_PRIME).wrapping_mul(FNV_PRIME)
+        );
     }
 }
