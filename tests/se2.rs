@@ -6,7 +6,8 @@ mod common;
 
 use common::parry_signed_distance;
 use smoothpath::collision::{obstacle_rects, FootprintCheck, FootprintChecker};
-use smoothpath::geom::{wrap_angle, Point};
+use smoothpath::geom::{wrap_angle, Point, Vector};
+use smoothpath::map::{Cell, OccupancyMap};
 use smoothpath::pipeline::{PipelineParams, Prepared, Source};
 use smoothpath::plan::{plan_se2, PlanError, Se2Params};
 use smoothpath::robot::Robot;
@@ -357,4 +358,156 @@ fn a_budget_limited_fallback_names_its_budget_and_flag() {
     };
     let err = bad.validate().unwrap_err();
     assert_eq!(err.name, "se2_max_expansions");
+}
+
+/// Four posts of one 5 mm cell in an open 5 m × 4 m room, beside the four corners of
+/// the footprint placed at the returned pose with its long axis at 92.8° (between the
+/// lattice's 90° and 95.6°), 6 mm beyond the requirement: there it keeps 0.07 m only
+/// within about ±1.5° of that heading.
+fn posts_world() -> (World, Point) {
+    let res = 0.005;
+    let (nw, nh) = (1000usize, 800usize);
+    let centre = Point::new(3.0, 2.0);
+    let h = 92.8f64.to_radians();
+    let (u, v) = (
+        Vector::new(h.cos(), h.sin()),
+        Vector::new(-h.sin(), h.cos()),
+    );
+    let lateral = 0.15 + REQUIRED + 0.006 + 0.5 * res;
+    let mut cells = vec![Cell::Free; nw * nh];
+    for (a, b) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let p = centre + u * (0.22 * a) + v * (lateral * b);
+        let (i, j) = ((p.x / res) as usize, (p.y / res) as usize);
+        cells[j * nw + i] = Cell::Occupied;
+    }
+    let world = World::from_map(OccupancyMap {
+        name: "posts".into(),
+        width: nw,
+        height: nh,
+        resolution: res,
+        origin: Point::origin(),
+        cells,
+    });
+    (world, centre)
+}
+
+/// Headings (1e-4 rad apart over the whole turn) at which parry2d's clearance of the
+/// footprint at `p` keeps `required`.
+fn parry_window(world: &World, p: Point, required: f64) -> Vec<f64> {
+    let robot = Robot::default();
+    let rects = obstacle_rects(&world.obstacles);
+    let n = (std::f64::consts::TAU / 1e-4) as usize;
+    (0..n)
+        .map(|k| k as f64 * 1e-4)
+        .filter(|&t| {
+            rects
+                .iter()
+                .map(|r| parry_signed_distance(&robot, p.x, p.y, t, r))
+                .fold(f64::INFINITY, f64::min)
+                >= required
+        })
+        .collect()
+}
+
+#[test]
+fn an_end_that_fits_only_between_lattice_headings_is_found_and_reached() {
+    let (world, goal) = posts_world();
+    let bounds = (world.obstacles.origin(), world.obstacles.max_corner());
+    // The oracle: parry2d finds the window, and it holds none of the 64 lattice headings.
+    let window = parry_window(&world, goal, REQUIRED);
+    let step = std::f64::consts::TAU / 64.0;
+    // The footprint is symmetric: the window and its twin half a turn away.
+    let near = |t: f64, c: f64| wrap_angle(t - c).abs() < 0.1;
+    let c = 92.8f64.to_radians();
+    assert!(!window.is_empty());
+    assert!(window
+        .iter()
+        .all(|&t| near(t, c) || near(t, c + std::f64::consts::PI)));
+    let widest = window
+        .iter()
+        .map(|&t| {
+            wrap_angle(t - c)
+                .abs()
+                .min(wrap_angle(t - c - std::f64::consts::PI).abs())
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "window ±{:.2}° about 92.8°, {} samples",
+        widest.to_degrees(),
+        window.len()
+    );
+    assert!(
+        widest < 2.5f64.to_radians(),
+        "the window reaches a lattice heading"
+    );
+    assert!((0..64).all(|k| parry_clearance(
+        &world,
+        &Robot::default(),
+        goal.x,
+        goal.y,
+        k as f64 * step
+    ) < REQUIRED));
+    let c = checker(&world);
+    let start = Point::new(1.0, 1.0);
+    for sideways in [false, true] {
+        let lattice_only = Se2Params {
+            sideways,
+            ..Se2Params::default()
+        };
+        let r = plan_se2(&c, &lattice_only, REQUIRED, start, goal, bounds);
+        assert!(matches!(r, Err(PlanError::GoalNoPose { .. })), "{r:?}");
+        let windows = Se2Params {
+            end_windows: true,
+            ..lattice_only
+        };
+        let raw = plan_se2(&c, &windows, REQUIRED, start, goal, bounds).unwrap();
+        let end = *raw.points.last().unwrap();
+        assert!((end - goal).norm() < 1e-9);
+        let swept = match raw.headings.as_deref() {
+            Some(h) => swept_planned(&world, &raw.points, h),
+            None => swept_min(&world, &raw.points),
+        };
+        let n = raw.points.len();
+        let arrival = match raw.headings.as_deref() {
+            Some(h) => h[n - 2],
+            None => (raw.points[n - 1] - raw.points[n - 2])
+                .y
+                .atan2((raw.points[n - 1] - raw.points[n - 2]).x),
+        };
+        let at_goal = parry_clearance(&world, &Robot::default(), goal.x, goal.y, arrival);
+        eprintln!(
+            "sideways {sideways}: {n} vertices, arrival {:.3}°, parry at the goal {at_goal:.5}, swept {swept:.5}",
+            arrival.to_degrees()
+        );
+        assert!(at_goal >= REQUIRED - 1e-5, "{at_goal}");
+        assert!(swept >= REQUIRED - 1e-4, "swept {swept}");
+        // And from the window as a start, back out to the open room.
+        let r = plan_se2(&c, &lattice_only, REQUIRED, goal, start, bounds);
+        assert!(matches!(r, Err(PlanError::StartNoPose { .. })), "{r:?}");
+        let raw = plan_se2(&c, &windows, REQUIRED, goal, start, bounds).unwrap();
+        let swept = match raw.headings.as_deref() {
+            Some(h) => swept_planned(&world, &raw.points, h),
+            None => swept_min(&world, &raw.points),
+        };
+        eprintln!("out: {} vertices, swept {swept:.5}", raw.points.len());
+        assert!(swept >= REQUIRED - 1e-4, "swept {swept}");
+    }
+    // 1 cm toward one pair of posts no heading keeps the requirement (parry2d finds none
+    // either), and the refusal says that every heading was searched.
+    let h = 92.8f64.to_radians();
+    let off = goal + Vector::new(-h.sin(), h.cos()) * 0.01;
+    assert!(parry_window(&world, off, REQUIRED).is_empty());
+    let windows = Se2Params {
+        end_windows: true,
+        ..Se2Params::default()
+    };
+    let e = plan_se2(&c, &windows, REQUIRED, start, off, bounds).unwrap_err();
+    assert!(
+        matches!(e, PlanError::GoalNoPose { headings: 0, .. }),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("at no heading (the windows between"),
+        "{e}"
+    );
 }

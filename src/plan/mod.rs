@@ -150,7 +150,8 @@ pub enum PlanError {
         required: f64,
         /// The largest clearance of a searched heading, metres.
         best: f64,
-        /// Headings searched.
+        /// Headings searched; 0 when every heading was (the lattice's and the windows
+        /// between them, [`Se2Params::end_windows`](crate::plan::Se2Params::end_windows)).
         headings: u16,
     },
     /// The goal is free for the planner, but no searched heading of the footprint keeps
@@ -163,7 +164,8 @@ pub enum PlanError {
         required: f64,
         /// The largest clearance of a searched heading, metres.
         best: f64,
-        /// Headings searched.
+        /// Headings searched; 0 when every heading was (the lattice's and the windows
+        /// between them, [`Se2Params::end_windows`](crate::plan::Se2Params::end_windows)).
         headings: u16,
     },
     /// A parameter is out of range.
@@ -230,6 +232,9 @@ impl PlanError {
 fn searched_headings(n: u16) -> String {
     if n == 1 {
         "at the fixed heading it does not keep".into()
+    } else if n == 0 {
+        "at no heading (the windows between the lattice's searched to 0.0001 rad) does it keep"
+            .into()
     } else {
         format!("at none of the {n} headings searched does it keep")
     }

@@ -25,6 +25,7 @@ use crate::geom::Point;
 use crate::params::{positive, ParamError};
 
 mod heuristic;
+mod windows;
 use heuristic::Heuristic;
 
 /// SE(2) search parameters.
@@ -63,6 +64,15 @@ pub struct Se2Params {
     /// fixed-heading tracker drives (`headings`, `turn_cost` and `taut` are then unused).
     /// Default `None` (search every heading).
     pub fixed_heading: Option<f64>,
+    /// Search an end that keeps the requirement at none of the lattice's headings for the
+    /// heading windows between them (exactly, to 10⁻⁴ rad, by branch and bound on the
+    /// clearance's Lipschitz bound in the heading): the start is then also a pose at each
+    /// window's middle, and the goal is reached at one (turned to it in place and
+    /// translated there, or, driving along the heading, by a last leg along it). An end
+    /// is then refused only when no heading keeps the requirement. Default false: the
+    /// committed results were made without it (issue 26 item 4 makes it the default with
+    /// their regeneration).
+    pub end_windows: bool,
 }
 
 impl Default for Se2Params {
@@ -79,6 +89,7 @@ impl Default for Se2Params {
             sideways: false,
             taut: false,
             fixed_heading: None,
+            end_windows: false,
         }
     }
 }
@@ -166,6 +177,11 @@ struct Search<'a> {
     start: Point,
     lo: Point,
     hi: Point,
+    /// Headings of the start's windows between lattice headings ([`Se2Params::end_windows`]);
+    /// heading index `headings + i` is the i-th.
+    start_windows: Vec<f64>,
+    /// Headings of the goal's windows between lattice headings.
+    goal_windows: Vec<f64>,
 }
 
 impl Search<'_> {
@@ -180,8 +196,20 @@ impl Search<'_> {
     fn theta(&self, k: u16) -> f64 {
         match self.p.fixed_heading {
             Some(h) => h,
+            None if k >= self.p.headings => self.start_windows[(k - self.p.headings) as usize],
             None => k as f64 * TAU / self.p.headings as f64,
         }
+    }
+
+    /// The heading windows of the footprint at `p` between lattice headings.
+    fn windows_at(&self, p: Point) -> Vec<f64> {
+        let r = self.c.robot().footprint.circumscribed_radius();
+        windows::heading_windows(
+            |t| self.clr(&[p.x, p.y, t]),
+            self.p.headings,
+            self.required,
+            r,
+        )
     }
 
     /// Headings searched: one at a fixed heading.
@@ -224,7 +252,9 @@ impl Search<'_> {
 impl Search<'_> {
     /// The start at every lattice heading that keeps the requirement: the first nodes.
     fn start_nodes(&self) -> Vec<Node> {
+        let windows = (0..self.start_windows.len()).map(|i| self.p.headings + i as u16);
         (0..self.heading_count())
+            .chain(windows)
             .filter_map(|k| {
                 let q = [self.start.x, self.start.y, self.theta(k)];
                 let clr = self.clr(&q);
@@ -245,6 +275,12 @@ impl Search<'_> {
     /// headings keeps the requirement. The best clearance is finite (`f64::MIN` at worst),
     /// so the error survives a JSON record and is read back.
     fn refuse_ends(&self, no_start: bool, goal: Point) -> Result<(), PlanError> {
+        // With the windows searched, a refusal covers every heading.
+        let headings = if self.p.end_windows && self.p.fixed_heading.is_none() {
+            0
+        } else {
+            self.heading_count()
+        };
         let best_at = |p: Point| {
             (0..self.heading_count())
                 .map(|k| self.clr(&[p.x, p.y, self.theta(k)]))
@@ -255,16 +291,16 @@ impl Search<'_> {
                 point: self.start,
                 required: self.required,
                 best: best_at(self.start),
-                headings: self.heading_count(),
+                headings,
             });
         }
         let goal_best = best_at(goal);
-        if goal_best < self.required {
+        if goal_best < self.required && self.goal_windows.is_empty() {
             return Err(PlanError::GoalNoPose {
                 point: goal,
                 required: self.required,
                 best: goal_best,
-                headings: self.heading_count(),
+                headings,
             });
         }
         Ok(())
@@ -275,14 +311,60 @@ impl Search<'_> {
     /// heading held); the finished path when that motion keeps the requirement.
     fn shoot(&self, nodes: &[Node], id: u32, goal: Point, expansions: usize) -> Option<RawPath> {
         let n = &nodes[id as usize];
-        if self.translates() {
+        let direct = if self.translates() {
             shot_sideways(self, &n.q, n.clr, goal)
-                .and_then(|h| finish_sideways(self, nodes, id, goal, h, expansions))
+                .and_then(|h| finish_sideways(self, nodes, id, &[(goal, h)], expansions))
         } else if shot(self, &n.q, n.clr, goal) {
-            finish(self, nodes, id, self.start, goal, expansions)
+            finish(self, nodes, id, self.start, &[goal], expansions)
         } else {
             None
+        };
+        direct.or_else(|| {
+            self.goal_windows
+                .iter()
+                .find_map(|&h| self.shoot_window(nodes, id, goal, h, expansions))
+        })
+    }
+
+    /// The analytic expansion into a goal that keeps the requirement only in a heading
+    /// window: arrive at the window's heading `h`. Translating, turn to `h` in place and
+    /// translate to the goal, or else translate to a point behind the goal on the line at
+    /// `h` (2, 4, 8 or 16 steps back: room to turn), turn to `h` there and translate
+    /// straight in; driving along the heading, drive to such a point and from there
+    /// straight in.
+    fn shoot_window(
+        &self,
+        nodes: &[Node],
+        id: u32,
+        goal: Point,
+        h: f64,
+        expansions: usize,
+    ) -> Option<RawPath> {
+        let n = &nodes[id as usize];
+        if self.translates() {
+            let turned = [n.q[0], n.q[1], n.q[2] + crate::geom::wrap_angle(h - n.q[2])];
+            let end = [goal.x, goal.y, turned[2]];
+            let (ct, ce) = (self.clr(&turned), self.clr(&end));
+            let r = self.required;
+            let ok = self.c.motion_ok(&n.q, &turned, n.clr, ct, r)
+                && self.c.motion_ok(&turned, &end, ct, ce, r);
+            if let Some(raw) = ok
+                .then(|| finish_sideways(self, nodes, id, &[(goal, turned[2])], expansions))
+                .flatten()
+            {
+                return Some(raw);
+            }
         }
+        let back = crate::geom::Vector::new(h.cos(), h.sin());
+        [2.0, 4.0, 8.0, 16.0].iter().find_map(|&k| {
+            let behind = goal - back * (k * self.p.step);
+            if self.translates() {
+                let tail = [(behind, n.q[2]), (goal, h)];
+                finish_sideways(self, nodes, id, &tail, expansions)
+            } else {
+                finish(self, nodes, id, self.start, &[behind, goal], expansions)
+            }
+        })
     }
 
     /// The moves from pose `q` at heading index `k`: a step forward (with `sideways`, in
@@ -306,6 +388,16 @@ impl Search<'_> {
         if p.fixed_heading.is_some() {
             return succ;
         }
+        if k >= p.headings {
+            // A window's heading: turns to the lattice headings on either side of it.
+            let below = ((q[2].rem_euclid(TAU) / dth).floor() as u16) % p.headings;
+            for kn in [below, (below + 1) % p.headings] {
+                let to = q[2] + crate::geom::wrap_angle(self.theta(kn) - q[2]);
+                let cost = p.turn_cost * (to - q[2]).abs();
+                succ.push(([q[0], q[1], to], kn, cost, TURN));
+            }
+            return succ;
+        }
         for kn in [(k + 1) % p.headings, (k + p.headings - 1) % p.headings] {
             succ.push(([q[0], q[1], self.theta(kn)], kn, p.turn_cost * dth, TURN));
         }
@@ -325,14 +417,27 @@ pub fn plan_se2(
     bounds: (Point, Point),
 ) -> Result<RawPath, PlanError> {
     params.validate()?;
-    let s = Search {
+    let mut s = Search {
         c: checker,
         p: *params,
         required,
         start,
         lo: bounds.0,
         hi: bounds.1,
+        start_windows: Vec::new(),
+        goal_windows: Vec::new(),
     };
+    if params.end_windows && params.fixed_heading.is_none() {
+        if s.start_nodes().is_empty() {
+            s.start_windows = s.windows_at(start);
+        }
+        let lattice_keeps =
+            |p: Point| (0..s.p.headings).any(|k| s.clr(&[p.x, p.y, s.theta(k)]) >= required);
+        if !lattice_keeps(goal) {
+            s.goal_windows = s.windows_at(goal);
+        }
+    }
+    let s = s;
     let heur = Heuristic::new(checker, required, goal, bounds, params.step);
     let h = |q: &[f64; 3]| heur.at(q, goal) * params.weight;
     let key = |f: f64| (f * 1e6) as i64;
@@ -422,9 +527,10 @@ fn finish(
     nodes: &[Node],
     last: u32,
     start: Point,
-    goal: Point,
+    tail: &[Point],
     expansions: usize,
 ) -> Option<RawPath> {
+    let goal = *tail.last().expect("the goal ends the tail");
     let chain = chain_to(nodes, last);
     let mut points = vec![start];
     let mut push = |p: Point| {
@@ -441,7 +547,9 @@ fn finish(
     }
     let q = nodes[last as usize].q;
     push(Point::new(q[0], q[1]));
-    push(goal);
+    for p in tail {
+        push(*p);
+    }
     let legs: Vec<f64> = points
         .windows(2)
         .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
@@ -482,17 +590,18 @@ fn shot_sideways(s: &Search, q: &[f64; 3], cq: f64, goal: Point) -> Option<f64> 
 }
 
 /// The legs (straight translations at one heading) from the start to node `last`, then
-/// the last leg to the exact goal at heading `h_goal`, as points with the planned heading
-/// of the leg leaving each; `None` unless the legs, driven one by one with the shorter
-/// turn in place at each vertex, provably keep the requirement.
+/// the `tail`'s legs (to each point at its heading; the last point is the exact goal), as
+/// points with the planned heading of the leg leaving each; `None` unless the legs,
+/// driven one by one with the shorter turn in place at each vertex, provably keep the
+/// requirement.
 fn finish_sideways(
     s: &Search,
     nodes: &[Node],
     last: u32,
-    goal: Point,
-    h_goal: f64,
+    tail: &[(Point, f64)],
     expansions: usize,
 ) -> Option<RawPath> {
+    let goal = tail.last().expect("the goal ends the tail").0;
     let chain = chain_to(nodes, last);
     let first = &nodes[chain[0] as usize];
     let start = Point::new(first.q[0], first.q[1]);
@@ -510,9 +619,12 @@ fn finish_sideways(
         }
     }
     let end = nodes[last as usize].q;
-    let end = Point::new(end[0], end[1]);
-    if (goal - end).norm() > 1e-12 {
-        legs.push((end, goal, h_goal, TURN));
+    let mut end = Point::new(end[0], end[1]);
+    for &(to, h) in tail {
+        if (to - end).norm() > 1e-12 {
+            legs.push((end, to, h, TURN));
+            end = to;
+        }
     }
     let mut points = vec![start];
     points.extend(legs.iter().map(|l| l.1));
