@@ -66,6 +66,8 @@ pub struct Ends<'a> {
     planning: &'a Grid,
     footprint: Option<&'a FootprintChecker>,
     headings: u16,
+    /// The one heading a fixed-heading robot holds (then `headings` is unused).
+    fixed: Option<f64>,
     /// The class of every map cell at its centre, computed once on first use.
     cells: std::sync::OnceLock<Vec<EndClass>>,
 }
@@ -78,6 +80,7 @@ impl<'a> Ends<'a> {
             planning,
             footprint: None,
             headings: 1,
+            fixed: None,
             cells: std::sync::OnceLock::new(),
         }
     }
@@ -87,6 +90,15 @@ impl<'a> Ends<'a> {
     pub fn with_footprint(mut self, checker: &'a FootprintChecker, headings: u16) -> Self {
         self.footprint = Some(checker);
         self.headings = headings.max(1);
+        self
+    }
+
+    /// The safety pipeline for a robot that holds one heading (`--heading fixed
+    /// --fixed-heading`): where the footprint keeps its requirement at `heading`, radians.
+    /// ("At some heading" in the class names then means at that one.)
+    pub fn with_footprint_at(mut self, checker: &'a FootprintChecker, heading: f64) -> Self {
+        self.footprint = Some(checker);
+        self.fixed = Some(heading);
         self
     }
 
@@ -159,6 +171,11 @@ impl<'a> Ends<'a> {
                 return false;
             }
         }
-        (0..self.headings).any(|k| c.pose_ok(&p, k as f64 * TAU / self.headings as f64))
+        match self.fixed {
+            Some(h) => c.pose_ok(&p, h),
+            None => {
+                (0..self.headings).any(|k| c.pose_ok(&p, k as f64 * TAU / self.headings as f64))
+            }
+        }
     }
 }

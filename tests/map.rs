@@ -199,6 +199,85 @@ fn footprint_classes_agree_with_exact_clearances_at_every_heading() {
     }
 }
 
+/// A robot that holds one heading: an end is valid where the footprint at that heading
+/// keeps D_s + tolerance — the exact clearance at that heading decides, on random points
+/// of clutter, and fewer ends are valid than for a robot that turns.
+#[test]
+fn fixed_heading_classes_agree_with_the_exact_clearance_at_that_heading() {
+    use smoothpath::prelude::*;
+    let world = World::builtin("clutter").unwrap();
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    let p =
+        Prepared::with_safety(&world, PipelineParams::default(), Robot::default(), safety).unwrap();
+    let checker = &p.safety.as_ref().unwrap().checker;
+    let h = 0.7;
+    let fixed = Ends::new(&world.map, &p.inflated).with_footprint_at(checker, h);
+    let turning = Ends::new(&world.map, &p.inflated).with_footprint(checker, 64);
+    let mut rng = smoothpath::rng::Rng::new(12, 0);
+    let (mut only_turning, mut valid) = (0, 0);
+    for _ in 0..4000 {
+        let q = Point::new(rng.uniform(0.0, 10.0), rng.uniform(0.0, 10.0));
+        let fits = checker.clearance(&q, h) >= checker.required();
+        let want = match world.map.cell_at(&q) {
+            Some(Cell::Occupied) => EndClass::Obstacle,
+            _ if p.inflated.point_blocked(&q) && fits => EndClass::FootprintOnly,
+            _ if p.inflated.point_blocked(&q) => EndClass::Margin,
+            _ if fits => EndClass::Valid,
+            _ => EndClass::NoHeading,
+        };
+        assert_eq!(fixed.class_at(q), want, "at {q:?}");
+        valid += (want == EndClass::Valid) as usize;
+        only_turning +=
+            (want == EndClass::NoHeading && turning.class_at(q) == EndClass::Valid) as usize;
+    }
+    assert!(
+        valid > 1000 && only_turning > 10,
+        "{valid} valid, {only_turning} valid only turning"
+    );
+    // The command says which census it draws.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args([
+            "map",
+            "--world",
+            "clutter",
+            "--safety",
+            "0.05",
+            "--heading",
+            "fixed",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(
+        text(&out.stderr).contains("without --fixed-heading"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
+        .args([
+            "map",
+            "--world",
+            "clutter",
+            "--safety",
+            "0.05",
+            "--heading",
+            "fixed",
+            "--fixed-heading",
+            "0.7",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    assert!(
+        text(&out.stdout).contains("keeps D at no heading"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
 /// A refused start still gets its picture: `plan --png` on a blocked start exits 1 and
 /// draws the query with a red cross on the start and the nearest valid start in green.
 #[test]

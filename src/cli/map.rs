@@ -58,9 +58,16 @@ pub fn run(a: MapArgs, inputs: &Inputs) -> Result<()> {
         coord(world.frame.yaw),
     );
     let mut ends = Ends::new(m, &prepared.inflated);
-    let turns = drive.controller.heading != HeadingMode::Fixed;
-    if let (Some(s), true) = (&prepared.safety, turns) {
-        ends = ends.with_footprint(&s.checker, Se2Params::default().headings);
+    let c = &drive.controller;
+    if let Some(s) = &prepared.safety {
+        match (c.heading, c.fixed_heading) {
+            (HeadingMode::Fixed, Some(h)) => ends = ends.with_footprint_at(&s.checker, h),
+            // Each query's heading is its own start → goal direction: no one census.
+            (HeadingMode::Fixed, None) => eprintln!(
+                "note: --heading fixed without --fixed-heading: each query holds its start → goal direction, so the census is the planning grid's (give --fixed-heading RAD for the footprint's at one heading)"
+            ),
+            _ => ends = ends.with_footprint(&s.checker, Se2Params::default().headings),
+        }
     }
     let census = ends.census();
     let cells = (m.width * m.height).max(1) as f64;
