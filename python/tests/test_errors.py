@@ -176,7 +176,11 @@ def test_unsafe_names_both_causes(cli, maps, tmp_path):
     except AssertionError:
         pass  # exit 1, with its record written
     record = __import__("json").loads(out.read_text())
-    assert record["failure"] == err.failure and record["error"] == str(err)
+    assert record["failure"] == err.failure
+    # The budget's remedy names the CLI's flag there and the keyword here.
+    assert "(raise --se2-max-expansions)" in record["error"]
+    assert str(err).endswith("(raise se2_max_expansions)")
+    assert record["error"].replace("--se2-max-expansions", "se2_max_expansions") == str(err)
 
 
 def test_limits_broken_lists_every_limit():
