@@ -6,6 +6,7 @@
 mod figures;
 pub use figures::{plan_figure, sim_figure, Drawn};
 mod plot;
+mod resample;
 
 pub use plot::{run_plots, Requirement};
 
@@ -349,7 +350,7 @@ impl<'a> Figure<'a> {
             .map_err(|e| std::io::Error::other(e.to_string()))?;
         let big = RgbImage::from_raw(sw, sh, buf)
             .ok_or_else(|| std::io::Error::other("figure buffer size"))?;
-        let img = image::imageops::resize(&big, w, h, image::imageops::FilterType::Triangle);
+        let img = resample::downsample(&big, w, h);
         Ok((img, panel, [x0, x1, y0, y1]))
     }
 

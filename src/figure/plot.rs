@@ -411,10 +411,5 @@ pub fn run_plots(
     result.map_err(|e| std::io::Error::other(e.to_string()))?;
     let big =
         RgbImage::from_raw(sw, sh, buf).ok_or_else(|| std::io::Error::other("plot buffer size"))?;
-    Ok(image::imageops::resize(
-        &big,
-        w,
-        h,
-        image::imageops::FilterType::Triangle,
-    ))
+    Ok(super::resample::downsample(&big, w, h))
 }
