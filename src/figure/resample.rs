@@ -88,8 +88,8 @@ pub(super) fn downsample(big: &RgbImage, w: u32, h: u32) -> RgbImage {
                 }
             }
             let px = out.get_pixel_mut(x as u32, y as u32);
-            for c in 0..3 {
-                px.0[c] = s[c].clamp(0.0, 255.0).round() as u8;
+            for (o, v) in px.0.iter_mut().zip(s) {
+                *o = v.clamp(0.0, 255.0).round() as u8;
             }
         }
     }
