@@ -358,6 +358,10 @@ impl Search<'_> {
         let back = crate::geom::Vector::new(h.cos(), h.sin());
         [2.0, 4.0, 8.0, 16.0].iter().find_map(|&k| {
             let behind = goal - back * (k * self.p.step);
+            // The last legs first (cheap), the whole path only when they hold.
+            if !self.behind_ok(&n.q, n.clr, behind, goal, h) {
+                return None;
+            }
             if self.translates() {
                 let tail = [(behind, n.q[2]), (goal, h)];
                 finish_sideways(self, nodes, id, &tail, expansions)
@@ -365,6 +369,34 @@ impl Search<'_> {
                 finish(self, nodes, id, self.start, &[behind, goal], expansions)
             }
         })
+    }
+
+    /// Whether from pose `q` the robot can reach `behind` (translating at its heading, or
+    /// turning to face it and driving), turn there to `h` and go straight to `goal`.
+    fn behind_ok(&self, q: &[f64; 3], cq: f64, behind: Point, goal: Point, h: f64) -> bool {
+        let r = self.required;
+        let at_behind = if self.translates() {
+            let b = [behind.x, behind.y, q[2]];
+            let cb = self.clr(&b);
+            self.c.motion_ok(q, &b, cq, cb, r).then_some((b, cb))
+        } else if shot(self, q, cq, behind) {
+            let phi = (behind.y - q[1]).atan2(behind.x - q[0]);
+            let b = [
+                behind.x,
+                behind.y,
+                q[2] + crate::geom::wrap_angle(phi - q[2]),
+            ];
+            Some((b, self.clr(&b)))
+        } else {
+            None
+        };
+        let Some((b, cb)) = at_behind else {
+            return false;
+        };
+        let turned = [b[0], b[1], b[2] + crate::geom::wrap_angle(h - b[2])];
+        let end = [goal.x, goal.y, turned[2]];
+        let (ct, ce) = (self.clr(&turned), self.clr(&end));
+        self.c.motion_ok(&b, &turned, cb, ct, r) && self.c.motion_ok(&turned, &end, ct, ce, r)
     }
 
     /// The moves from pose `q` at heading index `k`: a step forward (with `sideways`, in
