@@ -161,6 +161,23 @@ fn map_draws_and_counts_the_grids_classes() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// The class an end must have: the map's cell, the planning grid, and whether the
+/// footprint `fits` there by the exact clearance (the oracle of the two tests below).
+fn expected_class(
+    map: &smoothpath::map::OccupancyMap,
+    planning: &smoothpath::map::Grid,
+    q: smoothpath::geom::Point,
+    fits: bool,
+) -> EndClass {
+    match map.cell_at(&q) {
+        Some(Cell::Occupied) => EndClass::Obstacle,
+        _ if planning.point_blocked(&q) && fits => EndClass::FootprintOnly,
+        _ if planning.point_blocked(&q) => EndClass::Margin,
+        _ if fits => EndClass::Valid,
+        _ => EndClass::NoHeading,
+    }
+}
+
 /// With the safety pipeline an end is valid where some of the 64 headings keeps
 /// D_s + tolerance: the bounds `Ends` decides by agree with exact clearances at every
 /// heading, on random points of paper_office.
@@ -183,13 +200,7 @@ fn footprint_classes_agree_with_exact_clearances_at_every_heading() {
         let fits = (0..64).any(|k| {
             checker.clearance(&q, k as f64 * std::f64::consts::TAU / 64.0) >= checker.required()
         });
-        let want = match world.map.cell_at(&q) {
-            Some(Cell::Occupied) => EndClass::Obstacle,
-            _ if p.inflated.point_blocked(&q) && fits => EndClass::FootprintOnly,
-            _ if p.inflated.point_blocked(&q) => EndClass::Margin,
-            _ if fits => EndClass::Valid,
-            _ => EndClass::NoHeading,
-        };
+        let want = expected_class(&world.map, &p.inflated, q, fits);
         assert_eq!(ends.class_at(q), want, "at {q:?}");
         *seen.entry(want).or_insert(0) += 1;
     }
@@ -221,13 +232,7 @@ fn fixed_heading_classes_agree_with_the_exact_clearance_at_that_heading() {
     for _ in 0..4000 {
         let q = Point::new(rng.uniform(0.0, 10.0), rng.uniform(0.0, 10.0));
         let fits = checker.clearance(&q, h) >= checker.required();
-        let want = match world.map.cell_at(&q) {
-            Some(Cell::Occupied) => EndClass::Obstacle,
-            _ if p.inflated.point_blocked(&q) && fits => EndClass::FootprintOnly,
-            _ if p.inflated.point_blocked(&q) => EndClass::Margin,
-            _ if fits => EndClass::Valid,
-            _ => EndClass::NoHeading,
-        };
+        let want = expected_class(&world.map, &p.inflated, q, fits);
         assert_eq!(fixed.class_at(q), want, "at {q:?}");
         valid += (want == EndClass::Valid) as usize;
         only_turning +=
@@ -238,38 +243,23 @@ fn fixed_heading_classes_agree_with_the_exact_clearance_at_that_heading() {
         "{valid} valid, {only_turning} valid only turning"
     );
     // The command says which census it draws.
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-        .args([
-            "map",
-            "--world",
-            "clutter",
-            "--safety",
-            "0.05",
-            "--heading",
-            "fixed",
-        ])
-        .output()
-        .unwrap();
+    let fixed_map = [
+        "map",
+        "--world",
+        "clutter",
+        "--safety",
+        "0.05",
+        "--heading",
+        "fixed",
+    ];
+    let out = smoothpath(&fixed_map);
     assert!(out.status.success());
     assert!(
         text(&out.stderr).contains("without --fixed-heading"),
         "{}",
         text(&out.stderr)
     );
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_smoothpath"))
-        .args([
-            "map",
-            "--world",
-            "clutter",
-            "--safety",
-            "0.05",
-            "--heading",
-            "fixed",
-            "--fixed-heading",
-            "0.7",
-        ])
-        .output()
-        .unwrap();
+    let out = smoothpath(&[&fixed_map[..], &["--fixed-heading", "0.7"]].concat());
     assert!(out.status.success());
     assert!(
         text(&out.stdout).contains("keeps D at no heading"),
