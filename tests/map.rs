@@ -178,6 +178,16 @@ fn expected_class(
     }
 }
 
+/// The default pipeline prepared with the safety pipeline at D_s = 0.05 m.
+fn safety_prepared(world: &smoothpath::world::World) -> smoothpath::pipeline::Prepared {
+    use smoothpath::prelude::*;
+    let safety = SafetyParams {
+        clearance: 0.05,
+        ..SafetyParams::default()
+    };
+    Prepared::with_safety(world, PipelineParams::default(), Robot::default(), safety).unwrap()
+}
+
 /// With the safety pipeline an end is valid where some of the 64 headings keeps
 /// D_s + tolerance: the bounds `Ends` decides by agree with exact clearances at every
 /// heading, on random points of paper_office.
@@ -185,12 +195,7 @@ fn expected_class(
 fn footprint_classes_agree_with_exact_clearances_at_every_heading() {
     use smoothpath::prelude::*;
     let world = World::paper_office();
-    let safety = SafetyParams {
-        clearance: 0.05,
-        ..SafetyParams::default()
-    };
-    let p =
-        Prepared::with_safety(&world, PipelineParams::default(), Robot::default(), safety).unwrap();
+    let p = safety_prepared(&world);
     let checker = &p.safety.as_ref().unwrap().checker;
     let ends = Ends::new(&world.map, &p.inflated).with_footprint(checker, 64);
     let mut rng = smoothpath::rng::Rng::new(11, 0);
@@ -217,12 +222,7 @@ fn footprint_classes_agree_with_exact_clearances_at_every_heading() {
 fn fixed_heading_classes_agree_with_the_exact_clearance_at_that_heading() {
     use smoothpath::prelude::*;
     let world = World::builtin("clutter").unwrap();
-    let safety = SafetyParams {
-        clearance: 0.05,
-        ..SafetyParams::default()
-    };
-    let p =
-        Prepared::with_safety(&world, PipelineParams::default(), Robot::default(), safety).unwrap();
+    let p = safety_prepared(&world);
     let checker = &p.safety.as_ref().unwrap().checker;
     let h = 0.7;
     let fixed = Ends::new(&world.map, &p.inflated).with_footprint_at(checker, h);
