@@ -89,6 +89,9 @@ const fn m(node: &'static str, key: &'static str, param: &'static str) -> Mappin
     Mapping { node, key, param }
 }
 
+/// Nav2 RPP's `max_angular_accel` when a file leaves it out, rad/s².
+pub const NAV2_MAX_ANGULAR_ACCEL: f64 = 3.2;
+
 /// Every Nav2 key read, and the parameter it sets. The plugin's keys are read only when
 /// the controller plugin is Regulated Pure Pursuit. Where two keys set one parameter the
 /// stricter value is kept: the speed is the lesser of RPP's and the smoother's.
@@ -112,6 +115,12 @@ pub const MAPPING: &[Mapping] = &[
     m("velocity_smoother", "max_velocity[0]", "max_speed"),
     m("velocity_smoother", "max_accel[0]", "max_accel"),
     m("velocity_smoother", "max_velocity[2]", "max_turn_rate"),
+    m(
+        "controller_server",
+        "FollowPath.max_angular_accel",
+        "max_angular_accel",
+    ),
+    m("velocity_smoother", "max_accel[2]", "max_angular_accel"),
     m(
         "controller_server",
         "FollowPath.lookahead_dist",
@@ -176,6 +185,9 @@ pub struct Nav2Params {
     pub max_accel: Option<f64>,
     /// [`Robot::max_turn_rate`].
     pub max_turn_rate: Option<f64>,
+    /// [`Robot::max_angular_accel`]: the lesser of RPP's `max_angular_accel` (Nav2's
+    /// default 3.2 when an RPP controller leaves it out) and the smoother's `max_accel[2]`.
+    pub max_angular_accel: Option<f64>,
     /// [`Controller::lookahead`].
     pub lookahead: Option<f64>,
     /// [`Controller::velocity_lookahead_time`].
@@ -265,6 +277,9 @@ impl Nav2Params {
             self.max_turn_rate,
             &mut robot.max_turn_rate,
         );
+        if let (Some(a), false) = (self.max_angular_accel, keep("max_angular_accel")) {
+            robot.max_angular_accel = Some(a);
+        }
         let c = controller;
         set("lookahead", self.lookahead, &mut c.lookahead);
         set(
@@ -616,12 +631,31 @@ impl Reader<'_> {
                 self.source(param, format!("{at}.{key}"));
             }
         }
+        match self.number(p, &at, "max_angular_accel")? {
+            Some(v) => {
+                self.lesser_angular_accel(v);
+                self.source("max_angular_accel", format!("{at}.max_angular_accel"));
+            }
+            None => {
+                self.lesser_angular_accel(NAV2_MAX_ANGULAR_ACCEL);
+                self.source(
+                    "max_angular_accel",
+                    format!("{at}.max_angular_accel (absent: Nav2's default)"),
+                );
+            }
+        }
         let key = "use_velocity_scaled_lookahead_dist";
         if let Some(b) = self.boolean(p, &at, key)? {
             self.out.use_velocity_scaled_lookahead_dist = Some(b);
             self.source(key, format!("{at}.{key}"));
         }
         Ok(())
+    }
+
+    /// Keeps the stricter of two angular acceleration limits.
+    fn lesser_angular_accel(&mut self, v: f64) {
+        let a = &mut self.out.max_angular_accel;
+        *a = Some(a.map_or(v, |x| x.min(v)));
     }
 
     /// The field of a numeric controller parameter.
@@ -676,6 +710,10 @@ impl Reader<'_> {
         if let Some(v) = self.number_at(p, at, "max_velocity", 2)? {
             self.out.max_turn_rate = Some(v);
             self.source("max_turn_rate", format!("{at}.max_velocity[2]"));
+        }
+        if let Some(v) = self.number_at(p, at, "max_accel", 2)? {
+            self.lesser_angular_accel(v);
+            self.source("max_angular_accel", format!("{at}.max_accel[2]"));
         }
         if let Some(v) = self.number_at(p, at, "max_accel", 0)? {
             self.out.max_accel = Some(v);

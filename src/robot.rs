@@ -22,6 +22,11 @@ pub struct Robot {
     pub max_accel: f64,
     /// Turn-rate limit, rad/s. Default 2.
     pub max_turn_rate: f64,
+    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`, whose default
+    /// is 3.2): the turn rate changes by at most this × dt a step, in the tracker, the
+    /// prediction and physics alike. Default `None`: no limit, as every committed result
+    /// was measured (a real base has one; `--max-angular-accel 3.2` gives Nav2's).
+    pub max_angular_accel: Option<f64>,
 }
 
 impl Default for Robot {
@@ -31,6 +36,7 @@ impl Default for Robot {
             max_speed: 0.5,
             max_accel: 1.0,
             max_turn_rate: 2.0,
+            max_angular_accel: None,
         }
     }
 }
@@ -49,9 +55,35 @@ impl Robot {
         self.footprint.validate()?;
         positive("max_speed", self.max_speed)?;
         positive("max_accel", self.max_accel)?;
+        if let Some(a) = self.max_angular_accel {
+            positive("max_angular_accel", a)?;
+            if a > MAX_ANGULAR_ACCEL {
+                return Err(ParamError::new(
+                    "max_angular_accel",
+                    a,
+                    "must be at most 1e4 rad/s² (leave it unset for no limit)",
+                ));
+            }
+        }
         positive("max_turn_rate", self.max_turn_rate)
     }
+
+    /// The turn rate `omega` a base turning at `current` can reach in one period `dt`:
+    /// within the turn-rate limit and, when set, the angular acceleration limit. The
+    /// tracker asks for it and the step loop enforces it, so the prediction and physics
+    /// apply the very same numbers.
+    pub fn reachable_turn_rate(&self, current: f64, omega: f64, dt: f64) -> f64 {
+        let w = omega.clamp(-self.max_turn_rate, self.max_turn_rate);
+        match self.max_angular_accel {
+            Some(a) => w.clamp(current - a * dt, current + a * dt),
+            None => w,
+        }
+    }
 }
+
+/// Largest angular acceleration limit accepted, rad/s² (a step of 0.1 s then changes
+/// the turn rate by 10³ rad/s: beyond it the limit is no limit).
+pub const MAX_ANGULAR_ACCEL: f64 = 1e4;
 
 /// Written as it was when the robot was only a rectangle (`Robot { length, width, … }`):
 /// an experiment's identity hashes this text (`experiment::params_hash`), so journals and
@@ -69,8 +101,12 @@ impl std::fmt::Debug for Robot {
         }
         d.field("max_speed", &self.max_speed)
             .field("max_accel", &self.max_accel)
-            .field("max_turn_rate", &self.max_turn_rate)
-            .finish()
+            .field("max_turn_rate", &self.max_turn_rate);
+        // Only when set: identities hashed before the limit existed stay as they were.
+        if let Some(a) = &self.max_angular_accel {
+            d.field("max_angular_accel", a);
+        }
+        d.finish()
     }
 }
 
@@ -85,6 +121,8 @@ struct RobotRecord {
     max_speed: f64,
     max_accel: f64,
     max_turn_rate: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_angular_accel: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     footprint: Option<Vec<[f64; 2]>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -108,6 +146,7 @@ impl From<Robot> for RobotRecord {
             max_speed: r.max_speed,
             max_accel: r.max_accel,
             max_turn_rate: r.max_turn_rate,
+            max_angular_accel: r.max_angular_accel,
             footprint,
             robot_radius,
         }
@@ -134,6 +173,7 @@ impl TryFrom<RobotRecord> for Robot {
             max_speed: r.max_speed,
             max_accel: r.max_accel,
             max_turn_rate: r.max_turn_rate,
+            max_angular_accel: r.max_angular_accel,
         })
     }
 }

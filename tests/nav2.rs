@@ -36,6 +36,12 @@ fn nav2_bringup_params_give_its_round_base_and_the_smoothers_limits() {
     assert_eq!(p.max_speed, Some(0.5));
     assert_eq!(p.max_turn_rate, Some(2.0));
     assert_eq!(p.max_accel, Some(3.0));
+    // The smoother's angular limit, max_accel[2] (MPPI's own limits are not read).
+    assert_eq!(p.max_angular_accel, Some(3.5));
+    assert_eq!(
+        p.sources["max_angular_accel"],
+        "velocity_smoother.ros__parameters.max_accel[2]"
+    );
     // general_goal_checker.xy_goal_tolerance: 0.25.
     assert_eq!(p.goal_tolerance, Some(0.25));
     assert_eq!(
@@ -84,6 +90,11 @@ fn the_rpp_readme_defaults_come_out_as_documented() {
     assert_eq!(p.approach_velocity_scaling_dist, Some(1.0));
     assert_eq!(p.regulated_linear_scaling_min_radius, Some(0.9));
     assert_eq!(p.regulated_linear_scaling_min_speed, Some(0.25));
+    assert_eq!(p.max_angular_accel, Some(3.2));
+    assert_eq!(
+        p.sources["max_angular_accel"],
+        "controller_server.ros__parameters.FollowPath.max_angular_accel"
+    );
     // goal_checker_plugins: "goal_checker" (one name as a string), xy 0.25.
     assert_eq!(p.goal_tolerance, Some(0.25));
     // No costmap and no smoother in this file: nothing said of them.
@@ -150,6 +161,13 @@ fn namespaces_a_rotation_shim_and_the_stricter_speed() {
          velocity_smoother.ros__parameters.max_velocity[0]"
     );
     assert_eq!(p.max_turn_rate, Some(1.5));
+    // The shim's RPP leaves max_angular_accel out (Nav2's 3.2); the smoother says 3.2.
+    assert_eq!(p.max_angular_accel, Some(3.2));
+    assert!(
+        p.sources["max_angular_accel"].contains("(absent: Nav2's default)"),
+        "{}",
+        p.sources["max_angular_accel"]
+    );
     // A holonomic smoother: no note about a base that cannot move sideways.
     assert!(p.notes.is_empty(), "{:?}", p.notes);
 
@@ -258,6 +276,7 @@ fn simulate_drives_the_bringup_robot_and_flags_override_the_file() {
     assert_eq!(robot["max_turn_rate"], 2.0);
     // The flag beats the file's 3.0.
     assert_eq!(robot["max_accel"], 0.8);
+    assert_eq!(robot["max_angular_accel"], 3.5);
     assert_eq!(doc["controller"]["goal_tolerance"], 0.25);
     for run in doc["runs"].as_array().unwrap() {
         assert_eq!(run["contacts"], 0, "{run}");

@@ -15,7 +15,8 @@ use crate::errors;
 /// The robot: a centred rectangle `length` × `width` metres (0.5 × 0.3, the paper's), or
 /// a `footprint` polygon (Nav2's: `(x, y)` vertices in the robot frame about the rotation
 /// centre, convex or not), or a round base of `robot_radius`; with its limits:
-/// `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s.
+/// `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s and `max_angular_accel`
+/// rad/s² (Nav2 RPP's; `None`, the default, is no limit).
 #[pyclass(module = "smoothpath", name = "Robot", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
@@ -25,7 +26,8 @@ pub struct PyRobot {
 #[pymethods]
 impl PyRobot {
     #[new]
-    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0, footprint = None, robot_radius = None))]
+    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0, footprint = None, robot_radius = None, max_angular_accel = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         length: f64,
         width: f64,
@@ -34,6 +36,7 @@ impl PyRobot {
         max_turn_rate: f64,
         footprint: Option<Vec<Vec<f64>>>,
         robot_radius: Option<f64>,
+        max_angular_accel: Option<f64>,
     ) -> PyResult<Self> {
         // The token is taken here, not as an argument: the keywords are already seven.
         Python::attach(|py| {
@@ -42,6 +45,7 @@ impl PyRobot {
                 max_speed,
                 max_accel,
                 max_turn_rate,
+                max_angular_accel,
             };
             robot.validate().map_err(|e| errors::param(py, &e))?;
             Ok(PyRobot { robot })
@@ -72,6 +76,11 @@ impl PyRobot {
     #[getter]
     fn max_turn_rate(&self) -> f64 {
         self.robot.max_turn_rate
+    }
+    /// Angular acceleration limit, rad/s², or `None` (no limit).
+    #[getter]
+    fn max_angular_accel(&self) -> Option<f64> {
+        self.robot.max_angular_accel
     }
     /// The polygon footprint's vertices, robot frame, counter-clockwise, as an `(N, 2)`
     /// array; `None` for the rectangle and the circle.
@@ -132,6 +141,10 @@ impl PyRobot {
             (_, Some(v)) => format!(", footprint={v:?}"),
             _ => String::new(),
         };
+        let shape = match r.max_angular_accel {
+            Some(a) => format!("{shape}, max_angular_accel={a}"),
+            None => shape,
+        };
         format!(
             "Robot(length={}, width={}, max_speed={}, max_accel={}, max_turn_rate={}{shape})",
             length, width, r.max_speed, r.max_accel, r.max_turn_rate
@@ -154,6 +167,7 @@ impl PyRobot {
             r.max_turn_rate,
             vertices(&r.footprint),
             radius,
+            r.max_angular_accel,
         );
         PyTuple::new(
             py,
@@ -305,6 +319,7 @@ impl PyController {
         };
         // Unset, the record leaves it out; a constructor argument must still be known.
         m.entry("fixed_heading").or_insert(Value::Null);
+        m.entry("speed_smoothing_time").or_insert(Value::Null);
         let h = &self.harness;
         for (k, v) in HARNESS_KEYS.iter().zip([
             h.dt,

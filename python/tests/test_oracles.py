@@ -227,8 +227,25 @@ def test_read_nav2_gives_the_bringup_robot(tmp_path):
     # nav2_bringup: robot_radius 0.22; velocity_smoother max_velocity [0.5, 0, 2.0],
     # max_accel [3.0, 0, 3.5]; general_goal_checker xy_goal_tolerance 0.25.
     assert (robot.robot_radius, robot.max_speed, robot.max_turn_rate, robot.max_accel) == (0.22, 0.5, 2.0, 3.0)
+    assert robot.max_angular_accel == 3.5
     assert ctrl.to_dict()["goal_tolerance"] == 0.25
     bad = tmp_path / "bad.yaml"
     bad.write_text("local_costmap:\n  local_costmap:\n    ros__parameters:\n      robot_radius: nope\n")
     with pytest.raises(sp.ParamError, match="local_costmap.local_costmap.ros__parameters.robot_radius"):
         sp.read_nav2(bad)
+
+
+def test_an_angular_acceleration_limit_holds_in_physics():
+    # The body's recorded headings (rapier, f32): |Δω| / dt within the limit, where the
+    # unlimited robot turns 0 → 2 rad/s in one step at the raw path's corners.
+    world = sp.World.builtin("paper_office")
+    plan = sp.Planner(world).plan((1.0, 3.0), (8.0, 8.0), seed=5)
+    peaks = []
+    for robot in (sp.Robot(), sp.Robot(max_angular_accel=3.2)):
+        run = sp.Simulation(world, robot, sp.Controller(speed_smoothing_time=0.1)).follow(plan.raw)
+        assert sp.Controller(speed_smoothing_time=0.1).to_dict()["speed_smoothing_time"] == 0.1
+        t = run.trajectory
+        w = np.diff(np.unwrap(t[:, 3])) / run.dt
+        peaks.append(float(np.max(np.abs(np.diff(w))) / run.dt))
+        assert run.reached_goal
+    assert peaks[0] > 100.0 and peaks[1] <= 3.21, peaks

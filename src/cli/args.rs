@@ -535,6 +535,12 @@ pub struct SimArgs {
         help_heading = "Physics robot"
     )]
     pub max_turn_rate: f64,
+    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`; Nav2's
+    /// default is 3.2): the turn rate changes by at most this × dt a step, in the
+    /// prediction and physics alike. Default: no limit (as the committed results were
+    /// measured).
+    #[arg(long, allow_negative_numbers = true, help_heading = "Physics robot")]
+    pub max_angular_accel: Option<f64>,
     /// Heading mode: `planned` (the headings an SE(2) plan carries, turning in place at its
     /// vertices, so the base may translate sideways; on any other path as `tangent`),
     /// `tangent` (long axis turns toward the direction of travel) or `fixed` (keeps the
@@ -609,6 +615,18 @@ pub struct SimArgs {
     /// Nav2 `min_approach_linear_velocity`, m/s.
     #[arg(long, default_value_t = Controller::default().min_approach_linear_velocity, allow_negative_numbers = true, help_heading = "Physics controller")]
     pub min_approach_linear_velocity: f64,
+    /// Time constant of the speed command's filter, seconds: the commanded speed moves
+    /// toward what the regulations ask at (target − speed) / this per second (within the
+    /// acceleration limit), the braking limits looking this far ahead, so the command
+    /// follows them continuously instead of toggling at the full acceleration each step.
+    /// Default: unset, the step-by-step regulation the committed results were measured
+    /// with (0.1 s is the smooth setting `results/command_smoothness.md` measures).
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        help_heading = "Physics controller"
+    )]
+    pub speed_smoothing_time: Option<f64>,
     /// Safety plans: clearance beyond D_s the controller's predicted run must prove,
     /// covering the kinematic-vs-physics gap, metres.
     #[arg(
@@ -636,6 +654,7 @@ impl SimArgs {
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,
+            max_angular_accel: self.max_angular_accel,
         };
         let controller = Controller {
             steering: self.steering,
@@ -652,6 +671,7 @@ impl SimArgs {
             approach_velocity_scaling_dist: self.approach_velocity_scaling_dist,
             min_approach_linear_velocity: self.min_approach_linear_velocity,
             fixed_heading: self.fixed_heading,
+            speed_smoothing_time: self.speed_smoothing_time,
             ..Controller::default()
         };
         let (mut robot, mut controller) = (robot, controller);

@@ -126,6 +126,7 @@ impl PhysicsScene {
             position: Point::new(t.x as f64, t.y as f64),
             theta: b.rotation().angle() as f64,
             velocity: crate::geom::Vector::new(v.x as f64, v.y as f64),
+            omega: b.angvel() as f64,
         }
     }
 

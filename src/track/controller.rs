@@ -58,6 +58,9 @@ crate::params::named_enum!(HeadingMode {
     "fixed" => HeadingMode::Fixed,
 });
 
+/// Largest speed-filter time constant accepted, seconds.
+pub const MAX_SMOOTHING_TIME: f64 = 10.0;
+
 /// How far before a stop of a planned-heading path the robot turns to the next leg's
 /// heading, metres: progress only comes within a hair of a vertex.
 const PLANNED_LEAD: f64 = 0.003;
@@ -120,6 +123,16 @@ pub struct Controller {
     /// Default `None`: the direction from start to goal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_heading: Option<f64>,
+    /// Time constant of the speed command's filter, seconds: the commanded speed moves
+    /// toward the regulated target at (target − speed) / this per second, within the
+    /// acceleration limit, and the braking limits are taken this far ahead of the robot
+    /// (so the lag of the filter does not carry it past a braking curve). The target
+    /// is then followed continuously: a step-by-step law toggles between the full
+    /// acceleration and the full deceleration wherever a regulation depends on the speed
+    /// it commands. Default `None`: the step-by-step law, as the committed results were
+    /// measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_smoothing_time: Option<f64>,
 }
 
 impl Default for Controller {
@@ -145,6 +158,7 @@ impl Default for Controller {
             goal_tolerance: 0.05,
             creep_speed: 0.02,
             fixed_heading: None,
+            speed_smoothing_time: None,
         }
     }
 }
@@ -191,6 +205,9 @@ impl std::fmt::Debug for Controller {
             .field("creep_speed", &self.creep_speed);
         if let Some(h) = &self.fixed_heading {
             d.field("fixed_heading", h);
+        }
+        if let Some(t) = &self.speed_smoothing_time {
+            d.field("speed_smoothing_time", t);
         }
         d.finish()
     }
@@ -240,6 +257,16 @@ impl Controller {
             }
         }
         non_negative("lookahead_time", self.lookahead_time)?;
+        if let Some(t) = self.speed_smoothing_time {
+            positive("speed_smoothing_time", t)?;
+            if t > MAX_SMOOTHING_TIME {
+                return Err(ParamError::new(
+                    "speed_smoothing_time",
+                    t,
+                    "must be at most 10 s (a slower filter never reaches its target)",
+                ));
+            }
+        }
         positive("lateral_gain", self.lateral_gain)?;
         positive("heading_gain", self.heading_gain)?;
         positive("heading_preview", self.heading_preview)?;
@@ -319,29 +346,95 @@ impl Controller {
 
     /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
     /// planned-heading path, and every curvature within braking reach ahead.
-    fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
+    /// `lead` shortens every braking distance: the smoothed speed law brakes as if it
+    /// were that much further along (0 for the step-by-step law).
+    fn speed_limit(
+        &self,
+        track: &TrackPath,
+        st: &State,
+        s: f64,
+        lead: f64,
+        ctx: &TrackContext,
+    ) -> f64 {
         let r = ctx.robot;
-        let goal = *track.points().last().unwrap_or(&st.position);
-        let remaining = (track.length() - s).max((goal - st.position).norm());
         let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
-        let mut v_lim = r.max_speed.min(braking_speed_limit(
-            0.0,
-            remaining - self.goal_tolerance * 0.5,
-            r.max_accel,
-        ));
-        if let Some(stop) = self.planned_stop(track, s) {
-            let to_turn = stop - PLANNED_LEAD - s;
-            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, r.max_accel));
-        }
+        let mut v_lim = self.stop_limit(track, st, s, lead, ctx);
         let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel)
             + self.lookahead_distance(st.velocity.norm());
         for (sk, kappa) in track.curvatures(s, s + reach) {
             // A creep floor: a corner with (numerically) infinite curvature must still be
             // passed; the heading alignment stops translation while the body turns there.
             let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel).max(self.creep_speed);
-            v_lim = v_lim.min(braking_speed_limit(v_k, sk - s, r.max_accel));
+            v_lim = v_lim.min(braking_speed_limit(v_k, sk - s - lead, r.max_accel));
         }
         v_lim
+    }
+
+    /// The robot's speed limit and the braking limits of the goal and of the next stop
+    /// of a planned-heading path, their distances shortened by `lead`.
+    fn stop_limit(
+        &self,
+        track: &TrackPath,
+        st: &State,
+        s: f64,
+        lead: f64,
+        ctx: &TrackContext,
+    ) -> f64 {
+        let r = ctx.robot;
+        let goal = *track.points().last().unwrap_or(&st.position);
+        let remaining = (track.length() - s).max((goal - st.position).norm());
+        let mut v_lim = r.max_speed.min(braking_speed_limit(
+            0.0,
+            remaining - self.goal_tolerance * 0.5 - lead,
+            r.max_accel,
+        ));
+        if let Some(stop) = self.planned_stop(track, s) {
+            let to_turn = stop - PLANNED_LEAD - s - lead;
+            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, r.max_accel));
+        }
+        v_lim
+    }
+
+    /// The smoothed speed law: the command's speed moves from the current speed toward
+    /// the regulated `desired` velocity's speed as a first-order filter of time constant
+    /// `tau` (within the acceleration limit), and never above `hard` (the unshortened
+    /// braking limits of the goal and the stops). The direction stays the desired one
+    /// (the current one when the target is a stop).
+    fn smooth_speed(
+        &self,
+        desired: Vector,
+        st: &State,
+        tau: f64,
+        hard: f64,
+        ctx: &TrackContext,
+    ) -> Vector {
+        let (target, now) = (desired.norm(), st.velocity.norm());
+        let step = ((target - now) * (ctx.dt / tau).min(1.0))
+            .clamp(-ctx.robot.max_accel * ctx.dt, ctx.robot.max_accel * ctx.dt);
+        let speed = (now + step).min(hard).max(0.0);
+        if target > 1e-12 {
+            desired * (speed / target)
+        } else if now > 1e-12 {
+            st.velocity * (speed / now)
+        } else {
+            Vector::zeros()
+        }
+    }
+
+    /// The turn rate toward `target` heading: the proportional law within the turn-rate
+    /// limit and, with an angular acceleration limit α, also within √(α·|error|) (so it
+    /// can stop turning at the target decelerating at α/2, not overshoot it) and within
+    /// α·dt of the current turn rate.
+    fn turn_rate(&self, st: &State, target: f64, ctx: &TrackContext) -> f64 {
+        let r = ctx.robot;
+        let w = heading_rate(st.theta, target, self.heading_gain, r.max_turn_rate);
+        match r.max_angular_accel {
+            Some(a) => {
+                let cap = (a * wrap_angle(target - st.theta).abs()).sqrt();
+                r.reachable_turn_rate(st.omega, w.clamp(-cap, cap), ctx.dt)
+            }
+            None => w,
+        }
     }
 
     /// The heading the long axis turns toward.
@@ -461,7 +554,10 @@ pub fn pursuit_curvature(travel: Vector, d: Vector) -> f64 {
 impl Tracker for Controller {
     fn command(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> Command {
         let r = ctx.robot;
-        let mut v_lim = self.speed_limit(track, st, s, ctx);
+        let lead = self
+            .speed_smoothing_time
+            .map_or(0.0, |tau| st.velocity.norm() * tau);
+        let mut v_lim = self.speed_limit(track, st, s, lead, ctx);
         let target_heading = self.target_heading(track, st, s, ctx);
         // Turn (nearly) in place when the heading is far off, so the body never travels
         // rotated much away from the tangent (e.g. leaving a cusp); on a planned-heading
@@ -472,10 +568,14 @@ impl Tracker for Controller {
         } else if self.heading == HeadingMode::Planned {
             v_lim *= heading_speed_scale(error, 0.2 * self.align_start, self.align_start);
         }
-        let desired = self.steer(track, st, s, v_lim, ctx);
+        let mut desired = self.steer(track, st, s, v_lim, ctx);
+        if let Some(tau) = self.speed_smoothing_time {
+            let hard = self.stop_limit(track, st, s, 0.0, ctx);
+            desired = self.smooth_speed(desired, st, tau, hard, ctx);
+        }
         Command {
             velocity: limit_accel(st.velocity, desired, r.max_accel, ctx.dt),
-            omega: heading_rate(st.theta, target_heading, self.heading_gain, r.max_turn_rate),
+            omega: self.turn_rate(st, target_heading, ctx),
         }
     }
 

@@ -21,6 +21,7 @@ impl Kinematic {
                 position,
                 theta,
                 velocity: Vector::zeros(),
+                omega: 0.0,
             },
             dt,
         }
@@ -36,6 +37,7 @@ impl Plant for Kinematic {
         self.state.position += cmd.velocity * self.dt;
         self.state.theta = super::wrap_angle(self.state.theta + cmd.omega * self.dt);
         self.state.velocity = cmd.velocity;
+        self.state.omega = cmd.omega;
     }
 }
 

@@ -17,6 +17,7 @@ mod controller;
 pub mod kinematic;
 mod path;
 mod regulation;
+pub mod smoothness;
 
 pub use controller::{pursuit_curvature, Controller, HeadingMode, Steering};
 pub use path::TrackPath;
@@ -117,6 +118,8 @@ pub struct State {
     pub theta: f64,
     /// Linear velocity (world frame), m/s.
     pub velocity: Vector,
+    /// Turn rate, rad/s (what an angular acceleration limit starts from).
+    pub omega: f64,
 }
 
 /// A velocity command: world-frame linear velocity and turn rate.
@@ -261,8 +264,12 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         theta0: tracker.start_heading(track),
     };
     // Each stop of a planned-heading path costs up to a brake, half a turn and a start.
-    let per_stop =
+    let mut per_stop =
         2.0 * robot.max_speed / robot.max_accel + std::f64::consts::PI / robot.max_turn_rate + 1.0;
+    if let Some(a) = robot.max_angular_accel {
+        // Reaching the turn rate and giving it up again.
+        per_stop += 2.0 * robot.max_turn_rate / a;
+    }
     let time_limit = harness.time_factor * track.length() / robot.max_speed
         + harness.time_margin
         + harness.time_factor * per_stop * track.stop_count() as f64;
@@ -291,7 +298,12 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         if t - best_t > harness.stall_time {
             return Outcome::Stalled;
         }
-        let cmd = tracker.command(track, &st, s, &ctx);
+        let mut cmd = tracker.command(track, &st, s, &ctx);
+        // The base's angular acceleration limit holds for any tracker, in the prediction
+        // and in physics alike (the default tracker already asks within it).
+        if robot.max_angular_accel.is_some() {
+            cmd.omega = robot.reachable_turn_rate(st.omega, cmd.omega, dt);
+        }
         plant.step(&cmd);
         let after = plant.state();
         // The robot is near its progress: measured there first, the 0.5 m behind it
