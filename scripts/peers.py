@@ -7,6 +7,9 @@ Peers, each used when installed and skipped with a message when not:
   * C++ OMPL RRTConnect (Debian: `apt-get install libompl-dev g++`), compiled here from
     scripts/peers/ompl_rrtconnect.cpp, planning on the inflated grid that `smoothpath bench
     plan --grid-out` writes, with the same start/goal pairs;
+  * C++ OMPL RRTConnect over SE2StateSpace (scripts/peers/ompl_se2.cpp), the 0.5 m × 0.3 m
+    rectangle checked exactly against the map's cells keeping the safety pipeline's 0.07 m,
+    on the safety pipeline's pairs;
   * OpenCV `dilate` and `distanceTransform` (`pip install opencv-python-headless`) on the
     obstacle grids that `smoothpath bench stages --maps-out` times.
 Our own targets (no peer) come from the same run: the safety pipeline's plan time, the
@@ -52,15 +55,16 @@ def rel(path):
     return os.path.relpath(path, ROOT)
 
 
-def ompl_binary(tmp):
-    """Compiles the OMPL peer; None (with the reason) when OMPL or g++ is missing."""
+def ompl_binary(tmp, name="ompl_rrtconnect"):
+    """Compiles an OMPL peer (scripts/peers/NAME.cpp); None (with the reason) when OMPL or
+    g++ is missing."""
     inc = "/usr/include/ompl-1.5"
     if shutil.which("g++") is None:
         return None, "g++ not found"
     if not os.path.isdir(inc):
         return None, f"{inc} not found (apt-get install libompl-dev)"
-    out = os.path.join(tmp, "ompl_rrtconnect")
-    src = os.path.join(ROOT, "scripts", "peers", "ompl_rrtconnect.cpp")
+    out = os.path.join(tmp, name)
+    src = os.path.join(ROOT, "scripts", "peers", name + ".cpp")
     r = subprocess.run(
         ["g++", "-O3", "-DNDEBUG", "-std=c++17", f"-I{inc}", "-I/usr/include/eigen3",
          src, "-o", out, "-lompl"],
@@ -117,6 +121,99 @@ def rrt(world, tmp, n_pairs, repeat, ompl, rows, record):
                  "smoothpath bench plan --world %s --pairs PAIRS --repeat 1 --max-iterations "
                  "100000000 --time-limit 1 --grid-out GRID; ompl_rrtconnect GRID PAIRS.txt 1 0.4 "
                  "1.0 (× %d, alternating)" % (world, repeat), note))
+
+
+def read_png_grey(path):
+    """An 8-bit grey, non-interlaced PNG (the built-in worlds' `worlds/*.png`) as its
+    width, height and rows of bytes, read with the standard library alone."""
+    import struct
+    import zlib
+    b = open(path, "rb").read()
+    if b[:8] != b"\x89PNG\r\n\x1a\n":
+        raise ValueError(f"{path}: not a PNG")
+    pos, idat, hdr = 8, b"", None
+    while pos < len(b):
+        (n,) = struct.unpack(">I", b[pos:pos + 4])
+        kind, data = b[pos + 4:pos + 8], b[pos + 8:pos + 8 + n]
+        pos += 12 + n
+        if kind == b"IHDR":
+            hdr = struct.unpack(">IIBBBBB", data)
+        elif kind == b"IDAT":
+            idat += data
+    w, h, depth, ctype, _, _, interlace = hdr
+    if (depth, ctype, interlace) != (8, 0, 0):
+        raise ValueError(f"{path}: not an 8-bit grey non-interlaced PNG")
+    raw, rows, prev = zlib.decompress(idat), [], bytearray(w)
+    for j in range(h):
+        f, line = raw[j * (w + 1)], bytearray(raw[j * (w + 1) + 1:(j + 1) * (w + 1)])
+        for i in range(w):
+            (a, c), up = (line[i - 1], prev[i - 1]) if i else (0, 0), prev[i]
+            if f == 1:
+                line[i] = (line[i] + a) & 255
+            elif f == 2:
+                line[i] = (line[i] + up) & 255
+            elif f == 3:
+                line[i] = (line[i] + (a + up) // 2) & 255
+            elif f == 4:
+                p = a + up - c
+                pa, pb, pc = abs(p - a), abs(p - up), abs(p - c)
+                line[i] = (line[i] + (a if pa <= pb and pa <= pc else up if pb <= pc else c)) & 255
+        rows.append(bytes(line))
+        prev = line
+    return w, h, rows
+
+
+def obstacle_pgm(world, out):
+    """The built-in world's uninflated cells as the peers' grid PGM (0 = blocked: occupied
+    or unknown, by map_server's trinary thresholds in `worlds/<world>.yaml`: free below
+    0.196), with its resolution and origin (0.02 m, (0, 0))."""
+    w, h, rows = read_png_grey(os.path.join(ROOT, "worlds", world + ".png"))
+    px = bytes(255 if (255 - v) / 255 < 0.196 else 0 for r in rows for v in r)
+    with open(out, "wb") as f:
+        f.write(b"P5\n# resolution 0.02 origin 0 0\n%d %d\n255\n" % (w, h) + px)
+
+
+def safety_se2(tmp, repeat, ompl_se2, rows, record):
+    """The safety pipeline beside C++ OMPL RRTConnect over SE2StateSpace on the same pairs
+    (those `safety` planned): OMPL's time to its first solution (unsmoothed, unverified)
+    with the rectangle checked exactly against the map's cells, keeping the same 0.07 m
+    (D_s + tracking tolerance), in `repeat` rounds; ours is `safety`'s plan time."""
+    for world in WORLDS:
+        d = os.path.join(tmp, world + "_safety")
+        b = record[f"safety_{world}"]
+        ours = b["stages"]["total"]["median_us"]
+        ours_solved = b["pairs"] * b["repeat"] - b["failures"]
+        if not ompl_se2:
+            rows.append((f"safety pipeline vs OMPL SE(2) RRTConnect, {world}",
+                         "≤ 0.5× OMPL's first solution, solved ≥ OMPL's", ours / 1000, "ms",
+                         None, None, False, "—", "OMPL not installed (apt-get install libompl-dev g++)"))
+            continue
+        grid = os.path.join(d, "obstacles.pgm")
+        obstacle_pgm(world, grid)
+        txt = os.path.join(d, "pairs.txt")
+        with open(txt, "w") as f:
+            for p in json.load(open(os.path.join(d, "pairs.json")))["pairs"]:
+                f.write("%r %r %r %r\n" % (p["start"][0], p["start"][1], p["goal"][0], p["goal"][1]))
+        medians, solved, tried = [], 0, 0
+        for _ in range(repeat):
+            o = json.loads(run([ompl_se2, grid, txt, "0.07", "1.0", "0.4", "0.01"]))
+            if o["times_us"]:
+                medians.append(statistics.median(o["times_us"]))
+            solved += o["solved"]
+            tried += o["pairs"]
+        peer = statistics.median(medians) if medians else None
+        record[f"ompl_se2_{world}"] = {"round_medians_us": medians, "solved": solved, "tried": tried}
+        ratio = ours / peer if peer else None
+        ok = ratio is not None and ratio <= 0.5 and ours_solved * tried >= solved * b["pairs"] * b["repeat"]
+        rows.append((f"safety pipeline vs OMPL SE(2) RRTConnect, {world} ({b['pairs']} pairs)",
+                     "≤ 0.5× OMPL's first solution, solved ≥ OMPL's", ours / 1000, "ms",
+                     peer / 1000 if peer else None, ratio, ok,
+                     f"smoothpath bench plan --world {world} --pairs PAIRS --repeat {repeat} --safety 0.05; "
+                     f"ompl_se2 OBSTACLES.pgm PAIRS.txt 0.07 1.0 0.4 0.01 (× {repeat})",
+                     f"solved: ours {ours_solved}/{b['pairs'] * b['repeat']}, OMPL {solved}/{tried} "
+                     "(1 s each; its ends: every 1° heading keeping 0.07 m, so an end no heading "
+                     "fits is not tried); OMPL's states exact as ours, its motions sampled every "
+                     "0.01 of SE(2) distance where ours are proven; ours smooths and verifies too"))
 
 
 def opencv_times(pgm, repeat, threads):
@@ -326,6 +423,11 @@ def main():
     print("done: stages", file=sys.stderr)
     safety(tmp, a.pairs, a.repeat, rows, record)
     print("done: safety pipeline", file=sys.stderr)
+    ompl_se2, why = ompl_binary(tmp, "ompl_se2")
+    if why:
+        print(f"SKIP OMPL SE(2): {why}", file=sys.stderr)
+    safety_se2(tmp, a.repeat, ompl_se2, rows, record)
+    print("done: OMPL SE(2) beside the safety pipeline", file=sys.stderr)
     nearest(rows, record)
     cold_plan(tmp, rows, record)
     trials_1000(tmp, rows, record)

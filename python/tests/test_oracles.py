@@ -245,7 +245,8 @@ def test_an_angular_acceleration_limit_holds_in_physics():
         run = sp.Simulation(world, robot, sp.Controller(speed_smoothing_time=0.1)).follow(plan.raw)
         assert sp.Controller(speed_smoothing_time=0.1).to_dict()["speed_smoothing_time"] == 0.1
         t = run.trajectory
-        w = np.diff(np.unwrap(t[:, 3])) / run.dt
-        peaks.append(float(np.max(np.abs(np.diff(w))) / run.dt))
+        dt = float(t[1, 0] - t[0, 0])
+        w = np.diff(np.unwrap(t[:, 3])) / dt
+        peaks.append(float(np.max(np.abs(np.diff(w))) / dt))
         assert run.reached_goal
     assert peaks[0] > 100.0 and peaks[1] <= 3.21, peaks
