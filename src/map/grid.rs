@@ -2,15 +2,24 @@
 
 use crate::geom::{floor_i64, Point};
 
-/// State of one map cell, as map_server classifies it.
+/// State of one map cell, as map_server classifies it. One byte each (free 0, occupied 1,
+/// unknown 2, the bytes the world hash is defined on), so a map's cells are read eight
+/// at a time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Cell {
     /// p < free_thresh.
-    Free,
+    Free = 0,
     /// p > occupied_thresh.
-    Occupied,
+    Occupied = 1,
     /// Neither; treated as an obstacle everywhere in this crate.
-    Unknown,
+    Unknown = 2,
+}
+
+/// Eight cells as the little-endian word of their bytes (cell `k` → byte `k`).
+#[inline]
+pub(crate) fn cell_word(c: &[Cell; 8]) -> u64 {
+    u64::from_le_bytes(c.map(|c| c as u8))
 }
 
 /// A map as loaded: tri-state cells plus the frame. Row 0 is the bottom row.
@@ -51,16 +60,34 @@ impl OccupancyMap {
         (i < self.width && j < self.height).then(|| self.cells[j * self.width + i])
     }
 
-    /// The obstacle grid: occupied and unknown cells are blocked.
+    /// The obstacle grid: occupied and unknown cells are blocked. Eight cells a word:
+    /// a cell's byte is 0 exactly when it is free, so `b | b >> 1` has bit 0 set
+    /// exactly for the blocked ones (a cold `plan` spent 0.2 ms here one cell at a time).
     pub fn obstacles(&self) -> Grid {
-        Grid::from_cells(
-            self.width,
-            self.height,
-            self.resolution,
-            self.origin,
-            &self.cells,
-            |c| *c != Cell::Free,
-        )
+        assert_eq!(
+            Some(self.cells.len()),
+            self.width.checked_mul(self.height),
+            "grid size mismatch"
+        );
+        let w = self.width;
+        let mut g = Grid::empty(w, self.height, self.resolution, self.origin);
+        for j in 0..self.height {
+            let row = &self.cells[j * w..(j + 1) * w];
+            for (word, chunk) in g.row_mut(j).iter_mut().zip(row.chunks(64)) {
+                let mut bits = 0u64;
+                let mut groups = chunk.chunks_exact(8);
+                for (k, group) in groups.by_ref().enumerate() {
+                    let x = cell_word(group.try_into().expect("eight cells"));
+                    bits |= gather8((x | x >> 1) & 0x0101_0101_0101_0101) << (8 * k);
+                }
+                let done = chunk.len() / 8 * 8;
+                for (k, c) in groups.remainder().iter().enumerate() {
+                    bits |= ((*c != Cell::Free) as u64) << (done + k);
+                }
+                *word = bits;
+            }
+        }
+        g
     }
 
     /// Counts of (free, occupied, unknown) cells.
@@ -575,6 +602,32 @@ mod pack_tests {
         for bits in 0u64..256 {
             let bytes: [u8; 8] = std::array::from_fn(|k| ((bits >> k) & 1) as u8);
             assert_eq!(gather8(u64::from_le_bytes(bytes)), bits);
+        }
+    }
+
+    /// A map's obstacle grid against cell-by-cell `set`: occupied and unknown blocked,
+    /// free not (widths around word and byte-group boundaries).
+    #[test]
+    fn the_obstacle_grid_blocks_exactly_the_cells_not_free() {
+        let mut rng = crate::rng::Rng::new(10, 0);
+        for width in [1, 3, 7, 8, 9, 63, 64, 65, 71, 130] {
+            let height = 5;
+            let cells: Vec<Cell> = (0..width * height)
+                .map(|_| [Cell::Free, Cell::Occupied, Cell::Unknown][rng.below(3) as usize])
+                .collect();
+            let map = OccupancyMap {
+                name: "t".into(),
+                width,
+                height,
+                resolution: 0.1,
+                origin: Point::new(1.0, -2.0),
+                cells: cells.clone(),
+            };
+            let mut want = Grid::empty(width, height, 0.1, Point::new(1.0, -2.0));
+            for (k, c) in cells.iter().enumerate() {
+                want.set((k % width) as i64, (k / width) as i64, *c != Cell::Free);
+            }
+            assert_eq!(map.obstacles(), want, "width {width}");
         }
     }
 

@@ -27,23 +27,24 @@ pub fn world_hash(map: &OccupancyMap) -> String {
 }
 
 /// FNV-1a continued from `h` over the cells' bytes, without the byte-at-a-time chain
-/// over free space: a zero byte only multiplies by the prime, so a run of n free cells
-/// is one multiplication by prime^n (the same hash; a cold `plan` hashed its map one
-/// serial multiply per cell).
+/// over free space: a zero byte only multiplies by the prime, so eight free cells are
+/// one multiplication by prime⁸ (the same hash; a cold `plan` hashed its map one serial
+/// multiply per cell, then one search per run of free cells: 0.2 ms on a 500² map).
 fn fnv1a_cells(mut h: u64, cells: &[Cell]) -> u64 {
-    let mut i = 0;
-    while i < cells.len() {
-        let n = cells[i..]
-            .iter()
-            .position(|c| *c != Cell::Free)
-            .unwrap_or(cells.len() - i);
-        if n > 0 {
-            h = h.wrapping_mul(prime_pow(n as u64));
-            i += n;
+    let p8 = prime_pow(8);
+    let mut groups = cells.chunks_exact(8);
+    for group in groups.by_ref() {
+        let group: &[Cell; 8] = group.try_into().expect("eight cells");
+        if super::grid::cell_word(group) == 0 {
+            h = h.wrapping_mul(p8);
         } else {
-            h = (h ^ cells[i] as u64).wrapping_mul(FNV_PRIME);
-            i += 1;
+            for c in group {
+                h = (h ^ *c as u64).wrapping_mul(FNV_PRIME);
+            }
         }
+    }
+    for c in groups.remainder() {
+        h = (h ^ *c as u64).wrapping_mul(FNV_PRIME);
     }
     h
 }
