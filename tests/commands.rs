@@ -111,12 +111,13 @@ fn the_smoothed_speed_law_follows_the_regulation_without_chatter() {
         smooth.dt,
     );
     // The step-by-step law reverses its acceleration about 20 times a second here, at
-    // the full ±1 m/s² (a jerk of 200 m/s³); the filtered one a few times in the run.
+    // the full ±1 m/s² (a jerk of 200 m/s³); the filtered one about once a second.
     eprintln!("step-by-step {m0:?}\nsmoothed {m1:?}");
     assert!(m0.reversals_per_second() > 15.0, "{m0:?}");
     assert!(m0.peak_jerk > 190.0, "{m0:?}");
     assert!(m1.reversals_per_second() < 1.5, "{m1:?}");
-    assert!(m1.peak_jerk < 60.0, "{m1:?}");
+    // The filter's jerk bound, a_max / τ = 10 m/s³, holds on this run (f32 velocities).
+    assert!(m1.peak_jerk <= 10.05, "{m1:?}");
     assert!(m1.peak_angular_accel <= 3.21, "{m1:?}");
     // Smooth is not slow: the goal within 10 % of the toggled run's time.
     let (t0, t1) = (toggled.time_to_goal.unwrap(), smooth.time_to_goal.unwrap());

@@ -616,11 +616,12 @@ pub struct SimArgs {
     #[arg(long, default_value_t = Controller::default().min_approach_linear_velocity, allow_negative_numbers = true, help_heading = "Physics controller")]
     pub min_approach_linear_velocity: f64,
     /// Time constant of the speed command's filter, seconds: the commanded speed moves
-    /// toward what the regulations ask at (target − speed) / this per second (within the
-    /// acceleration limit), the braking limits looking this far ahead, so the command
-    /// follows them continuously instead of toggling at the full acceleration each step.
-    /// Default: unset, the step-by-step regulation the committed results were measured
-    /// with (0.1 s is the smooth setting `results/command_smoothness.md` measures).
+    /// toward what the regulations ask at (target − speed) / this per second, with a jerk
+    /// of at most --max-accel / this, and brakes at a constant deceleration to each limit
+    /// ahead (under the step-by-step law's limit), so the command follows the regulation
+    /// instead of toggling at the full acceleration each step. Default: unset, the
+    /// step-by-step regulation the committed results were measured with (0.1 s is the
+    /// smooth setting `results/command_smoothness.md` measures).
     #[arg(
         long,
         allow_negative_numbers = true,

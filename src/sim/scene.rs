@@ -25,6 +25,8 @@ pub struct PhysicsScene {
     robot_collider: ColliderHandle,
     robot: Robot,
     index: ObstacleIndex,
+    /// The body's linear velocity one period before (zero at the start), f64.
+    previous_velocity: crate::geom::Vector,
 }
 
 fn v2(x: f64, y: f64) -> Vector {
@@ -109,6 +111,7 @@ impl PhysicsScene {
             robot_collider,
             robot: robot.clone(),
             index: ObstacleIndex::build(obstacles),
+            previous_velocity: crate::geom::Vector::zeros(),
         }
     }
 
@@ -127,12 +130,15 @@ impl PhysicsScene {
             theta: b.rotation().angle() as f64,
             velocity: crate::geom::Vector::new(v.x as f64, v.y as f64),
             omega: b.angvel() as f64,
+            previous_velocity: self.previous_velocity,
         }
     }
 
     /// Applies a world-frame velocity command and advances one step.
     pub fn step(&mut self, vx: f64, vy: f64, omega: f64) {
         let b = &mut self.world.bodies[self.robot_body];
+        let v = b.linvel();
+        self.previous_velocity = crate::geom::Vector::new(v.x as f64, v.y as f64);
         b.set_linvel(v2(vx, vy), true);
         b.set_angvel(omega as f32, true);
         self.world.step();

@@ -123,14 +123,15 @@ pub struct Controller {
     /// Default `None`: the direction from start to goal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_heading: Option<f64>,
-    /// Time constant of the speed command's filter, seconds: the commanded speed moves
-    /// toward the regulated target at (target − speed) / this per second, within the
-    /// acceleration limit, and the braking limits are taken this far ahead of the robot
-    /// (so the lag of the filter does not carry it past a braking curve). The target
-    /// is then followed continuously: a step-by-step law toggles between the full
-    /// acceleration and the full deceleration wherever a regulation depends on the speed
-    /// it commands. Default `None`: the step-by-step law, as the committed results were
-    /// measured.
+    /// Time constant of the speed command's filter, seconds. The commanded speed moves
+    /// toward the regulated target at (target − speed) / this per second, its
+    /// acceleration changing by at most a_max·dt / this a step (a jerk of a_max / this).
+    /// Braking is a constant deceleration to each speed limit ahead (goal, stop,
+    /// curvature), started once it needs half the acceleration limit, under the
+    /// step-by-step law's limit as a hard cap. The target is then followed
+    /// continuously: the step-by-step law toggles between the full acceleration and the
+    /// full deceleration wherever a regulation depends on the speed it commands.
+    /// Default `None`: the step-by-step law, as the committed results were measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_smoothing_time: Option<f64>,
 }
@@ -346,72 +347,106 @@ impl Controller {
 
     /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
     /// planned-heading path, and every curvature within braking reach ahead.
-    /// `lead` shortens every braking distance: the smoothed speed law brakes as if it
-    /// were that much further along (0 for the step-by-step law).
-    fn speed_limit(
+    fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
+        let a = ctx.robot.max_accel;
+        let mut v_lim = ctx.robot.max_speed;
+        self.speed_targets(track, st, s, ctx, |v_k, d| {
+            v_lim = v_lim.min(braking_speed_limit(v_k, d, a));
+        });
+        v_lim
+    }
+
+    /// Every speed the robot must be down to at a distance ahead, as `(speed, distance)`:
+    /// 0 at the goal (less half the tolerance), the creep speed at the next stop of a
+    /// planned-heading path, and each curvature's limit within braking reach.
+    fn speed_targets(
         &self,
         track: &TrackPath,
         st: &State,
         s: f64,
-        lead: f64,
         ctx: &TrackContext,
-    ) -> f64 {
+        mut each: impl FnMut(f64, f64),
+    ) {
         let r = ctx.robot;
+        let goal = *track.points().last().unwrap_or(&st.position);
+        let remaining = (track.length() - s).max((goal - st.position).norm());
+        each(0.0, remaining - self.goal_tolerance * 0.5);
+        if let Some(stop) = self.planned_stop(track, s) {
+            each(self.creep_speed, stop - PLANNED_LEAD - s);
+        }
         let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
-        let mut v_lim = self.stop_limit(track, st, s, lead, ctx);
         let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel)
             + self.lookahead_distance(st.velocity.norm());
         for (sk, kappa) in track.curvatures(s, s + reach) {
             // A creep floor: a corner with (numerically) infinite curvature must still be
             // passed; the heading alignment stops translation while the body turns there.
             let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel).max(self.creep_speed);
-            v_lim = v_lim.min(braking_speed_limit(v_k, sk - s - lead, r.max_accel));
+            each(v_k, sk - s);
         }
-        v_lim
     }
 
-    /// The robot's speed limit and the braking limits of the goal and of the next stop
-    /// of a planned-heading path, their distances shortened by `lead`.
-    fn stop_limit(
+    /// The smoothed law's braking: the constant deceleration (m/s², negative) that
+    /// brings the speed down to each target exactly at its distance, the strongest of
+    /// them, once it reaches half the acceleration limit (before that the robot need not
+    /// brake yet; braking then starts at a_max/2, not at a_max on the braking curve);
+    /// infinite when no target needs braking yet. Each distance is shortened by what
+    /// the robot covers while its acceleration ramps (at the jerk limit a_max/`tau`)
+    /// from the present one down to −a_max/2, so braking starts early enough to stay
+    /// under the step-by-step law's curve.
+    fn braking_accel(
         &self,
         track: &TrackPath,
         st: &State,
         s: f64,
-        lead: f64,
+        tau: f64,
         ctx: &TrackContext,
     ) -> f64 {
-        let r = ctx.robot;
-        let goal = *track.points().last().unwrap_or(&st.position);
-        let remaining = (track.length() - s).max((goal - st.position).norm());
-        let mut v_lim = r.max_speed.min(braking_speed_limit(
-            0.0,
-            remaining - self.goal_tolerance * 0.5 - lead,
-            r.max_accel,
-        ));
-        if let Some(stop) = self.planned_stop(track, s) {
-            let to_turn = stop - PLANNED_LEAD - s - lead;
-            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, r.max_accel));
+        let (v, a_max) = (st.velocity.norm(), ctx.robot.max_accel);
+        let last = (v - st.previous_velocity.norm()) / ctx.dt;
+        let ramp = v * tau * (last.max(0.0) / a_max + 0.5);
+        let mut need = 0.0f64;
+        self.speed_targets(track, st, s, ctx, |v_k, d| {
+            if v > v_k {
+                let d = d - ramp;
+                let a = if d > 1e-9 {
+                    (v_k * v_k - v * v) / (2.0 * d)
+                } else {
+                    -a_max
+                };
+                need = need.min(a);
+            }
+        });
+        if need <= -0.5 * a_max {
+            need
+        } else {
+            f64::INFINITY
         }
-        v_lim
     }
 
-    /// The smoothed speed law: the command's speed moves from the current speed toward
-    /// the regulated `desired` velocity's speed as a first-order filter of time constant
-    /// `tau` (within the acceleration limit), and never above `hard` (the unshortened
-    /// braking limits of the goal and the stops). The direction stays the desired one
+    /// The smoothed speed law. The command's speed moves from the current speed toward
+    /// the `desired` velocity's speed (the regulations without the braking limits) as a
+    /// first-order filter of time constant `tau`, and brakes at `brake` when that is
+    /// stronger (see [`Self::braking_accel`]); its acceleration changes by at most
+    /// a_max·dt/τ a step (a jerk of a_max/τ) and stays within ±a_max; and the speed never
+    /// exceeds `hard`, the step-by-step law's limit. The direction stays the desired one
     /// (the current one when the target is a stop).
     fn smooth_speed(
         &self,
         desired: Vector,
         st: &State,
-        tau: f64,
-        hard: f64,
+        (tau, brake, hard): (f64, f64, f64),
         ctx: &TrackContext,
     ) -> Vector {
         let (target, now) = (desired.norm(), st.velocity.norm());
-        let step = ((target - now) * (ctx.dt / tau).min(1.0))
-            .clamp(-ctx.robot.max_accel * ctx.dt, ctx.robot.max_accel * ctx.dt);
-        let speed = (now + step).min(hard).max(0.0);
+        let (a_max, dt) = (ctx.robot.max_accel, ctx.dt);
+        let last = (now - st.previous_velocity.norm()) / dt;
+        let jerk = a_max * dt / tau;
+        let filter = (target - now) * (dt / tau).min(1.0) / dt;
+        let accel = filter
+            .min(brake)
+            .clamp(last - jerk, last + jerk)
+            .clamp(-a_max, a_max);
+        let speed = (now + accel * dt).min(hard).max(0.0);
         if target > 1e-12 {
             desired * (speed / target)
         } else if now > 1e-12 {
@@ -554,24 +589,34 @@ pub fn pursuit_curvature(travel: Vector, d: Vector) -> f64 {
 impl Tracker for Controller {
     fn command(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> Command {
         let r = ctx.robot;
-        let lead = self
-            .speed_smoothing_time
-            .map_or(0.0, |tau| st.velocity.norm() * tau);
-        let mut v_lim = self.speed_limit(track, st, s, lead, ctx);
+        let v_lim = self.speed_limit(track, st, s, ctx);
+        // The smoothed law leaves braking to its own deceleration, under the step-by-step
+        // law's limit as a hard cap; the filter's target is the robot's speed limit under
+        // the heading and steering regulations.
+        let hard = v_lim;
+        let mut v_target = match self.speed_smoothing_time {
+            Some(_) => r.max_speed,
+            None => v_lim,
+        };
         let target_heading = self.target_heading(track, st, s, ctx);
         // Turn (nearly) in place when the heading is far off, so the body never travels
         // rotated much away from the tangent (e.g. leaving a cusp); on a planned-heading
         // path, translate only once the planned heading is (almost) reached.
         let error = wrap_angle(target_heading - st.theta).abs();
-        if self.follows_tangent(track) {
-            v_lim *= heading_speed_scale(error, self.align_start, self.align_stop);
+        let scale = if self.follows_tangent(track) {
+            heading_speed_scale(error, self.align_start, self.align_stop)
         } else if self.heading == HeadingMode::Planned {
-            v_lim *= heading_speed_scale(error, 0.2 * self.align_start, self.align_start);
+            heading_speed_scale(error, 0.2 * self.align_start, self.align_start)
+        } else {
+            1.0
+        };
+        if self.follows_tangent(track) || self.heading == HeadingMode::Planned {
+            v_target *= scale;
         }
-        let mut desired = self.steer(track, st, s, v_lim, ctx);
+        let mut desired = self.steer(track, st, s, v_target, ctx);
         if let Some(tau) = self.speed_smoothing_time {
-            let hard = self.stop_limit(track, st, s, 0.0, ctx);
-            desired = self.smooth_speed(desired, st, tau, hard, ctx);
+            let brake = self.braking_accel(track, st, s, tau, ctx);
+            desired = self.smooth_speed(desired, st, (tau, brake, hard), ctx);
         }
         Command {
             velocity: limit_accel(st.velocity, desired, r.max_accel, ctx.dt),

@@ -22,6 +22,7 @@ impl Kinematic {
                 theta,
                 velocity: Vector::zeros(),
                 omega: 0.0,
+                previous_velocity: Vector::zeros(),
             },
             dt,
         }
@@ -36,6 +37,7 @@ impl Plant for Kinematic {
     fn step(&mut self, cmd: &Command) {
         self.state.position += cmd.velocity * self.dt;
         self.state.theta = super::wrap_angle(self.state.theta + cmd.omega * self.dt);
+        self.state.previous_velocity = self.state.velocity;
         self.state.velocity = cmd.velocity;
         self.state.omega = cmd.omega;
     }

@@ -120,6 +120,9 @@ pub struct State {
     pub velocity: Vector,
     /// Turn rate, rad/s (what an angular acceleration limit starts from).
     pub omega: f64,
+    /// Linear velocity one control period before (world frame, m/s; zero at the start):
+    /// with the velocity, the acceleration a jerk limit starts from.
+    pub previous_velocity: Vector,
 }
 
 /// A velocity command: world-frame linear velocity and turn rate.
