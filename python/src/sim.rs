@@ -204,6 +204,23 @@ impl PyRun {
         Ok(d.into_any().unbind())
     }
 
+    /// How smooth the run's commands were, measured on the body's recorded headings and
+    /// velocities (`track::smoothness::measure`): a dict of `duration` (s),
+    /// `accel_reversals` (sign changes of the speed's acceleration above 0.05 m/s²),
+    /// `reversals_per_second`, `peak_jerk` (m/s³) and `peak_angular_accel` (rad/s²).
+    fn smoothness(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let poses = self.run.trajectory.as_deref().unwrap_or(&[]);
+        let v: Vec<(f64, f64)> = self.run.telemetry.iter().map(|s| (s.vx, s.vy)).collect();
+        let m = smoothpath::track::smoothness::measure(poses, &v, self.run.dt);
+        let d = PyDict::new(py);
+        d.set_item("duration", m.duration)?;
+        d.set_item("accel_reversals", m.accel_reversals)?;
+        d.set_item("reversals_per_second", m.reversals_per_second())?;
+        d.set_item("peak_jerk", m.peak_jerk)?;
+        d.set_item("peak_angular_accel", m.peak_angular_accel)?;
+        Ok(d.into_any().unbind())
+    }
+
     /// Raises `LimitsBroken` (listing every broken limit) when the run's minimum
     /// clearance is below `min_clearance` metres or it has more than `max_contacts`
     /// contacts; returns None otherwise. A NaN clearance breaks any clearance limit.

@@ -249,4 +249,6 @@ def test_an_angular_acceleration_limit_holds_in_physics():
         w = np.diff(np.unwrap(t[:, 3])) / dt
         peaks.append(float(np.max(np.abs(np.diff(w))) / dt))
         assert run.reached_goal
+        # The binding's measure agrees with the differences taken here.
+        assert abs(run.smoothness()["peak_angular_accel"] - peaks[-1]) < 1e-6
     assert peaks[0] > 100.0 and peaks[1] <= 3.21, peaks
