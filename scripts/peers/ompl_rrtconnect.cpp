@@ -9,11 +9,14 @@
 // space's maximum extent, so it is set to 0.5 cell / extent). smoothpath checks every cell
 // a segment crosses exactly, so OMPL's check is the looser of the two.
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/config.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 #include <ompl/util/Time.h>
+
+#include "grid.h"
 
 #include <cmath>
 #include <cstdio>
@@ -26,43 +29,6 @@
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
-struct Grid {
-    int w = 0, h = 0;
-    double res = 0, ox = 0, oy = 0;
-    std::vector<unsigned char> px;  // image rows, row 0 at the top
-    bool blocked(double x, double y) const {
-        double u = (x - ox) / res, v = (y - oy) / res;
-        if (!(u >= 0 && v >= 0 && u < w && v < h)) return true;
-        int i = (int)std::floor(u), j = (int)std::floor(v);
-        return px[(size_t)(h - 1 - j) * w + i] == 0;
-    }
-};
-
-static bool read_pgm(const char* path, Grid& g) {
-    std::ifstream f(path, std::ios::binary);
-    std::string magic, line;
-    if (!(f >> magic) || magic != "P5") return false;
-    f.get();
-    std::vector<long> nums;
-    while (nums.size() < 3 && std::getline(f, line)) {
-        if (!line.empty() && line[0] == '#') {
-            std::istringstream c(line.substr(1));
-            std::string k1, k2;
-            c >> k1 >> g.res >> k2 >> g.ox >> g.oy;
-            continue;
-        }
-        std::istringstream s(line);
-        long v;
-        while (s >> v) nums.push_back(v);
-    }
-    if (nums.size() < 3 || g.res <= 0) return false;
-    g.w = (int)nums[0];
-    g.h = (int)nums[1];
-    g.px.resize((size_t)g.w * g.h);
-    f.read((char*)g.px.data(), (std::streamsize)g.px.size());
-    return (size_t)f.gcount() == g.px.size();
-}
-
 int main(int argc, char** argv) {
     if (argc < 4) {
         std::fprintf(stderr, "usage: %s GRID.pgm PAIRS.txt REPEAT [RANGE_M] [TIME_S]\n", argv[0]);
@@ -73,10 +39,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s: not a smoothpath grid PGM\n", argv[1]);
         return 1;
     }
-    std::ifstream pf(argv[2]);
-    std::vector<std::vector<double>> pairs;
-    double a, b, c, d;
-    while (pf >> a >> b >> c >> d) pairs.push_back({a, b, c, d});
+    auto pairs = read_pairs(argv[2]);
     int repeat = std::atoi(argv[3]);
     double range = argc > 4 ? std::atof(argv[4]) : 0.4;
     double limit = argc > 5 ? std::atof(argv[5]) : 1.0;
@@ -126,9 +89,9 @@ int main(int argc, char** argv) {
             }
         }
     }
-    std::printf("{\"peer\": \"OMPL %s RRTConnect\", \"range\": %g, \"pairs\": %zu, \"repeat\": %d, "
+    std::printf("{\"peer\": \"OMPL %d.%d.%d RRTConnect\", \"range\": %g, \"pairs\": %zu, \"repeat\": %d, "
                 "\"solved\": %ld, \"failed\": %ld, \"times_us\": [",
-                OMPL_VERSION, range, pairs.size(), repeat, solved, failed);
+                OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION, range, pairs.size(), repeat, solved, failed);
     for (size_t k = 0; k < times.size(); ++k) std::printf("%s%.3f", k ? "," : "", times[k]);
     std::printf("]}\n");
     return 0;

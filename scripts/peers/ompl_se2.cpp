@@ -23,6 +23,8 @@
 #include <ompl/util/RandomNumbers.h>
 #include <ompl/util/Time.h>
 
+#include "grid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -35,41 +37,6 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 static const double HALF_L = 0.25, HALF_W = 0.15;
-
-struct Grid {
-    int w = 0, h = 0;
-    double res = 0, ox = 0, oy = 0;
-    std::vector<unsigned char> px;  // image rows, row 0 at the top
-    bool blocked(int i, int j) const {
-        if (i < 0 || j < 0 || i >= w || j >= h) return false;  // the edge is measured apart
-        return px[(size_t)(h - 1 - j) * w + i] == 0;
-    }
-};
-
-static bool read_pgm(const char* path, Grid& g) {
-    std::ifstream f(path, std::ios::binary);
-    std::string magic, line;
-    if (!(f >> magic) || magic != "P5") return false;
-    f.get();
-    std::vector<long> nums;
-    while (nums.size() < 3 && std::getline(f, line)) {
-        if (!line.empty() && line[0] == '#') {
-            std::istringstream c(line.substr(1));
-            std::string k1, k2;
-            c >> k1 >> g.res >> k2 >> g.ox >> g.oy;
-            continue;
-        }
-        std::istringstream s(line);
-        long v;
-        while (s >> v) nums.push_back(v);
-    }
-    if (nums.size() < 3 || g.res <= 0) return false;
-    g.w = (int)nums[0];
-    g.h = (int)nums[1];
-    g.px.resize((size_t)g.w * g.h);
-    f.read((char*)g.px.data(), (std::streamsize)g.px.size());
-    return (size_t)f.gcount() == g.px.size();
-}
 
 struct Checker {
     const Grid& g;
@@ -102,7 +69,7 @@ struct Checker {
         double h = 0.5 * g.res;
         for (int j = j0; j <= j1; ++j) {
             for (int i = i0; i <= i1; ++i) {
-                if (!g.blocked(i, j)) continue;
+                if (!g.cell_blocked(i, j, false)) continue;  // the edge is measured apart
                 double mx = g.ox + (i + 0.5) * g.res, my = g.oy + (j + 0.5) * g.res;
                 // Rectangle corners to the cell's square.
                 for (int k = 0; k < 4; ++k) {
@@ -135,10 +102,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s: not a smoothpath grid PGM\n", argv[1]);
         return 1;
     }
-    std::ifstream pf(argv[2]);
-    std::vector<std::vector<double>> pairs;
-    double a, b, c, d;
-    while (pf >> a >> b >> c >> d) pairs.push_back({a, b, c, d});
+    auto pairs = read_pairs(argv[2]);
     double required = std::atof(argv[3]), limit = std::atof(argv[4]), range = std::atof(argv[5]);
     double step = argc > 6 ? std::atof(argv[6]) : 0.01;
 
@@ -209,10 +173,10 @@ int main(int argc, char** argv) {
             ++failed;
         }
     }
-    std::printf("{\"peer\": \"OMPL %s RRTConnect over SE2StateSpace\", \"range\": %g, "
+    std::printf("{\"peer\": \"OMPL %d.%d.%d RRTConnect over SE2StateSpace\", \"range\": %g, "
                 "\"required\": %g, \"step\": %g, \"pairs\": %zu, \"solved\": %ld, "
                 "\"failed\": %ld, \"ends_blocked\": %ld, \"times_us\": [",
-                OMPL_VERSION, range, required, step, pairs.size(), solved, failed, blocked);
+                OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION, range, required, step, pairs.size(), solved, failed, blocked);
     for (size_t k = 0; k < times.size(); ++k) std::printf("%s%.3f", k ? "," : "", times[k]);
     std::printf("]}\n");
     return 0;
