@@ -347,13 +347,40 @@ impl Controller {
 
     /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
     /// planned-heading path, and every curvature within braking reach ahead.
+    /// The same limits as [`Self::speed_targets`] gives, each as its braking limit; the
+    /// curvatures' through [`TrackPath::curvature_braking_min`] (one root, not one per
+    /// point: the same number).
     fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
-        let a = ctx.robot.max_accel;
-        let mut v_lim = ctx.robot.max_speed;
-        self.speed_targets(track, st, s, ctx, |v_k, d| {
-            v_lim = v_lim.min(braking_speed_limit(v_k, d, a));
-        });
-        v_lim
+        let r = ctx.robot;
+        let a = r.max_accel;
+        let goal = *track.points().last().unwrap_or(&st.position);
+        let remaining = (track.length() - s).max((goal - st.position).norm());
+        let mut v_lim = r.max_speed.min(braking_speed_limit(
+            0.0,
+            remaining - self.goal_tolerance * 0.5,
+            a,
+        ));
+        if let Some(stop) = self.planned_stop(track, s) {
+            let to_turn = stop - PLANNED_LEAD - s;
+            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, a));
+        }
+        let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
+        let x = track.curvature_braking_min(
+            s,
+            s + self.braking_reach(st, ctx),
+            turn_limit,
+            a,
+            self.creep_speed,
+        );
+        v_lim.min(x.sqrt())
+    }
+
+    /// How far ahead a curvature can still need braking for, metres: the braking
+    /// distance from full speed, plus the lookahead.
+    fn braking_reach(&self, st: &State, ctx: &TrackContext) -> f64 {
+        let r = ctx.robot;
+        r.max_speed * r.max_speed / (2.0 * r.max_accel)
+            + self.lookahead_distance(st.velocity.norm())
     }
 
     /// Every speed the robot must be down to at a distance ahead, as `(speed, distance)`:
@@ -375,9 +402,7 @@ impl Controller {
             each(self.creep_speed, stop - PLANNED_LEAD - s);
         }
         let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
-        let reach = r.max_speed * r.max_speed / (2.0 * r.max_accel)
-            + self.lookahead_distance(st.velocity.norm());
-        for (sk, kappa) in track.curvatures(s, s + reach) {
+        for (sk, kappa) in track.curvatures(s, s + self.braking_reach(st, ctx)) {
             // A creep floor: a corner with (numerically) infinite curvature must still be
             // passed; the heading alignment stops translation while the body turns there.
             let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel).max(self.creep_speed);

@@ -18,6 +18,18 @@ pub struct TrackPath {
     /// Arc lengths of the vertices where a planned path stops: the heading changes or the
     /// direction turns (empty without planned headings).
     stops: Vec<f64>,
+    /// The squared curvature speed limit of every point, for the first limits asked
+    /// (see [`TrackPath::curvature_braking_min`]).
+    caps: std::sync::OnceLock<SpeedCaps>,
+}
+
+/// Squared speed caps of a path's points under one set of limits.
+#[derive(Clone, Debug)]
+struct SpeedCaps {
+    /// The limits' bits: turn rate (NaN's bits for none), acceleration, creep speed.
+    key: [u64; 3],
+    /// v_k² per point.
+    v2: Vec<f64>,
 }
 
 /// Direction change (rad) above which a vertex of a planned-heading path is a stop.
@@ -75,6 +87,7 @@ impl TrackPath {
             kappa,
             headings,
             stops,
+            caps: std::sync::OnceLock::new(),
         }
     }
 
@@ -259,6 +272,49 @@ impl TrackPath {
         (self.pts[n - 1], self.length())
     }
 
+    /// The least v_k² + 2a·max(s_k − s, 0) over the points at arc length s_k in
+    /// [s, s1], where v_k = `curvature_speed_limit(κ_k, turn_limit, a)`, at least
+    /// `creep`: the square of the lowest braking limit those curvatures set (infinite
+    /// when none does). The tracker asks this every step: the caps are computed once per
+    /// path (for the first limits asked; others are computed on the spot), and the
+    /// square root is left to the caller, once (the root is monotone and correctly
+    /// rounded, so it is the least of the roots, to the bit).
+    pub fn curvature_braking_min(
+        &self,
+        s: f64,
+        s1: f64,
+        turn_limit: Option<f64>,
+        a: f64,
+        creep: f64,
+    ) -> f64 {
+        let cap = |kappa: f64| {
+            let v = super::regulation::curvature_speed_limit(kappa, turn_limit, a).max(creep);
+            v * v
+        };
+        let key = [
+            turn_limit.unwrap_or(f64::NAN).to_bits(),
+            a.to_bits(),
+            creep.to_bits(),
+        ];
+        let cached = self.caps.get_or_init(|| SpeedCaps {
+            key,
+            v2: self.kappa.iter().map(|&k| cap(k)).collect(),
+        });
+        let k0 = self.s.partition_point(|&x| x < s);
+        let window = self.s[k0..].iter().take_while(|&&x| x <= s1);
+        if cached.key == key {
+            window
+                .zip(&cached.v2[k0..])
+                .map(|(sk, v2)| v2 + 2.0 * a * (sk - s).max(0.0))
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            window
+                .zip(&self.kappa[k0..])
+                .map(|(sk, k)| cap(*k) + 2.0 * a * (sk - s).max(0.0))
+                .fold(f64::INFINITY, f64::min)
+        }
+    }
+
     /// Vertices with arc length in [s0, s1] as (arc length, curvature).
     pub fn curvatures(&self, s0: f64, s1: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
         let k0 = self.s.partition_point(|&x| x < s0);
@@ -273,6 +329,46 @@ impl TrackPath {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-root braking minimum against the braking limit of every point, to the
+    /// bit: for the cached limits and for others.
+    #[test]
+    fn the_curvature_braking_minimum_is_the_least_braking_limit_exactly() {
+        use crate::track::{braking_speed_limit, curvature_speed_limit};
+        let mut rng = crate::rng::Rng::new(3, 0);
+        let mut pts = vec![Point::new(0.0, 0.0)];
+        let mut heading = 0.0f64;
+        for _ in 0..300 {
+            heading += (rng.below(1000) as f64 / 1000.0 - 0.5) * 0.6;
+            let step = 0.005 + rng.below(1000) as f64 / 1000.0 * 0.05;
+            let last = *pts.last().unwrap();
+            pts.push(last + Vector::new(heading.cos(), heading.sin()) * step);
+        }
+        let path = TrackPath::new(&pts);
+        for (turn, a, creep) in [
+            (Some(2.0), 1.0, 0.02),
+            (None, 1.0, 0.02),
+            (Some(1.5), 0.7, 0.05),
+        ] {
+            for q in 0..200 {
+                let s = path.length() * q as f64 / 200.0;
+                let s1 = s + 0.1 + (q % 7) as f64 * 0.3;
+                let want = path
+                    .curvatures(s, s1)
+                    .map(|(sk, k)| {
+                        let v = curvature_speed_limit(k, turn, a).max(creep);
+                        braking_speed_limit(v, sk - s, a)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                let got = path.curvature_braking_min(s, s1, turn, a, creep).sqrt();
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "s {s} limits {turn:?} {a} {creep}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn projection_is_windowed() {
