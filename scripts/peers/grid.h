@@ -4,6 +4,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -59,4 +61,19 @@ inline std::vector<std::vector<double>> read_pairs(const char* path) {
     double a, b, c, d;
     while (pf >> a >> b >> c >> d) pairs.push_back({a, b, c, d});
     return pairs;
+}
+
+// A peer's inputs: the grid (argv[1]) and the pairs (argv[2]). Exits 2 when fewer than
+// `need` arguments are given (printing `usage`), 1 when the grid cannot be read.
+inline std::vector<std::vector<double>> load_inputs(int argc, char** argv, int need,
+                                                    const char* usage, Grid& g) {
+    if (argc < need) {
+        std::fprintf(stderr, "usage: %s %s\n", argv[0], usage);
+        std::exit(2);
+    }
+    if (!read_pgm(argv[1], g)) {
+        std::fprintf(stderr, "%s: not a smoothpath grid PGM\n", argv[1]);
+        std::exit(1);
+    }
+    return read_pairs(argv[2]);
 }

@@ -30,16 +30,8 @@ namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
 int main(int argc, char** argv) {
-    if (argc < 4) {
-        std::fprintf(stderr, "usage: %s GRID.pgm PAIRS.txt REPEAT [RANGE_M] [TIME_S]\n", argv[0]);
-        return 2;
-    }
     Grid g;
-    if (!read_pgm(argv[1], g)) {
-        std::fprintf(stderr, "%s: not a smoothpath grid PGM\n", argv[1]);
-        return 1;
-    }
-    auto pairs = read_pairs(argv[2]);
+    auto pairs = load_inputs(argc, argv, 4, "GRID.pgm PAIRS.txt REPEAT [RANGE_M] [TIME_S]", g);
     int repeat = std::atoi(argv[3]);
     double range = argc > 4 ? std::atof(argv[4]) : 0.4;
     double limit = argc > 5 ? std::atof(argv[5]) : 1.0;

@@ -92,17 +92,9 @@ struct Checker {
 };
 
 int main(int argc, char** argv) {
-    if (argc < 6) {
-        std::fprintf(stderr,
-                     "usage: %s MAP.pgm PAIRS.txt REQUIRED_M TIME_S RANGE_M [STEP_M]\n", argv[0]);
-        return 2;
-    }
     Grid g;
-    if (!read_pgm(argv[1], g)) {
-        std::fprintf(stderr, "%s: not a smoothpath grid PGM\n", argv[1]);
-        return 1;
-    }
-    auto pairs = read_pairs(argv[2]);
+    auto pairs =
+        load_inputs(argc, argv, 6, "MAP.pgm PAIRS.txt REQUIRED_M TIME_S RANGE_M [STEP_M]", g);
     double required = std::atof(argv[3]), limit = std::atof(argv[4]), range = std::atof(argv[5]);
     double step = argc > 6 ? std::atof(argv[6]) : 0.01;
 
