@@ -45,30 +45,54 @@ pub fn write_atomic_with(
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let tmp = stage_with(path, fill)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
+    place(&tmp, path).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
 }
 
-/// Writes and syncs the temporary file beside `path` (`.NAME.tmpPID`, its folder created)
-/// and returns it, for the caller to rename over `path` once every output is staged.
-/// Nothing is left behind on failure.
+/// Whether `path` names something that exists and is neither a regular file nor a
+/// folder: a device such as `/dev/null` or `/dev/stdout`, a FIFO, a socket. Renaming a
+/// file over it would destroy it (run as root, `--json /dev/null` replaced the device
+/// with a regular file), so it is written in place instead.
+pub fn is_stream(path: &Path) -> bool {
+    std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir())
+}
+
+/// Puts the staged `tmp` in place of `target`: renamed over it, or, for a stream
+/// target ([`is_stream`]), copied into it and removed.
+pub(crate) fn place(tmp: &Path, target: &Path) -> std::io::Result<()> {
+    if !is_stream(target) {
+        return std::fs::rename(tmp, target);
+    }
+    let mut to = std::fs::OpenOptions::new().write(true).open(target)?;
+    std::io::copy(&mut std::fs::File::open(tmp)?, &mut to)?;
+    to.flush()?;
+    std::fs::remove_file(tmp)
+}
+
+/// Writes and syncs the temporary file beside `path` (`.NAME.tmpPID`, its folder created;
+/// in the temporary folder for a stream target) and returns it, for the caller to put in
+/// place of `path` once every output is staged. Nothing is left behind on failure.
 pub fn stage_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<PathBuf> {
     check_target(path)?;
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    if let Some(d) = dir {
-        std::fs::create_dir_all(d)?;
-    }
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
-    let tmp = dir
-        .unwrap_or_else(|| Path::new("."))
-        .join(format!(".{name}.tmp{}", std::process::id()));
+    // A stream target's folder (`/dev`) is no place for a temporary file.
+    let tmp = if is_stream(path) {
+        std::env::temp_dir().join(format!(".smoothpath-{name}.tmp{}", std::process::id()))
+    } else {
+        let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+        if let Some(d) = dir {
+            std::fs::create_dir_all(d)?;
+        }
+        dir.unwrap_or_else(|| Path::new("."))
+            .join(format!(".{name}.tmp{}", std::process::id()))
+    };
     let result = (|| {
         let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
         fill(&mut w)?;

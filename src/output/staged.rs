@@ -9,7 +9,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::{parent_of, stage_with};
+use super::{is_stream, parent_of, place, stage_with};
 
 /// Staged output files, renamed into place by [`Staged::commit`]; dropped without a
 /// commit, the temporary files are removed.
@@ -92,6 +92,19 @@ impl Staged {
         }
         let mut done = Committed { done: Vec::new() };
         for (k, (tmp, target)) in files.iter().enumerate() {
+            // A device or a FIFO is written in place: it keeps no backup, and a later
+            // failure cannot unwrite it (the files around it are still undone).
+            if is_stream(target) {
+                if let Err(e) = place(tmp, target) {
+                    remove_all(&files[k..]);
+                    done.undo();
+                    return Err(std::io::Error::new(
+                        e.kind(),
+                        format!("{}: {e}", target.display()),
+                    ));
+                }
+                continue;
+            }
             let step = backup(target).and_then(|b| {
                 std::fs::rename(tmp, target)
                     .map(|()| b.clone())
