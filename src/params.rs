@@ -51,6 +51,20 @@ pub fn positive(name: &'static str, v: f64) -> Result<(), ParamError> {
     }
 }
 
+/// `Ok` if `v` is positive, finite and at most `max`; `over` is the refusal beyond it.
+pub(crate) fn positive_at_most(
+    name: &'static str,
+    v: f64,
+    max: f64,
+    over: &'static str,
+) -> Result<(), ParamError> {
+    positive(name, v)?;
+    if v > max {
+        return Err(ParamError::new(name, v, over));
+    }
+    Ok(())
+}
+
 /// `Ok` if `v` is finite and ≥ 0.
 pub fn non_negative(name: &'static str, v: f64) -> Result<(), ParamError> {
     if v.is_finite() && v >= 0.0 {

@@ -3,6 +3,8 @@
 // peers.py write it) and the pairs file ("sx sy gx gy" lines, metres).
 #pragma once
 
+#include <ompl/base/spaces/RealVectorBounds.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -76,4 +78,14 @@ inline std::vector<std::vector<double>> load_inputs(int argc, char** argv, int n
         std::exit(1);
     }
     return read_pairs(argv[2]);
+}
+
+// The map's extent as the bounds of OMPL's (x, y).
+inline ompl::base::RealVectorBounds map_bounds(const Grid& g) {
+    ompl::base::RealVectorBounds bounds(2);
+    bounds.setLow(0, g.ox);
+    bounds.setHigh(0, g.ox + g.w * g.res);
+    bounds.setLow(1, g.oy);
+    bounds.setHigh(1, g.oy + g.h * g.res);
+    return bounds;
 }

@@ -39,12 +39,7 @@ int main(int argc, char** argv) {
     ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
     ompl::RNG::setSeed(1);
     auto space = std::make_shared<ob::RealVectorStateSpace>(2);
-    ob::RealVectorBounds bounds(2);
-    bounds.setLow(0, g.ox);
-    bounds.setHigh(0, g.ox + g.w * g.res);
-    bounds.setLow(1, g.oy);
-    bounds.setHigh(1, g.oy + g.h * g.res);
-    space->setBounds(bounds);
+    space->setBounds(map_bounds(g));
     og::SimpleSetup ss(space);
     ss.setStateValidityChecker([&g](const ob::State* s) {
         const auto* v = s->as<ob::RealVectorStateSpace::StateType>();

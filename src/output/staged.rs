@@ -94,29 +94,23 @@ impl Staged {
         for (k, (tmp, target)) in files.iter().enumerate() {
             // A device or a FIFO is written in place: it keeps no backup, and a later
             // failure cannot unwrite it (the files around it are still undone).
-            if is_stream(target) {
-                if let Err(e) = place(tmp, target) {
-                    remove_all(&files[k..]);
-                    done.undo();
-                    return Err(std::io::Error::new(
-                        e.kind(),
-                        format!("{}: {e}", target.display()),
-                    ));
-                }
-                continue;
-            }
-            let step = backup(target).and_then(|b| {
-                std::fs::rename(tmp, target)
-                    .map(|()| b.clone())
-                    .inspect_err(|_| {
-                        // The target is untouched; only the backup goes.
-                        if let Some(b) = &b {
-                            let _ = std::fs::remove_file(b);
-                        }
-                    })
-            });
+            let step = if is_stream(target) {
+                place(tmp, target).map(|()| None)
+            } else {
+                backup(target).and_then(|b| {
+                    std::fs::rename(tmp, target)
+                        .map(|()| Some(b.clone()))
+                        .inspect_err(|_| {
+                            // The target is untouched; only the backup goes.
+                            if let Some(b) = &b {
+                                let _ = std::fs::remove_file(b);
+                            }
+                        })
+                })
+            };
             match step {
-                Ok(b) => done.done.push((target.clone(), b)),
+                Ok(Some(b)) => done.done.push((target.clone(), b)),
+                Ok(None) => {}
                 Err(e) => {
                     remove_all(&files[k..]);
                     done.undo();

@@ -5,9 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::path::TrackPath;
-use super::regulation::{
-    braking_speed_limit, curvature_speed_limit, heading_rate, heading_speed_scale, limit_accel,
-};
+use super::regulation::{braking_speed_limit, heading_rate, heading_speed_scale, limit_accel};
 use super::{Command, State, TrackContext, Tracker};
 use crate::geom::{wrap_angle, Vector};
 use crate::params::{non_negative, positive, ParamError};
@@ -259,14 +257,12 @@ impl Controller {
         }
         non_negative("lookahead_time", self.lookahead_time)?;
         if let Some(t) = self.speed_smoothing_time {
-            positive("speed_smoothing_time", t)?;
-            if t > MAX_SMOOTHING_TIME {
-                return Err(ParamError::new(
-                    "speed_smoothing_time",
-                    t,
-                    "must be at most 10 s (a slower filter never reaches its target)",
-                ));
-            }
+            crate::params::positive_at_most(
+                "speed_smoothing_time",
+                t,
+                MAX_SMOOTHING_TIME,
+                "must be at most 10 s (a slower filter never reaches its target)",
+            )?;
         }
         positive("lateral_gain", self.lateral_gain)?;
         positive("heading_gain", self.heading_gain)?;
@@ -346,30 +342,20 @@ impl Controller {
     }
 
     /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
-    /// planned-heading path, and every curvature within braking reach ahead.
-    /// The same limits as [`Self::speed_targets`] gives, each as its braking limit; the
-    /// curvatures' through [`TrackPath::curvature_braking_min`] (one root, not one per
-    /// point: the same number).
+    /// planned-heading path, and every curvature within braking reach ahead, each as its
+    /// braking limit (the curvatures' through [`TrackPath::curvature_braking_min`]: one
+    /// root, not one per point, the same number).
     fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
         let r = ctx.robot;
-        let a = r.max_accel;
-        let goal = *track.points().last().unwrap_or(&st.position);
-        let remaining = (track.length() - s).max((goal - st.position).norm());
-        let mut v_lim = r.max_speed.min(braking_speed_limit(
-            0.0,
-            remaining - self.goal_tolerance * 0.5,
-            a,
-        ));
-        if let Some(stop) = self.planned_stop(track, s) {
-            let to_turn = stop - PLANNED_LEAD - s;
-            v_lim = v_lim.min(braking_speed_limit(self.creep_speed, to_turn, a));
-        }
-        let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
+        let mut v_lim = r.max_speed;
+        self.stop_targets(track, st, s, |v_k, d| {
+            v_lim = v_lim.min(braking_speed_limit(v_k, d, r.max_accel));
+        });
         let x = track.curvature_braking_min(
             s,
             s + self.braking_reach(st, ctx),
-            turn_limit,
-            a,
+            self.follows_tangent(track).then_some(r.max_turn_rate),
+            r.max_accel,
             self.creep_speed,
         );
         v_lim.min(x.sqrt())
@@ -383,9 +369,22 @@ impl Controller {
             + self.lookahead_distance(st.velocity.norm())
     }
 
+    /// The speeds the robot must be down to at a distance ahead that are not
+    /// curvatures, as `(speed, distance)`: 0 at the goal (less half the tolerance) and
+    /// the creep speed at the next stop of a planned-heading path.
+    fn stop_targets(&self, track: &TrackPath, st: &State, s: f64, mut each: impl FnMut(f64, f64)) {
+        let goal = *track.points().last().unwrap_or(&st.position);
+        let remaining = (track.length() - s).max((goal - st.position).norm());
+        each(0.0, remaining - self.goal_tolerance * 0.5);
+        if let Some(stop) = self.planned_stop(track, s) {
+            each(self.creep_speed, stop - PLANNED_LEAD - s);
+        }
+    }
+
     /// Every speed the robot must be down to at a distance ahead, as `(speed, distance)`:
-    /// 0 at the goal (less half the tolerance), the creep speed at the next stop of a
-    /// planned-heading path, and each curvature's limit within braking reach.
+    /// [`Self::stop_targets`], and each curvature's limit within braking reach (a creep
+    /// floor under it: a corner with numerically infinite curvature must still be
+    /// passed; the heading alignment stops translation while the body turns there).
     fn speed_targets(
         &self,
         track: &TrackPath,
@@ -395,18 +394,17 @@ impl Controller {
         mut each: impl FnMut(f64, f64),
     ) {
         let r = ctx.robot;
-        let goal = *track.points().last().unwrap_or(&st.position);
-        let remaining = (track.length() - s).max((goal - st.position).norm());
-        each(0.0, remaining - self.goal_tolerance * 0.5);
-        if let Some(stop) = self.planned_stop(track, s) {
-            each(self.creep_speed, stop - PLANNED_LEAD - s);
-        }
-        let turn_limit = self.follows_tangent(track).then_some(r.max_turn_rate);
-        for (sk, kappa) in track.curvatures(s, s + self.braking_reach(st, ctx)) {
-            // A creep floor: a corner with (numerically) infinite curvature must still be
-            // passed; the heading alignment stops translation while the body turns there.
-            let v_k = curvature_speed_limit(kappa, turn_limit, r.max_accel).max(self.creep_speed);
-            each(v_k, sk - s);
+        self.stop_targets(track, st, s, &mut each);
+        let caps = track.curvature_caps(
+            s,
+            s + self.braking_reach(st, ctx),
+            self.follows_tangent(track).then_some(r.max_turn_rate),
+            r.max_accel,
+            self.creep_speed,
+        );
+        // √(v_k²) is v_k to the bit (a correctly rounded root of a rounded square).
+        for (sk, v2) in caps {
+            each(v2.sqrt(), sk - s);
         }
     }
 

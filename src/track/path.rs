@@ -272,22 +272,19 @@ impl TrackPath {
         (self.pts[n - 1], self.length())
     }
 
-    /// The least v_k² + 2a·max(s_k − s, 0) over the points at arc length s_k in
-    /// [s, s1], where v_k = `curvature_speed_limit(κ_k, turn_limit, a)`, at least
-    /// `creep`: the square of the lowest braking limit those curvatures set (infinite
-    /// when none does). The tracker asks this every step: the caps are computed once per
-    /// path (for the first limits asked; others are computed on the spot), and the
-    /// square root is left to the caller, once (the root is monotone and correctly
-    /// rounded, so it is the least of the roots, to the bit).
-    pub fn curvature_braking_min(
+    /// The points at arc length s_k in [s0, s1] with their squared curvature speed
+    /// limit, as (s_k, v_k²): v_k = `curvature_speed_limit(κ_k, turn_limit, a)`, at
+    /// least `creep`. The tracker asks this every step, so the caps are computed once
+    /// per path (for the first limits asked; others are computed on the spot).
+    pub fn curvature_caps(
         &self,
-        s: f64,
+        s0: f64,
         s1: f64,
         turn_limit: Option<f64>,
         a: f64,
         creep: f64,
-    ) -> f64 {
-        let cap = |kappa: f64| {
+    ) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let cap = move |kappa: f64| {
             let v = super::regulation::curvature_speed_limit(kappa, turn_limit, a).max(creep);
             v * v
         };
@@ -300,19 +297,33 @@ impl TrackPath {
             key,
             v2: self.kappa.iter().map(|&k| cap(k)).collect(),
         });
-        let k0 = self.s.partition_point(|&x| x < s);
-        let window = self.s[k0..].iter().take_while(|&&x| x <= s1);
-        if cached.key == key {
-            window
-                .zip(&cached.v2[k0..])
-                .map(|(sk, v2)| v2 + 2.0 * a * (sk - s).max(0.0))
-                .fold(f64::INFINITY, f64::min)
-        } else {
-            window
-                .zip(&self.kappa[k0..])
-                .map(|(sk, k)| cap(*k) + 2.0 * a * (sk - s).max(0.0))
-                .fold(f64::INFINITY, f64::min)
-        }
+        let cached = (cached.key == key).then_some(&cached.v2);
+        let k0 = self.s.partition_point(|&x| x < s0);
+        (k0..self.s.len())
+            .take_while(move |&k| self.s[k] <= s1)
+            .map(move |k| {
+                (
+                    self.s[k],
+                    cached.map_or_else(|| cap(self.kappa[k]), |v2| v2[k]),
+                )
+            })
+    }
+
+    /// The least v_k² + 2a·max(s_k − s, 0) over [`Self::curvature_caps`] in [s, s1]:
+    /// the square of the lowest braking limit those curvatures set (infinite when none
+    /// does). The square root is left to the caller, once: it is monotone and correctly
+    /// rounded, so it is the least of the roots, to the bit.
+    pub fn curvature_braking_min(
+        &self,
+        s: f64,
+        s1: f64,
+        turn_limit: Option<f64>,
+        a: f64,
+        creep: f64,
+    ) -> f64 {
+        self.curvature_caps(s, s1, turn_limit, a, creep)
+            .map(|(sk, v2)| v2 + 2.0 * a * (sk - s).max(0.0))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Vertices with arc length in [s0, s1] as (arc length, curvature).
