@@ -12,7 +12,11 @@
 //! `cargo run --release --example feasibility [TRIALS] [ORACLE_TRIALS] [WORLD…]
 //! [--steering tangent] [--heading MODE [--fixed-heading RAD]] [--footprint "[[x, y], …]" | --robot-radius R]`
 //! (with `--heading fixed` the oracle's lattice holds the query's one heading, the one the
-//! pipeline plans it at, and only translates)
+//! pipeline plans it at, and only translates; with `--heading tangent`, whose tracker
+//! drives along its heading, the lattice's headings are the 16 directions of its moves to
+//! the 8 neighbouring and the 8 knight's-move cells, the base drives one move along its
+//! heading or turns in place to a neighbouring direction, never sideways, and joins the
+//! exact goal from its cell or a neighbouring one by a turn to face it and a straight move)
 //! (any footprint: the oracle's poses are checked by the exact clearance of that shape,
 //! its moves bounded by its circumscribed radius) reads
 //! nothing: it replays `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs),
@@ -48,7 +52,32 @@ struct Oracle<'a> {
     clearance: HashMap<(i64, i64, i64), f64>,
     /// The fixed heading mode's heading of this query: one heading, no turns.
     fixed: Option<f64>,
+    /// The tangent heading mode: the base drives along its heading only (it cannot
+    /// translate sideways), on the 16 directions of the lattice's moves to its 8
+    /// neighbouring cells and its 8 knight's-move cells, and turns in place between
+    /// neighbouring directions.
+    forward: bool,
 }
+
+/// The moves of the forward lattice, by angle: each is also a heading.
+const FORWARD: [(i64, i64); 16] = [
+    (1, 0),
+    (2, 1),
+    (1, 1),
+    (1, 2),
+    (0, 1),
+    (-1, 2),
+    (-1, 1),
+    (-2, 1),
+    (-1, 0),
+    (-2, -1),
+    (-1, -1),
+    (-1, -2),
+    (0, -1),
+    (1, -2),
+    (1, -1),
+    (2, -1),
+];
 
 impl Oracle<'_> {
     fn pose(&self, s: (i64, i64, i64)) -> (Point, f64) {
@@ -61,17 +90,84 @@ impl Oracle<'_> {
 
     /// Heading `k` of the lattice (the fixed heading, when there is one).
     fn heading(&self, k: i64) -> f64 {
+        if self.forward {
+            let (i, j) = FORWARD[k as usize];
+            return (j as f64).atan2(i as f64);
+        }
         self.fixed
             .unwrap_or(k as f64 * std::f64::consts::TAU / HEADINGS as f64)
     }
 
-    /// Headings of the lattice: one at a fixed heading.
+    /// Headings of the lattice: one at a fixed heading, the 16 move directions forward.
     fn headings(&self) -> i64 {
-        if self.fixed.is_some() {
+        if self.forward {
+            FORWARD.len() as i64
+        } else if self.fixed.is_some() {
             1
         } else {
             HEADINGS
         }
+    }
+
+    /// The moves from lattice pose `st`: a turn in place to each neighbouring heading
+    /// (none at a fixed heading), then a translation to each of the 8 neighbouring cells
+    /// at the heading held, or, forward, the one move along the heading.
+    fn moves(&self, st: (i64, i64, i64)) -> Vec<(i64, i64, i64)> {
+        let n = self.headings();
+        let mut next = if self.fixed.is_some() {
+            Vec::new()
+        } else {
+            vec![
+                (st.0, st.1, (st.2 + 1).rem_euclid(n)),
+                (st.0, st.1, (st.2 - 1).rem_euclid(n)),
+            ]
+        };
+        if self.forward {
+            let (di, dj) = FORWARD[st.2 as usize];
+            next.push((st.0 + di, st.1 + dj, st.2));
+            return next;
+        }
+        for (di, dj) in [
+            (1, 0),
+            (-1, 0),
+            (0, 1),
+            (0, -1),
+            (1, 1),
+            (1, -1),
+            (-1, 1),
+            (-1, -1),
+        ] {
+            next.push((st.0 + di, st.1 + dj, st.2));
+        }
+        next
+    }
+
+    /// Whether lattice pose `st` joins the exact goal: holding its heading, one straight
+    /// move from the goal's cell; forward, from the goal's cell or a neighbouring one, a
+    /// turn in place to face the goal and the straight move to it.
+    fn joins(&mut self, st: (i64, i64, i64), g: (i64, i64), goal: Point) -> bool {
+        let (p, th) = self.pose(st);
+        let cs = self.clr(st);
+        if !self.forward {
+            if (st.0, st.1) != g {
+                return false;
+            }
+            let cg = self.c.clearance(&goal, th);
+            return cg >= self.required && self.motion_ok((p, th), (goal, th), cs, cg);
+        }
+        if (st.0 - g.0).abs() > 1 || (st.1 - g.1).abs() > 1 {
+            return false;
+        }
+        let d = goal - p;
+        if d.norm() < 1e-9 {
+            return true;
+        }
+        let phi = d.y.atan2(d.x);
+        let (cp, cg) = (self.c.clearance(&p, phi), self.c.clearance(&goal, phi));
+        cp >= self.required
+            && cg >= self.required
+            && self.motion_ok((p, th), (p, phi), cs, cp)
+            && self.motion_ok((p, phi), (goal, phi), cp, cg)
     }
 
     /// Exact clearance of a lattice pose (cached); off the map counts as blocked.
@@ -131,10 +227,11 @@ impl Oracle<'_> {
             ((goal.x - start.x) / CELL).round() as i64,
             ((goal.y - start.y) / CELL).round() as i64,
         );
-        let goal_ok: Vec<bool> = (0..self.headings())
-            .map(|k| self.c.clearance(&goal, self.heading(k)) >= self.required)
-            .collect();
-        if !goal_ok.iter().any(|&b| b) {
+        // Forward, the goal is reached at whatever heading its last move has.
+        let goal_fits = self.forward
+            || (0..self.headings())
+                .any(|k| self.c.clearance(&goal, self.heading(k)) >= self.required);
+        if !goal_fits {
             return Some(false);
         }
         let g = gc;
@@ -152,39 +249,14 @@ impl Oracle<'_> {
             if seen.insert(st, ()).is_some() {
                 continue;
             }
-            if (st.0, st.1) == g && goal_ok[st.2 as usize] {
-                let cs = self.clr(st);
-                let th = self.heading(st.2);
-                let cg = self.c.clearance(&goal, th);
-                if self.motion_ok(self.pose(st), (goal, th), cs, cg) {
-                    return Some(true);
-                }
+            if self.joins(st, g, goal) {
+                return Some(true);
             }
             expansions += 1;
             if expansions > MAX_EXPANSIONS {
                 return None;
             }
-            let mut next = if self.fixed.is_some() {
-                Vec::new()
-            } else {
-                vec![
-                    (st.0, st.1, (st.2 + 1).rem_euclid(HEADINGS)),
-                    (st.0, st.1, (st.2 - 1).rem_euclid(HEADINGS)),
-                ]
-            };
-            for (di, dj) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
-                next.push((st.0 + di, st.1 + dj, st.2));
-            }
-            for n in next {
+            for n in self.moves(st) {
                 if !seen.contains_key(&n) && self.edge_ok(st, n) {
                     open.push(Reverse(((h(n) * 1000.0) as i64, n)));
                 }
@@ -327,6 +399,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             hi,
             clearance: HashMap::new(),
             fixed: None,
+            forward: model.controller.heading == HeadingMode::Tangent,
         };
         let (mut solved, mut feasible, mut both, mut extra, mut gave_up) = (0, 0, 0, 0, 0);
         let (mut n_wide, mut wide_solved, mut clean) = (0, 0, 0);

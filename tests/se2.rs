@@ -511,3 +511,75 @@ fn an_end_that_fits_only_between_lattice_headings_is_found_and_reached() {
         "{e}"
     );
 }
+
+/// Clutter, trial 36 of `experiment --safety 0.05 --heading tangent` with a 0.6 × 0.4 m
+/// base turning 0.1 m behind its centroid: the disc rounds fail and the drive-along-heading
+/// SE(2) fallback's path ends in a half turn in place at (9.51, 9.19), where turning
+/// through heading 0 would hit the wall (parry2d) and turning through π keeps 0.11 m.
+#[test]
+fn the_tangent_tracker_drives_the_fallback_leg_by_leg_and_turns_the_proven_way() {
+    let world = World::resolve("clutter").unwrap();
+    let pts =
+        smoothpath::footprint::parse_nav2("[[0.4,0.2],[0.4,-0.2],[-0.2,-0.2],[-0.2,0.2]]").unwrap();
+    let robot = Robot::with_footprint(smoothpath::footprint::Footprint::polygon(&pts).unwrap());
+    let at = Point::new(9.506380803492, 9.187995261918);
+    let clear = |th: f64| parry_clearance(&world, &robot, at.x, at.y, th);
+    assert!(
+        clear(0.0) < 0.0,
+        "the short way round is blocked: {}",
+        clear(0.0)
+    );
+    assert!(clear(std::f64::consts::PI) > 0.1);
+    let model = DriveModel {
+        controller: Controller {
+            heading: HeadingMode::Tangent,
+            ..Controller::default()
+        },
+        ..DriveModel::new(robot.clone())
+    };
+    let mut params = PipelineParams::default();
+    params.inflate.width = robot.footprint.inflation_width();
+    let sp = SafetyParams::default();
+    let safe = Prepared::with_safety(&world, params, robot.clone(), sp)
+        .unwrap()
+        .verify_with(model.clone())
+        .unwrap();
+    let (start, goal) = (
+        Point::new(2.5493595310449275, 4.259985377544668),
+        Point::new(9.61274319146644, 6.110164198306092),
+    );
+    let plan = safe.plan(start, goal, 1213155998070047303).unwrap();
+    assert_eq!(plan.source, Source::Se2Search);
+    // Its headings are its legs' directions: the tracker drives it along its heading.
+    let route = plan.route();
+    let h = route
+        .headings
+        .expect("the fallback's path carries its headings");
+    for (k, w) in route.points.windows(2).enumerate() {
+        let leg = (w[1].y - w[0].y).atan2(w[1].x - w[0].x);
+        assert!(
+            wrap_angle(h[k] - leg).abs() < 1e-6,
+            "leg {k}: {} vs {leg}",
+            h[k]
+        );
+    }
+    let run = Simulation::new(&world, robot.clone(), model.controller)
+        .follow_route(&route)
+        .unwrap();
+    common::assert_drove_clear(&run, "tangent fallback", sp.clearance);
+    // At the half turn the body swings through π, never through 0; parry2d confirms
+    // every pose it took there.
+    let traj = run.trajectory.as_ref().unwrap();
+    let turning: Vec<_> = traj
+        .iter()
+        .filter(|q| (Point::new(q[1], q[2]) - at).norm() < 0.02)
+        .collect();
+    assert!(turning
+        .iter()
+        .any(|q| wrap_angle(q[3] - std::f64::consts::PI).abs() < 0.1));
+    assert!(turning.iter().all(|q| wrap_angle(q[3]).abs() > 1.0));
+    for q in traj.iter().step_by(5) {
+        let c = parry_clearance(&world, &robot, q[1], q[2], q[3]);
+        assert!(c >= sp.clearance - 1e-4, "pose {q:?}: parry2d {c}");
+    }
+}

@@ -60,7 +60,7 @@ impl Placed {
     pub(crate) fn distance_below(&self, r: &Rect, best: f64) -> f64 {
         match self {
             Placed::Quad(q) => q.distance_below(r, best),
-            Placed::Convex(c) => c.distance(r),
+            Placed::Convex(c) => c.distance_below(r, best),
             Placed::Circle(d) => d.distance(r),
             Placed::Parts(p) => p.distance_below(r, best),
         }
@@ -86,8 +86,9 @@ impl Parts {
     }
 
     /// The least signed distance over the parts (see [`Compound`]) when it may be below
-    /// `best`; a part whose box is already `best` away is skipped, as its distance can
-    /// only be larger. Otherwise some value that is at least `best`.
+    /// `best`; a part whose box, or whose separating-axis bound, is already `best` (or the
+    /// nearest part so far) away is not measured, as its distance can only be larger.
+    /// Otherwise some value that is at least `best`.
     fn distance_below(&self, r: &Rect, best: f64) -> f64 {
         let mut d = f64::INFINITY;
         for p in &self.parts {
@@ -99,7 +100,7 @@ impl Parts {
                 d = d.min(gap);
                 continue;
             }
-            d = d.min(p.distance(r));
+            d = d.min(p.distance_below(r, best.min(d)));
         }
         d
     }
@@ -143,6 +144,19 @@ impl Convex {
     fn distance(&self, r: &Rect) -> f64 {
         let shape = (self.pts.as_slice(), (self.lo, self.hi));
         polygon_distance(shape, &self.axes, &self.edges, r)
+    }
+
+    /// The exact signed distance when it may be below `best`; otherwise some value that
+    /// is at least `best`: a pair the separating-axis bound puts `best` away is dismissed
+    /// unmeasured, as [`Quad`] does (most boxes of a clearance query are such pairs).
+    fn distance_below(&self, r: &Rect, best: f64) -> f64 {
+        if best.is_finite() {
+            let gap = gap_bound((self.lo, self.hi), &self.axes, r);
+            if gap >= best + DISMISS_MARGIN {
+                return gap;
+            }
+        }
+        self.distance(r)
     }
 }
 
@@ -234,22 +248,31 @@ impl Quad {
     /// normals: a lower bound of their distance (negative when every axis overlaps),
     /// rounded like any few products.
     fn gap_bound(&self, r: &Rect) -> f64 {
-        let (cx, cy) = (0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
-        let (hx, hy) = (0.5 * (r.max.x - r.min.x), 0.5 * (r.max.y - r.min.y));
-        let mut gap = (r.min.x - self.hi.x)
-            .max(self.lo.x - r.max.x)
-            .max(r.min.y - self.hi.y)
-            .max(self.lo.y - r.max.y);
-        for (n, a0, a1) in &self.axes {
-            let (c, e) = (n.x * cx + n.y * cy, n.x.abs() * hx + n.y.abs() * hy);
-            gap = gap.max(c - e - a1).max(a0 - c - e);
-        }
-        gap
+        gap_bound((self.lo, self.hi), &self.axes, r)
     }
 
     fn distance_exact(&self, r: &Rect) -> f64 {
         polygon_distance((&self.pts, (self.lo, self.hi)), &self.axes, &self.edges, r)
     }
+}
+
+/// The widest gap between a convex polygon (its box, its edge normals with its extent
+/// along each) and the box `r` along the x and y axes and the polygon's normals: a lower
+/// bound of their distance (negative when every axis overlaps), the box's extent along a
+/// normal taken from its centre and half sizes (two products instead of four corners),
+/// rounded like any few products.
+fn gap_bound((lo, hi): (Point, Point), axes: &[(Vector, f64, f64)], r: &Rect) -> f64 {
+    let (cx, cy) = (0.5 * (r.min.x + r.max.x), 0.5 * (r.min.y + r.max.y));
+    let (hx, hy) = (0.5 * (r.max.x - r.min.x), 0.5 * (r.max.y - r.min.y));
+    let mut gap = (r.min.x - hi.x)
+        .max(lo.x - r.max.x)
+        .max(r.min.y - hi.y)
+        .max(lo.y - r.max.y);
+    for (n, a0, a1) in axes {
+        let (c, e) = (n.x * cx + n.y * cy, n.x.abs() * hx + n.y.abs() * hy);
+        gap = gap.max(c - e - a1).max(a0 - c - e);
+    }
+    gap
 }
 
 /// Edge `k` of a closed polygon (from vertex `k` to the next) and its squared length.
@@ -409,12 +432,34 @@ mod tests {
         // Rotated 0.5 × 0.3 footprints against rectangles of every shape, and bests either
         // side of the true distance: the answer is the exact one, or one that is no better
         // than the best while the exact one is not better either.
+        // The same for an off-centre pentagon and a non-convex L (its convex parts).
+        let pentagon = Footprint::polygon(&[
+            Point::new(0.4, 0.2),
+            Point::new(0.1, -0.25),
+            Point::new(-0.2, -0.2),
+            Point::new(-0.25, 0.1),
+            Point::new(0.0, 0.3),
+        ])
+        .unwrap();
+        let l = Footprint::polygon(&[
+            Point::new(0.3, -0.2),
+            Point::new(0.3, 0.0),
+            Point::new(0.1, 0.0),
+            Point::new(0.1, 0.2),
+            Point::new(-0.3, 0.2),
+            Point::new(-0.3, -0.2),
+        ])
+        .unwrap();
+        assert!(matches!(pentagon, Footprint::Polygon(_)));
+        assert!(matches!(l, Footprint::Compound(_)));
         let mut rng = crate::rng::Rng::new(3, 0);
         let mut next = || rng.next_f64();
         let (mut dismissed, mut measured) = (0, 0);
-        for _ in 0..20_000 {
+        for k in 0..60_000 {
             let (cx, cy, th) = (next() * 4.0, next() * 4.0, next() * 6.3);
-            let placed = Footprint::default().place(cx, cy, th);
+            let rectangle = Footprint::default();
+            let shape = [&rectangle, &pentagon, &l][k % 3];
+            let placed = shape.place(cx, cy, th);
             let min = Point::new(next() * 4.0, next() * 4.0);
             let r = Rect {
                 min,
@@ -435,7 +480,7 @@ mod tests {
             }
         }
         assert!(
-            dismissed > 10_000 && measured > 10_000,
+            dismissed > 30_000 && measured > 30_000,
             "{dismissed} {measured}"
         );
     }

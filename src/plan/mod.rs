@@ -79,8 +79,9 @@ pub struct RawPath {
     /// Iterations used (each samples one random configuration).
     pub iterations: usize,
     /// The planned heading of the leg leaving each point, radians, when the planner chose
-    /// headings (the SE(2) search for a base that may translate sideways); `None` when the
-    /// heading is left to the tracker.
+    /// headings (the SE(2) search: for a base that may translate sideways, or its legs'
+    /// directions for one that drives along its heading); `None` when the heading is left
+    /// to the tracker.
     pub headings: Option<Vec<f64>>,
 }
 

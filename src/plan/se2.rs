@@ -8,12 +8,13 @@
 //! step. Every pose is checked by the exact footprint clearance and every motion is
 //! *proven* by Lipschitz bisection ([`FootprintChecker::motion_ok`]), so the returned
 //! polyline, driven leg by leg with turns in place at its vertices, keeps the requirement.
-//! The goal is joined by one straight move of at most `step` from a pose near it.
+//! The goal is joined by one straight move of at most `step` from a pose near it. The path
+//! carries its legs' headings ([`RawPath::headings`]), so the tracker stops at every vertex
+//! and turns in place there rather than cutting the corner it was not proven to cut.
 //!
 //! With [`Se2Params::sideways`] the base may also translate in seven more directions of
 //! its own frame (sideways, diagonally, backwards) without turning, as a holonomic base
-//! can; the path then carries its planned headings ([`RawPath::headings`]) for the
-//! planned-heading tracker, which stops at every vertex and turns in place there.
+//! can; the headings are then the planned ones, not the legs' directions.
 
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
@@ -586,11 +587,23 @@ fn finish(
         .windows(2)
         .map(|w| (w[1].y - w[0].y).atan2(w[1].x - w[0].x))
         .collect();
-    legs_ok(s, &points, &legs).then(|| RawPath {
+    if !legs_ok(s, &points, &legs) {
+        return None;
+    }
+    // Each vertex carries the heading of the leg leaving it (the last the arrival's): the
+    // tracker then drives the legs as proven, turning in place at the vertices.
+    let mut headings = legs;
+    headings.push(
+        headings
+            .last()
+            .copied()
+            .unwrap_or(nodes[chain[0] as usize].q[2]),
+    );
+    Some(RawPath {
         points,
         trees: [Tree::new(start), Tree::new(goal)],
         iterations: expansions,
-        headings: None,
+        headings: Some(headings),
     })
 }
 

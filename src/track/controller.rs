@@ -5,8 +5,10 @@
 use serde::{Deserialize, Serialize};
 
 use super::path::TrackPath;
-use super::regulation::{braking_speed_limit, heading_rate, heading_speed_scale, limit_accel};
+use super::regulation::{braking_speed_limit, heading_speed_scale, limit_accel};
 use super::{Command, State, TrackContext, Tracker};
+use std::f64::consts::{FRAC_PI_2, TAU};
+
 use crate::geom::{wrap_angle, Vector};
 use crate::params::{non_negative, positive, ParamError};
 
@@ -41,7 +43,12 @@ pub enum HeadingMode {
     /// direction changes and turns in place there. On a path without headings, exactly
     /// `Tangent`. The default.
     Planned,
-    /// The long axis turns toward the path tangent, rate-limited.
+    /// The long axis turns toward the path tangent, rate-limited. A path that carries
+    /// planned headings (the SE(2) fallback's in this mode, whose headings are its legs'
+    /// directions) is driven as `Planned` drives it, leg by leg with a turn in place at
+    /// each vertex (as Nav2's rotate-to-heading turns at a sharp corner), never cutting
+    /// the corner; and a turn there goes the way the path turns (see
+    /// [`TrackPath::stop_turn`](super::TrackPath::stop_turn)).
     Tangent,
     /// The heading stays at its start value: `Controller::fixed_heading` when given, else
     /// the path's planned heading where it carries one, else the direction from the
@@ -321,24 +328,25 @@ impl Controller {
         base + self.lookahead_time * v
     }
 
-    /// Whether the heading follows the tangent of `track` (tangent mode, or planned mode
-    /// on a path without planned headings).
+    /// Whether the heading follows the tangent of `track` continuously (the tangent and
+    /// the planned modes on a path without planned headings).
     fn follows_tangent(&self, track: &TrackPath) -> bool {
-        match self.heading {
-            HeadingMode::Tangent => true,
-            HeadingMode::Planned => !track.has_headings(),
-            HeadingMode::Fixed => false,
-        }
+        self.heading != HeadingMode::Fixed && !track.has_headings()
     }
 
-    /// The next stop of a planned-heading path ahead of progress `s`, in the planned and
-    /// the fixed heading modes (a path without headings has none).
+    /// Whether the robot drives `track` leg by leg, stopping at each vertex where the
+    /// heading or the direction changes and turning in place there: a path with planned
+    /// headings in the planned and the tangent modes. (In the tangent mode such a path
+    /// is the SE(2) fallback's, which drives along its heading: that search proved its
+    /// legs with turns in place at the vertices, so cutting a corner there is unproven.)
+    fn drives_legs(&self, track: &TrackPath) -> bool {
+        self.heading != HeadingMode::Fixed && track.has_headings()
+    }
+
+    /// The next stop of a planned-heading path ahead of progress `s` (a path without
+    /// headings has none), in every mode.
     fn planned_stop(&self, track: &TrackPath, s: f64) -> Option<f64> {
-        if matches!(self.heading, HeadingMode::Planned | HeadingMode::Fixed) {
-            track.next_stop(s + PLANNED_LEAD)
-        } else {
-            None
-        }
+        track.next_stop(s + PLANNED_LEAD)
     }
 
     /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
@@ -483,21 +491,40 @@ impl Controller {
     /// limit and, with an angular acceleration limit α, also within √(α·|error|) (so it
     /// can stop turning at the target decelerating at α/2, not overshoot it) and within
     /// α·dt of the current turn rate.
-    fn turn_rate(&self, st: &State, target: f64, ctx: &TrackContext) -> f64 {
+    ///
+    /// `error` is the heading error to turn through (see [`Self::heading_error`]).
+    fn turn_rate(&self, st: &State, error: f64, ctx: &TrackContext) -> f64 {
         let r = ctx.robot;
-        let w = heading_rate(st.theta, target, self.heading_gain, r.max_turn_rate);
+        let w = (self.heading_gain * error).clamp(-r.max_turn_rate, r.max_turn_rate);
         match r.max_angular_accel {
             Some(a) => {
-                let cap = (a * wrap_angle(target - st.theta).abs()).sqrt();
+                let cap = (a * error.abs()).sqrt();
                 r.reachable_turn_rate(st.omega, w.clamp(-cap, cap), ctx.dt)
             }
             None => w,
         }
     }
 
+    /// The signed heading error from the robot's heading to `target`: the shorter way
+    /// round, except after a stop of a path driven leg by leg in the tangent mode, where
+    /// the robot turns the way the path's headings turn there (the way the SE(2) search
+    /// proved) while more than a quarter turn remains. Near a half turn the shorter way
+    /// depends on the last milliradian of tracking error, and the other way may sweep the
+    /// footprint through an obstacle. (The planned mode keeps its measured behaviour.)
+    fn heading_error(&self, track: &TrackPath, st: &State, s: f64, target: f64) -> f64 {
+        let e = wrap_angle(target - st.theta);
+        if self.heading != HeadingMode::Tangent || !self.drives_legs(track) {
+            return e;
+        }
+        match track.stop_turn(s + PLANNED_LEAD) {
+            Some(turn) if e.abs() > FRAC_PI_2 && e * turn < 0.0 => e - e.signum() * TAU,
+            _ => e,
+        }
+    }
+
     /// The heading the long axis turns toward.
     fn target_heading(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
-        if self.heading == HeadingMode::Planned {
+        if self.drives_legs(track) {
             if let Some(h) = track.heading_at(s + PLANNED_LEAD) {
                 return h;
             }
@@ -625,15 +652,16 @@ impl Tracker for Controller {
         // Turn (nearly) in place when the heading is far off, so the body never travels
         // rotated much away from the tangent (e.g. leaving a cusp); on a planned-heading
         // path, translate only once the planned heading is (almost) reached.
-        let error = wrap_angle(target_heading - st.theta).abs();
+        let turn = self.heading_error(track, st, s, target_heading);
+        let error = turn.abs();
         let scale = if self.follows_tangent(track) {
             heading_speed_scale(error, self.align_start, self.align_stop)
-        } else if self.heading == HeadingMode::Planned {
+        } else if self.heading != HeadingMode::Fixed {
             heading_speed_scale(error, 0.2 * self.align_start, self.align_start)
         } else {
             1.0
         };
-        if self.follows_tangent(track) || self.heading == HeadingMode::Planned {
+        if self.heading != HeadingMode::Fixed {
             v_target *= scale;
         }
         let mut desired = self.steer(track, st, s, v_target, ctx);
@@ -643,7 +671,7 @@ impl Tracker for Controller {
         }
         Command {
             velocity: limit_accel(st.velocity, desired, r.max_accel, ctx.dt),
-            omega: self.turn_rate(st, target_heading, ctx),
+            omega: self.turn_rate(st, turn, ctx),
         }
     }
 

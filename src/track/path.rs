@@ -111,6 +111,19 @@ impl TrackPath {
         self.stops.len()
     }
 
+    /// The signed turn of the planned heading (radians, the shorter way, as
+    /// [`crate::geom::wrap_angle`] breaks a half turn's tie) at the last stop at or
+    /// before `s`, if any: the way a planner that proved its turns in place the shorter
+    /// way (the SE(2) search) turns there.
+    pub fn stop_turn(&self, s: f64) -> Option<f64> {
+        let h = self.headings.as_ref()?;
+        let k = self.stops.partition_point(|&x| x <= s);
+        let stop = *self.stops.get(k.checked_sub(1)?)?;
+        // The stop is a vertex: the leg arriving there and the one leaving it.
+        let after = self.segment_at(stop);
+        Some(crate::geom::wrap_angle(h[after] - h[after - 1]))
+    }
+
     /// The first stop with arc length above `s`, if any.
     pub fn next_stop(&self, s: f64) -> Option<f64> {
         let k = self.stops.partition_point(|&x| x <= s);
