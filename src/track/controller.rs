@@ -2,13 +2,13 @@
 //! curvature, braking distance, goal distance and heading error, and two steering laws.
 //! It *returns* a world-frame velocity and turn rate; it never moves a body.
 
+use std::f64::consts::{FRAC_PI_2, TAU};
+
 use serde::{Deserialize, Serialize};
 
 use super::path::TrackPath;
 use super::regulation::{braking_speed_limit, heading_speed_scale, limit_accel};
 use super::{Command, State, TrackContext, Tracker};
-use std::f64::consts::{FRAC_PI_2, TAU};
-
 use crate::geom::{wrap_angle, Vector};
 use crate::params::{non_negative, positive, ParamError};
 
