@@ -146,17 +146,19 @@ impl Oracle<'_> {
     /// move from the goal's cell; forward, from the goal's cell or a neighbouring one, a
     /// turn in place to face the goal and the straight move to it.
     fn joins(&mut self, st: (i64, i64, i64), g: (i64, i64), goal: Point) -> bool {
+        let near = if self.forward {
+            (st.0 - g.0).abs() <= 1 && (st.1 - g.1).abs() <= 1
+        } else {
+            (st.0, st.1) == g
+        };
+        if !near {
+            return false;
+        }
         let (p, th) = self.pose(st);
         let cs = self.clr(st);
         if !self.forward {
-            if (st.0, st.1) != g {
-                return false;
-            }
             let cg = self.c.clearance(&goal, th);
             return cg >= self.required && self.motion_ok((p, th), (goal, th), cs, cg);
-        }
-        if (st.0 - g.0).abs() > 1 || (st.1 - g.1).abs() > 1 {
-            return false;
         }
         let d = goal - p;
         if d.norm() < 1e-9 {

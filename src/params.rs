@@ -51,13 +51,17 @@ pub fn positive(name: &'static str, v: f64) -> Result<(), ParamError> {
     }
 }
 
-/// `Ok` if `v` is positive, finite and at most `max`; `over` is the refusal beyond it.
+/// `Ok` if the optional limit `v` is unset, or positive, finite and at most `max`; `over`
+/// is the refusal beyond it.
 pub(crate) fn positive_at_most(
     name: &'static str,
-    v: f64,
+    v: Option<f64>,
     max: f64,
     over: &'static str,
 ) -> Result<(), ParamError> {
+    let Some(v) = v else {
+        return Ok(());
+    };
     positive(name, v)?;
     if v > max {
         return Err(ParamError::new(name, v, over));

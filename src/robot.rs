@@ -55,14 +55,12 @@ impl Robot {
         self.footprint.validate()?;
         positive("max_speed", self.max_speed)?;
         positive("max_accel", self.max_accel)?;
-        if let Some(a) = self.max_angular_accel {
-            crate::params::positive_at_most(
-                "max_angular_accel",
-                a,
-                MAX_ANGULAR_ACCEL,
-                "must be at most 1e4 rad/s² (leave it unset for no limit)",
-            )?;
-        }
+        crate::params::positive_at_most(
+            "max_angular_accel",
+            self.max_angular_accel,
+            MAX_ANGULAR_ACCEL,
+            "must be at most 1e4 rad/s² (leave it unset for no limit)",
+        )?;
         positive("max_turn_rate", self.max_turn_rate)
     }
 

@@ -263,14 +263,12 @@ impl Controller {
             }
         }
         non_negative("lookahead_time", self.lookahead_time)?;
-        if let Some(t) = self.speed_smoothing_time {
-            crate::params::positive_at_most(
-                "speed_smoothing_time",
-                t,
-                MAX_SMOOTHING_TIME,
-                "must be at most 10 s (a slower filter never reaches its target)",
-            )?;
-        }
+        crate::params::positive_at_most(
+            "speed_smoothing_time",
+            self.speed_smoothing_time,
+            MAX_SMOOTHING_TIME,
+            "must be at most 10 s (a slower filter never reaches its target)",
+        )?;
         positive("lateral_gain", self.lateral_gain)?;
         positive("heading_gain", self.heading_gain)?;
         positive("heading_preview", self.heading_preview)?;
