@@ -1,7 +1,8 @@
 //! How smooth the commands of the default safety pipeline's runs are, with and without
-//! the base's limits: the step-by-step speed law and no angular acceleration limit (as
-//! the committed results were measured) beside Nav2's `max_angular_accel` (3.2 rad/s²)
-//! and the filtered speed law (`--speed-smoothing-time 0.1`).
+//! the base's limits: the step-by-step speed law and no angular acceleration limit (the
+//! tracker before the limits, `--no-max-angular-accel --step-speed-law`) beside Nav2's
+//! `max_angular_accel` (3.2 rad/s²) alone and with the filtered speed law (0.1 s), the
+//! defaults.
 //!
 //! `cargo run --release --example command_smoothness [TRIALS] [WORLD…]` replays
 //! `experiment --safety 0.05`'s trials 0..TRIALS (same seeds and pairs) on each world
@@ -27,7 +28,7 @@ struct Setting {
 
 const SETTINGS: [Setting; 3] = [
     Setting {
-        name: "as measured (no angular limit, step-by-step speed)",
+        name: "before (no angular limit, step-by-step speed)",
         max_angular_accel: None,
         speed_smoothing_time: None,
     },
@@ -37,7 +38,7 @@ const SETTINGS: [Setting; 3] = [
         speed_smoothing_time: None,
     },
     Setting {
-        name: "max_angular_accel 3.2 + speed smoothing 0.1 s",
+        name: "default: max_angular_accel 3.2 + speed smoothing 0.1 s",
         max_angular_accel: Some(3.2),
         speed_smoothing_time: Some(0.1),
     },

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates everything in results/ (release build). Takes about 25 minutes on 2 cores
 # (results/feasibility.md is made by its own command, see results/README.md).
+# SKIP_BENCH=1 leaves out the timing-only files (scaling.md, bench_*.json: the paper
+# pipeline's plan times); SKIP_CONTROLLERS=1 leaves out controllers.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
@@ -18,10 +20,12 @@ for w in paper_office clutter maze large_office; do
   $sp experiment --world "$w" --trials 100 --steering tangent --out "results/physics100_tangent/$w" > /dev/null
 done
 # Scaling tables and per-stage benchmarks.
+if [ "${SKIP_BENCH:-0}" != 1 ]; then
 $sp bench scaling --trials 100 --out results/scaling.md > /dev/null
 $sp experiment --trials 1000 --no-sim --out /tmp/smoothpath-pairs > /dev/null
 $sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json results/bench_plan.json
 $sp bench stages --repeat 20 --json results/bench_stages.json
+fi
 # Third-party ROS maps (skipped when ../shared/maps is absent).
 if [ -d ../shared/maps/ros ]; then
   for y in ../shared/maps/ros/*.yaml; do
@@ -33,4 +37,6 @@ else
   echo "SKIP: ../shared/maps absent; results/real_maps not regenerated" >&2
 fi
 # Tangent steering and fixed heading under the safety pipeline.
-bash results/controllers.sh
+if [ "${SKIP_CONTROLLERS:-0}" != 1 ]; then
+  bash results/controllers.sh
+fi

@@ -22,10 +22,11 @@ pub struct Robot {
     pub max_accel: f64,
     /// Turn-rate limit, rad/s. Default 2.
     pub max_turn_rate: f64,
-    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`, whose default
-    /// is 3.2): the turn rate changes by at most this × dt a step, in the tracker, the
-    /// prediction and physics alike. Default `None`: no limit, as every committed result
-    /// was measured (a real base has one; `--max-angular-accel 3.2` gives Nav2's).
+    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`): the turn
+    /// rate changes by at most this × dt a step, in the tracker, the prediction and
+    /// physics alike. Default Nav2's 3.2, since a real base cannot jump its turn rate;
+    /// `None` is no limit (the behaviour before the limit existed, and what a record
+    /// without the key means).
     pub max_angular_accel: Option<f64>,
 }
 
@@ -36,7 +37,7 @@ impl Default for Robot {
             max_speed: 0.5,
             max_accel: 1.0,
             max_turn_rate: 2.0,
-            max_angular_accel: None,
+            max_angular_accel: Some(crate::nav2::NAV2_MAX_ANGULAR_ACCEL),
         }
     }
 }
@@ -180,8 +181,11 @@ mod tests {
 
     #[test]
     fn the_rectangle_robot_reads_and_prints_as_it_always_has() {
-        let r = Robot::default();
-        // The text experiment identities are hashed from, before the footprint type.
+        // Without the angular limit: the text identities hashed before the limit existed.
+        let r = Robot {
+            max_angular_accel: None,
+            ..Robot::default()
+        };
         assert_eq!(
             format!("{r:?}"),
             "Robot { length: 0.5, width: 0.3, max_speed: 0.5, max_accel: 1.0, max_turn_rate: 2.0 }"
@@ -189,7 +193,17 @@ mod tests {
         let json =
             r#"{"length":0.5,"width":0.3,"max_speed":0.5,"max_accel":1.0,"max_turn_rate":2.0}"#;
         assert_eq!(serde_json::to_string(&r).unwrap(), json);
+        // A record written before the limit existed was driven without one.
         assert_eq!(serde_json::from_str::<Robot>(json).unwrap(), r);
+        // The default carries Nav2's limit, in its identity and its record.
+        let d = Robot::default();
+        assert!(format!("{d:?}").ends_with("max_turn_rate: 2.0, max_angular_accel: 3.2 }"));
+        let json = serde_json::to_string(&d).unwrap();
+        assert!(
+            json.ends_with(r#""max_turn_rate":2.0,"max_angular_accel":3.2}"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<Robot>(&json).unwrap(), d);
     }
 
     #[test]

@@ -50,15 +50,27 @@ pub struct SafetyParams {
     /// as many), at most [`MAX_SE2_EXPANSIONS`]. Default `None`: 500 000 and 10⁶.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub se2_max_expansions: Option<usize>,
+    /// Whether the SE(2) fallback searches an end that keeps the requirement at none of
+    /// the lattice's headings for the heading windows between them
+    /// ([`Se2Params::end_windows`](crate::plan::Se2Params::end_windows)), so an end is
+    /// refused only when no heading keeps the requirement. Default true (`--no-end-windows`
+    /// is the search before it; a record without the key was made without it).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub end_windows: bool,
+}
+
+/// Records leave out an `end_windows` that is off, as they were written before it.
+fn is_false(b: &bool) -> bool {
+    !b
 }
 
 /// The largest `se2_max_expansions`: its coarse search then keeps up to about 10⁸ poses
 /// (a few GB), the most a run should hold.
 pub const MAX_SE2_EXPANSIONS: usize = 5_000_000;
 
-/// Written as it was before `se2_max_expansions` (which appears only when set): an
-/// experiment's identity hashes this text (`experiment::params_hash`), so journals and
-/// results written before it keep their identity.
+/// Written as it was before `se2_max_expansions` and `end_windows` (which appear only
+/// when set): an experiment's identity hashes this text (`experiment::params_hash`), so
+/// journals and results written before them keep their identity.
 impl std::fmt::Debug for SafetyParams {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         let mut d = f.debug_struct("SafetyParams");
@@ -70,6 +82,9 @@ impl std::fmt::Debug for SafetyParams {
             .field("heading_window", &self.heading_window);
         if let Some(n) = &self.se2_max_expansions {
             d.field("se2_max_expansions", n);
+        }
+        if self.end_windows {
+            d.field("end_windows", &true);
         }
         d.finish()
     }
@@ -90,6 +105,7 @@ impl Default for SafetyParams {
             replans: 3,
             heading_window: 0.1,
             se2_max_expansions: None,
+            end_windows: true,
         }
     }
 }

@@ -32,11 +32,13 @@ fn the_turn_rate_changes_no_faster_than_max_angular_accel_in_physics_and_predict
         .unwrap()
         .plan(Point::new(1.0, 3.0), Point::new(8.0, 8.0), 5)
         .unwrap();
-    let free = Robot::default();
-    let limited = Robot {
-        max_angular_accel: Some(3.2),
+    let free = Robot {
+        max_angular_accel: None,
         ..Robot::default()
     };
+    // Nav2's limit is the default.
+    let limited = Robot::default();
+    assert_eq!(limited.max_angular_accel, Some(3.2));
     let unlimited = Simulation::new(&world, free, Controller::default())
         .follow(&plan.raw.points)
         .unwrap();
@@ -94,17 +96,19 @@ fn issue_run(robot: Robot, speed_smoothing_time: Option<f64>) -> SimReport {
 fn the_smoothed_speed_law_follows_the_regulation_without_chatter() {
     let v =
         |r: &SimReport| -> Vec<(f64, f64)> { r.telemetry.iter().map(|s| (s.vx, s.vy)).collect() };
-    let toggled = issue_run(Robot::default(), None);
+    let before = Robot {
+        max_angular_accel: None,
+        ..Robot::default()
+    };
+    let toggled = issue_run(before, None);
     let m0 = measure(
         toggled.trajectory.as_deref().unwrap(),
         &v(&toggled),
         toggled.dt,
     );
-    let limited = Robot {
-        max_angular_accel: Some(3.2),
-        ..Robot::default()
-    };
-    let smooth = issue_run(limited, Some(0.1));
+    // The defaults: Nav2's angular limit and the 0.1 s filter.
+    assert_eq!(Controller::default().speed_smoothing_time, Some(0.1));
+    let smooth = issue_run(Robot::default(), Some(0.1));
     let m1 = measure(
         smooth.trajectory.as_deref().unwrap(),
         &v(&smooth),
@@ -148,5 +152,15 @@ fn bad_limits_are_refused_naming_the_flag() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{flag} {value}: {err}");
         assert!(err.contains(want), "{flag} {value}: {err}");
+    }
+    // A limit and the flag that drops it, or a filter and the law without it, is usage.
+    for (a, b) in [
+        ("--max-angular-accel=3", "--no-max-angular-accel"),
+        ("--speed-smoothing-time=0.2", "--step-speed-law"),
+    ] {
+        let out = common::smoothpath(&["simulate", "--start", "1,3", "--goal", "8,8", a, b]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{a} {b}: {err}");
+        assert!(err.contains("cannot be used with"), "{a} {b}: {err}");
     }
 }

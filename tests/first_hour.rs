@@ -85,7 +85,7 @@ pruned 9.80 m (6 points), smoothed 9.29 m (10 control points); collision-free on
     assert_eq!(
         verdict,
         "SAFE: planned footprint clearance 135.0 mm (needs 70.0 mm: D_s + 20.0 mm tracking tolerance); \
-driven by pure-pursuit (heading planned): proven 128.3 mm, predicted 131.2 mm (needs 55.0 mm: D_s + 5.0 mm margin)"
+driven by pure-pursuit (heading planned): proven 130.1 mm, predicted 132.9 mm (needs 55.0 mm: D_s + 5.0 mm margin)"
     );
     assert!(!out.contains("None") && !out.contains("Some("), "{out}");
     // No path keeping D_s: said as such, with rounded coordinates.
@@ -259,8 +259,8 @@ fn simulate_says_safe_or_unsafe_against_the_requirement_in_millimetres() {
         &lines[4..],
         [
             "raw: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 2 contacts, stalled",
-            "pruned: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 4 contacts, reached the goal",
-            "smoothed: SAFE — least clearance 48.6 mm >= 20.0 mm required, 0 contacts, reached the goal",
+            "pruned: UNSAFE — least clearance 0.0 mm < 20.0 mm required, 2 contacts, reached the goal",
+            "smoothed: SAFE — least clearance 50.0 mm >= 20.0 mm required, 0 contacts, reached the goal",
             "paper_office: paper pipeline, seed 2; driven in rapier2d by pure-pursuit, heading planned; required clearance 20.0 mm",
         ]
     );
@@ -456,7 +456,8 @@ fn an_end_no_footprint_heading_fits_is_refused_as_such() {
                 best < 0.0,
                 "the rectangle crosses the walls at every heading: {best}"
             );
-            assert_eq!(headings, 64);
+            // Every heading: the lattice's and the windows between them.
+            assert_eq!(headings, 0);
         }
         other => panic!("expected StartNoPose, got {other:?}"),
     }
@@ -465,7 +466,7 @@ fn an_end_no_footprint_heading_fits_is_refused_as_such() {
         .unwrap_err();
     assert!(matches!(e, PlanError::GoalNoPose { .. }), "{e:?}");
     assert!(
-        e.to_string().starts_with("goal (1, 1) is blocked for the footprint: at none of the 64 headings searched does it keep the required 70.0 mm (the best keeps -"),
+        e.to_string().starts_with("goal (1, 1) is blocked for the footprint: at no heading (the windows between the lattice's searched to 0.0001 rad) does it keep the required 70.0 mm (the best keeps -"),
         "{e}"
     );
     assert_readable("the error", &e.to_string());

@@ -121,20 +121,27 @@ fn a_door_narrower_than_the_footprint_plus_twice_the_requirement_is_proven_close
         "{r:?}"
     );
     // A goal that keeps the requirement at no heading is refused at once, as such: its
-    // best heading (across the door) keeps (0.40 − 0.30) / 2 = 0.05 m each side.
-    let r = plan_se2(
-        &c,
-        &Se2Params::default(),
-        REQUIRED,
-        Point::new(1.0, 1.5),
-        Point::new(2.7, 1.5),
-        bounds,
-    );
-    assert!(
-        matches!(r, Err(PlanError::GoalNoPose { best, headings: 64, .. })
-            if (best - 0.05).abs() < 1e-9),
-        "{r:?}"
-    );
+    // best heading (across the door) keeps (0.40 − 0.30) / 2 = 0.05 m each side. With
+    // the windows between lattice headings searched too, the refusal covers every
+    // heading (`headings: 0`); without them, the 64 of the lattice.
+    for (end_windows, searched) in [(true, 0), (false, 64)] {
+        let r = plan_se2(
+            &c,
+            &Se2Params {
+                end_windows,
+                ..Se2Params::default()
+            },
+            REQUIRED,
+            Point::new(1.0, 1.5),
+            Point::new(2.7, 1.5),
+            bounds,
+        );
+        assert!(
+            matches!(r, Err(PlanError::GoalNoPose { best, headings, .. })
+                if (best - 0.05).abs() < 1e-9 && headings == searched),
+            "{r:?}"
+        );
+    }
 }
 
 #[test]
@@ -452,6 +459,7 @@ fn an_end_that_fits_only_between_lattice_headings_is_found_and_reached() {
     for sideways in [false, true] {
         let lattice_only = Se2Params {
             sideways,
+            end_windows: false,
             ..Se2Params::default()
         };
         let r = plan_se2(&c, &lattice_only, REQUIRED, start, goal, bounds);

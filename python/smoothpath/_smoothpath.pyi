@@ -68,7 +68,8 @@ class Robot:
         max_turn_rate: float = 2.0,
         footprint: Optional[Union[Sequence[Sequence[float]], _ArrayF]] = None,
         robot_radius: Optional[float] = None,
-        max_angular_accel: Optional[float] = None,
+        # 3.2 (Nav2 RPP's default); the binding's signature shows it as `...`.
+        max_angular_accel: Optional[float] = ...,
     ) -> Robot: ...
     @property
     def footprint(self) -> Optional[_ArrayF]: ...

@@ -16,7 +16,7 @@ use crate::errors;
 /// a `footprint` polygon (Nav2's: `(x, y)` vertices in the robot frame about the rotation
 /// centre, convex or not), or a round base of `robot_radius`; with its limits:
 /// `max_speed` m/s, `max_accel` m/s², `max_turn_rate` rad/s and `max_angular_accel`
-/// rad/s² (Nav2 RPP's; `None`, the default, is no limit).
+/// rad/s² (Nav2 RPP's, default its 3.2; `None` is no limit).
 #[pyclass(module = "smoothpath", name = "Robot", frozen, eq)]
 #[derive(Clone, PartialEq)]
 pub struct PyRobot {
@@ -26,7 +26,7 @@ pub struct PyRobot {
 #[pymethods]
 impl PyRobot {
     #[new]
-    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0, footprint = None, robot_radius = None, max_angular_accel = None))]
+    #[pyo3(signature = (length = 0.5, width = 0.3, max_speed = 0.5, max_accel = 1.0, max_turn_rate = 2.0, footprint = None, robot_radius = None, max_angular_accel = Some(smoothpath::nav2::NAV2_MAX_ANGULAR_ACCEL)))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         length: f64,

@@ -241,7 +241,8 @@ def test_an_angular_acceleration_limit_holds_in_physics():
     world = sp.World.builtin("paper_office")
     plan = sp.Planner(world).plan((1.0, 3.0), (8.0, 8.0), seed=5)
     peaks = []
-    for robot in (sp.Robot(), sp.Robot(max_angular_accel=3.2)):
+    assert sp.Robot().max_angular_accel == 3.2  # Nav2's default
+    for robot in (sp.Robot(max_angular_accel=None), sp.Robot()):
         run = sp.Simulation(world, robot, sp.Controller(speed_smoothing_time=0.1)).follow(plan.raw)
         assert sp.Controller(speed_smoothing_time=0.1).to_dict()["speed_smoothing_time"] == 0.1
         t = run.trajectory

@@ -87,6 +87,7 @@ fn param_given(param: &str) -> bool {
             .iter()
             .any(|id| given(id)),
         "use_velocity_scaled_lookahead_dist" => given("no_velocity_scaled_lookahead"),
+        "max_angular_accel" => given("max_angular_accel") || given("no_max_angular_accel"),
         other => given(other),
     }
 }
@@ -274,6 +275,10 @@ pub struct PipelineArgs {
     /// coarse second search twice as many); default 500 000, at most 5 000 000.
     #[arg(long, help_heading = "Beyond the paper")]
     pub se2_max_expansions: Option<usize>,
+    /// The SE(2) fallback without its heading windows: an end that keeps the requirement
+    /// only between the lattice's headings is refused (the search before issue 26).
+    #[arg(long, help_heading = "Beyond the paper")]
+    pub no_end_windows: bool,
     /// Shortcut the raw path before pruning (string pulling plus random shortcuts from the
     /// trial's seed); the result goes under `shortcut` and pruning starts from it.
     #[arg(long, help_heading = "Beyond the paper")]
@@ -453,6 +458,7 @@ impl PipelineArgs {
             clearance: self.safety.unwrap_or_default(),
             tracking_tolerance: self.tracking_tolerance,
             se2_max_expansions: self.se2_max_expansions,
+            end_windows: !self.no_end_windows,
             ..SafetyParams::default()
         };
         sp.validate().map_err(flag_error)?;
@@ -535,12 +541,24 @@ pub struct SimArgs {
         help_heading = "Physics robot"
     )]
     pub max_turn_rate: f64,
-    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`; Nav2's
-    /// default is 3.2): the turn rate changes by at most this × dt a step, in the
-    /// prediction and physics alike. Default: no limit (as the committed results were
-    /// measured).
-    #[arg(long, allow_negative_numbers = true, help_heading = "Physics robot")]
-    pub max_angular_accel: Option<f64>,
+    /// Angular acceleration limit, rad/s² (Nav2 RPP's `max_angular_accel`, and its
+    /// default): the turn rate changes by at most this × dt a step, in the prediction
+    /// and physics alike.
+    #[arg(
+        long,
+        default_value_t = smoothpath::nav2::NAV2_MAX_ANGULAR_ACCEL,
+        allow_negative_numbers = true,
+        help_heading = "Physics robot"
+    )]
+    pub max_angular_accel: f64,
+    /// No angular acceleration limit: the turn rate may jump within a step (the tracker
+    /// before the limit existed).
+    #[arg(
+        long,
+        conflicts_with = "max_angular_accel",
+        help_heading = "Physics robot"
+    )]
+    pub no_max_angular_accel: bool,
     /// Heading mode: `planned` (the headings an SE(2) plan carries, turning in place at its
     /// vertices, so the base may translate sideways; on any other path as `tangent`),
     /// `tangent` (long axis turns toward the direction of travel) or `fixed` (keeps the
@@ -619,15 +637,24 @@ pub struct SimArgs {
     /// toward what the regulations ask at (target − speed) / this per second, with a jerk
     /// of at most --max-accel / this, and brakes at a constant deceleration to each limit
     /// ahead (under the step-by-step law's limit), so the command follows the regulation
-    /// instead of toggling at the full acceleration each step. Default: unset, the
-    /// step-by-step regulation the committed results were measured with (0.1 s is the
-    /// smooth setting `results/command_smoothness.md` measures).
+    /// instead of toggling at the full acceleration each step
+    /// (`results/command_smoothness.md` measures both laws).
     #[arg(
         long,
+        default_value_t = smoothpath::track::DEFAULT_SMOOTHING_TIME,
         allow_negative_numbers = true,
         help_heading = "Physics controller"
     )]
-    pub speed_smoothing_time: Option<f64>,
+    pub speed_smoothing_time: f64,
+    /// The step-by-step speed law instead of the filter: each step commands the most the
+    /// regulations allow within the acceleration limit (the tracker before the filter
+    /// existed; its command toggles where a regulation depends on the speed).
+    #[arg(
+        long,
+        conflicts_with = "speed_smoothing_time",
+        help_heading = "Physics controller"
+    )]
+    pub step_speed_law: bool,
     /// Safety plans: clearance beyond D_s the controller's predicted run must prove,
     /// covering the kinematic-vs-physics gap, metres.
     #[arg(
@@ -655,7 +682,7 @@ impl SimArgs {
             max_speed: self.max_speed,
             max_accel: self.max_accel,
             max_turn_rate: self.max_turn_rate,
-            max_angular_accel: self.max_angular_accel,
+            max_angular_accel: (!self.no_max_angular_accel).then_some(self.max_angular_accel),
         };
         let controller = Controller {
             steering: self.steering,
@@ -672,7 +699,7 @@ impl SimArgs {
             approach_velocity_scaling_dist: self.approach_velocity_scaling_dist,
             min_approach_linear_velocity: self.min_approach_linear_velocity,
             fixed_heading: self.fixed_heading,
-            speed_smoothing_time: self.speed_smoothing_time,
+            speed_smoothing_time: (!self.step_speed_law).then_some(self.speed_smoothing_time),
             ..Controller::default()
         };
         let (mut robot, mut controller) = (robot, controller);

@@ -125,12 +125,12 @@ mod tests {
 
     #[test]
     fn the_setup_keeps_the_keys_records_have_always_had() {
-        let s = Setup::new(
-            &Robot::default(),
-            &Controller::default(),
-            &Harness::default(),
-            None,
-        );
+        // Without the angular limit (new since): the keys of every older record.
+        let robot = Robot {
+            max_angular_accel: None,
+            ..Robot::default()
+        };
+        let s = Setup::new(&robot, &Controller::default(), &Harness::default(), None);
         let v = serde_json::to_value(&s).unwrap();
         let keys = |o: &serde_json::Value| -> Vec<String> {
             o.as_object().unwrap().keys().cloned().collect()

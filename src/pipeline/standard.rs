@@ -524,6 +524,7 @@ pub(super) fn se2_stage(stage: u64, sp: &crate::safety::SafetyParams) -> Se2Para
     if let Some(n) = sp.se2_max_expansions {
         p.max_expansions = n * factor;
     }
+    p.end_windows = sp.end_windows;
     p
 }
 

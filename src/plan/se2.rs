@@ -70,9 +70,9 @@ pub struct Se2Params {
     /// clearance's Lipschitz bound in the heading): the start is then also a pose at each
     /// window's middle, and the goal is reached at one (turned to it in place and
     /// translated there, or, driving along the heading, by a last leg along it). An end
-    /// is then refused only when no heading keeps the requirement. Default false: the
-    /// committed results were made without it (issue 26 item 4 makes it the default with
-    /// their regeneration).
+    /// is then refused only when no heading keeps the requirement. Default true (the
+    /// safety pipeline sets it from
+    /// [`SafetyParams::end_windows`](crate::safety::SafetyParams::end_windows)).
     pub end_windows: bool,
 }
 
@@ -90,7 +90,7 @@ impl Default for Se2Params {
             sideways: false,
             taut: false,
             fixed_heading: None,
-            end_windows: false,
+            end_windows: true,
         }
     }
 }

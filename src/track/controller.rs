@@ -66,6 +66,11 @@ crate::params::named_enum!(HeadingMode {
 /// Largest speed-filter time constant accepted, seconds.
 pub const MAX_SMOOTHING_TIME: f64 = 10.0;
 
+/// The speed filter's default time constant, seconds: long enough that the command
+/// stops toggling between the acceleration limits (`results/command_smoothness.md`),
+/// short beside the 0.5 s a 0.5 m/s base takes to reach its speed.
+pub const DEFAULT_SMOOTHING_TIME: f64 = 0.1;
+
 /// How far before a stop of a planned-heading path the robot turns to the next leg's
 /// heading, metres: progress only comes within a hair of a vertex.
 const PLANNED_LEAD: f64 = 0.003;
@@ -77,7 +82,7 @@ const PLANNED_LEAD: f64 = 0.003;
 pub struct Controller {
     /// Steering law. Default pure pursuit.
     pub steering: Steering,
-    /// Heading mode. Default tangent.
+    /// Heading mode. Default planned.
     pub heading: HeadingMode,
     /// Lookahead distance L when it is not velocity-scaled (Nav2 `lookahead_dist`), and
     /// the progress window of the tangent law, metres. Default 0.5.
@@ -136,7 +141,8 @@ pub struct Controller {
     /// step-by-step law's limit as a hard cap. The target is then followed
     /// continuously: the step-by-step law toggles between the full acceleration and the
     /// full deceleration wherever a regulation depends on the speed it commands.
-    /// Default `None`: the step-by-step law, as the committed results were measured.
+    /// Default [`DEFAULT_SMOOTHING_TIME`]; `None` is the step-by-step law (the behaviour
+    /// before the filter existed, and what a record without the key means).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_smoothing_time: Option<f64>,
 }
@@ -164,7 +170,7 @@ impl Default for Controller {
             goal_tolerance: 0.05,
             creep_speed: 0.02,
             fixed_heading: None,
-            speed_smoothing_time: None,
+            speed_smoothing_time: Some(DEFAULT_SMOOTHING_TIME),
         }
     }
 }

@@ -294,7 +294,8 @@ mod tests {
     fn planned_headings_stop_at_each_vertex_and_turn_there_in_place() {
         // A right angle driven sideways (heading 0 throughout), then a turn in place by
         // 90° on a straight line: the robot passes within 5 mm of both vertices (it
-        // turns 3 mm before a vertex, then brakes from creep speed)
+        // turns 3 mm before a vertex, then brakes from creep speed; the tangent law,
+        // whose speed filter brakes from its progress window, within 12 mm)
         // — pure pursuit without planned headings cuts the corner by centimetres — and
         // while the body turns it stays there.
         let half_pi = std::f64::consts::FRAC_PI_2;
@@ -311,16 +312,16 @@ mod tests {
                 .map(|q| (q[1] - v.x).hypot(q[2] - v.y))
                 .fold(f64::INFINITY, f64::min)
         };
-        for s in [Steering::PurePursuit, Steering::Tangent] {
+        for (s, tol) in [(Steering::PurePursuit, 5e-3), (Steering::Tangent, 12e-3)] {
             let r = run_planned(&path, &headings, s);
             assert!(r.reached_goal(), "{s:?}");
-            assert!(near(&r, path[1]) < 5e-3, "{s:?}: {}", near(&r, path[1]));
-            assert!(near(&r, path[2]) < 5e-3, "{s:?}: {}", near(&r, path[2]));
+            assert!(near(&r, path[1]) < tol, "{s:?}: {}", near(&r, path[1]));
+            assert!(near(&r, path[2]) < tol, "{s:?}: {}", near(&r, path[2]));
             for q in &r.poses {
                 // Mid-turn: within 5 mm of the turning vertex; off it, the planned heading.
                 if q[3] > 0.05 && q[3] < half_pi - 0.05 {
                     let d = (q[1] - 1.0).hypot(q[2] - 1.0);
-                    assert!(d < 5e-3, "{s:?}: turning {d} m from the vertex");
+                    assert!(d < tol, "{s:?}: turning {d} m from the vertex");
                 }
                 if q[2] < 0.99 {
                     assert!(

@@ -19,7 +19,10 @@ mod path;
 mod regulation;
 pub mod smoothness;
 
-pub use controller::{pursuit_curvature, Controller, HeadingMode, Steering};
+pub use controller::{
+    pursuit_curvature, Controller, HeadingMode, Steering, DEFAULT_SMOOTHING_TIME,
+    MAX_SMOOTHING_TIME,
+};
 pub use path::TrackPath;
 pub use regulation::{
     braking_speed_limit, curvature_speed_limit, heading_rate, heading_speed_scale, limit_accel,
