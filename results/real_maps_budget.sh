@@ -57,7 +57,7 @@ for y in "$maps"/ros/*.yaml; do
   fi
 done
 # `simulate --safety 0.05` on 50 pairs per map against the independent SE(2) oracle
-# (≈ 1 h on one core: the oracle's A* on 50 m maps is slow).
+# (6 minutes on one core on 2026-12-24; its A* on 50 m maps once took about an hour).
 if part feasibility_ros; then
 cargo build --release --example feasibility
 {
