@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every result that depends on the planner, the safety verdict or the tracker, in named
-# steps (all of them, in this order, by default; about 2.5 hours on 2 cores):
+# steps (all of them, in this order, by default; about 2 hours on 2 cores):
 #   core         regenerate.sh without the timing-only benchmarks and controllers.sh
 #   controllers  controllers.sh (tangent steering, fixed heading)
 #   smoothness   examples/command_smoothness.rs → results/command_smoothness.table.md
