@@ -60,7 +60,7 @@ impl Robot {
             "max_angular_accel",
             self.max_angular_accel,
             MAX_ANGULAR_ACCEL,
-            "must be at most 1e4 rad/s² (leave it unset for no limit)",
+            "must be at most 1e4 rad/s² (None, or --no-max-angular-accel, for no limit)",
         )?;
         positive("max_turn_rate", self.max_turn_rate)
     }
