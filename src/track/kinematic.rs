@@ -294,8 +294,8 @@ mod tests {
     fn planned_headings_stop_at_each_vertex_and_turn_there_in_place() {
         // A right angle driven sideways (heading 0 throughout), then a turn in place by
         // 90° on a straight line: the robot passes within 5 mm of both vertices (it
-        // turns 3 mm before a vertex, then brakes from creep speed; the tangent law,
-        // whose speed filter brakes from its progress window, within 12 mm)
+        // turns 3 mm before a vertex, then brakes from creep speed; the tangent law
+        // under the default speed filter within 12 mm, 9.8 mm measured)
         // — pure pursuit without planned headings cuts the corner by centimetres — and
         // while the body turns it stays there.
         let half_pi = std::f64::consts::FRAC_PI_2;
