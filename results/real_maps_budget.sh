@@ -59,18 +59,18 @@ done
 # `simulate --safety 0.05` on 50 pairs per map against the independent SE(2) oracle
 # (6 minutes on one core on 2026-12-24; its A* on 50 m maps once took about an hour).
 if part feasibility_ros; then
-cargo build --release --example feasibility
-{
-  first=1
-  for y in "$maps"/ros/*.yaml; do
-    if [ $first = 1 ]; then
-      target/release/examples/feasibility 50 50 "$y"
-      first=0
-    else
-      target/release/examples/feasibility 50 50 "$y" | tail -n 1
-    fi
-  done
-} > results/feasibility_ros.md
+  cargo build --release --example feasibility
+  {
+    first=1
+    for y in "$maps"/ros/*.yaml; do
+      if [ $first = 1 ]; then
+        target/release/examples/feasibility 50 50 "$y"
+        first=0
+      else
+        target/release/examples/feasibility 50 50 "$y" | tail -n 1
+      fi
+    done
+  } > results/feasibility_ros.md
 fi
 # `scenario` exits 1 when problems fail or the point agent touches (it does in almost
 # every problem): a run counts when it wrote its scenario.md, any other failure stops.

@@ -21,10 +21,10 @@ for w in paper_office clutter maze large_office; do
 done
 # Scaling tables and per-stage benchmarks.
 if [ "${SKIP_BENCH:-0}" != 1 ]; then
-$sp bench scaling --trials 100 --out results/scaling.md > /dev/null
-$sp experiment --trials 1000 --no-sim --out /tmp/smoothpath-pairs > /dev/null
-$sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json results/bench_plan.json
-$sp bench stages --repeat 20 --json results/bench_stages.json
+  $sp bench scaling --trials 100 --out results/scaling.md > /dev/null
+  $sp experiment --trials 1000 --no-sim --out /tmp/smoothpath-pairs > /dev/null
+  $sp bench plan --pairs /tmp/smoothpath-pairs/pairs.json --repeat 3 --json results/bench_plan.json
+  $sp bench stages --repeat 20 --json results/bench_stages.json
 fi
 # Third-party ROS maps (skipped when ../shared/maps is absent).
 if [ -d ../shared/maps/ros ]; then
