@@ -70,7 +70,7 @@ pub fn plan(
     let world: &World = &prepared.world;
     let mut text = String::new();
     let (mut plan, mut prune, mut smooth, mut total) = (vec![], vec![], vec![], vec![]);
-    let mut post = vec![];
+    let (mut post, mut verify) = (vec![], vec![]);
     let mut failures = 0;
     for _ in 0..repeat.max(1) {
         for (k, (s, g)) in pairs.iter().enumerate() {
@@ -81,6 +81,7 @@ pub fn plan(
                     prune.push(t.prune);
                     smooth.push(t.smooth);
                     post.push(t.prune + t.smooth);
+                    verify.push(t.verify);
                     total.push(t.total);
                 }
                 Err(_) => failures += 1,
@@ -95,6 +96,8 @@ pub fn plan(
         ("prune", stats(prune)),
         ("smooth", stats(smooth)),
         ("prune_smooth_repair", stats(post)),
+        // The safety verdict's prediction and proof (0 outside safety mode).
+        ("verify", stats(verify)),
         ("total", stats(total)),
     ];
     let _ = writeln!(

@@ -2,7 +2,9 @@
 //! integrated exactly for one period (what rapier does to an unobstructed body whose
 //! velocities are set each step), in f64. The tracker runs on it without physics.
 
-use super::{drive, Command, Controller, Harness, Outcome, Plant, Route, State, Tracker};
+use super::{
+    drive_with, Command, Controller, Errors, Harness, Outcome, Plant, Route, State, Tracker,
+};
 use crate::geom::{Point, Vector};
 use crate::robot::Robot;
 
@@ -118,12 +120,15 @@ pub fn predict_route(
     let mut poses = Vec::new();
     let mut max_err = 0.0f64;
     let dt = harness.dt;
-    let outcome = drive(
+    // Only the largest tracking error is kept, so steps that cannot raise it skip its
+    // exact search (the same maximum, to the bit).
+    let outcome = drive_with(
         &mut plant,
         controller,
         robot,
         harness,
         &track,
+        Errors::MaxOnly,
         |_, k, st, err| {
             poses.push([k as f64 * dt, st.position.x, st.position.y, st.theta]);
             max_err = max_err.max(err);
@@ -162,6 +167,54 @@ mod tests {
             steering,
             ..Controller::default()
         }
+    }
+
+    /// The prediction keeps only the largest tracking error and skips steps that cannot
+    /// raise it: the maximum is the one every step's exact error gives, to the bit, and
+    /// so are the poses, on wiggly paths under every steering law and heading mode.
+    #[test]
+    fn the_max_only_error_is_the_exact_maximum() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let harness = Harness::default();
+        let robot = Robot::default();
+        let mut skipped_somewhere = false;
+        for case in 0..24 {
+            let mut pts = vec![Point::new(0.0, 0.0)];
+            let mut a = 0.0f64;
+            for _ in 0..rng.random_range(3..12) {
+                a += rng.random_range(-1.2..1.2);
+                let q = *pts.last().unwrap();
+                pts.push(q + Vector::new(a.cos(), a.sin()) * rng.random_range(0.05..0.8));
+            }
+            let c = Controller {
+                steering: [Steering::PurePursuit, Steering::Tangent][case % 2],
+                heading: [HeadingMode::Tangent, HeadingMode::Fixed][(case / 2) % 2],
+                ..Controller::default()
+            };
+            let got = predict(&pts, &robot, &c, &harness).unwrap();
+            let track = Route::new(&pts).track();
+            let mut plant = Kinematic::new(pts[0], Tracker::start_heading(&c, &track), harness.dt);
+            let (mut exact, mut poses, mut below) = (0.0f64, 0usize, 0usize);
+            crate::track::drive(&mut plant, &c, &robot, &harness, &track, |_, k, st, err| {
+                let q = got.poses[k];
+                assert_eq!([q[1], q[2], q[3]], [st.position.x, st.position.y, st.theta]);
+                below += usize::from(k > 0 && err < exact);
+                exact = exact.max(err);
+                poses += 1;
+            });
+            assert_eq!(poses, got.poses.len(), "case {case}");
+            assert_eq!(
+                got.max_tracking_error.to_bits(),
+                exact.to_bits(),
+                "case {case}"
+            );
+            skipped_somewhere |= below > 0;
+        }
+        assert!(
+            skipped_somewhere,
+            "no step below the running maximum: nothing tested"
+        );
     }
 
     #[test]

@@ -260,6 +260,30 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
     robot: &Robot,
     harness: &Harness,
     track: &TrackPath,
+    record: impl FnMut(&P, usize, &State, f64),
+) -> Outcome {
+    drive_with(plant, tracker, robot, harness, track, Errors::Exact, record)
+}
+
+/// What a caller of [`drive_with`] needs of the per-step tracking error.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Errors {
+    /// Every step's exact value (telemetry).
+    Exact,
+    /// Only the running maximum: a step whose error is provably no larger than the
+    /// largest passed so far may be given an upper bound of it instead, which leaves
+    /// the maximum unchanged, to the bit (the prediction, which keeps the maximum only).
+    MaxOnly,
+}
+
+/// [`drive`], with what the caller needs of the tracking error.
+pub(crate) fn drive_with<P: Plant, T: Tracker + ?Sized>(
+    plant: &mut P,
+    tracker: &T,
+    robot: &Robot,
+    harness: &Harness,
+    track: &TrackPath,
+    errors: Errors,
     mut record: impl FnMut(&P, usize, &State, f64),
 ) -> Outcome {
     let dt = harness.dt;
@@ -283,6 +307,8 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
     record(plant, 0, &plant.state(), 0.0);
     let (mut s, mut best_s, mut best_t) = (0.0f64, 0.0f64, 0.0f64);
     let mut best_theta = ctx.theta0;
+    // The largest tracking error passed to `record` (see `Errors::MaxOnly`).
+    let mut max_err = 0.0f64;
     for step in 1..=max_steps {
         let st = plant.state();
         let t = (step - 1) as f64 * dt;
@@ -314,9 +340,22 @@ pub fn drive<P: Plant, T: Tracker + ?Sized>(
         let after = plant.state();
         // The robot is near its progress: measured there first, the 0.5 m behind it
         // is skipped by the projection's bound.
-        let err = track
-            .project_near(&after.position, (s - 0.5).max(0.0), s + window, s)
-            .1;
+        let (lo, hi) = ((s - 0.5).max(0.0), s + window);
+        // The exact error is the least of candidates that starts with the one at `s`
+        // (`near_distance`), so that candidate bounds it from above, bit for bit: when
+        // it cannot raise the maximum, the search for the exact value is skipped.
+        let err = match errors {
+            Errors::MaxOnly => {
+                let bound = track.near_distance(&after.position, lo, hi, s);
+                if bound <= max_err {
+                    bound
+                } else {
+                    track.project_near(&after.position, lo, hi, s).1
+                }
+            }
+            Errors::Exact => track.project_near(&after.position, lo, hi, s).1,
+        };
+        max_err = max_err.max(err);
         record(plant, step, &after, err);
     }
     Outcome::TimeLimit

@@ -21,6 +21,77 @@ pub struct TrackPath {
     /// The squared curvature speed limit of every point, for the first limits asked
     /// (see [`TrackPath::curvature_braking_min`]).
     caps: std::sync::OnceLock<SpeedCaps>,
+    /// Where each arc-length bucket starts in `s`, so that the tracker's many lookups a
+    /// step cost a bucket and a few compares instead of a binary search over the path.
+    index: ArcIndex,
+}
+
+/// Equal-width buckets over the arc length: `first[b]` is the number of arc lengths
+/// below the bucket's lower edge `b · width`. A value in bucket b has its partition point
+/// (for `x <= v` and for `x < v` alike) in `first[b] ..= first[b + 1]`, so a search of
+/// that short run gives exactly the whole array's answer.
+#[derive(Clone, Debug, Default)]
+struct ArcIndex {
+    width: f64,
+    first: Vec<usize>,
+}
+
+impl ArcIndex {
+    fn new(s: &[f64]) -> Self {
+        let (n, len) = (s.len(), s.last().copied().unwrap_or(0.0));
+        if n < 2 || !(len > 0.0 && len.is_finite()) {
+            return ArcIndex::default();
+        }
+        let width = len / n as f64;
+        let mut first = Vec::with_capacity(n + 2);
+        let mut k = 0;
+        for b in 0..=n + 1 {
+            let edge = Self::edge(width, b);
+            while k < n && s[k] < edge {
+                k += 1;
+            }
+            first.push(k);
+        }
+        ArcIndex { width, first }
+    }
+
+    /// The lower edge of bucket `b`, computed one way everywhere.
+    fn edge(width: f64, b: usize) -> f64 {
+        b as f64 * width
+    }
+
+    /// The bucket holding `v` (edge(b) <= v < edge(b + 1)), or `None` outside the
+    /// buckets (below 0, past the last, NaN) or without an index.
+    fn bucket(&self, v: f64) -> Option<usize> {
+        let last = self.first.len().checked_sub(2)?;
+        if !(v >= 0.0 && v < Self::edge(self.width, last + 1)) {
+            return None;
+        }
+        let mut b = ((v / self.width) as usize).min(last);
+        // The quotient may round across an edge (by one bucket at most): step to the
+        // bucket the edges define, or give up on the index if that is not enough.
+        if b > 0 && Self::edge(self.width, b) > v {
+            b -= 1;
+        } else if b < last && Self::edge(self.width, b + 1) <= v {
+            b += 1;
+        }
+        if Self::edge(self.width, b) > v || (b < last && Self::edge(self.width, b + 1) <= v) {
+            return None;
+        }
+        Some(b)
+    }
+
+    /// `s.partition_point(pred)` for a predicate true exactly below `v` (`x <= v` or
+    /// `x < v`), the same index.
+    fn partition(&self, s: &[f64], v: f64, pred: impl Fn(f64) -> bool) -> usize {
+        match self.bucket(v) {
+            Some(b) => {
+                let (lo, hi) = (self.first[b], self.first[b + 1]);
+                lo + s[lo..hi].partition_point(|&x| pred(x))
+            }
+            None => s.partition_point(|&x| pred(x)),
+        }
+    }
 }
 
 /// Squared speed caps of a path's points under one set of limits.
@@ -30,6 +101,28 @@ struct SpeedCaps {
     key: [u64; 3],
     /// v_k² per point.
     v2: Vec<f64>,
+}
+
+/// `|q − p| < r`, decided as `(q - p).norm() < r` decides it, bit for bit: the square
+/// root (`norm` is the root of `norm_squared`) is taken only where the squared distance
+/// is within a relative 10⁻⁹ of r², the only place its rounding can matter.
+fn within(p: &Point, r: f64) -> impl Fn(&Point) -> bool + '_ {
+    let r2 = r * r;
+    let (below, above) = (r2 * (1.0 - 1e-9), r2 * (1.0 + 1e-9));
+    move |q: &Point| {
+        let d2 = (q - p).norm_squared();
+        // (A negative r, which squares to a positive, is left to the root; a NaN one
+        // fails every comparison below, as the root's does.)
+        if r < 0.0 {
+            (q - p).norm() < r
+        } else if d2 < below {
+            true
+        } else if d2 > above {
+            false
+        } else {
+            (q - p).norm() < r
+        }
+    }
 }
 
 /// Direction change (rad) above which a vertex of a planned-heading path is a stop.
@@ -82,6 +175,7 @@ impl TrackPath {
                 .collect(),
         };
         TrackPath {
+            index: ArcIndex::new(&s),
             pts,
             s,
             kappa,
@@ -141,8 +235,18 @@ impl TrackPath {
     }
 
     fn segment_at(&self, s: f64) -> usize {
-        let k = self.s.partition_point(|&x| x <= s);
+        let k = self.upper(s);
         k.saturating_sub(1).min(self.pts.len().saturating_sub(2))
+    }
+
+    /// The number of arc lengths `<= v` (`self.s.partition_point(|&x| x <= v)`).
+    fn upper(&self, v: f64) -> usize {
+        self.index.partition(&self.s, v, |x| x <= v)
+    }
+
+    /// The number of arc lengths `< v` (`self.s.partition_point(|&x| x < v)`).
+    fn lower(&self, v: f64) -> usize {
+        self.index.partition(&self.s, v, |x| x < v)
     }
 
     /// Point at arc length `s` (clamped).
@@ -196,7 +300,7 @@ impl TrackPath {
             return (0.0, (p - self.pts[0]).norm());
         }
         let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
-        let kh = self.segment_at(near).clamp(k0.min(k1), k1);
+        let kh = self.near_segment(near, k0, k1);
         // (arc length, distance, segment): the earliest segment wins a tie, as a scan
         // from k0 keeping only strictly closer points would choose.
         // A non-finite distance (a non-finite `p`) is never kept: the answer is then s0.
@@ -213,7 +317,8 @@ impl TrackPath {
             if best.1.is_finite() {
                 let reach = self.s[k] + (p - self.pts[k]).norm() - best.1 - 1e-9;
                 if self.s[k + 1] < reach {
-                    k += self.s[k + 1..=k1 + 1].partition_point(|&e| e < reach);
+                    // The run's partition point is the whole array's, clamped to it.
+                    k = self.lower(reach).clamp(k + 1, k1 + 2) - 1;
                     continue;
                 }
             }
@@ -224,6 +329,31 @@ impl TrackPath {
             k += 1;
         }
         (best.0, best.1)
+    }
+
+    /// The segment [`Self::project_near`] measures first: that of `near`, within the
+    /// window's segments `k0 ..= k1`.
+    fn near_segment(&self, near: f64, k0: usize, k1: usize) -> usize {
+        self.segment_at(near).clamp(k0.min(k1), k1)
+    }
+
+    /// The distance [`Self::project_near`] starts from: that of `p` to the window's part
+    /// of the segment at `near`. The projection's distance is never above it (it keeps
+    /// only strictly closer candidates), to the bit; for a path of one point, the same
+    /// distance as the projection's.
+    pub(crate) fn near_distance(&self, p: &Point, s0: f64, s1: f64, near: f64) -> f64 {
+        if self.pts.len() < 2 {
+            return (p - self.pts[0]).norm();
+        }
+        let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
+        let kh = self.near_segment(near, k0, k1);
+        let d = self.segment_candidate(p, kh, s0, s1).1;
+        // A NaN never bounds: the caller then searches.
+        if d.is_nan() {
+            f64::INFINITY
+        } else {
+            d
+        }
     }
 
     /// The closest point to `p` of segment `k` with arc length in [s0, s1]: (arc length,
@@ -251,18 +381,20 @@ impl TrackPath {
         }
         let s0 = s0.clamp(0.0, self.length());
         let k0 = self.segment_at(s0);
+        let inside = within(p, lookahead);
         for k in k0..n - 1 {
             let (a, sa) = if k == k0 {
                 (self.point_at(s0), s0)
             } else {
                 (self.pts[k], self.s[k])
             };
-            if (a - p).norm() >= lookahead {
+            // Past the first segment, `a` is the last one's `b`, already found inside.
+            if k == k0 && !inside(&a) {
                 // Off the path by more than the lookahead: pursue the progress point.
                 return (a, sa);
             }
             let b = self.pts[k + 1];
-            if (b - p).norm() < lookahead {
+            if inside(&b) {
                 continue;
             }
             // |a + t (b − a) − p| = L: the larger root in [0, 1] (a is inside or the
@@ -311,7 +443,7 @@ impl TrackPath {
             v2: self.kappa.iter().map(|&k| cap(k)).collect(),
         });
         let cached = (cached.key == key).then_some(&cached.v2);
-        let k0 = self.s.partition_point(|&x| x < s0);
+        let k0 = self.lower(s0);
         (k0..self.s.len())
             .take_while(move |&k| self.s[k] <= s1)
             .map(move |k| {
@@ -341,7 +473,7 @@ impl TrackPath {
 
     /// Vertices with arc length in [s0, s1] as (arc length, curvature).
     pub fn curvatures(&self, s0: f64, s1: f64) -> impl Iterator<Item = (f64, f64)> + '_ {
-        let k0 = self.s.partition_point(|&x| x < s0);
+        let k0 = self.lower(s0);
         self.s[k0..]
             .iter()
             .zip(&self.kappa[k0..])
@@ -468,5 +600,104 @@ mod tests {
         }
         assert_eq!(cases, 3000);
         assert!(worst < 1e-12);
+    }
+
+    /// A random walk of `n` points with legs from 0.1 mm to 0.5 m (dense and sparse
+    /// stretches side by side, so buckets hold from none to many arc lengths).
+    fn uneven_walk(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> Vec<Point> {
+        use rand::RngExt;
+        let mut pts = vec![Point::new(0.0, 0.0)];
+        for _ in 1..n {
+            let q = *pts.last().unwrap();
+            let step = 10f64.powf(rng.random_range(-4.0..-0.3));
+            let a: f64 = rng.random_range(-3.2..3.2);
+            pts.push(q + Vector::new(a.cos(), a.sin()) * step);
+        }
+        pts
+    }
+
+    /// The bucket index gives `partition_point`'s index for both predicates, to the
+    /// index: at the arc lengths themselves, their neighbours by one ulp, the buckets'
+    /// edges, random values, and outside the path (negative, past the end, NaN, ∞).
+    #[test]
+    fn the_arc_index_gives_the_binary_searchs_answers() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut checked = 0;
+        for _ in 0..300 {
+            let n = rng.random_range(2..300);
+            let path = TrackPath::new(&uneven_walk(&mut rng, n));
+            let l = path.length();
+            let mut probes = vec![-1.0, -0.0, 0.0, l, l * 2.0, f64::NAN, f64::INFINITY];
+            probes.push(f64::NEG_INFINITY);
+            for &x in &path.s {
+                probes.extend([x, x.next_up(), x.next_down()]);
+            }
+            for b in 0..path.index.first.len() {
+                let e = ArcIndex::edge(path.index.width, b);
+                probes.extend([e, e.next_up(), e.next_down()]);
+            }
+            for _ in 0..200 {
+                probes.push(rng.random_range(0.0..l));
+            }
+            for v in probes {
+                assert_eq!(path.upper(v), path.s.partition_point(|&x| x <= v), "{v}");
+                assert_eq!(path.lower(v), path.s.partition_point(|&x| x < v), "{v}");
+                checked += 1;
+            }
+        }
+        assert!(checked > 100_000, "{checked}");
+    }
+
+    /// `within` decides `|q − p| < r` as the root does, at random distances and at
+    /// distances a few ulps from r.
+    #[test]
+    fn within_decides_as_the_root_does() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let mut near_boundary = 0;
+        for _ in 0..200_000 {
+            let p = Point::new(rng.random_range(-5.0..5.0), rng.random_range(-5.0..5.0));
+            let r = rng.random_range(0.0..2.0);
+            let a: f64 = rng.random_range(-3.2..3.2);
+            // Half the points at r give or take a few ulps of the distance.
+            let d = if rng.random_bool(0.5) {
+                rng.random_range(0.0..3.0)
+            } else {
+                near_boundary += 1;
+                r * (1.0 + rng.random_range(-8.0..8.0) * f64::EPSILON)
+            };
+            let q = p + Vector::new(a.cos(), a.sin()) * d;
+            assert_eq!(within(&p, r)(&q), (q - p).norm() < r, "{p:?} {q:?} {r}");
+        }
+        assert!(near_boundary > 90_000);
+        let (p, q) = (Point::origin(), Point::new(1.0, 0.0));
+        for r in [-1.0, 0.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(within(&p, r)(&q), (q - p).norm() < r, "{r}");
+        }
+    }
+
+    /// The near distance bounds the projection's from above, on every path and window
+    /// the brute-force projection test draws.
+    #[test]
+    fn the_near_distance_bounds_the_projection() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let mut equal = 0;
+        for _ in 0..20_000 {
+            let n = rng.random_range(1..60);
+            let path = TrackPath::new(&uneven_walk(&mut rng, n));
+            let l = path.length();
+            let p = Point::new(rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0));
+            let s0 = rng.random_range(0.0..=l);
+            let s1 = (s0 + rng.random_range(0.0..=l)).min(l);
+            let near = rng.random_range(s0..=s1);
+            let exact = path.project_near(&p, s0, s1, near).1;
+            let bound = path.near_distance(&p, s0, s1, near);
+            assert!(exact <= bound, "{exact} > {bound}");
+            equal += usize::from(exact == bound);
+        }
+        // The bound is the answer whenever the closest point is on the hint's segment.
+        assert!(equal > 1000, "{equal}");
     }
 }
