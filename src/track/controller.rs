@@ -353,24 +353,43 @@ impl Controller {
         track.next_stop(s + PLANNED_LEAD)
     }
 
-    /// Speed limit at progress `s`: the robot's limit, the goal, the next stop of a
-    /// planned-heading path, and every curvature within braking reach ahead, each as its
-    /// braking limit (the curvatures' through [`TrackPath::curvature_braking_min`]: one
-    /// root, not one per point, the same number).
-    fn speed_limit(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> f64 {
+    /// Speed limit at progress `s` and, with the smoothed law (time constant `tau`), its
+    /// braking deceleration (see [`Braking`]; infinite without it). The speed
+    /// limit: the robot's limit, the goal, the next stop of a planned-heading path, and
+    /// every curvature within braking reach ahead, each as its braking limit (the
+    /// curvatures' through the least of v_k² + 2a·d_k, one root, not one per point, the
+    /// same number as [`TrackPath::curvature_braking_min`]). Both read the same curvature
+    /// caps, so they are taken in one pass over them.
+    fn speed_limits(
+        &self,
+        track: &TrackPath,
+        st: &State,
+        s: f64,
+        ctx: &TrackContext,
+    ) -> (f64, f64) {
         let r = ctx.robot;
         let mut v_lim = r.max_speed;
         self.stop_targets(track, st, s, |v_k, d| {
             v_lim = v_lim.min(braking_speed_limit(v_k, d, r.max_accel));
         });
-        let x = track.curvature_braking_min(
-            s,
+        let (reach, turn) = (
             s + self.braking_reach(st, ctx),
             self.follows_tangent(track).then_some(r.max_turn_rate),
-            r.max_accel,
-            self.creep_speed,
         );
-        v_lim.min(x.sqrt())
+        let Some(tau) = self.speed_smoothing_time else {
+            let x = track.curvature_braking_min(s, reach, turn, r.max_accel, self.creep_speed);
+            return (v_lim.min(x.sqrt()), f64::INFINITY);
+        };
+        let mut brake = Braking::new(st, tau, ctx);
+        self.stop_targets(track, st, s, |v_k, d| brake.target(v_k, d));
+        let a = r.max_accel;
+        let mut x = f64::INFINITY;
+        for (sk, v2) in track.curvature_caps(s, reach, turn, a, self.creep_speed) {
+            x = x.min(v2 + 2.0 * a * (sk - s).max(0.0));
+            // √(v_k²) is v_k to the bit (a correctly rounded root of a rounded square).
+            brake.target(v2.sqrt(), sk - s);
+        }
+        (v_lim.min(x.sqrt()), brake.accel())
     }
 
     /// How far ahead a curvature can still need braking for, metres: the braking
@@ -393,75 +412,10 @@ impl Controller {
         }
     }
 
-    /// Every speed the robot must be down to at a distance ahead, as `(speed, distance)`:
-    /// [`Self::stop_targets`], and each curvature's limit within braking reach (a creep
-    /// floor under it: a corner with numerically infinite curvature must still be
-    /// passed; the heading alignment stops translation while the body turns there).
-    fn speed_targets(
-        &self,
-        track: &TrackPath,
-        st: &State,
-        s: f64,
-        ctx: &TrackContext,
-        mut each: impl FnMut(f64, f64),
-    ) {
-        let r = ctx.robot;
-        self.stop_targets(track, st, s, &mut each);
-        let caps = track.curvature_caps(
-            s,
-            s + self.braking_reach(st, ctx),
-            self.follows_tangent(track).then_some(r.max_turn_rate),
-            r.max_accel,
-            self.creep_speed,
-        );
-        // √(v_k²) is v_k to the bit (a correctly rounded root of a rounded square).
-        for (sk, v2) in caps {
-            each(v2.sqrt(), sk - s);
-        }
-    }
-
-    /// The smoothed law's braking: the constant deceleration (m/s², negative) that
-    /// brings the speed down to each target exactly at its distance, the strongest of
-    /// them, once it reaches half the acceleration limit (before that the robot need not
-    /// brake yet; braking then starts at a_max/2, not at a_max on the braking curve);
-    /// infinite when no target needs braking yet. Each distance is shortened by what
-    /// the robot covers while its acceleration ramps (at the jerk limit a_max/`tau`)
-    /// from the present one down to −a_max/2, so braking starts early enough to stay
-    /// under the step-by-step law's curve.
-    fn braking_accel(
-        &self,
-        track: &TrackPath,
-        st: &State,
-        s: f64,
-        tau: f64,
-        ctx: &TrackContext,
-    ) -> f64 {
-        let (v, a_max) = (st.velocity.norm(), ctx.robot.max_accel);
-        let last = (v - st.previous_velocity.norm()) / ctx.dt;
-        let ramp = v * tau * (last.max(0.0) / a_max + 0.5);
-        let mut need = 0.0f64;
-        self.speed_targets(track, st, s, ctx, |v_k, d| {
-            if v > v_k {
-                let d = d - ramp;
-                let a = if d > 1e-9 {
-                    (v_k * v_k - v * v) / (2.0 * d)
-                } else {
-                    -a_max
-                };
-                need = need.min(a);
-            }
-        });
-        if need <= -0.5 * a_max {
-            need
-        } else {
-            f64::INFINITY
-        }
-    }
-
     /// The smoothed speed law. The command's speed moves from the current speed toward
     /// the `desired` velocity's speed (the regulations without the braking limits) as a
     /// first-order filter of time constant `tau`, and brakes at `brake` when that is
-    /// stronger (see [`Self::braking_accel`]); its acceleration changes by at most
+    /// stronger (see [`Braking`]); its acceleration changes by at most
     /// a_max·dt/τ a step (a jerk of a_max/τ) and stays within ±a_max; and the speed never
     /// exceeds `hard`, the step-by-step law's limit. The direction stays the desired one
     /// (the current one when the target is a stop).
@@ -596,6 +550,59 @@ impl Controller {
     }
 }
 
+/// The smoothed law's braking: the constant deceleration (m/s², negative) that brings
+/// the speed down to each target exactly at its distance, the strongest of them, once it
+/// reaches half the acceleration limit (before that the robot need not brake yet;
+/// braking then starts at a_max/2, not at a_max on the braking curve); infinite when no
+/// target needs braking yet. Each distance is shortened by what the robot covers while
+/// its acceleration ramps (at the jerk limit a_max/`tau`) from the present one down to
+/// −a_max/2, so braking starts early enough to stay under the step-by-step law's curve.
+/// The targets are the goal, a planned stop and each curvature's limit within braking
+/// reach (a creep floor under it: a corner with numerically infinite curvature must
+/// still be passed; the heading alignment stops translation while the body turns there).
+struct Braking {
+    v: f64,
+    a_max: f64,
+    ramp: f64,
+    need: f64,
+}
+
+impl Braking {
+    fn new(st: &State, tau: f64, ctx: &TrackContext) -> Self {
+        let (v, a_max) = (st.velocity.norm(), ctx.robot.max_accel);
+        let last = (v - st.previous_velocity.norm()) / ctx.dt;
+        Braking {
+            v,
+            a_max,
+            ramp: v * tau * (last.max(0.0) / a_max + 0.5),
+            need: 0.0,
+        }
+    }
+
+    /// A speed `v_k` to be down to `d` metres ahead.
+    fn target(&mut self, v_k: f64, d: f64) {
+        let v = self.v;
+        if v > v_k {
+            let d = d - self.ramp;
+            let a = if d > 1e-9 {
+                (v_k * v_k - v * v) / (2.0 * d)
+            } else {
+                -self.a_max
+            };
+            self.need = self.need.min(a);
+        }
+    }
+
+    /// The deceleration, or infinity while no target needs half the limit yet.
+    fn accel(&self) -> f64 {
+        if self.need <= -0.5 * self.a_max {
+            self.need
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
 impl Controller {
     /// Nav2's regulation of the pure-pursuit speed: the curvature of the pursuit arc (from
     /// the direction of travel through the carrot at `d`) and the approach to the goal,
@@ -643,7 +650,7 @@ pub fn pursuit_curvature(travel: Vector, d: Vector) -> f64 {
 impl Tracker for Controller {
     fn command(&self, track: &TrackPath, st: &State, s: f64, ctx: &TrackContext) -> Command {
         let r = ctx.robot;
-        let v_lim = self.speed_limit(track, st, s, ctx);
+        let (v_lim, brake) = self.speed_limits(track, st, s, ctx);
         // The smoothed law leaves braking to its own deceleration, under the step-by-step
         // law's limit as a hard cap; the filter's target is the robot's speed limit under
         // the heading and steering regulations.
@@ -670,7 +677,6 @@ impl Tracker for Controller {
         }
         let mut desired = self.steer(track, st, s, v_target, ctx);
         if let Some(tau) = self.speed_smoothing_time {
-            let brake = self.braking_accel(track, st, s, tau, ctx);
             desired = self.smooth_speed(desired, st, (tau, brake, hard), ctx);
         }
         Command {

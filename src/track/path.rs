@@ -300,7 +300,7 @@ impl TrackPath {
             return (0.0, (p - self.pts[0]).norm());
         }
         let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
-        let kh = self.near_segment(near, k0, k1);
+        let kh = self.near_segment(s0, near, k0, k1);
         // (arc length, distance, segment): the earliest segment wins a tie, as a scan
         // from k0 keeping only strictly closer points would choose.
         // A non-finite distance (a non-finite `p`) is never kept: the answer is then s0.
@@ -322,6 +322,12 @@ impl TrackPath {
                     continue;
                 }
             }
+            if k == kh {
+                // Measured first: only an earlier segment can have replaced it, and its
+                // own value, met again, would not replace that.
+                k += 1;
+                continue;
+            }
             let (s, d) = self.segment_candidate(p, k, s0, s1);
             if d < best.1 || (d == best.1 && best.1.is_finite() && k < best.2) {
                 best = (s, d, k);
@@ -333,8 +339,14 @@ impl TrackPath {
 
     /// The segment [`Self::project_near`] measures first: that of `near`, within the
     /// window's segments `k0 ..= k1`.
-    fn near_segment(&self, near: f64, k0: usize, k1: usize) -> usize {
-        self.segment_at(near).clamp(k0.min(k1), k1)
+    fn near_segment(&self, s0: f64, near: f64, k0: usize, k1: usize) -> usize {
+        // `project` hints the window's start, whose segment is known already.
+        let k = if near.to_bits() == s0.to_bits() {
+            k0
+        } else {
+            self.segment_at(near)
+        };
+        k.clamp(k0.min(k1), k1)
     }
 
     /// The distance [`Self::project_near`] starts from: that of `p` to the window's part
@@ -346,7 +358,7 @@ impl TrackPath {
             return (p - self.pts[0]).norm();
         }
         let (k0, k1) = (self.segment_at(s0), self.segment_at(s1));
-        let kh = self.near_segment(near, k0, k1);
+        let kh = self.near_segment(s0, near, k0, k1);
         let d = self.segment_candidate(p, kh, s0, s1).1;
         // A NaN never bounds: the caller then searches.
         if d.is_nan() {
