@@ -24,6 +24,35 @@ pub struct TrackPath {
     /// Where each arc-length bucket starts in `s`, so that the tracker's many lookups a
     /// step cost a bucket and a few compares instead of a binary search over the path.
     index: ArcIndex,
+    /// The bounding box of every run of [`BLOCK`] segments, so that a projection skips
+    /// a run that cannot come closer than its best point so far.
+    blocks: Vec<[f64; 4]>,
+}
+
+/// Segments per bounding box of [`TrackPath::blocks`].
+const BLOCK: usize = 4;
+
+/// `[min x, min y, max x, max y]` of each run of `BLOCK` segments (`BLOCK + 1` points,
+/// the last run shorter).
+fn block_boxes(pts: &[Point]) -> Vec<[f64; 4]> {
+    if pts.len() < 2 {
+        return Vec::new();
+    }
+    (0..pts.len() - 1)
+        .step_by(BLOCK)
+        .map(|k| {
+            let run = &pts[k..(k + BLOCK + 1).min(pts.len())];
+            run.iter().fold(
+                [
+                    f64::INFINITY,
+                    f64::INFINITY,
+                    f64::NEG_INFINITY,
+                    f64::NEG_INFINITY,
+                ],
+                |b, q| [b[0].min(q.x), b[1].min(q.y), b[2].max(q.x), b[3].max(q.y)],
+            )
+        })
+        .collect()
 }
 
 /// Equal-width buckets over the arc length: `first[b]` is the number of arc lengths
@@ -176,6 +205,7 @@ impl TrackPath {
         };
         TrackPath {
             index: ArcIndex::new(&s),
+            blocks: block_boxes(&pts),
             pts,
             s,
             kappa,
@@ -309,8 +339,22 @@ impl TrackPath {
         if dh < best.1 {
             best = (sh, dh, kh);
         }
+        // Rounding room for the boxes' test, relative to the coordinates' size.
+        let slack = 1e-9 * (1.0 + p.x.abs() + p.y.abs());
         let mut k = k0;
         while k <= k1 {
+            // Every candidate of a run of segments lies in its box (up to rounding): a
+            // run whose box is farther than `best` holds no closer point, nor a tie.
+            if k % BLOCK == 0 && best.1.is_finite() {
+                let b = &self.blocks[k / BLOCK];
+                let dx = (b[0] - p.x).max(p.x - b[2]).max(0.0);
+                let dy = (b[1] - p.y).max(p.y - b[3]).max(0.0);
+                let far = best.1 + slack;
+                if dx * dx + dy * dy > far * far {
+                    k += BLOCK;
+                    continue;
+                }
+            }
             // Every point of segment j ≥ k lies within arc length s[j+1] − s[k] of
             // pts[k], so it is at least |p − pts[k]| − (s[j+1] − s[k]) from p: segments
             // that bound cannot bring below `best` are skipped (same answer, fewer checks).
