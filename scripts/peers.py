@@ -13,8 +13,10 @@ Peers, each used when installed and skipped with a message when not:
   * OpenCV `dilate` and `distanceTransform` (`pip install opencv-python-headless`) on the
     obstacle grids that `smoothpath bench stages --maps-out` times.
 Our own targets (no peer) come from the same run: the safety pipeline's plan time, the
-simulation's real-time factor, 1000 default trials, a cold `plan` process, and the nearest-
-neighbour index. Writes a Markdown table (figure, peer figure, ratio, target, verdict,
+simulation's real-time factor, 1000 default trials, a cold `plan` process, the nearest-
+neighbour index, and `--optimise --safety 0.05` (plan time p90 and length against the
+any-angle path) on the four built-in worlds, the shared ROS maps (../shared/maps/ros, when
+present) and held-out worlds of other seeds (`smoothpath worlds --seeds`). Writes a Markdown table (figure, peer figure, ratio, target, verdict,
 command) and a JSON file beside it.
 """
 
@@ -336,6 +338,48 @@ def trials_1000(tmp, rows, record):
                  f"{os.cpu_count()} cores, process start to tables written"))
 
 
+SHARED_ROS = os.path.join(ROOT, "..", "shared", "maps", "ros")
+HELD_OUT_SEEDS = "1,2,3"
+
+
+def optimise_safety(tmp, n_builtin, n_other, rows, record):
+    """`--optimise --safety 0.05` (issue 30, item 1): plan time p90 ≤ 1 s on the ten worlds
+    it was tuned on (the four built-in ones, the six shared ROS maps), and its length
+    (≤ 1.02 median, ≤ 1.05 p90 of the any-angle path) on those and on held-out worlds the
+    planner was not tuned on: `clutter` and `maze` drawn from other world seeds."""
+    worlds = [(w, w, n_builtin, "tuned") for w in WORLDS]
+    if os.path.isdir(SHARED_ROS):
+        for y in sorted(f for f in os.listdir(SHARED_ROS) if f.endswith(".yaml")):
+            worlds.append((os.path.join(SHARED_ROS, y), y[:-5], n_other, "tuned"))
+    else:
+        print(f"SKIP ROS maps in --optimise --safety: {SHARED_ROS} absent", file=sys.stderr)
+    held = os.path.join(tmp, "held_out")
+    run([SP, "worlds", "--seeds", HELD_OUT_SEEDS, "--out", held])
+    for y in sorted(f for f in os.listdir(held) if f.endswith(".yaml")):
+        worlds.append((os.path.join(held, y), y[:-5], n_builtin, "held out"))
+    for world, name, n, kind in worlds:
+        out = os.path.join(tmp, f"optimise_{name}.json")
+        run([SP, "bench", "optimum", "--world", world, "--trials", str(n), "--safety", "0.05",
+             "--variants", "optimise", "--json", out])
+        v = json.load(open(out))["variants"][0]
+        record[f"optimise_safety_{name}"] = {k: v[k] for k in v if k != "per_pair"}
+        shown = name if kind == "tuned" else f"{name} ({kind}, `worlds --seeds {HELD_OUT_SEEDS}`)"
+        cmd = (f"smoothpath bench optimum --world {name} --trials {n} --safety 0.05 "
+               f"--variants optimise")
+        solved = f"{v['solved']}/{v['pairs']} solved"
+        if kind == "tuned":
+            p90 = v["plan_ms_p90"] / 1000
+            rows.append((f"`--optimise --safety` plan time p90, {shown}", "≤ 1 s p90", p90, "s",
+                         None, None, p90 <= 1.0, cmd,
+                         f"median {v['plan_ms_median']:.0f} ms, max {v['plan_ms_max'] / 1000:.1f} s; "
+                         f"{solved}"))
+        med, p90r = v["ratio_median"], v["ratio_p90"]
+        rows.append((f"`--optimise --safety` length ÷ any-angle, {shown}", "≤ 1.02 median, ≤ 1.05 p90",
+                     med, "", None, None, med <= 1.02 and p90r <= 1.05, cmd,
+                     f"p90 {p90r:.4f}, max {v['ratio_max']:.4f}; plan time median "
+                     f"{v['plan_ms_median']:.0f} ms, p90 {v['plan_ms_p90']:.0f} ms; {solved}"))
+
+
 def wall_ms(cmd, runs):
     """Median and minimum wall time of `cmd` as a whole process, in ms: hyperfine (Debian's
     `hyperfine`; no shell, 3 warm-up runs) when installed, else a loop of process starts
@@ -408,6 +452,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=3, help="repetitions of each measurement")
     ap.add_argument("--out", default=os.path.join(ROOT, "results", "targets.md"))
     ap.add_argument("--no-build", action="store_true", help="use target/release as it is")
+    ap.add_argument("--optimise-pairs", type=int, default=40,
+                    help="pairs per built-in or held-out world for --optimise --safety (half on a ROS map)")
     a = ap.parse_args()
     if not a.no_build:
         subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
@@ -429,6 +475,8 @@ def main():
     safety_se2(tmp, a.repeat, ompl_se2, rows, record)
     print("done: OMPL SE(2) beside the safety pipeline", file=sys.stderr)
     nearest(rows, record)
+    optimise_safety(tmp, a.optimise_pairs, a.optimise_pairs // 2, rows, record)
+    print("done: --optimise --safety", file=sys.stderr)
     cold_plan(tmp, rows, record)
     trials_1000(tmp, rows, record)
     cpu = "?"

@@ -146,6 +146,11 @@ struct WorldsArgs {
     /// Output folder.
     #[arg(long, default_value = "worlds")]
     out: std::path::PathBuf,
+    /// Instead of the built-in worlds, `clutter` and `maze` drawn from these world seeds
+    /// (comma-separated), named `clutter_seed<S>` / `maze_seed<S>`: held-out worlds the
+    /// planners were not tuned on.
+    #[arg(long, value_delimiter = ',')]
+    seeds: Vec<u64>,
 }
 
 /// Runs that broke `--require-clearance` / `--max-contacts`: the command exits with 3.
@@ -181,8 +186,19 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Merge(a) => merge::merge(a),
         Command::Map(a) => map::run(a, inputs),
         Command::Worlds(a) => {
-            for name in smoothpath::map::BUILTIN {
-                let map = smoothpath::map::builtin(name).expect("built-in world");
+            let maps: Vec<_> = if a.seeds.is_empty() {
+                smoothpath::map::BUILTIN
+                    .iter()
+                    .filter_map(|name| smoothpath::map::builtin(name))
+                    .collect()
+            } else {
+                a.seeds
+                    .iter()
+                    .flat_map(|&s| ["clutter", "maze"].map(|k| smoothpath::map::generated(k, s)))
+                    .flatten()
+                    .collect()
+            };
+            for map in maps {
                 let path = smoothpath::map::write_world(&map, &a.out)?;
                 eprintln!(
                     "wrote {} ({} x {} px)",

@@ -161,8 +161,29 @@ pub fn office_grid(name: &str, n: usize, resolution: f64) -> OccupancyMap {
 
 /// `clutter`: 10 m × 10 m at 0.02 m/px with random rectangles and discs (fixed seed).
 pub fn clutter() -> OccupancyMap {
-    let mut c = Canvas::new("clutter", 10.0, 10.0, 0.02);
-    let mut rng = Rng::new(2024, crate::rng::stream::WORLD);
+    clutter_seeded("clutter", CLUTTER_SEED)
+}
+
+/// The world seeds of the built-in `clutter` and `maze`.
+const CLUTTER_SEED: u64 = 2024;
+const MAZE_SEED: u64 = 31337;
+
+/// A world of the built-in kind `kind` (`clutter` or `maze`) drawn from another world
+/// seed, named `<kind>_seed<seed>`: held-out worlds for checking that what was tuned on
+/// the built-in ones carries over. `None` for any other kind. The built-in seed gives
+/// the built-in world's cells.
+pub fn generated(kind: &str, seed: u64) -> Option<OccupancyMap> {
+    let name = format!("{kind}_seed{seed}");
+    match kind {
+        "clutter" => Some(clutter_seeded(&name, seed)),
+        "maze" => Some(maze_seeded(&name, seed)),
+        _ => None,
+    }
+}
+
+fn clutter_seeded(name: &str, seed: u64) -> OccupancyMap {
+    let mut c = Canvas::new(name, 10.0, 10.0, 0.02);
+    let mut rng = Rng::new(seed, crate::rng::stream::WORLD);
     for _ in 0..22 {
         let (w, h) = (rng.uniform(0.2, 1.1), rng.uniform(0.2, 1.1));
         let (x, y) = (rng.uniform(0.3, 9.7 - w), rng.uniform(0.3, 9.7 - h));
@@ -178,14 +199,18 @@ pub fn clutter() -> OccupancyMap {
 
 /// `maze`: 10 m × 10 m at 0.02 m/px, an 8 × 8 corridor maze (1.25 m cells, fixed seed).
 pub fn maze() -> OccupancyMap {
+    maze_seeded("maze", MAZE_SEED)
+}
+
+fn maze_seeded(name: &str, seed: u64) -> OccupancyMap {
     let n = 8usize;
     let cell = 10.0 / n as f64;
-    let mut c = Canvas::new("maze", 10.0, 10.0, 0.02);
+    let mut c = Canvas::new(name, 10.0, 10.0, 0.02);
     // Walls: east of (i, j) and north of (i, j); carve with a depth-first backtracker.
     let mut east = vec![true; n * n];
     let mut north = vec![true; n * n];
     let mut seen = vec![false; n * n];
-    let mut rng = Rng::new(31337, crate::rng::stream::WORLD);
+    let mut rng = Rng::new(seed, crate::rng::stream::WORLD);
     let mut stack = vec![(0usize, 0usize)];
     seen[0] = true;
     while let Some(&(i, j)) = stack.last() {
@@ -259,5 +284,26 @@ pub fn builtin(name: &str) -> Option<OccupancyMap> {
         "maze" => Some(maze()),
         "large_office" => Some(large_office()),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod seeded_tests {
+    use super::*;
+
+    /// The built-in seeds give the built-in worlds' cells, and another seed other cells.
+    #[test]
+    fn generated_worlds_are_the_built_in_ones_at_their_seeds() {
+        for (kind, seed, built_in) in [
+            ("clutter", CLUTTER_SEED, clutter()),
+            ("maze", MAZE_SEED, maze()),
+        ] {
+            let same = generated(kind, seed).unwrap();
+            assert_eq!(same.cells, built_in.cells, "{kind}");
+            let other = generated(kind, seed + 1).unwrap();
+            assert_ne!(other.cells, built_in.cells, "{kind}");
+            assert_eq!(other.name, format!("{kind}_seed{}", seed + 1));
+        }
+        assert!(generated("paper_office", 1).is_none());
     }
 }

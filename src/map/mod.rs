@@ -15,7 +15,9 @@ mod movingai;
 
 pub use components::Components;
 pub use distance::DistanceField;
-pub use generate::{builtin, clutter, large_office, maze, office_grid, paper_office, BUILTIN};
+pub use generate::{
+    builtin, clutter, generated, large_office, maze, office_grid, paper_office, BUILTIN,
+};
 pub use grid::{Cell, Grid, OccupancyMap, Rect};
 pub use hash::{fnv1a, world_hash};
 pub use io::{
