@@ -374,8 +374,9 @@ def optimise_safety(tmp, n_builtin, n_other, rows, record):
                          f"median {v['plan_ms_median']:.0f} ms, max {v['plan_ms_max'] / 1000:.1f} s; "
                          f"{solved}"))
         med, p90r = v["ratio_median"], v["ratio_p90"]
+        # Ratios near 1 need four decimals (three significant digits would show 1.0047 as 1).
         rows.append((f"`--optimise --safety` length ÷ any-angle, {shown}", "≤ 1.02 median, ≤ 1.05 p90",
-                     med, "", None, None, med <= 1.02 and p90r <= 1.05, cmd,
+                     f"{med:.4f}", "", None, None, med <= 1.02 and p90r <= 1.05, cmd,
                      f"p90 {p90r:.4f}, max {v['ratio_max']:.4f}; plan time median "
                      f"{v['plan_ms_median']:.0f} ms, p90 {v['plan_ms_p90']:.0f} ms; {solved}"))
 
@@ -443,6 +444,8 @@ def nearest(rows, record):
 def fmt(v):
     if v is None:
         return "—"
+    if isinstance(v, str):
+        return v
     return f"{v:.3g}" if abs(v) < 100 else f"{v:.0f}"
 
 
