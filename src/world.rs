@@ -192,10 +192,15 @@ impl World {
     }
 
     /// [`World::resolve`] with `opts` for a file (built-in worlds have no unknown or
-    /// intermediate cells, so the options change nothing there).
+    /// intermediate cells, so the options change nothing there). A path that exists is
+    /// read, except a folder that is no ROS 2 bag (no `metadata.yaml`), which no world
+    /// could be read from: so a folder left by `experiment --out maze` does not hide the
+    /// built-in `maze`.
     pub fn resolve_with(arg: &str, opts: &LoadOptions) -> Result<Self, MapError> {
         if let Some(mut w) = Self::builtin(arg) {
-            if !Path::new(arg).exists() {
+            let path = Path::new(arg);
+            let not_a_bag = path.is_dir() && !path.join("metadata.yaml").exists();
+            if !path.exists() || not_a_bag {
                 let cells = w.map.cells.len();
                 if cells > opts.max_cells {
                     return Err(MapError::Field {

@@ -20,6 +20,50 @@ fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
+/// A results folder named like a built-in world (`experiment --out maze` makes one) does
+/// not hide the world: the plan is the one made where no such folder is, byte for byte
+/// (its world hash the built-in one's). A folder that is a bag (`metadata.yaml`) is
+/// still read as the bag, and refused when it is not a valid one.
+#[test]
+fn a_folder_named_like_a_built_in_world_does_not_hide_it() {
+    let (clean, shadowed) = (fresh_dir("no_folder"), fresh_dir("folder"));
+    std::fs::create_dir(shadowed.join("maze")).unwrap();
+    std::fs::write(shadowed.join("maze").join("table2.md"), "results").unwrap();
+    let args = |out: &str| {
+        [
+            "plan", "--world", "maze", "--start", "0.6,0.6", "--goal", "9.4,9.4", "--json",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.to_string()])
+        .collect::<Vec<_>>()
+    };
+    for dir in [&clean, &shadowed] {
+        let a = args("plan.json");
+        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+        let o = smoothpath_in(dir, &a);
+        assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    }
+    let read = |d: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&clean), read(&shadowed));
+    assert_eq!(a["world"], "maze");
+    assert_eq!(a["world_hash"], b["world_hash"]);
+    assert_eq!(a["smoothed"], b["smoothed"]);
+    // A bag folder of that name is read as a bag.
+    std::fs::write(shadowed.join("maze").join("metadata.yaml"), "not: a bag").unwrap();
+    let a = args("plan2.json");
+    let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+    let o = smoothpath_in(&shadowed, &a);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("metadata.yaml"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
 #[test]
 fn a_mistyped_world_names_the_built_ins_and_the_closest() {
     let dir = fresh_dir("typo");

@@ -733,8 +733,8 @@ mod tests {
         }
     }
 
-    /// The near distance bounds the projection's from above, on every path and window
-    /// the brute-force projection test draws.
+    /// The near distance bounds the projection's from above, on random uneven walks
+    /// (one point to 59) and windows, the hint anywhere in the window.
     #[test]
     fn the_near_distance_bounds_the_projection() {
         use rand::{RngExt, SeedableRng};
