@@ -29,19 +29,13 @@ fn a_folder_named_like_a_built_in_world_does_not_hide_it() {
     let (clean, shadowed) = (fresh_dir("no_folder"), fresh_dir("folder"));
     std::fs::create_dir(shadowed.join("maze")).unwrap();
     std::fs::write(shadowed.join("maze").join("table2.md"), "results").unwrap();
-    let args = |out: &str| {
+    let args = |out| {
         [
-            "plan", "--world", "maze", "--start", "0.6,0.6", "--goal", "9.4,9.4", "--json",
+            "plan", "--world", "maze", "--start", "0.6,0.6", "--goal", "9.4,9.4", "--json", out,
         ]
-        .iter()
-        .map(|s| s.to_string())
-        .chain([out.to_string()])
-        .collect::<Vec<_>>()
     };
     for dir in [&clean, &shadowed] {
-        let a = args("plan.json");
-        let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
-        let o = smoothpath_in(dir, &a);
+        let o = smoothpath_in(dir, &args("plan.json"));
         assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     }
     let read = |d: &std::path::Path| -> serde_json::Value {
@@ -53,9 +47,7 @@ fn a_folder_named_like_a_built_in_world_does_not_hide_it() {
     assert_eq!(a["smoothed"], b["smoothed"]);
     // A bag folder of that name is read as a bag.
     std::fs::write(shadowed.join("maze").join("metadata.yaml"), "not: a bag").unwrap();
-    let a = args("plan2.json");
-    let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
-    let o = smoothpath_in(&shadowed, &a);
+    let o = smoothpath_in(&shadowed, &args("plan2.json"));
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     assert!(
         text(&o.stderr).contains("metadata.yaml"),

@@ -369,27 +369,30 @@ impl Controller {
     ) -> (f64, f64) {
         let r = ctx.robot;
         let mut v_lim = r.max_speed;
+        let mut brake = self
+            .speed_smoothing_time
+            .map(|tau| Braking::new(st, tau, ctx));
         self.stop_targets(track, st, s, |v_k, d| {
             v_lim = v_lim.min(braking_speed_limit(v_k, d, r.max_accel));
+            if let Some(b) = brake.as_mut() {
+                b.target(v_k, d);
+            }
         });
-        let (reach, turn) = (
-            s + self.braking_reach(st, ctx),
-            self.follows_tangent(track).then_some(r.max_turn_rate),
-        );
-        let Some(tau) = self.speed_smoothing_time else {
-            let x = track.curvature_braking_min(s, reach, turn, r.max_accel, self.creep_speed);
-            return (v_lim.min(x.sqrt()), f64::INFINITY);
-        };
-        let mut brake = Braking::new(st, tau, ctx);
-        self.stop_targets(track, st, s, |v_k, d| brake.target(v_k, d));
+        let reach = s + self.braking_reach(st, ctx);
+        let turn = self.follows_tangent(track).then_some(r.max_turn_rate);
         let a = r.max_accel;
         let mut x = f64::INFINITY;
         for (sk, v2) in track.curvature_caps(s, reach, turn, a, self.creep_speed) {
             x = x.min(v2 + 2.0 * a * (sk - s).max(0.0));
-            // √(v_k²) is v_k to the bit (a correctly rounded root of a rounded square).
-            brake.target(v2.sqrt(), sk - s);
+            if let Some(b) = brake.as_mut() {
+                // √(v_k²) is v_k to the bit (a correctly rounded root of a rounded square).
+                b.target(v2.sqrt(), sk - s);
+            }
         }
-        (v_lim.min(x.sqrt()), brake.accel())
+        (
+            v_lim.min(x.sqrt()),
+            brake.map_or(f64::INFINITY, |b| b.accel()),
+        )
     }
 
     /// How far ahead a curvature can still need braking for, metres: the braking
